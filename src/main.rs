@@ -1,3 +1,5 @@
+//! The `vib` binary: everything is in [`vib::cli`].
+
 fn main() {
-    println!("Hello, world!");
+    std::process::exit(vib::cli::main());
 }

@@ -1,0 +1,414 @@
+//! The `vib` command line (spec §4): argument parsing (clap), reading the
+//! input files, dispatching to one function per command, printing, writing
+//! output files atomically, and exit statuses (0 ok, 1 model or file error,
+//! 2 usage error). This module is the crate's only I/O.
+//!
+//! A command function is pure: it gets a [`ModelInput`] (the checked model,
+//! its file name and source, the overrides) and its clap arguments, and
+//! returns a [`CommandOutput`] (text for stdout and stderr, files to write)
+//! or a [`CliError`]. [`run`] does the rest, so a command never writes a
+//! partial output file.
+
+mod analyze;
+pub mod args;
+mod check;
+mod eom;
+mod identify;
+mod simulate;
+mod sweep;
+
+use std::ffi::OsString;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+pub use analyze::run_analyze;
+pub use args::{Point, SweepSpec};
+pub use check::run_check;
+pub use eom::run_eom;
+pub use identify::run_identify;
+pub use simulate::run_simulate;
+pub use sweep::run_sweep;
+
+use crate::diagnostics::render;
+use crate::model::{CheckError, Model, Override, check_source_detailed};
+
+/// `vib [--set NAME=VALUE[UNIT]]... COMMAND FILE [OPTIONS]`
+#[derive(Debug, Parser)]
+#[command(
+    name = "vib",
+    version,
+    about = "Mechanical vibrations from energies: equations of motion, equilibria, modes, stability, simulation"
+)]
+pub struct Cli {
+    /// Override a parameter (repeatable): `--set k=5`, `--set "d=5 mm"`.
+    /// A value without a unit is in the unit the parameter was declared with.
+    #[arg(long = "set", value_name = "NAME=VALUE[UNIT]", global = true, value_parser = args::parse_set)]
+    pub set: Vec<Override>,
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands of spec §4.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Parse and check a model; print `ok: N coordinates, N parameters`.
+    Check(CheckArgs),
+    /// Print the equations of motion.
+    Eom(EomArgs),
+    /// Equilibria, linearisation, modes, damping, stability, free response.
+    Analyze(AnalyzeArgs),
+    /// Integrate the full nonlinear equations; CSV on stdout or `--output`.
+    Simulate(SimulateArgs),
+    /// Analyze over a range of one parameter.
+    Sweep(SweepArgs),
+    /// Identify damping and frequency from a measured free decay (CSV).
+    Identify(IdentifyArgs),
+}
+
+/// `vib check FILE`
+#[derive(Debug, Clone, clap::Args)]
+pub struct CheckArgs {
+    /// The model file.
+    pub file: PathBuf,
+}
+
+/// Output format of `eom`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EomFormat {
+    /// `m*x'' + c*x' + k*x = 0`
+    Text,
+    /// Dot notation.
+    Latex,
+    /// One JSON object.
+    Json,
+}
+
+/// `vib eom FILE [--format text|latex|json] [--steps]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct EomArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = EomFormat::Text)]
+    pub format: EomFormat,
+    /// Also show the energy method (one conservative coordinate).
+    #[arg(long)]
+    pub steps: bool,
+}
+
+/// `vib analyze FILE [--json] [--at NAME=VALUE,...]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct AnalyzeArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// Print one JSON object (spec §4.1).
+    #[arg(long)]
+    pub json: bool,
+    /// Also linearise about this point (repeatable).
+    #[arg(long, value_name = "NAME=VALUE,...", value_parser = args::parse_point)]
+    pub at: Vec<Point>,
+}
+
+/// Integration method of `simulate`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Dormand–Prince 5(4) with error control.
+    Rk45,
+    /// Classical Runge–Kutta, fixed step.
+    Rk4,
+    /// Explicit Euler, fixed step.
+    Euler,
+    /// Velocity Verlet, fixed step.
+    Verlet,
+}
+
+/// `vib simulate FILE [OPTIONS]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct SimulateArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// Integration method.
+    #[arg(long, value_enum, default_value_t = Method::Rk45)]
+    pub method: Method,
+    /// Step of the fixed-step methods; first step of rk45.
+    #[arg(long, value_parser = args::parse_positive)]
+    pub dt: Option<f64>,
+    /// Relative tolerance of rk45.
+    #[arg(long, default_value_t = 1e-8, value_parser = args::parse_positive)]
+    pub rtol: f64,
+    /// Absolute tolerance of rk45.
+    #[arg(long, default_value_t = 1e-10, value_parser = args::parse_positive)]
+    pub atol: f64,
+    /// End time (default: ten periods of the slowest stable mode, else 10 s).
+    #[arg(long = "t-end", value_parser = args::parse_positive)]
+    pub t_end: Option<f64>,
+    /// One row at each multiple of this interval.
+    #[arg(long, value_parser = args::parse_positive)]
+    pub every: Option<f64>,
+    /// Simulate the model linearised about `--at` (default the origin).
+    #[arg(long)]
+    pub linear: bool,
+    /// The point to linearise about with `--linear`.
+    #[arg(long, value_name = "NAME=VALUE,...", value_parser = args::parse_point)]
+    pub at: Option<Point>,
+    /// Plot the coordinates against time into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Write the CSV here instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// `vib sweep FILE --param NAME=START:STOP:STEP [--json] [--plot FILE.svg]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct SweepArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// The parameter and its values.
+    #[arg(long, value_name = "NAME=START:STOP:STEP", value_parser = args::parse_sweep)]
+    pub param: SweepSpec,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Plot the natural frequencies against the parameter into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+/// `vib identify DATA.csv [--column NAME] [--json] [--model FILE]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct IdentifyArgs {
+    /// The measured free decay: CSV with a header, time in the first column.
+    pub data: PathBuf,
+    /// The column to analyse (default: the second).
+    #[arg(long)]
+    pub column: Option<String>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// A model to compare the identified values with.
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
+}
+
+/// A checked model with what it came from.
+#[derive(Debug, Clone)]
+pub struct ModelInput {
+    /// The file name as given on the command line.
+    pub file_name: String,
+    /// The file's text.
+    pub source: String,
+    /// The model, overrides applied.
+    pub model: Model,
+    /// The `--set` overrides (already applied to `model`).
+    pub overrides: Vec<Override>,
+}
+
+/// A data file (for `identify`).
+#[derive(Debug, Clone)]
+pub struct DataInput {
+    /// The file name as given.
+    pub file_name: String,
+    /// The file's text.
+    pub text: String,
+}
+
+/// A file a command wants written (atomically, after it succeeded).
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputFile {
+    /// Where.
+    pub path: PathBuf,
+    /// What.
+    pub contents: Vec<u8>,
+}
+
+/// What a command produced.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CommandOutput {
+    /// Printed on stdout.
+    pub stdout: String,
+    /// Printed on stderr (warnings).
+    pub stderr: String,
+    /// Written after success.
+    pub files: Vec<OutputFile>,
+}
+
+impl CommandOutput {
+    /// Only stdout text.
+    pub fn text(stdout: impl Into<String>) -> CommandOutput {
+        CommandOutput {
+            stdout: stdout.into(),
+            ..CommandOutput::default()
+        }
+    }
+}
+
+/// Why a command failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CliError {
+    /// Model errors, already rendered (spec §2); exit status 1.
+    Model(String),
+    /// A usage error (bad `--set`, unknown parameter); exit status 2.
+    Usage(String),
+    /// Any other failure (unreadable file, not implemented); exit status 1.
+    Failed(String),
+}
+
+impl CliError {
+    /// The exit status for this error.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Usage(_) => 2,
+            CliError::Model(_) | CliError::Failed(_) => 1,
+        }
+    }
+
+    /// The text printed on stderr.
+    pub fn message(&self) -> String {
+        match self {
+            CliError::Model(rendered) => rendered.clone(),
+            CliError::Usage(message) | CliError::Failed(message) => format!("error: {message}\n"),
+        }
+    }
+}
+
+/// Runs vib with the process's arguments and returns the exit status.
+pub fn main() -> i32 {
+    let stdout = std::io::stdout();
+    let stderr = std::io::stderr();
+    run_with_args(std::env::args_os(), &mut stdout.lock(), &mut stderr.lock())
+}
+
+/// Runs vib with the given arguments (the first is the program name).
+pub fn run_with_args(
+    arguments: impl IntoIterator<Item = OsString>,
+    stdout: &mut dyn Write,
+    stderr: &mut dyn Write,
+) -> i32 {
+    let cli = match Cli::try_parse_from(arguments) {
+        Ok(cli) => cli,
+        Err(error) => {
+            let text = error.render().to_string();
+            let code = error.exit_code();
+            let sink: &mut dyn Write = if code == 0 { stdout } else { stderr };
+            let _ = sink.write_all(text.as_bytes());
+            return code;
+        }
+    };
+    run(&cli, stdout, stderr)
+}
+
+/// Runs a parsed command line; prints, writes files, returns the exit status.
+pub fn run(cli: &Cli, stdout: &mut dyn Write, stderr: &mut dyn Write) -> i32 {
+    match dispatch(cli).and_then(|output| write_files(&output).map(|()| output)) {
+        Ok(output) => {
+            let printed = stdout
+                .write_all(output.stdout.as_bytes())
+                .and_then(|()| stdout.flush());
+            let _ = stderr.write_all(output.stderr.as_bytes());
+            if printed.is_err() {
+                return 1;
+            }
+            0
+        }
+        Err(error) => {
+            let _ = stderr.write_all(error.message().as_bytes());
+            error.exit_code()
+        }
+    }
+}
+
+fn dispatch(cli: &Cli) -> Result<CommandOutput, CliError> {
+    match &cli.command {
+        Command::Check(args) => run_check(&load_model(&args.file, &cli.set)?, args),
+        Command::Eom(args) => run_eom(&load_model(&args.file, &cli.set)?, args),
+        Command::Analyze(args) => run_analyze(&load_model(&args.file, &cli.set)?, args),
+        Command::Simulate(args) => run_simulate(&load_model(&args.file, &cli.set)?, args),
+        Command::Sweep(args) => run_sweep(&load_model(&args.file, &cli.set)?, args),
+        Command::Identify(args) => {
+            let data = read_text(&args.data)?;
+            let model = match &args.model {
+                Some(path) => Some(load_model(path, &cli.set)?),
+                None => None,
+            };
+            run_identify(
+                &DataInput {
+                    file_name: args.data.display().to_string(),
+                    text: data,
+                },
+                model.as_ref(),
+                args,
+            )
+        }
+    }
+}
+
+/// Reads a file as UTF-8; a missing file or invalid UTF-8 is a located error.
+pub fn read_text(path: &Path) -> Result<String, CliError> {
+    let name = path.display().to_string();
+    let bytes =
+        std::fs::read(path).map_err(|e| CliError::Failed(format!("cannot read '{name}': {e}")))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let offset = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        let valid = bytes.get(..offset).unwrap_or(&[]);
+        // The prefix is valid UTF-8 by construction.
+        let prefix = std::str::from_utf8(valid).unwrap_or("");
+        let line = prefix.matches('\n').count() + 1;
+        let column = prefix
+            .rsplit('\n')
+            .next()
+            .map_or(0, |last| last.chars().count())
+            + 1;
+        let byte = bytes.get(offset).copied().unwrap_or(0);
+        CliError::Model(format!(
+            "{name}:{line}:{column}: error: the file is not valid UTF-8 (byte 0x{byte:02X} at offset {offset})\n"
+        ))
+    })
+}
+
+/// Reads and checks a model file with the overrides.
+pub fn load_model(path: &Path, overrides: &[Override]) -> Result<ModelInput, CliError> {
+    let source = read_text(path)?;
+    let file_name = path.display().to_string();
+    match check_source_detailed(&source, overrides) {
+        Ok(model) => Ok(ModelInput {
+            file_name,
+            source,
+            model,
+            overrides: overrides.to_vec(),
+        }),
+        Err(CheckError::Model(diagnostics)) => {
+            Err(CliError::Model(render(&file_name, &source, &diagnostics)))
+        }
+        Err(CheckError::Usage(message)) => Err(CliError::Usage(message)),
+    }
+}
+
+/// Writes every file through a temporary file and a rename, so a failure
+/// never leaves a partial file behind.
+fn write_files(output: &CommandOutput) -> Result<(), CliError> {
+    for file in &output.files {
+        let mut temporary = file.path.clone().into_os_string();
+        temporary.push(format!(".vib-tmp-{}", std::process::id()));
+        let temporary = PathBuf::from(temporary);
+        let result = std::fs::write(&temporary, &file.contents)
+            .and_then(|()| std::fs::rename(&temporary, &file.path));
+        if let Err(e) = result {
+            let _ = std::fs::remove_file(&temporary);
+            return Err(CliError::Failed(format!(
+                "cannot write '{}': {e}",
+                file.path.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The error of a command that is not built yet.
+pub(crate) fn not_implemented(command: &str) -> CliError {
+    CliError::Failed(format!("`vib {command}` is not yet implemented"))
+}

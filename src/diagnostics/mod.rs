@@ -1,0 +1,270 @@
+//! Located error messages and their rendering in the format of spec §2:
+//! `FILE:LINE:COL: error: MESSAGE`, the source line, a caret line, a hint.
+//! Also did-you-mean suggestions by edit distance.
+
+use codespan_reporting::files::{Files, SimpleFile};
+
+use crate::model::Span;
+
+/// Whether a diagnostic is about the model or about how vib was called.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum DiagnosticKind {
+    /// An error in the model file (exit status 1).
+    #[default]
+    Model,
+    /// A usage error, such as `--set` of an unknown parameter (exit status 2);
+    /// its span means nothing.
+    Usage,
+}
+
+/// One error, located in the source.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Diagnostic {
+    /// What is wrong, one line, no trailing period.
+    pub message: String,
+    /// Where (byte range; empty for a point).
+    pub span: Span,
+    /// A suggestion, if one helps.
+    pub hint: Option<String>,
+    /// Model or usage error.
+    pub kind: DiagnosticKind,
+}
+
+impl Diagnostic {
+    /// A model error at `span`.
+    pub fn error(message: impl Into<String>, span: Span) -> Diagnostic {
+        Diagnostic {
+            message: message.into(),
+            span,
+            hint: None,
+            kind: DiagnosticKind::Model,
+        }
+    }
+
+    /// A usage error (not located in the file).
+    pub fn usage(message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            message: message.into(),
+            span: Span::default(),
+            hint: None,
+            kind: DiagnosticKind::Usage,
+        }
+    }
+
+    /// The same diagnostic with a hint.
+    pub fn with_hint(mut self, hint: impl Into<String>) -> Diagnostic {
+        self.hint = Some(hint.into());
+        self
+    }
+
+    /// True for a usage error.
+    pub fn is_usage(&self) -> bool {
+        self.kind == DiagnosticKind::Usage
+    }
+}
+
+/// 1-based line and column (in characters) of a byte offset; offsets inside
+/// a character or past the end are clamped.
+pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
+    let offset = clamp_to_char_boundary(source, offset);
+    let file = SimpleFile::new("", source);
+    let line_index = file.line_index((), offset).unwrap_or(0);
+    let line_start = file
+        .line_range((), line_index)
+        .map(|r| r.start)
+        .unwrap_or(0);
+    let column = source
+        .get(line_start..offset)
+        .map_or(0, |text| text.chars().count());
+    (line_index + 1, column + 1)
+}
+
+fn clamp_to_char_boundary(source: &str, offset: usize) -> usize {
+    let mut offset = offset.min(source.len());
+    while offset > 0 && !source.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    offset
+}
+
+/// Renders diagnostics, sorted by position, each as
+///
+/// ```text
+/// FILE:LINE:COL: error: MESSAGE
+/// 3 | potential 1/2*kk*x^2
+///   |               ^^
+///   = hint: did you mean 'k'?
+/// ```
+///
+/// Every block ends with a newline; blocks are separated by a blank line.
+pub fn render(file_name: &str, source: &str, diagnostics: &[Diagnostic]) -> String {
+    let mut sorted: Vec<&Diagnostic> = diagnostics.iter().collect();
+    sorted.sort_by_key(|d| (d.span.start, d.span.end));
+    let blocks: Vec<String> = sorted
+        .iter()
+        .map(|d| render_one(file_name, source, d))
+        .collect();
+    blocks.join("\n")
+}
+
+fn render_one(file_name: &str, source: &str, diagnostic: &Diagnostic) -> String {
+    let start = clamp_to_char_boundary(source, diagnostic.span.start);
+    let (line, column) = line_col(source, start);
+    let mut out = format!(
+        "{file_name}:{line}:{column}: error: {}\n",
+        diagnostic.message
+    );
+    let file = SimpleFile::new(file_name, source);
+    let line_range = file.line_range((), line - 1).unwrap_or(start..source.len());
+    let line_text = source
+        .get(line_range.start..line_range.end)
+        .unwrap_or("")
+        .trim_end_matches(['\n', '\r']);
+    let gutter = line.to_string();
+    let pad = " ".repeat(gutter.len());
+    // A very long line is shown around the span only.
+    let (shown, before) = window(line_text, column - 1);
+    let end = clamp_to_char_boundary(source, diagnostic.span.end.max(start));
+    let span_chars = source
+        .get(start..end.min(line_range.end))
+        .map_or(0, |s| s.trim_end_matches(['\n', '\r']).chars().count());
+    let width = span_chars.clamp(1, shown.chars().count().saturating_sub(before).max(1));
+    out.push_str(&format!("{gutter} | {}\n", expand_tabs(&shown)));
+    let lead: String = shown
+        .chars()
+        .take(before)
+        .map(|c| if c == '\t' { "    " } else { " " })
+        .collect();
+    out.push_str(&format!("{pad} | {lead}{}\n", "^".repeat(width)));
+    if let Some(hint) = &diagnostic.hint {
+        out.push_str(&format!("{pad} = hint: {hint}\n"));
+    }
+    out
+}
+
+/// At most this many characters of a source line are shown.
+const MAX_SHOWN: usize = 120;
+
+/// The part of `line` to show, and the column of the span's start in it.
+fn window(line: &str, column: usize) -> (String, usize) {
+    let count = line.chars().count();
+    if count <= MAX_SHOWN {
+        return (line.to_string(), column);
+    }
+    let first = column.saturating_sub(MAX_SHOWN / 2);
+    let shown: String = line.chars().skip(first).take(MAX_SHOWN).collect();
+    (shown, column - first)
+}
+
+fn expand_tabs(text: &str) -> String {
+    text.replace('\t', "    ")
+}
+
+/// Edit distance between two strings, by characters: insertions,
+/// deletions, substitutions and swaps of neighbours each count one.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let width = b.len() + 1;
+    let mut table = vec![0usize; (a.len() + 1) * width];
+    let at = |i: usize, j: usize| i * width + j;
+    for i in 0..=a.len() {
+        table[at(i, 0)] = i;
+    }
+    for j in 0..=b.len() {
+        table[at(0, j)] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (table[at(i - 1, j)] + 1)
+                .min(table[at(i, j - 1)] + 1)
+                .min(table[at(i - 1, j - 1)] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(table[at(i - 2, j - 2)] + 1);
+            }
+            table[at(i, j)] = best;
+        }
+    }
+    table[at(a.len(), b.len())]
+}
+
+/// The candidate nearest to `word` when it is near enough (a third of the
+/// word's length, at least one edit; case differences count half); ties go
+/// to the earlier candidate.
+pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    let length = word.chars().count();
+    if length > 64 {
+        return None;
+    }
+    let limit = (length / 3).max(1);
+    let mut best: Option<(usize, &str)> = None;
+    for candidate in candidates {
+        if candidate == word || candidate.chars().count() > 64 {
+            continue;
+        }
+        let distance = if candidate.to_lowercase() == word.to_lowercase() {
+            0
+        } else {
+            edit_distance(word, candidate)
+        };
+        if distance <= limit && best.is_none_or(|(d, _)| distance < d) {
+            best = Some((distance, candidate));
+        }
+    }
+    best.map(|(_, c)| c.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_counts_edits() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("θ", "θ1"), 1);
+    }
+
+    #[test]
+    fn suggestions_pick_the_nearest_name() {
+        assert_eq!(suggest("kk", ["m", "k", "c"]).as_deref(), Some("k"));
+        assert_eq!(suggest("theat", ["theta", "x"]).as_deref(), Some("theta"));
+        assert_eq!(suggest("zzzz", ["theta", "x"]), None);
+    }
+
+    #[test]
+    fn line_and_column_count_characters() {
+        let source = "coord θ rad\nkinetic θ'^2";
+        assert_eq!(line_col(source, 0), (1, 1));
+        let offset = source.find("kinetic").unwrap_or(0);
+        assert_eq!(line_col(source, offset), (2, 1));
+        let theta = source.rfind('θ').unwrap_or(0);
+        assert_eq!(line_col(source, theta), (2, 9));
+        let after = source.find("rad").unwrap_or(0);
+        assert_eq!(line_col(source, after), (1, 9));
+    }
+
+    #[test]
+    fn render_has_the_spec_format() {
+        let source = "param k = 1\npotential 1/2*kk*x^2\n";
+        let start = source.find("kk").unwrap_or(0);
+        let d = Diagnostic::error(
+            "unknown name 'kk'",
+            Span {
+                start,
+                end: start + 2,
+            },
+        )
+        .with_hint("did you mean 'k'?");
+        let text = render("a.vib", source, &[d]);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(
+            lines.first().copied(),
+            Some("a.vib:2:15: error: unknown name 'kk'")
+        );
+        assert_eq!(lines.get(1).copied(), Some("2 | potential 1/2*kk*x^2"));
+        assert_eq!(lines.get(2).copied(), Some("  |               ^^"));
+        assert_eq!(lines.get(3).copied(), Some("  = hint: did you mean 'k'?"));
+    }
+}

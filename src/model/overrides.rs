@@ -1,0 +1,194 @@
+//! `--set NAME=VALUE[UNIT]`: parsing and applying parameter overrides.
+
+use super::types::Model;
+use crate::diagnostics::suggest;
+use crate::syntax::parse_unit;
+use crate::units::{self, describe};
+
+/// One `--set NAME=VALUE[UNIT]` (also used for `--at` points).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// The parameter's name.
+    pub name: String,
+    /// The number as written (not converted to SI).
+    pub value: f64,
+    /// The unit as written, if any (`"mm"`).
+    pub unit: Option<String>,
+    /// The whole text as given (`"d=5 mm"`), for messages.
+    pub text: String,
+}
+
+/// Splits `5e-3 mm` into the number and the rest.
+pub fn split_number(text: &str) -> Option<(f64, &str)> {
+    let bytes = text.as_bytes();
+    let mut end = 0;
+    if matches!(bytes.first(), Some(b'+' | b'-')) {
+        end = 1;
+    }
+    let digits_start = end;
+    while bytes.get(end).is_some_and(u8::is_ascii_digit) {
+        end += 1;
+    }
+    if bytes.get(end) == Some(&b'.') {
+        end += 1;
+        while bytes.get(end).is_some_and(u8::is_ascii_digit) {
+            end += 1;
+        }
+    }
+    if end == digits_start || text.get(digits_start..end) == Some(".") {
+        return None;
+    }
+    if matches!(bytes.get(end), Some(b'e' | b'E')) {
+        let mut exp_end = end + 1;
+        if matches!(bytes.get(exp_end), Some(b'+' | b'-')) {
+            exp_end += 1;
+        }
+        if bytes.get(exp_end).is_some_and(u8::is_ascii_digit) {
+            while bytes.get(exp_end).is_some_and(u8::is_ascii_digit) {
+                exp_end += 1;
+            }
+            end = exp_end;
+        }
+    }
+    let value: f64 = text.get(..end)?.parse().ok()?;
+    value.is_finite().then_some((value, text.get(end..)?))
+}
+
+/// Checks that a unit text is a known unit; the error has a did-you-mean.
+fn check_unit(unit: &str) -> Result<(), String> {
+    let parsed = parse_unit(unit)?;
+    units::resolve(&parsed).map(|_| ()).map_err(|errors| {
+        errors
+            .into_iter()
+            .map(|d| match d.hint {
+                Some(hint) => format!("{} ({hint})", d.message),
+                None => d.message,
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    })
+}
+
+/// Parses `NAME=VALUE[UNIT]` (`k=5`, `d=5 mm`, `m=10kg`). The unit must be
+/// a known unit; whether it suits the parameter is checked when applied.
+pub fn parse_override(text: &str) -> Result<Override, String> {
+    let Some((name, value_text)) = text.split_once('=') else {
+        return Err(format!("'{text}' is not NAME=VALUE[UNIT]"));
+    };
+    let name = name.trim();
+    if name.is_empty() || !name.chars().all(|c| c.is_alphanumeric() || c == '_') {
+        return Err(format!("'{name}' is not a name in '{text}'"));
+    }
+    let value_text = value_text.trim();
+    let Some((value, rest)) = split_number(value_text) else {
+        return Err(format!(
+            "'{value_text}' is not a number with an optional unit in '{text}'"
+        ));
+    };
+    let rest = rest.trim();
+    let unit = if rest.is_empty() {
+        None
+    } else {
+        check_unit(rest)?;
+        Some(rest.to_string())
+    };
+    Ok(Override {
+        name: name.to_string(),
+        value,
+        unit,
+        text: text.to_string(),
+    })
+}
+
+/// The SI value an override gives parameter `index`, or a usage error.
+pub fn override_value(model: &Model, over: &Override) -> Result<(usize, f64), String> {
+    let Some(index) = model.params.iter().position(|p| p.name == over.name) else {
+        let mut message = format!("'{}' is not a parameter of this model", over.name);
+        if model.lets.iter().any(|l| l.name == over.name) {
+            message.push_str(" (it is a let: set the parameters it is made of)");
+        } else if model.coords.iter().any(|c| c.name == over.name) {
+            message.push_str(" (it is a coordinate)");
+        }
+        let names = model.params.iter().map(|p| p.name.as_str());
+        if let Some(better) = suggest(&over.name, names) {
+            message.push_str(&format!("; did you mean '{better}'?"));
+        } else if !model.params.is_empty() {
+            let all: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
+            message.push_str(&format!("; the parameters are {}", all.join(", ")));
+        }
+        return Err(message);
+    };
+    let Some(param) = model.params.get(index) else {
+        return Err(format!("'{}' is not a parameter of this model", over.name));
+    };
+    let si = match &over.unit {
+        None => over.value * param.unit_scale,
+        Some(unit) => {
+            let parsed = parse_unit(unit)?;
+            let resolved = units::resolve(&parsed).map_err(|errors| {
+                errors
+                    .into_iter()
+                    .map(|d| d.message)
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            })?;
+            if resolved.dimension != param.dimension {
+                let declared = if param.unit.is_empty() {
+                    "dimensionless".to_string()
+                } else {
+                    format!("{} ({})", describe(param.dimension), param.unit)
+                };
+                return Err(format!(
+                    "--set {}: '{}' is {declared} but '{unit}' is {}",
+                    over.text,
+                    param.name,
+                    describe(resolved.dimension)
+                ));
+            }
+            over.value * resolved.scale
+        }
+    };
+    if !si.is_finite() {
+        return Err(format!(
+            "--set {}: the value is not finite in SI",
+            over.text
+        ));
+    }
+    Ok((index, si))
+}
+
+/// Applies overrides in order (a later one for the same name wins).
+pub fn apply_overrides(model: &mut Model, overrides: &[Override]) -> Result<(), String> {
+    for over in overrides {
+        let (index, value) = override_value(model, over)?;
+        if let Some(param) = model.params.get_mut(index) {
+            param.value = value;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overrides_parse_with_and_without_units() {
+        let plain = parse_override("k=5").ok();
+        assert_eq!(
+            plain.as_ref().map(|o| (o.name.as_str(), o.value)),
+            Some(("k", 5.0))
+        );
+        assert_eq!(plain.and_then(|o| o.unit), None);
+        let spaced = parse_override("d=5 mm").ok();
+        assert_eq!(spaced.and_then(|o| o.unit).as_deref(), Some("mm"));
+        let glued = parse_override("m=10kg").ok();
+        assert_eq!(glued.as_ref().map(|o| o.value), Some(10.0));
+        assert_eq!(glued.and_then(|o| o.unit).as_deref(), Some("kg"));
+        let exp = parse_override("E=6.9e9 N/m^2").ok();
+        assert_eq!(exp.map(|o| o.value), Some(6.9e9));
+        assert!(parse_override("k").is_err());
+        assert!(parse_override("k=abc").is_err());
+        assert!(parse_override("k=5 Nm").is_err_and(|e| e.contains("N*m")));
+    }
+}

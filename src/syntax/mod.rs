@@ -1,0 +1,10 @@
+//! The syntax of `.vib` files: the AST ([`ast`]), the pest parser that builds
+//! it ([`parse`], the only user of pest) and a printer ([`print_file`]) whose
+//! output parses back to the same AST.
+
+pub mod ast;
+mod parser;
+mod printer;
+
+pub use parser::{MAX_AST_DEPTH, MAX_NESTING, parse, parse_unit};
+pub use printer::{print_expr, print_file, print_number, print_statement, print_unit};

@@ -1,0 +1,793 @@
+//! Source text → AST. The only module that uses pest. The source is first
+//! scanned (nesting depth, statement boundaries), then each statement is
+//! parsed on its own, so every statement's first syntax error is reported.
+
+use pest::Parser as _;
+use pest::iterators::Pair;
+
+use super::ast::*;
+use crate::diagnostics::Diagnostic;
+use crate::model::Span;
+
+/// Deepest nesting of `(`/`[` accepted before pest runs.
+pub const MAX_NESTING: usize = 200;
+/// Deepest AST accepted (a power chain `x^x^x^…` nests without parentheses).
+pub const MAX_AST_DEPTH: usize = 1000;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "../grammar/vib.pest"]
+struct VibParser;
+
+/// Words that start a statement.
+const STATEMENT_KEYWORDS: [&str; 9] = [
+    "model",
+    "param",
+    "let",
+    "coord",
+    "kinetic",
+    "potential",
+    "dissipation",
+    "force",
+    "init",
+];
+/// Keywords after which the next word is a name being declared, not a new
+/// statement (`let param = 1` is a reserved-word error, not two statements).
+const DECLARING_KEYWORDS: [&str; 4] = ["param", "let", "coord", "force"];
+
+fn is_ident_start(c: char) -> bool {
+    c.is_alphabetic() || c == '_'
+}
+
+fn is_ident_continue(c: char) -> bool {
+    c.is_alphanumeric() || c == '_'
+}
+
+/// Parses a whole file. Errors: one per statement that fails, in order.
+pub fn parse(source: &str) -> Result<File, Vec<Diagnostic>> {
+    let mut statements = Vec::new();
+    let mut errors = Vec::new();
+    for (start, end) in split_statements(source) {
+        let Some(chunk) = source.get(start..end) else {
+            continue;
+        };
+        if !has_content(chunk) {
+            continue;
+        }
+        if let Some(error) = check_nesting(chunk, start) {
+            errors.push(error);
+            continue;
+        }
+        match parse_statement(chunk, start, end == source.len()) {
+            Ok(statement) => statements.push(statement),
+            Err(error) => errors.push(error),
+        }
+    }
+    if errors.is_empty() {
+        Ok(File { statements })
+    } else {
+        Err(errors)
+    }
+}
+
+/// Parses a unit written on the command line (`mm`, `N*s/m`).
+pub fn parse_unit(text: &str) -> Result<Unit, String> {
+    if check_nesting(text, 0).is_some() {
+        return Err("the unit is nested too deeply".to_string());
+    }
+    let mut pairs = VibParser::parse(Rule::unit_only, text)
+        .map_err(|_| format!("'{}' is not a unit", text.trim()))?;
+    let pair = pairs
+        .find(|p| p.as_rule() == Rule::unit)
+        .ok_or_else(|| format!("'{}' is not a unit", text.trim()))?;
+    build_unit(pair, 0).map_err(|d| d.message)
+}
+
+/// True when the text holds anything but white space and comments.
+fn has_content(chunk: &str) -> bool {
+    let mut in_comment = false;
+    for c in chunk.chars() {
+        match c {
+            '\n' => in_comment = false,
+            _ if in_comment => {}
+            '#' => in_comment = true,
+            c if c.is_whitespace() || c == '\u{FEFF}' => {}
+            _ => return true,
+        }
+    }
+    false
+}
+
+/// Byte ranges of the statements: the text is cut before every statement
+/// keyword outside comments and strings (white space and comments between
+/// statements stay with the previous one).
+fn split_statements(source: &str) -> Vec<(usize, usize)> {
+    let mut cuts = vec![0];
+    let mut chars = source.char_indices().peekable();
+    let mut in_comment = false;
+    let mut in_string = false;
+    let mut after_declaring = false;
+    let mut previous: Option<char> = None;
+    while let Some((index, c)) = chars.next() {
+        if in_comment {
+            if c == '\n' {
+                in_comment = false;
+            }
+            previous = Some(c);
+            continue;
+        }
+        if in_string {
+            if c == '"' || c == '\n' {
+                in_string = false;
+            }
+            previous = Some(c);
+            continue;
+        }
+        match c {
+            '#' => in_comment = true,
+            '"' => {
+                in_string = true;
+                after_declaring = false;
+            }
+            c if is_ident_start(c) && !previous.is_some_and(is_ident_continue) => {
+                let mut end = index + c.len_utf8();
+                let mut last = c;
+                while let Some(&(i, next)) = chars.peek() {
+                    if !is_ident_continue(next) {
+                        break;
+                    }
+                    end = i + next.len_utf8();
+                    last = next;
+                    chars.next();
+                }
+                let word = source.get(index..end).unwrap_or("");
+                if STATEMENT_KEYWORDS.contains(&word) && !after_declaring && index > 0 {
+                    cuts.push(index);
+                }
+                after_declaring = DECLARING_KEYWORDS.contains(&word);
+                previous = Some(last);
+                continue;
+            }
+            c if c.is_whitespace() => {}
+            _ => after_declaring = false,
+        }
+        previous = Some(c);
+    }
+    let mut ranges = Vec::with_capacity(cuts.len());
+    for (i, &start) in cuts.iter().enumerate() {
+        let end = cuts.get(i + 1).copied().unwrap_or(source.len());
+        ranges.push((start, end));
+    }
+    ranges
+}
+
+/// Rejects nesting deeper than [`MAX_NESTING`] before pest recurses into it.
+fn check_nesting(chunk: &str, offset: usize) -> Option<Diagnostic> {
+    let mut depth = 0usize;
+    let mut in_comment = false;
+    let mut in_string = false;
+    for (index, c) in chunk.char_indices() {
+        if in_comment {
+            in_comment = c != '\n';
+            continue;
+        }
+        if in_string {
+            in_string = !(c == '"' || c == '\n');
+            continue;
+        }
+        match c {
+            '#' => in_comment = true,
+            '"' => in_string = true,
+            '(' | '[' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    let start = offset + index;
+                    return Some(
+                        Diagnostic::error(
+                            format!("parentheses nested more than {MAX_NESTING} deep"),
+                            Span {
+                                start,
+                                end: start + 1,
+                            },
+                        )
+                        .with_hint("split the expression with `let`"),
+                    );
+                }
+            }
+            ')' | ']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
+}
+
+fn parse_statement(chunk: &str, offset: usize, at_file_end: bool) -> Result<Statement, Diagnostic> {
+    let pairs = VibParser::parse(Rule::statement_only, chunk)
+        .map_err(|e| syntax_error(&e, chunk, offset, at_file_end))?;
+    for pair in pairs {
+        if pair.as_rule() != Rule::EOI {
+            return build_statement(pair, offset);
+        }
+    }
+    Err(Diagnostic::error(
+        "expected a statement",
+        Span {
+            start: offset,
+            end: offset,
+        },
+    ))
+}
+
+/// Words for pest's rule names in "expected …" messages.
+fn describe(rule: Rule) -> &'static str {
+    match rule {
+        Rule::ident => "a name",
+        Rule::number | Rule::signed_number | Rule::sign => "a number",
+        Rule::expr
+        | Rule::term
+        | Rule::factor
+        | Rule::power
+        | Rule::paren
+        | Rule::call
+        | Rule::primed
+        | Rule::neg
+        | Rule::quantity => "an expression",
+        Rule::add_op | Rule::mul_op => "an operator",
+        Rule::unit | Rule::unit_factor | Rule::unit_name | Rule::unit_one => "a unit",
+        Rule::unit_op => "'*' or '/'",
+        Rule::unit_power => "an integer power",
+        Rule::string | Rule::string_body => "a quoted title",
+        Rule::range => "'in [LO, HI]'",
+        Rule::init_item => "an initial value 'NAME = VALUE'",
+        Rule::EOI => "the end of the statement",
+        Rule::statement_only
+        | Rule::model_stmt
+        | Rule::param_stmt
+        | Rule::let_stmt
+        | Rule::coord_stmt
+        | Rule::kinetic_stmt
+        | Rule::potential_stmt
+        | Rule::dissipation_stmt
+        | Rule::force_stmt
+        | Rule::init_stmt => {
+            "a statement (model, param, let, coord, kinetic, potential, dissipation, force or init)"
+        }
+        _ => "something else",
+    }
+}
+
+fn join_alternatives(words: &[&str]) -> String {
+    match words {
+        [] => "something else".to_string(),
+        [one] => (*one).to_string(),
+        [init @ .., last] => format!("{} or {}", init.join(", "), last),
+    }
+}
+
+/// The token at `pos` for "found …": a word, a number, or one character.
+fn token_at(chunk: &str, pos: usize) -> Option<(usize, String)> {
+    let rest = chunk.get(pos..)?;
+    let first = rest.chars().next()?;
+    let len = if is_ident_continue(first) {
+        rest.char_indices()
+            .find(|&(_, c)| !is_ident_continue(c))
+            .map_or(rest.len(), |(i, _)| i)
+    } else {
+        first.len_utf8()
+    };
+    let text = rest.get(..len)?;
+    Some((len, text.to_string()))
+}
+
+fn syntax_error(
+    error: &pest::error::Error<Rule>,
+    chunk: &str,
+    offset: usize,
+    at_file_end: bool,
+) -> Diagnostic {
+    let pos = match error.location {
+        pest::error::InputLocation::Pos(p) => p,
+        pest::error::InputLocation::Span((s, _)) => s,
+    };
+    // Skip trailing white space/comments: an error at the end of the chunk
+    // belongs to the end of the statement's text.
+    let content_end = last_content_end(chunk);
+    let pos = pos.min(chunk.len());
+    let expected = match &error.variant {
+        pest::error::ErrorVariant::ParsingError { positives, .. } => {
+            let mut words: Vec<&str> = Vec::new();
+            for rule in positives {
+                let word = describe(*rule);
+                if !words.contains(&word) {
+                    words.push(word);
+                }
+            }
+            join_alternatives(&words)
+        }
+        pest::error::ErrorVariant::CustomError { message } => message.clone(),
+    };
+    let found = if pos >= content_end {
+        None
+    } else {
+        token_at(chunk, pos)
+    };
+    match found {
+        Some((len, text)) => {
+            let span = Span {
+                start: offset + pos,
+                end: offset + pos + len,
+            };
+            let mut diagnostic =
+                Diagnostic::error(format!("expected {expected}, found '{text}'"), span);
+            if text == "'" {
+                diagnostic = diagnostic.with_hint(
+                    "only first derivatives (x') can be written; vib derives the accelerations",
+                );
+            }
+            diagnostic
+        }
+        None => {
+            let at = offset + content_end;
+            let what = if at_file_end {
+                "the end of the file"
+            } else {
+                "the next statement"
+            };
+            Diagnostic::error(
+                format!("expected {expected}, found {what}"),
+                Span { start: at, end: at },
+            )
+        }
+    }
+}
+
+/// Byte offset just past the last character that is not white space or a comment.
+fn last_content_end(chunk: &str) -> usize {
+    let mut end = 0;
+    let mut in_comment = false;
+    let mut in_string = false;
+    for (index, c) in chunk.char_indices() {
+        if in_comment {
+            in_comment = c != '\n';
+            continue;
+        }
+        if in_string {
+            in_string = !(c == '"' || c == '\n');
+            end = index + c.len_utf8();
+            continue;
+        }
+        match c {
+            '#' => in_comment = true,
+            c if c.is_whitespace() || c == '\u{FEFF}' => {}
+            c => {
+                in_string = c == '"';
+                end = index + c.len_utf8();
+            }
+        }
+    }
+    end
+}
+
+fn span_of(pair: &Pair<Rule>, offset: usize) -> Span {
+    let span = pair.as_span();
+    Span {
+        start: offset + span.start(),
+        end: offset + span.end(),
+    }
+}
+
+fn join(a: Span, b: Span) -> Span {
+    Span {
+        start: a.start.min(b.start),
+        end: a.end.max(b.end),
+    }
+}
+
+fn internal(span: Span) -> Diagnostic {
+    Diagnostic::error("unexpected syntax (internal parser mismatch)", span)
+}
+
+/// The keyword tokens, which carry nothing for the AST.
+fn is_keyword(rule: Rule) -> bool {
+    matches!(
+        rule,
+        Rule::kw_model
+            | Rule::kw_param
+            | Rule::kw_let
+            | Rule::kw_coord
+            | Rule::kw_kinetic
+            | Rule::kw_potential
+            | Rule::kw_dissipation
+            | Rule::kw_force
+            | Rule::kw_init
+            | Rule::kw_in
+    )
+}
+
+fn build_name(pair: Pair<Rule>, offset: usize) -> Name {
+    Name {
+        text: pair.as_str().to_string(),
+        span: span_of(&pair, offset),
+    }
+}
+
+fn build_statement(pair: Pair<Rule>, offset: usize) -> Result<Statement, Diagnostic> {
+    let span = span_of(&pair, offset);
+    let rule = pair.as_rule();
+    let mut inner = pair.into_inner().filter(|p| !is_keyword(p.as_rule()));
+    let mut next = || inner.next().ok_or_else(|| internal(span));
+    let kind = match rule {
+        Rule::model_stmt => {
+            let string = next()?;
+            let title = string
+                .into_inner()
+                .next()
+                .map(|p| p.as_str().to_string())
+                .unwrap_or_default();
+            StatementKind::Model { title }
+        }
+        Rule::param_stmt => {
+            let name = build_name(next()?, offset);
+            let signed = next()?;
+            let number_span = span_of(&signed, offset);
+            let mut negative = false;
+            let mut number = None;
+            for part in signed.into_inner() {
+                match part.as_rule() {
+                    Rule::sign => negative = part.as_str() == "-",
+                    Rule::number => number = Some(build_number(part.as_str())),
+                    _ => {}
+                }
+            }
+            let number = number.ok_or_else(|| internal(number_span))?;
+            let unit = match inner.next() {
+                Some(unit) => Some(build_unit(unit, offset)?),
+                None => None,
+            };
+            StatementKind::Param {
+                name,
+                negative,
+                number,
+                number_span,
+                unit,
+            }
+        }
+        Rule::let_stmt => {
+            let name = build_name(next()?, offset);
+            let expr = build_expr(next()?, offset)?.0;
+            StatementKind::Let { name, expr }
+        }
+        Rule::coord_stmt => {
+            let name = build_name(next()?, offset);
+            let mut unit = None;
+            let mut range = None;
+            for part in inner {
+                match part.as_rule() {
+                    Rule::unit => unit = Some(build_unit(part, offset)?),
+                    Rule::range => {
+                        let range_span = span_of(&part, offset);
+                        let mut bounds = part.into_inner().filter(|p| !is_keyword(p.as_rule()));
+                        let lo = bounds.next().ok_or_else(|| internal(range_span))?;
+                        let hi = bounds.next().ok_or_else(|| internal(range_span))?;
+                        range = Some((build_quantity(lo, offset)?, build_quantity(hi, offset)?));
+                    }
+                    _ => return Err(internal(span_of(&part, offset))),
+                }
+            }
+            StatementKind::Coord { name, unit, range }
+        }
+        Rule::kinetic_stmt => StatementKind::Kinetic(build_expr(next()?, offset)?.0),
+        Rule::potential_stmt => StatementKind::Potential(build_expr(next()?, offset)?.0),
+        Rule::dissipation_stmt => StatementKind::Dissipation(build_expr(next()?, offset)?.0),
+        Rule::force_stmt => {
+            let coord = build_name(next()?, offset);
+            let expr = build_expr(next()?, offset)?.0;
+            StatementKind::Force { coord, expr }
+        }
+        Rule::init_stmt => {
+            let mut items = Vec::new();
+            for item in inner {
+                let item_span = span_of(&item, offset);
+                let mut parts = item.into_inner();
+                let target = parts.next().ok_or_else(|| internal(item_span))?;
+                let velocity = target.as_rule() == Rule::primed;
+                let name = if velocity {
+                    let ident = target
+                        .into_inner()
+                        .next()
+                        .ok_or_else(|| internal(item_span))?;
+                    build_name(ident, offset)
+                } else {
+                    build_name(target, offset)
+                };
+                let value =
+                    build_quantity(parts.next().ok_or_else(|| internal(item_span))?, offset)?;
+                items.push(InitItem {
+                    name,
+                    velocity,
+                    value,
+                });
+            }
+            StatementKind::Init(items)
+        }
+        _ => return Err(internal(span)),
+    };
+    Ok(Statement { kind, span })
+}
+
+fn build_quantity(pair: Pair<Rule>, offset: usize) -> Result<Quantity, Diagnostic> {
+    let span = span_of(&pair, offset);
+    let mut inner = pair.into_inner();
+    let expr = build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?.0;
+    let unit = match inner.next() {
+        Some(unit) => Some(build_unit(unit, offset)?),
+        None => None,
+    };
+    Ok(Quantity { expr, unit, span })
+}
+
+/// Exact decimal literal from its text (`49.2e-3` → digits 492, exponent -4).
+pub(crate) fn build_number(text: &str) -> NumberLit {
+    let (mantissa, exponent_text) = match text.find(['e', 'E']) {
+        Some(i) => (&text[..i], &text[i + 1..]),
+        None => (text, ""),
+    };
+    let (int_part, frac_part) = match mantissa.find('.') {
+        Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
+        None => (mantissa, ""),
+    };
+    let mut digits: String = int_part.chars().chain(frac_part.chars()).collect();
+    let trimmed = digits.trim_start_matches('0');
+    digits = if trimmed.is_empty() {
+        "0".to_string()
+    } else {
+        trimmed.to_string()
+    };
+    let written_exponent = parse_saturating(exponent_text);
+    let frac_len = i64::try_from(frac_part.len()).unwrap_or(i64::MAX);
+    let exponent = if digits == "0" {
+        0
+    } else {
+        written_exponent.saturating_sub(frac_len)
+    };
+    NumberLit { digits, exponent }
+}
+
+/// A signed decimal integer, saturated at the i64 range.
+fn parse_saturating(text: &str) -> i64 {
+    let (negative, digits) = match text.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, text.strip_prefix('+').unwrap_or(text)),
+    };
+    let mut value: i64 = 0;
+    for c in digits.chars() {
+        let Some(d) = c.to_digit(10) else { break };
+        value = value.saturating_mul(10).saturating_add(i64::from(d));
+    }
+    if negative { -value } else { value }
+}
+
+fn build_unit(pair: Pair<Rule>, offset: usize) -> Result<Unit, Diagnostic> {
+    let span = span_of(&pair, offset);
+    let mut factors = Vec::new();
+    let mut divide = false;
+    for part in pair.into_inner() {
+        match part.as_rule() {
+            Rule::unit_op => divide = part.as_str() == "/",
+            Rule::unit_factor => {
+                let factor_span = span_of(&part, offset);
+                let mut inner = part.into_inner();
+                let name_pair = inner.next().ok_or_else(|| internal(factor_span))?;
+                let name_span = span_of(&name_pair, offset);
+                let power = match inner.next() {
+                    Some(p) => p.as_str().parse::<i64>().map_err(|_| {
+                        Diagnostic::error("this power is too large", span_of(&p, offset))
+                    })?,
+                    None => 1,
+                };
+                factors.push(UnitFactor {
+                    name: name_pair.as_str().to_string(),
+                    power,
+                    divide,
+                    span: name_span,
+                });
+            }
+            _ => return Err(internal(span_of(&part, offset))),
+        }
+    }
+    Ok(Unit { factors, span })
+}
+
+fn too_deep(span: Span) -> Diagnostic {
+    Diagnostic::error(
+        format!("expression nested more than {MAX_AST_DEPTH} deep"),
+        span,
+    )
+    .with_hint("split the expression with `let`")
+}
+
+/// Builds an expression; returns it with its depth.
+fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnostic> {
+    let span = span_of(&pair, offset);
+    match pair.as_rule() {
+        Rule::expr => {
+            let mut inner = pair.into_inner();
+            let (first, mut depth) =
+                build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?;
+            let mut rest = Vec::new();
+            while let Some(op) = inner.next() {
+                let op = if op.as_str() == "-" {
+                    AddOp::Sub
+                } else {
+                    AddOp::Add
+                };
+                let (term, d) = build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?;
+                depth = depth.max(d);
+                rest.push((op, term));
+            }
+            if rest.is_empty() {
+                return Ok((first, depth));
+            }
+            checked_depth(
+                Expr {
+                    kind: ExprKind::Sum(Box::new(first), rest),
+                    span,
+                },
+                depth + 1,
+            )
+        }
+        Rule::term => {
+            let mut inner = pair.into_inner();
+            let (first, mut depth) =
+                build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?;
+            let mut rest = Vec::new();
+            while let Some(op) = inner.next() {
+                let op = if op.as_str() == "/" {
+                    MulOp::Div
+                } else {
+                    MulOp::Mul
+                };
+                let (factor, d) = build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?;
+                depth = depth.max(d);
+                rest.push((op, factor));
+            }
+            if rest.is_empty() {
+                return Ok((first, depth));
+            }
+            checked_depth(
+                Expr {
+                    kind: ExprKind::Product(Box::new(first), rest),
+                    span,
+                },
+                depth + 1,
+            )
+        }
+        Rule::factor => {
+            let mut negations = 0usize;
+            let mut power = None;
+            for part in pair.into_inner() {
+                match part.as_rule() {
+                    Rule::neg => negations += 1,
+                    _ => power = Some(build_expr(part, offset)?),
+                }
+            }
+            let (operand, depth) = power.ok_or_else(|| internal(span))?;
+            // Double negation folds away, so a run of minus signs stays shallow.
+            if negations % 2 == 1 {
+                checked_depth(
+                    Expr {
+                        kind: ExprKind::Neg(Box::new(operand)),
+                        span,
+                    },
+                    depth + 1,
+                )
+            } else {
+                Ok((operand, depth))
+            }
+        }
+        Rule::power => build_power(pair, offset),
+        Rule::paren => {
+            let inner = pair.into_inner().next().ok_or_else(|| internal(span))?;
+            let (mut expr, depth) = build_expr(inner, offset)?;
+            expr.span = span;
+            Ok((expr, depth))
+        }
+        Rule::call => {
+            let mut inner = pair.into_inner();
+            let name = build_name(inner.next().ok_or_else(|| internal(span))?, offset);
+            let (arg, depth) = build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?;
+            checked_depth(
+                Expr {
+                    kind: ExprKind::Call(name, Box::new(arg)),
+                    span,
+                },
+                depth + 1,
+            )
+        }
+        Rule::primed => {
+            let name = pair.as_str().trim_end_matches('\'').to_string();
+            Ok((
+                Expr {
+                    kind: ExprKind::Primed(name),
+                    span,
+                },
+                1,
+            ))
+        }
+        Rule::ident => Ok((
+            Expr {
+                kind: ExprKind::Ident(pair.as_str().to_string()),
+                span,
+            },
+            1,
+        )),
+        Rule::number => Ok((
+            Expr {
+                kind: ExprKind::Number(build_number(pair.as_str())),
+                span,
+            },
+            1,
+        )),
+        _ => Err(internal(span)),
+    }
+}
+
+fn checked_depth(expr: Expr, depth: usize) -> Result<(Expr, usize), Diagnostic> {
+    if depth > MAX_AST_DEPTH {
+        Err(too_deep(expr.span))
+    } else {
+        Ok((expr, depth))
+    }
+}
+
+/// `p0 ^ N1 p1 ^ N2 p2 …`, folded right to left without recursion.
+fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnostic> {
+    let span = span_of(&pair, offset);
+    // (negation count before the operand, where its signs start, operand, depth)
+    let mut operands: Vec<(usize, usize, Expr, usize)> = Vec::new();
+    let mut negations = 0usize;
+    let mut neg_start: Option<usize> = None;
+    for part in pair.into_inner() {
+        if part.as_rule() == Rule::neg {
+            negations += 1;
+            neg_start.get_or_insert(offset + part.as_span().start());
+            continue;
+        }
+        let (expr, depth) = build_expr(part, offset)?;
+        let start = neg_start.take().unwrap_or(expr.span.start);
+        operands.push((negations, start, expr, depth));
+        negations = 0;
+    }
+    let Some((last_negations, last_start, last_expr, last_depth)) = operands.pop() else {
+        return Err(internal(span));
+    };
+    let mut depth = last_depth + last_negations % 2;
+    let mut acc = negate(last_expr, last_negations, last_start);
+    while let Some((negs, start, base, base_depth)) = operands.pop() {
+        let pow_span = join(base.span, acc.span);
+        depth = depth.max(base_depth) + 1 + negs % 2;
+        let pow = Expr {
+            kind: ExprKind::Pow(Box::new(base), Box::new(acc)),
+            span: pow_span,
+        };
+        acc = negate(pow, negs, start);
+        if depth > MAX_AST_DEPTH {
+            return Err(too_deep(span));
+        }
+    }
+    Ok((acc, depth))
+}
+
+fn negate(expr: Expr, negations: usize, start: usize) -> Expr {
+    if negations % 2 == 1 {
+        let span = Span {
+            start: start.min(expr.span.start),
+            end: expr.span.end,
+        };
+        Expr {
+            kind: ExprKind::Neg(Box::new(expr)),
+            span,
+        }
+    } else {
+        expr
+    }
+}

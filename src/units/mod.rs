@@ -1,0 +1,438 @@
+//! Physical dimensions and the unit table of spec §1: SI exponent vectors,
+//! unit names with SI prefixes, conversion of written units to SI, and
+//! readable SI names (`N/m`, `J`) for diagnostics.
+
+use std::fmt;
+use std::ops::{Div, Mul};
+
+use crate::diagnostics::{Diagnostic, suggest};
+use crate::syntax::ast;
+
+/// A dimension as exponents of the SI base units metre, kilogram, second.
+/// Radians are dimensionless.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Dimension {
+    /// Exponent of the metre.
+    pub length: i32,
+    /// Exponent of the kilogram.
+    pub mass: i32,
+    /// Exponent of the second.
+    pub time: i32,
+}
+
+impl Dimension {
+    /// A pure number.
+    pub const NONE: Dimension = Dimension::new(0, 0, 0);
+    /// Metre.
+    pub const LENGTH: Dimension = Dimension::new(1, 0, 0);
+    /// Kilogram.
+    pub const MASS: Dimension = Dimension::new(0, 1, 0);
+    /// Second.
+    pub const TIME: Dimension = Dimension::new(0, 0, 1);
+    /// Joule, kg*m^2*s^-2.
+    pub const ENERGY: Dimension = Dimension::new(2, 1, -2);
+    /// Watt, kg*m^2*s^-3.
+    pub const POWER: Dimension = Dimension::new(2, 1, -3);
+    /// Newton, kg*m*s^-2.
+    pub const FORCE: Dimension = Dimension::new(1, 1, -2);
+
+    /// The dimension m^length * kg^mass * s^time.
+    pub const fn new(length: i32, mass: i32, time: i32) -> Dimension {
+        Dimension { length, mass, time }
+    }
+
+    /// True for a pure number.
+    pub fn is_dimensionless(self) -> bool {
+        self == Dimension::NONE
+    }
+
+    fn exponents(self) -> [i32; 3] {
+        [self.length, self.mass, self.time]
+    }
+
+    fn from_exponents(e: [i32; 3]) -> Dimension {
+        Dimension::new(e[0], e[1], e[2])
+    }
+
+    /// Product, `None` when an exponent overflows.
+    pub fn checked_mul(self, other: Dimension) -> Option<Dimension> {
+        Some(Dimension::new(
+            self.length.checked_add(other.length)?,
+            self.mass.checked_add(other.mass)?,
+            self.time.checked_add(other.time)?,
+        ))
+    }
+
+    /// Quotient, `None` when an exponent overflows.
+    pub fn checked_div(self, other: Dimension) -> Option<Dimension> {
+        Some(Dimension::new(
+            self.length.checked_sub(other.length)?,
+            self.mass.checked_sub(other.mass)?,
+            self.time.checked_sub(other.time)?,
+        ))
+    }
+
+    /// Integer power (saturating exponents).
+    pub fn powi(self, power: i32) -> Dimension {
+        Dimension::new(
+            self.length.saturating_mul(power),
+            self.mass.saturating_mul(power),
+            self.time.saturating_mul(power),
+        )
+    }
+
+    /// Rational power `num/den`: `None` unless every exponent times `num/den`
+    /// is a whole number that fits.
+    pub fn checked_pow_ratio(self, num: i64, den: i64) -> Option<Dimension> {
+        if den == 0 {
+            return None;
+        }
+        let mut out = [0i32; 3];
+        for (slot, e) in out.iter_mut().zip(self.exponents()) {
+            let scaled = i64::from(e).checked_mul(num)?;
+            if scaled % den != 0 {
+                return None;
+            }
+            *slot = i32::try_from(scaled / den).ok()?;
+        }
+        Some(Dimension::from_exponents(out))
+    }
+
+    /// Square root, `None` when an exponent is odd.
+    pub fn sqrt(self) -> Option<Dimension> {
+        self.checked_pow_ratio(1, 2)
+    }
+}
+
+impl Mul for Dimension {
+    type Output = Dimension;
+    /// Product (saturating exponents).
+    fn mul(self, other: Dimension) -> Dimension {
+        Dimension::new(
+            self.length.saturating_add(other.length),
+            self.mass.saturating_add(other.mass),
+            self.time.saturating_add(other.time),
+        )
+    }
+}
+
+impl Div for Dimension {
+    type Output = Dimension;
+    /// Quotient (saturating exponents).
+    fn div(self, other: Dimension) -> Dimension {
+        Dimension::new(
+            self.length.saturating_sub(other.length),
+            self.mass.saturating_sub(other.mass),
+            self.time.saturating_sub(other.time),
+        )
+    }
+}
+
+impl fmt::Display for Dimension {
+    /// `kg*m*s^-2`; `1` for a pure number.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut parts = Vec::new();
+        for (name, e) in [("kg", self.mass), ("m", self.length), ("s", self.time)] {
+            match e {
+                0 => {}
+                1 => parts.push(name.to_string()),
+                _ => parts.push(format!("{name}^{e}")),
+            }
+        }
+        if parts.is_empty() {
+            f.write_str("1")
+        } else {
+            f.write_str(&parts.join("*"))
+        }
+    }
+}
+
+/// Readable SI names, most specific first.
+const SI_NAMES: [(&str, Dimension); 17] = [
+    ("J", Dimension::ENERGY),
+    ("W", Dimension::POWER),
+    ("N", Dimension::FORCE),
+    ("Pa", Dimension::new(-1, 1, -2)),
+    ("m", Dimension::LENGTH),
+    ("kg", Dimension::MASS),
+    ("s", Dimension::TIME),
+    ("N/m", Dimension::new(0, 1, -2)),
+    ("N*s/m", Dimension::new(0, 1, -1)),
+    ("N*m*s", Dimension::new(2, 1, -1)),
+    ("kg*m^2", Dimension::new(2, 1, 0)),
+    ("m/s", Dimension::new(1, 0, -1)),
+    ("m/s^2", Dimension::new(1, 0, -2)),
+    ("1/s", Dimension::new(0, 0, -1)),
+    ("1/s^2", Dimension::new(0, 0, -2)),
+    ("m^2", Dimension::new(2, 0, 0)),
+    ("m^4", Dimension::new(4, 0, 0)),
+];
+
+/// The usual SI name of a dimension (`N/m`, `J`), if it has one.
+pub fn si_name(dimension: Dimension) -> Option<&'static str> {
+    SI_NAMES
+        .iter()
+        .find(|(_, d)| *d == dimension)
+        .map(|(name, _)| *name)
+}
+
+/// A dimension for messages: `N` or, when it has no name, `kg*m^3*s^-2`;
+/// `dimensionless` for a pure number.
+pub fn describe(dimension: Dimension) -> String {
+    if dimension.is_dimensionless() {
+        return "dimensionless".to_string();
+    }
+    match si_name(dimension) {
+        Some(name) => name.to_string(),
+        None => dimension.to_string(),
+    }
+}
+
+/// Like [`describe`], with the base-unit form added when a name was used
+/// (`N: kg*m*s^-2`).
+pub fn describe_long(dimension: Dimension) -> String {
+    match si_name(dimension) {
+        Some(name) if name != dimension.to_string() => format!("{name}: {dimension}"),
+        _ => describe(dimension),
+    }
+}
+
+/// One unit name: its dimension, its factor to SI, and whether it is an angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitInfo {
+    /// Dimension (angles are dimensionless).
+    pub dimension: Dimension,
+    /// Factor to SI (`mm` → 1e-3, `deg` → π/180).
+    pub scale: f64,
+    /// True for `rad`, `deg` and their prefixed forms.
+    pub angle: bool,
+}
+
+/// The base names of spec §1 with the prefixes that make sense for each.
+const BASE_UNITS: [(&str, Dimension, f64, bool, &str); 10] = [
+    ("m", Dimension::LENGTH, 1.0, false, "nuµmck"),
+    ("g", Dimension::MASS, 1e-3, false, "nuµmk"),
+    ("s", Dimension::TIME, 1.0, false, "nuµm"),
+    ("N", Dimension::FORCE, 1.0, false, "uµmkMG"),
+    ("J", Dimension::ENERGY, 1.0, false, "uµmkMG"),
+    ("W", Dimension::POWER, 1.0, false, "uµmkMG"),
+    ("Pa", Dimension::new(-1, 1, -2), 1.0, false, "kMG"),
+    ("Hz", Dimension::new(0, 0, -1), 1.0, false, "mkMG"),
+    ("rad", Dimension::NONE, 1.0, true, "uµm"),
+    (
+        "deg",
+        Dimension::NONE,
+        std::f64::consts::PI / 180.0,
+        true,
+        "",
+    ),
+];
+
+fn prefix_scale(prefix: char) -> Option<f64> {
+    Some(match prefix {
+        'n' => 1e-9,
+        'u' | 'µ' | 'μ' => 1e-6,
+        'm' => 1e-3,
+        'c' => 1e-2,
+        'k' => 1e3,
+        'M' => 1e6,
+        'G' => 1e9,
+        _ => return None,
+    })
+}
+
+/// Looks up one unit name (`mm`, `kN`, `GPa`, `deg`, `1`).
+pub fn lookup(name: &str) -> Option<UnitInfo> {
+    if name == "1" {
+        return Some(UnitInfo {
+            dimension: Dimension::NONE,
+            scale: 1.0,
+            angle: false,
+        });
+    }
+    for (base, dimension, scale, angle, prefixes) in BASE_UNITS {
+        if name == base {
+            return Some(UnitInfo {
+                dimension,
+                scale,
+                angle,
+            });
+        }
+        if let Some(prefix) = name.strip_suffix(base) {
+            let mut chars = prefix.chars();
+            if let (Some(p), None) = (chars.next(), chars.next()) {
+                let allowed = prefixes.contains(p) || (p == 'μ' && prefixes.contains('µ'));
+                if allowed && let Some(factor) = prefix_scale(p) {
+                    return Some(UnitInfo {
+                        dimension,
+                        scale: scale * factor,
+                        angle,
+                    });
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Every unit name the table knows, for did-you-mean.
+pub fn all_names() -> Vec<String> {
+    let mut names = Vec::new();
+    for (base, _, _, _, prefixes) in BASE_UNITS {
+        names.push(base.to_string());
+        for p in prefixes.chars() {
+            names.push(format!("{p}{base}"));
+        }
+    }
+    names
+}
+
+/// A suggestion for an unknown unit name: a product of known names
+/// (`Nm` → `N*m`), else the nearest known name.
+pub fn suggest_unit(name: &str) -> Option<String> {
+    let indices: Vec<usize> = name.char_indices().map(|(i, _)| i).skip(1).collect();
+    for i in indices {
+        let (left, right) = name.split_at(i);
+        if lookup(left).is_some() && lookup(right).is_some() {
+            return Some(format!("{left}*{right}"));
+        }
+    }
+    let names = all_names();
+    suggest(name, names.iter().map(String::as_str))
+}
+
+/// A written unit resolved to SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResolvedUnit {
+    /// Dimension.
+    pub dimension: Dimension,
+    /// Factor to SI.
+    pub scale: f64,
+    /// True when the unit is one angle unit (`rad`, `deg`), not a product.
+    pub angle: bool,
+}
+
+/// Resolves a parsed unit; errors are located at the offending name.
+pub fn resolve(unit: &ast::Unit) -> Result<ResolvedUnit, Vec<Diagnostic>> {
+    let mut dimension = Dimension::NONE;
+    let mut scale = 1.0f64;
+    let mut errors = Vec::new();
+    let single_angle = unit.factors.len() == 1;
+    let mut angle = false;
+    for factor in &unit.factors {
+        let Some(info) = lookup(&factor.name) else {
+            let mut diagnostic =
+                Diagnostic::error(format!("unknown unit '{}'", factor.name), factor.span);
+            if let Some(better) = suggest_unit(&factor.name) {
+                diagnostic = diagnostic.with_hint(format!("did you mean '{better}'?"));
+            }
+            errors.push(diagnostic);
+            continue;
+        };
+        let Some(power) = i32::try_from(factor.power).ok().filter(|p| p.abs() <= 12) else {
+            errors.push(Diagnostic::error(
+                "this unit's power is too large",
+                factor.span,
+            ));
+            continue;
+        };
+        let power = if factor.divide { -power } else { power };
+        angle = single_angle && info.angle && power == 1;
+        dimension = dimension * info.dimension.powi(power);
+        scale *= info.scale.powi(power);
+    }
+    if errors.is_empty() {
+        Ok(ResolvedUnit {
+            dimension,
+            scale,
+            angle,
+        })
+    } else {
+        Err(errors)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::syntax::parse_unit;
+
+    fn si(text: &str) -> (f64, Dimension) {
+        let unit = parse_unit(text).unwrap_or_else(|e| panic!("{text}: {e}"));
+        let resolved = resolve(&unit).unwrap_or_else(|e| panic!("{text}: {e:?}"));
+        (resolved.scale, resolved.dimension)
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs().max(1e-300)
+    }
+
+    #[test]
+    fn grams_and_lengths_convert_to_si() {
+        let (scale, dim) = si("g");
+        assert!(close(49.2 * scale, 0.0492));
+        assert_eq!(dim, Dimension::MASS);
+        let (scale, dim) = si("cm");
+        assert!(close(0.5 * scale, 0.005));
+        assert_eq!(dim, Dimension::LENGTH);
+        assert!(close(si("mm").0 * 10.0, 0.01));
+        assert!(close(si("km").0, 1000.0));
+        assert!(close(si("µm").0, 1e-6));
+        assert!(close(si("mg").0, 1e-6));
+    }
+
+    #[test]
+    fn derived_units_have_their_dimensions() {
+        assert_eq!(si("N/m").1, Dimension::new(0, 1, -2));
+        assert_eq!(si("N*s/m").1, Dimension::new(0, 1, -1));
+        assert_eq!(si("kg*m^2").1, Dimension::new(2, 1, 0));
+        assert_eq!(si("m/s^2").1, Dimension::new(1, 0, -2));
+        assert_eq!(si("1/s").1, Dimension::new(0, 0, -1));
+        assert_eq!(si("m^4").1, Dimension::new(4, 0, 0));
+        let (scale, dim) = si("GPa");
+        assert!(close(80.0 * scale, 80e9));
+        assert_eq!(dim, Dimension::new(-1, 1, -2));
+        let (scale, dim) = si("Hz");
+        assert!(close(20.0 * scale, 20.0));
+        assert_eq!(dim, Dimension::new(0, 0, -1));
+        assert!(close(si("kN").0, 1e3));
+        assert!(close(si("MPa").0, 1e6));
+        assert!(close(si("kHz").0, 1e3));
+        assert!(close(si("ms").0, 1e-3));
+    }
+
+    #[test]
+    fn degrees_are_dimensionless_radians() {
+        let (scale, dim) = si("deg");
+        assert!(close(30.0 * scale, std::f64::consts::PI / 6.0));
+        assert!(dim.is_dimensionless());
+        assert!(si("rad").1.is_dimensionless());
+    }
+
+    #[test]
+    fn nonsense_units_are_rejected_with_a_product_suggestion() {
+        assert_eq!(lookup("Nm"), None);
+        assert_eq!(suggest_unit("Nm").as_deref(), Some("N*m"));
+        assert_eq!(lookup("kdeg"), None);
+        assert_eq!(lookup("Ms"), None);
+        assert_eq!(suggest_unit("Kg").as_deref(), Some("kg"));
+    }
+
+    #[test]
+    fn display_and_names() {
+        assert_eq!(Dimension::FORCE.to_string(), "kg*m*s^-2");
+        assert_eq!(Dimension::NONE.to_string(), "1");
+        assert_eq!(describe(Dimension::new(0, 1, -2)), "N/m");
+        assert_eq!(describe_long(Dimension::FORCE), "N: kg*m*s^-2");
+        assert_eq!(Dimension::ENERGY / Dimension::LENGTH, Dimension::FORCE);
+        assert_eq!(
+            Dimension::new(2, 0, -4).sqrt(),
+            Some(Dimension::new(1, 0, -2))
+        );
+        assert_eq!(Dimension::LENGTH.sqrt(), None);
+        assert_eq!(
+            Dimension::new(3, 0, 0).checked_pow_ratio(2, 3),
+            Some(Dimension::new(2, 0, 0))
+        );
+    }
+}
