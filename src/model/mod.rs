@@ -36,8 +36,13 @@ pub fn check_source(source: &str, overrides: &[Override]) -> Result<Model, Vec<D
 }
 
 /// Like [`check_source`], with model and usage errors kept apart.
+/// Runs on a thread with a large stack ([`crate::syntax::with_large_stack`]).
 pub fn check_source_detailed(source: &str, overrides: &[Override]) -> Result<Model, CheckError> {
-    let file = crate::syntax::parse(source).map_err(CheckError::Model)?;
+    crate::syntax::with_large_stack(|| check_here(source, overrides))
+}
+
+fn check_here(source: &str, overrides: &[Override]) -> Result<Model, CheckError> {
+    let file = crate::syntax::parse_here(source).map_err(CheckError::Model)?;
     let (mut model, deferred) = checker::check_file(source, &file).map_err(CheckError::Model)?;
     apply_overrides(&mut model, overrides).map_err(CheckError::Usage)?;
     checker::finalize(&mut model, &deferred).map_err(CheckError::Model)?;

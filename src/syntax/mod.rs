@@ -6,5 +6,6 @@ pub mod ast;
 mod parser;
 mod printer;
 
-pub use parser::{MAX_AST_DEPTH, MAX_NESTING, parse, parse_unit};
+pub(crate) use parser::parse_here;
+pub use parser::{LARGE_STACK, MAX_AST_DEPTH, MAX_NESTING, parse, parse_unit, with_large_stack};
 pub use printer::{print_expr, print_file, print_number, print_statement, print_unit};

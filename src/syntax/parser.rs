@@ -42,8 +42,47 @@ fn is_ident_continue(c: char) -> bool {
     c.is_alphanumeric() || c == '_'
 }
 
+/// Stack for parsing and checking: pest and the AST walkers recurse once per
+/// nesting level, and an unoptimised build needs tens of kilobytes a level.
+pub const LARGE_STACK: usize = 256 << 20;
+
+/// Runs `task` on a thread with a [`LARGE_STACK`] (falling back to the
+/// current thread if one cannot be started). Recursion over user input is
+/// bounded by the nesting limits; this makes the bound safe in debug builds
+/// and on small caller stacks.
+pub fn with_large_stack<T: Send>(task: impl FnOnce() -> T + Send) -> T {
+    let cell = std::sync::Mutex::new(Some(task));
+    let result = std::thread::scope(|scope| {
+        let spawned = std::thread::Builder::new()
+            .name("vib-front-end".into())
+            .stack_size(LARGE_STACK)
+            .spawn_scoped(scope, || {
+                let task = cell.lock().ok().and_then(|mut guard| guard.take());
+                task.map(|f| f())
+            });
+        match spawned.map(|handle| handle.join()) {
+            Ok(Ok(result)) => result,
+            Ok(Err(panic)) => std::panic::resume_unwind(panic),
+            Err(_) => None,
+        }
+    });
+    match result {
+        Some(result) => result,
+        // The thread could not start: run here.
+        None => match cell.into_inner() {
+            Ok(Some(task)) => task(),
+            _ => std::process::abort(),
+        },
+    }
+}
+
 /// Parses a whole file. Errors: one per statement that fails, in order.
 pub fn parse(source: &str) -> Result<File, Vec<Diagnostic>> {
+    with_large_stack(|| parse_here(source))
+}
+
+/// [`parse`] on the current thread's stack.
+pub(crate) fn parse_here(source: &str) -> Result<File, Vec<Diagnostic>> {
     let mut statements = Vec::new();
     let mut errors = Vec::new();
     for (start, end) in split_statements(source) {
@@ -233,12 +272,13 @@ fn describe(rule: Rule) -> &'static str {
         | Rule::quantity => "an expression",
         Rule::add_op | Rule::mul_op => "an operator",
         Rule::unit | Rule::unit_factor | Rule::unit_name | Rule::unit_one => "a unit",
-        Rule::unit_op => "'*' or '/'",
+        Rule::unit_op => "a unit",
         Rule::unit_power => "an integer power",
         Rule::string | Rule::string_body => "a quoted title",
         Rule::range => "'in [LO, HI]'",
         Rule::init_item => "an initial value 'NAME = VALUE'",
         Rule::EOI => "the end of the statement",
+        Rule::kw_in => "'in [LO, HI]'",
         Rule::statement_only
         | Rule::model_stmt
         | Rule::param_stmt
@@ -316,14 +356,12 @@ fn syntax_error(
                 start: offset + pos,
                 end: offset + pos + len,
             };
-            let mut diagnostic =
+            let diagnostic =
                 Diagnostic::error(format!("expected {expected}, found '{text}'"), span);
-            if text == "'" {
-                diagnostic = diagnostic.with_hint(
-                    "only first derivatives (x') can be written; vib derives the accelerations",
-                );
+            match found_hint(chunk, &text) {
+                Some(hint) => diagnostic.with_hint(hint),
+                None => diagnostic,
             }
-            diagnostic
         }
         None => {
             let at = offset + content_end;
@@ -332,12 +370,40 @@ fn syntax_error(
             } else {
                 "the next statement"
             };
-            Diagnostic::error(
+            let diagnostic = Diagnostic::error(
                 format!("expected {expected}, found {what}"),
                 Span { start: at, end: at },
-            )
+            );
+            if chunk.matches('(').count() > chunk.matches(')').count() {
+                diagnostic.with_hint("a '(' in this statement is not closed")
+            } else {
+                diagnostic
+            }
         }
     }
+}
+
+/// A hint for a syntax error that found `text`.
+fn found_hint(chunk: &str, text: &str) -> Option<String> {
+    if text == "'" {
+        return Some(
+            "only first derivatives (x') can be written; vib derives the accelerations".into(),
+        );
+    }
+    if text == "\"" {
+        return Some("the title needs a closing '\"' on the same line".into());
+    }
+    let statement = chunk.trim_start();
+    if statement.starts_with("param") && matches!(text, "*" | "/" | "+" | "-" | "^" | "(") {
+        return Some("a param is a literal number; write a derived value with `let`".into());
+    }
+    if text.chars().next().is_some_and(is_ident_start) {
+        if let Some(keyword) = crate::diagnostics::suggest(text, STATEMENT_KEYWORDS) {
+            return Some(format!("did you mean '{keyword}'?"));
+        }
+        return Some("juxtaposition is not multiplication: write '*'".into());
+    }
+    None
 }
 
 /// Byte offset just past the last character that is not white space or a comment.
@@ -367,11 +433,19 @@ fn last_content_end(chunk: &str) -> usize {
     end
 }
 
+/// The pair's span without the white space and comments pest lets trail.
 fn span_of(pair: &Pair<Rule>, offset: usize) -> Span {
     let span = pair.as_span();
+    let text = pair.as_str();
+    let last = text.chars().next_back();
+    let end = if last.is_some_and(|c| c.is_whitespace() || c == '\u{FEFF}') || text.contains('#') {
+        span.start() + last_content_end(text)
+    } else {
+        span.end()
+    };
     Span {
         start: offset + span.start(),
-        end: offset + span.end(),
+        end: offset + end,
     }
 }
 
