@@ -240,7 +240,7 @@ fn check_nesting(chunk: &str, offset: usize) -> Option<Diagnostic> {
 }
 
 fn parse_statement(chunk: &str, offset: usize, at_file_end: bool) -> Result<Statement, Diagnostic> {
-    let pairs = VibParser::parse(Rule::statement_only, chunk)
+    let pairs = VibParser::parse(statement_rule(chunk), chunk)
         .map_err(|e| syntax_error(&e, chunk, offset, at_file_end))?;
     for pair in pairs {
         if pair.as_rule() != Rule::EOI {
@@ -254,6 +254,27 @@ fn parse_statement(chunk: &str, offset: usize, at_file_end: bool) -> Result<Stat
             end: offset,
         },
     ))
+}
+
+/// The rule for a chunk, chosen by its first word.
+fn statement_rule(chunk: &str) -> Rule {
+    let text = chunk.trim_start_matches(|c: char| c.is_whitespace() || c == '\u{FEFF}');
+    let word_end = text
+        .char_indices()
+        .find(|&(_, c)| !is_ident_continue(c))
+        .map_or(text.len(), |(i, _)| i);
+    match text.get(..word_end).unwrap_or("") {
+        "model" => Rule::model_only,
+        "param" => Rule::param_only,
+        "let" => Rule::let_only,
+        "coord" => Rule::coord_only,
+        "kinetic" => Rule::kinetic_only,
+        "potential" => Rule::potential_only,
+        "dissipation" => Rule::dissipation_only,
+        "force" => Rule::force_only,
+        "init" => Rule::init_only,
+        _ => Rule::statement_only,
+    }
 }
 
 /// Words for pest's rule names in "expected …" messages.
@@ -280,6 +301,15 @@ fn describe(rule: Rule) -> &'static str {
         Rule::EOI => "the end of the statement",
         Rule::kw_in => "'in [LO, HI]'",
         Rule::statement_only
+        | Rule::model_only
+        | Rule::param_only
+        | Rule::let_only
+        | Rule::coord_only
+        | Rule::kinetic_only
+        | Rule::potential_only
+        | Rule::dissipation_only
+        | Rule::force_only
+        | Rule::init_only
         | Rule::model_stmt
         | Rule::param_stmt
         | Rule::let_stmt
