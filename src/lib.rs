@@ -14,8 +14,13 @@
 
 #![warn(missing_docs)]
 
+pub mod analysis;
 pub mod cli;
 pub mod diagnostics;
+pub mod mechanics;
 pub mod model;
+pub mod numeric;
+pub mod report;
+pub mod symbolic;
 pub mod syntax;
 pub mod units;

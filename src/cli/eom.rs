@@ -1,8 +1,46 @@
-//! `vib eom` (spec §4): to be filled in by the stage that owns it.
+//! `vib eom` (spec §4): the equations of motion in text, LaTeX or JSON, and
+//! with `--steps` the derivation (and the energy method for one
+//! conservative coordinate).
 
-use super::{CliError, CommandOutput, EomArgs, ModelInput, not_implemented};
+use super::{CliError, CommandOutput, EomArgs, EomFormat, ModelInput};
+use crate::mechanics::derive;
+use crate::report::text;
+use crate::symbolic::Syntax;
 
 /// Runs `vib eom` on a checked model.
-pub fn run_eom(_input: &ModelInput, _args: &EomArgs) -> Result<CommandOutput, CliError> {
-    Err(not_implemented("eom"))
+pub fn run_eom(input: &ModelInput, args: &EomArgs) -> Result<CommandOutput, CliError> {
+    let model = &input.model;
+    let steps = args.steps;
+    let format = args.format;
+    let result = crate::syntax::with_large_stack(move || -> Result<String, String> {
+        let mut derived = derive(model).map_err(|e| e.to_string())?;
+        Ok(match format {
+            EomFormat::Json => {
+                let mut value = text::equations_json(model, &mut derived);
+                if steps && let Some(object) = value.as_object_mut() {
+                    object.insert(
+                        "steps".to_string(),
+                        serde_json::Value::String(text::steps(model, &mut derived, Syntax::Text)),
+                    );
+                }
+                let s = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
+                format!("{s}\n")
+            }
+            EomFormat::Text | EomFormat::Latex => {
+                let syntax = if format == EomFormat::Latex {
+                    Syntax::Latex
+                } else {
+                    Syntax::Text
+                };
+                if steps {
+                    text::steps(model, &mut derived, syntax)
+                } else {
+                    text::equations(&derived, syntax)
+                }
+            }
+        })
+    });
+    result
+        .map(CommandOutput::text)
+        .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))
 }

@@ -1,0 +1,257 @@
+//! From a checked [`Model`] to symbolic energies and equations: parameters
+//! and constant lets become constant symbols (printed by name), coordinate-
+//! dependent lets are substituted, `y'` of such a let is its time derivative,
+//! and Lagrange's equations are formed and simplified.
+
+use super::lagrange::{Derivation, Energies, MassMatrixForm, lagrange_equations, mass_matrix_form};
+use super::linearize::{Linearization, linearize};
+use crate::model::{BinOp, Expr, ExprKind, Func, Model};
+use crate::symbolic::{Fun, Id, Num, Store, SymId};
+
+/// Expressions deeper than this are refused (the checker already bounds
+/// nesting; lets can stack further).
+pub const MAX_DEPTH: usize = 2_000;
+
+/// Why a model could not be turned into equations.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct MechanicsError {
+    /// What went wrong, in words.
+    pub message: String,
+}
+
+/// The symbolic form of a model.
+#[derive(Debug, Clone)]
+pub struct Derived {
+    /// The expression store holding everything below.
+    pub store: Store,
+    /// `[q, q', q'']` per coordinate.
+    pub coordinates: Vec<[SymId; 3]>,
+    /// Symbol of each parameter.
+    pub params: Vec<SymId>,
+    /// Symbol of each constant let (None for coordinate-dependent ones).
+    pub lets: Vec<Option<SymId>>,
+    /// T, V, D and the forces, simplified.
+    pub energies: Energies,
+    /// Lagrange's equation of each coordinate, with the intermediate steps.
+    pub derivations: Vec<Derivation>,
+    /// The equations in their printed, collected form (each `= 0`).
+    pub equations: Vec<Id>,
+    /// M(q) q'' = f(q, q', t).
+    pub mass_form: MassMatrixForm,
+}
+
+struct Converter<'m> {
+    model: &'m Model,
+    params: Vec<SymId>,
+    lets: Vec<Option<SymId>>,
+    let_values: Vec<Option<Id>>,
+    coordinates: Vec<[SymId; 3]>,
+}
+
+fn function(f: Func) -> Option<Fun> {
+    Some(match f {
+        Func::Sin => Fun::Sin,
+        Func::Cos => Fun::Cos,
+        Func::Tan => Fun::Tan,
+        Func::Asin => Fun::Asin,
+        Func::Acos => Fun::Acos,
+        Func::Atan => Fun::Atan,
+        Func::Sinh => Fun::Sinh,
+        Func::Cosh => Fun::Cosh,
+        Func::Tanh => Fun::Tanh,
+        Func::Exp => Fun::Exp,
+        Func::Ln => Fun::Ln,
+        Func::Abs => Fun::Abs,
+        Func::Sign => Fun::Sign,
+        Func::Sqrt => return None,
+    })
+}
+
+impl Converter<'_> {
+    fn convert(&mut self, s: &mut Store, e: &Expr, depth: usize) -> Result<Id, MechanicsError> {
+        if depth > MAX_DEPTH {
+            return Err(MechanicsError {
+                message: format!("an expression is nested more than {MAX_DEPTH} levels deep"),
+            });
+        }
+        let d = depth + 1;
+        Ok(match &e.kind {
+            ExprKind::Number(n) => match n.exact {
+                Some((p, q)) => s.rational(p, q),
+                None => s.num(Num::Float(n.value)),
+            },
+            ExprKind::Param(i) => s.sym(self.param(*i)?),
+            ExprKind::Let(i) => self.let_value(s, *i, d)?,
+            ExprKind::LetRate(i) => {
+                let v = self.let_value(s, *i, d)?;
+                s.time_derivative(v)
+            }
+            ExprKind::Coord(i) => s.sym(self.coordinate(*i)?[0]),
+            ExprKind::Velocity(i) => s.sym(self.coordinate(*i)?[1]),
+            ExprKind::Time => {
+                let t = s.time();
+                s.sym(t)
+            }
+            ExprKind::Pi => s.pi(),
+            ExprKind::Neg(a) => {
+                let a = self.convert(s, a, d)?;
+                s.neg(a)
+            }
+            ExprKind::Binary(op, a, b) => {
+                let a = self.convert(s, a, d)?;
+                let b = self.convert(s, b, d)?;
+                match op {
+                    BinOp::Add => s.add2(a, b),
+                    BinOp::Sub => s.sub(a, b),
+                    BinOp::Mul => s.mul2(a, b),
+                    BinOp::Div => s.div(a, b),
+                    BinOp::Pow => s.pow(a, b),
+                }
+            }
+            ExprKind::Call(f, a) => {
+                let a = self.convert(s, a, d)?;
+                match function(*f) {
+                    Some(f) => s.call(f, a),
+                    None => s.sqrt(a),
+                }
+            }
+        })
+    }
+
+    fn param(&self, i: usize) -> Result<SymId, MechanicsError> {
+        self.params
+            .get(i)
+            .copied()
+            .ok_or_else(|| internal("parameter index"))
+    }
+
+    fn coordinate(&self, i: usize) -> Result<[SymId; 3], MechanicsError> {
+        self.coordinates
+            .get(i)
+            .copied()
+            .ok_or_else(|| internal("coordinate index"))
+    }
+
+    fn let_value(&mut self, s: &mut Store, i: usize, depth: usize) -> Result<Id, MechanicsError> {
+        if let Some(Some(sym)) = self.lets.get(i) {
+            return Ok(s.sym(*sym));
+        }
+        if let Some(Some(v)) = self.let_values.get(i) {
+            return Ok(*v);
+        }
+        let model = self.model;
+        let definition = model.lets.get(i).ok_or_else(|| internal("let index"))?;
+        let v = self.convert(s, &definition.expr, depth)?;
+        if let Some(slot) = self.let_values.get_mut(i) {
+            *slot = Some(v);
+        }
+        Ok(v)
+    }
+}
+
+fn internal(what: &str) -> MechanicsError {
+    MechanicsError {
+        message: format!("internal error: bad {what}"),
+    }
+}
+
+/// Builds the symbolic energies of a model and derives its equations of motion.
+pub fn derive(model: &Model) -> Result<Derived, MechanicsError> {
+    let mut s = Store::new();
+    let params: Vec<SymId> = model
+        .params
+        .iter()
+        .map(|p| s.constant(&p.name, p.value))
+        .collect();
+    let mut lets = Vec::with_capacity(model.lets.len());
+    for l in &model.lets {
+        if l.constant {
+            let value = l.value.ok_or_else(|| MechanicsError {
+                message: format!("the constant '{}' has no finite value", l.name),
+            })?;
+            lets.push(Some(s.constant(&l.name, value)));
+        } else {
+            lets.push(None);
+        }
+    }
+    let coordinates: Vec<[SymId; 3]> = model.coords.iter().map(|c| s.coordinate(&c.name)).collect();
+    let mut conv = Converter {
+        model,
+        params: params.clone(),
+        lets: lets.clone(),
+        let_values: vec![None; model.lets.len()],
+        coordinates: coordinates.clone(),
+    };
+    let mut sum_of = |s: &mut Store, terms: &[crate::model::Term]| -> Result<Id, MechanicsError> {
+        let ids = terms
+            .iter()
+            .map(|t| conv.convert(s, &t.expr, 0))
+            .collect::<Result<Vec<_>, _>>()?;
+        let total = s.add(&ids);
+        Ok(s.simplify(total))
+    };
+    let kinetic = sum_of(&mut s, &model.kinetic)?;
+    let potential = sum_of(&mut s, &model.potential)?;
+    let dissipation = sum_of(&mut s, &model.dissipation)?;
+    let mut forces = vec![s.zero(); coordinates.len()];
+    for f in &model.forces {
+        let e = conv.convert(&mut s, &f.expr, 0)?;
+        let slot = forces
+            .get_mut(f.coord)
+            .ok_or_else(|| internal("force coordinate"))?;
+        let sum = s.add2(*slot, e);
+        *slot = sum;
+    }
+    let forces: Vec<Id> = forces.into_iter().map(|f| s.simplify(f)).collect();
+    let energies = Energies {
+        kinetic,
+        potential,
+        dissipation,
+        forces,
+    };
+    let derivations = lagrange_equations(&mut s, &energies);
+    let raw: Vec<Id> = derivations.iter().map(|d| d.equation).collect();
+    let equations = raw.iter().map(|&e| s.collect_motion(e)).collect();
+    let mass_form = mass_matrix_form(&mut s, &raw);
+    Ok(Derived {
+        store: s,
+        coordinates,
+        params,
+        lets,
+        energies,
+        derivations,
+        equations,
+        mass_form,
+    })
+}
+
+impl Derived {
+    /// The equations as printed text, `LHS = 0`.
+    pub fn equation_texts(&self) -> Vec<String> {
+        self.equations
+            .iter()
+            .map(|&e| format!("{} = 0", self.store.text(e)))
+            .collect()
+    }
+
+    /// The equations in LaTeX.
+    pub fn equation_latex(&self) -> Vec<String> {
+        self.equations
+            .iter()
+            .map(|&e| format!("{} = 0", self.store.latex(e)))
+            .collect()
+    }
+
+    /// The symbolic equilibrium conditions and linearised matrices.
+    pub fn linearize(&mut self) -> Linearization {
+        let energies = self.energies.clone();
+        linearize(&mut self.store, &energies)
+    }
+
+    /// A readable form of an energy for reports (collected like the equations).
+    pub fn energy_text(&mut self, e: Id) -> String {
+        let c = self.store.collect_motion(e);
+        self.store.text(c)
+    }
+}

@@ -1,0 +1,11 @@
+//! Mechanics: from a checked model to Lagrange's equations, the mass-matrix
+//! form M(q) q'' = f(q, q', t), the equilibrium conditions and the
+//! linearised matrices, and the compiled system the integrators run.
+
+pub mod derive;
+pub mod lagrange;
+pub mod linearize;
+pub mod system;
+
+pub use derive::{Derived, MechanicsError, derive};
+pub use system::CompiledSystem;

@@ -1,0 +1,372 @@
+//! The compiled system: M(q), f(q, q', t), T and V as instruction tapes,
+//! ready for any integrator. State layout `[q_0..q_{n-1}, q_0'..q_{n-1}']`.
+//!
+//! ```
+//! use vib::mechanics::{derive, CompiledSystem};
+//! use vib::numeric::OdeSystem;
+//! let source = "param m = 2 kg\nparam k = 8 N/m\ncoord x m\n\
+//!               kinetic 1/2*m*x'^2\npotential 1/2*k*x^2\ninit x = 0.1\n";
+//! let model = vib::model::check_source(source, &[]).expect("valid");
+//! let derived = derive(&model).expect("derivable");
+//! let mut system = CompiledSystem::new(&derived, &model).expect("compiles");
+//! let state = system.initial_state();
+//! let mut rate = vec![0.0; system.dim()];
+//! system.rhs(0.0, &state, &mut rate).expect("finite");
+//! assert_eq!(rate, vec![0.0, -0.4]); // x' = 0, x'' = -k x / m
+//! let (kinetic, potential) = system.energy(0.0, &state);
+//! assert!((potential - 0.04).abs() < 1e-15 && kinetic == 0.0);
+//! ```
+
+use super::derive::{Derived, MechanicsError};
+use crate::model::Model;
+use crate::numeric::{MechanicalSystem, NumericError, OdeSystem};
+use crate::symbolic::{Fun, SymId, Tape};
+
+/// A model compiled for numeric integration.
+#[derive(Debug, Clone)]
+pub struct CompiledSystem {
+    n: usize,
+    mass: Tape,
+    force: Tape,
+    energy: Tape,
+    friction: Vec<bool>,
+    inputs: Vec<f64>,
+    mass_scratch: Vec<f64>,
+    force_scratch: Vec<f64>,
+    energy_scratch: Vec<f64>,
+    mass_values: Vec<f64>,
+    force_values: Vec<f64>,
+    factor: Vec<f64>,
+    names: Vec<String>,
+    initial: Vec<f64>,
+}
+
+fn compile_error(e: crate::symbolic::UnboundSymbol) -> MechanicsError {
+    MechanicsError {
+        message: format!("cannot evaluate '{}' numerically", e.0),
+    }
+}
+
+impl CompiledSystem {
+    /// Compiles the mass-matrix form, the forces (with each `sign(q_i')`
+    /// made an input, for the friction driver) and the energies.
+    pub fn new(derived: &Derived, model: &Model) -> Result<CompiledSystem, MechanicsError> {
+        let mut store = derived.store.clone();
+        let n = derived.coordinates.len();
+        let t = store.time();
+        let mut inputs: Vec<SymId> = derived.coordinates.iter().map(|c| c[0]).collect();
+        inputs.extend(derived.coordinates.iter().map(|c| c[1]));
+        inputs.push(t);
+        let mut forces = derived.mass_form.rhs.clone();
+        let mut friction = vec![false; n];
+        for (i, c) in derived.coordinates.iter().enumerate() {
+            let sigma = store.constant(&format!("sign({}')", model.coords[i].name), 0.0);
+            inputs.push(sigma);
+            let v = store.sym(c[1]);
+            let sign = store.call(Fun::Sign, v);
+            let sigma_node = store.sym(sigma);
+            for f in forces.iter_mut() {
+                let replaced = store.replace(*f, sign, sigma_node);
+                if replaced != *f {
+                    friction[i] = true;
+                    *f = replaced;
+                }
+            }
+        }
+        let mass =
+            Tape::compile(&store, &derived.mass_form.mass, &inputs).map_err(compile_error)?;
+        let force = Tape::compile(&store, &forces, &inputs).map_err(compile_error)?;
+        let energies = [derived.energies.kinetic, derived.energies.potential];
+        let energy = Tape::compile(&store, &energies, &inputs).map_err(compile_error)?;
+        let mut initial = vec![0.0; 2 * n];
+        if let Some(init) = &model.init {
+            for (i, v) in init.iter().enumerate().take(n) {
+                initial[i] = v.position;
+                initial[n + i] = v.velocity;
+            }
+        }
+        Ok(CompiledSystem {
+            n,
+            mass_scratch: mass.scratch(),
+            force_scratch: force.scratch(),
+            energy_scratch: energy.scratch(),
+            mass,
+            force,
+            energy,
+            friction,
+            inputs: vec![0.0; 3 * n + 1],
+            mass_values: vec![0.0; n * n],
+            force_values: vec![0.0; n],
+            factor: vec![0.0; n * n],
+            names: model.coords.iter().map(|c| c.name.clone()).collect(),
+            initial,
+        })
+    }
+
+    /// The initial state from `init` (zeros where not given).
+    pub fn initial_state(&self) -> Vec<f64> {
+        self.initial.clone()
+    }
+
+    /// The names of the state's entries: `x`, …, `x'`, ….
+    pub fn state_names(&self) -> Vec<String> {
+        let mut names = self.names.clone();
+        names.extend(self.names.iter().map(|n| format!("{n}'")));
+        names
+    }
+
+    /// Number of coordinates.
+    pub fn coordinates(&self) -> usize {
+        self.n
+    }
+
+    /// True when some force holds `sign(q')` (Coulomb friction).
+    pub fn has_friction(&self) -> bool {
+        self.friction.iter().any(|&f| f)
+    }
+
+    fn load(&mut self, t: f64, q: &[f64], v: &[f64], signs: Option<&[f64]>) {
+        let n = self.n;
+        self.inputs[..n].copy_from_slice(&q[..n]);
+        self.inputs[n..2 * n].copy_from_slice(&v[..n]);
+        self.inputs[2 * n] = t;
+        for i in 0..n {
+            self.inputs[2 * n + 1 + i] = match signs {
+                Some(s) => s[i],
+                None => crate::symbolic::Fun::Sign.apply(v[i]),
+            };
+        }
+    }
+
+    /// Kinetic and potential energy at a state.
+    pub fn energy(&mut self, t: f64, state: &[f64]) -> (f64, f64) {
+        let n = self.n;
+        if state.len() < 2 * n {
+            return (f64::NAN, f64::NAN);
+        }
+        let (q, v) = state.split_at(n);
+        self.load(t, q, v, None);
+        let mut out = [0.0; 2];
+        self.energy
+            .eval(&self.inputs, &mut self.energy_scratch, &mut out);
+        (out[0], out[1])
+    }
+
+    /// Solves M a = f in place (Cholesky on the preallocated factor).
+    fn accelerations(
+        &mut self,
+        t: f64,
+        state: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), NumericError> {
+        let n = self.n;
+        self.mass
+            .eval(&self.inputs, &mut self.mass_scratch, &mut self.mass_values);
+        self.force.eval(
+            &self.inputs,
+            &mut self.force_scratch,
+            &mut self.force_values,
+        );
+        if n == 1 {
+            let m = self.mass_values[0];
+            if m <= 0.0 || !m.is_finite() {
+                return Err(NumericError::SingularMassMatrix {
+                    t,
+                    state: state.to_vec(),
+                });
+            }
+            out[0] = self.force_values[0] / m;
+            return Ok(());
+        }
+        let l = &mut self.factor;
+        l.copy_from_slice(&self.mass_values);
+        for j in 0..n {
+            let mut d = l[j * n + j];
+            for k in 0..j {
+                d -= l[j * n + k] * l[j * n + k];
+            }
+            if d <= 1e-300 || !d.is_finite() {
+                return Err(NumericError::SingularMassMatrix {
+                    t,
+                    state: state.to_vec(),
+                });
+            }
+            let d = d.sqrt();
+            l[j * n + j] = d;
+            for i in (j + 1)..n {
+                let mut s = l[i * n + j];
+                for k in 0..j {
+                    s -= l[i * n + k] * l[j * n + k];
+                }
+                l[i * n + j] = s / d;
+            }
+        }
+        for i in 0..n {
+            let mut s = self.force_values[i];
+            for k in 0..i {
+                s -= l[i * n + k] * out[k];
+            }
+            out[i] = s / l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut s = out[i];
+            for k in (i + 1)..n {
+                s -= l[k * n + i] * out[k];
+            }
+            out[i] = s / l[i * n + i];
+        }
+        Ok(())
+    }
+}
+
+impl OdeSystem for CompiledSystem {
+    fn dim(&self) -> usize {
+        2 * self.n
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
+        let n = self.n;
+        if y.len() != 2 * n || dy.len() != 2 * n {
+            return Err(NumericError::InvalidOptions(format!(
+                "a state of length {} for {n} coordinates",
+                y.len()
+            )));
+        }
+        let (q, v) = y.split_at(n);
+        self.load(t, q, v, None);
+        let (dq, dv) = dy.split_at_mut(n);
+        dq.copy_from_slice(v);
+        self.accelerations(t, y, dv)
+    }
+}
+
+impl MechanicalSystem for CompiledSystem {
+    fn n(&self) -> usize {
+        self.n
+    }
+
+    fn mass_matrix(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        m: &mut [f64],
+    ) -> Result<(), NumericError> {
+        self.load(t, q, v, None);
+        self.mass.eval(&self.inputs, &mut self.mass_scratch, m);
+        Ok(())
+    }
+
+    fn forces(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        signs: &[f64],
+        f: &mut [f64],
+    ) -> Result<(), NumericError> {
+        let n = self.n;
+        self.load(t, q, v, None);
+        for (i, (&has, &sign)) in self.friction.iter().zip(signs).enumerate() {
+            if has {
+                self.inputs[2 * n + 1 + i] = sign;
+            }
+        }
+        self.force.eval(&self.inputs, &mut self.force_scratch, f);
+        Ok(())
+    }
+
+    fn friction(&self) -> &[bool] {
+        &self.friction
+    }
+}
+
+/// The linearised model M q'' + C q' + K (q − q*) = 0 about an equilibrium q*.
+#[derive(Debug, Clone)]
+pub struct LinearSystem {
+    n: usize,
+    mass: Vec<f64>,
+    damping: Vec<f64>,
+    stiffness: Vec<f64>,
+    point: Vec<f64>,
+    no_friction: Vec<bool>,
+}
+
+impl LinearSystem {
+    /// From row-major matrices and the point linearised about.
+    pub fn new(
+        mass: Vec<f64>,
+        damping: Vec<f64>,
+        stiffness: Vec<f64>,
+        point: Vec<f64>,
+    ) -> LinearSystem {
+        let n = point.len();
+        LinearSystem {
+            n,
+            mass,
+            damping,
+            stiffness,
+            point,
+            no_friction: vec![false; n],
+        }
+    }
+
+    /// ½ vᵀ M v and ½ (q − q*)ᵀ K (q − q*).
+    pub fn energy(&self, state: &[f64]) -> (f64, f64) {
+        let n = self.n;
+        let (q, v) = state.split_at(n.min(state.len()));
+        let mut t = 0.0;
+        let mut u = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                t += 0.5 * v[i] * self.mass[i * n + j] * v[j];
+                u += 0.5
+                    * (q[i] - self.point[i])
+                    * self.stiffness[i * n + j]
+                    * (q[j] - self.point[j]);
+            }
+        }
+        (t, u)
+    }
+}
+
+impl MechanicalSystem for LinearSystem {
+    fn n(&self) -> usize {
+        self.n
+    }
+
+    fn mass_matrix(
+        &mut self,
+        _t: f64,
+        _q: &[f64],
+        _v: &[f64],
+        m: &mut [f64],
+    ) -> Result<(), NumericError> {
+        m.copy_from_slice(&self.mass);
+        Ok(())
+    }
+
+    fn forces(
+        &mut self,
+        _t: f64,
+        q: &[f64],
+        v: &[f64],
+        _signs: &[f64],
+        f: &mut [f64],
+    ) -> Result<(), NumericError> {
+        let n = self.n;
+        for (i, out) in f.iter_mut().enumerate().take(n) {
+            let mut s = 0.0;
+            for j in 0..n {
+                s -= self.damping[i * n + j] * v[j]
+                    + self.stiffness[i * n + j] * (q[j] - self.point[j]);
+            }
+            *out = s;
+        }
+        Ok(())
+    }
+
+    fn friction(&self) -> &[bool] {
+        &self.no_friction
+    }
+}

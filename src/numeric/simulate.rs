@@ -1,0 +1,225 @@
+//! The simulation of a checked model (spec §4 `simulate`): the compiled
+//! nonlinear system (or the linearised one), the defaults for the end time
+//! and the fixed step taken from the model's modes, and the rows of the CSV
+//! (t, coordinates, velocities, T, V, T + V).
+
+use super::{Method, NumericError, Options, default_fixed_step, integrate_mechanical};
+use crate::analysis::driver::{Linearized, analyze_derived};
+use crate::mechanics::system::LinearSystem;
+use crate::mechanics::{CompiledSystem, derive};
+use crate::model::Model;
+
+/// What the user asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Integration method.
+    pub method: Method,
+    /// Fixed step (or first rk45 step).
+    pub dt: Option<f64>,
+    /// rk45 relative tolerance.
+    pub rtol: f64,
+    /// rk45 absolute tolerance.
+    pub atol: f64,
+    /// End time; None for the default.
+    pub t_end: Option<f64>,
+    /// Row interval.
+    pub every: Option<f64>,
+    /// Simulate the linearised model about this point (SI), if set.
+    pub linear_about: Option<Vec<f64>>,
+}
+
+/// The rows of a simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Column names: `t`, coordinates, velocities, `kinetic,potential,energy`.
+    pub header: Vec<String>,
+    /// One row per output time.
+    pub rows: Vec<Vec<f64>>,
+    /// Defaults that were chosen, for the user's information.
+    pub notes: Vec<String>,
+    /// Steps, rejections, evaluations, switches.
+    pub stats: super::Stats,
+}
+
+/// Why a simulation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimulateError {
+    /// The model could not be derived or compiled.
+    #[error("{0}")]
+    Model(String),
+    /// The integration stopped.
+    #[error("{0}")]
+    Numeric(#[from] NumericError),
+}
+
+/// The slowest and fastest stable ω_n at the equilibrium nearest `start`.
+fn mode_range(
+    model: &Model,
+    derived: &mut crate::mechanics::Derived,
+    start: &[f64],
+) -> Option<(f64, f64)> {
+    let analysis = analyze_derived(model, derived, &[]).ok()?;
+    let nearest = analysis.equilibria.iter().min_by(|a, b| {
+        let d = |e: &crate::analysis::Equilibrium| {
+            e.values
+                .iter()
+                .zip(start)
+                .map(|(x, y)| (x - y).powi(2))
+                .sum::<f64>()
+        };
+        d(a).total_cmp(&d(b))
+    })?;
+    let omegas: Vec<f64> = nearest
+        .modes
+        .iter()
+        .filter_map(|m| m.omega_n)
+        .filter(|w| *w > 0.0)
+        .collect();
+    let slow = omegas.iter().copied().fold(f64::INFINITY, f64::min);
+    let fast = omegas.iter().copied().fold(0.0, f64::max);
+    (slow.is_finite() && fast > 0.0).then_some((slow, fast))
+}
+
+/// Integrates a model.
+pub fn simulate(model: &Model, settings: &Settings) -> Result<Trajectory, SimulateError> {
+    let mut derived = derive(model).map_err(|e| SimulateError::Model(e.to_string()))?;
+    let n = model.coords.len();
+    let mut system =
+        CompiledSystem::new(&derived, model).map_err(|e| SimulateError::Model(e.to_string()))?;
+    let start = system.initial_state();
+    let mut notes = Vec::new();
+    let needs_modes =
+        settings.t_end.is_none() || (settings.method.is_fixed_step() && settings.dt.is_none());
+    let modes = if needs_modes {
+        mode_range(model, &mut derived, &start[..n])
+    } else {
+        None
+    };
+    let t_end = match settings.t_end {
+        Some(t) => t,
+        None => match modes {
+            Some((slow, _)) => {
+                let t = 10.0 * std::f64::consts::TAU / slow;
+                notes.push(format!(
+                    "--t-end {} (ten periods of the slowest mode, ω_n = {} rad/s)",
+                    crate::analysis::format_number(t),
+                    crate::analysis::format_number(slow)
+                ));
+                t
+            }
+            None => {
+                notes.push("--t-end 10 (no stable mode to take ten periods of)".to_string());
+                10.0
+            }
+        },
+    };
+    let dt = match (settings.dt, settings.method.is_fixed_step()) {
+        (None, true) => {
+            let dt = default_fixed_step(modes.map(|m| m.1), t_end);
+            notes.push(format!(
+                "--dt {} ({})",
+                crate::analysis::format_number(dt),
+                if modes.is_some() {
+                    "1/100 of the fastest mode's period"
+                } else {
+                    "t_end/10000"
+                }
+            ));
+            Some(dt)
+        }
+        (dt, _) => dt,
+    };
+    let options = Options {
+        method: settings.method,
+        dt,
+        rtol: settings.rtol,
+        atol: settings.atol,
+        t_end,
+        every: settings.every,
+    };
+    let mut header = vec!["t".to_string()];
+    header.extend(system.state_names());
+    header.extend(["kinetic", "potential", "energy"].map(String::from));
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let (q0, v0) = start.split_at(n);
+    let stats = match &settings.linear_about {
+        None => {
+            let mut energy_system = system.clone();
+            let mut record = |t: f64, y: &[f64]| {
+                let (kinetic, potential) = energy_system.energy(t, y);
+                rows.push(row(t, y, kinetic, potential));
+            };
+            integrate_mechanical(&mut system, 0.0, q0, v0, &options, &mut record)?
+        }
+        Some(point) => {
+            let mut lin =
+                Linearized::new(&mut derived).map_err(|e| SimulateError::Model(e.to_string()))?;
+            let mut g = vec![0.0; n];
+            let finite = lin.residual(point, &mut g);
+            let (m, c, k) = lin.matrices(point);
+            let scale = 1.0 + k.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            if !finite || g.iter().any(|v| v.abs() > 1e-8 * scale) {
+                return Err(SimulateError::Model(format!(
+                    "--linear: {} is not an equilibrium (give one with --at; `vib analyze` lists them)",
+                    crate::analysis::driver::describe_point(
+                        &model
+                            .coords
+                            .iter()
+                            .map(|c| c.name.clone())
+                            .collect::<Vec<_>>(),
+                        point
+                    )
+                )));
+            }
+            let to_rows = |x: &nalgebra::DMatrix<f64>| -> Vec<f64> {
+                (0..n)
+                    .flat_map(|i| (0..n).map(move |j| (i, j)))
+                    .map(|(i, j)| x[(i, j)])
+                    .collect()
+            };
+            let mut linear =
+                LinearSystem::new(to_rows(&m), to_rows(&c), to_rows(&k), point.clone());
+            let energy = linear.clone();
+            let mut record = |t: f64, y: &[f64]| {
+                let (kinetic, potential) = energy.energy(y);
+                rows.push(row(t, y, kinetic, potential));
+            };
+            integrate_mechanical(&mut linear, 0.0, q0, v0, &options, &mut record)?
+        }
+    };
+    Ok(Trajectory {
+        header,
+        rows,
+        notes,
+        stats,
+    })
+}
+
+fn row(t: f64, y: &[f64], kinetic: f64, potential: f64) -> Vec<f64> {
+    let mut r = Vec::with_capacity(y.len() + 4);
+    r.push(t);
+    r.extend_from_slice(y);
+    r.extend([kinetic, potential, kinetic + potential]);
+    r
+}
+
+impl Trajectory {
+    /// The CSV text: a header line, then one line per row, numbers in the
+    /// shortest form that reads back exactly.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::with_capacity(self.rows.len() * 24 * self.header.len());
+        out.push_str(&self.header.join(","));
+        out.push('\n');
+        for r in &self.rows {
+            for (i, v) in r.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                let v = if *v == 0.0 { 0.0 } else { *v };
+                out.push_str(&format!("{v}"));
+            }
+            out.push('\n');
+        }
+        out
+    }
+}

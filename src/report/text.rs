@@ -1,0 +1,423 @@
+//! The printed reports: equations of motion (text, LaTeX, JSON, the
+//! derivation of `--steps`) and the analysis report a student reads at a
+//! glance. Numbers use one fixed format so output never flickers.
+
+use crate::analysis::driver::{Analysis, Equilibrium};
+use crate::analysis::{ResponseForm, Stability, format_number};
+use crate::mechanics::Derived;
+use crate::mechanics::linearize::energy_method;
+use crate::model::Model;
+use crate::symbolic::{Id, Syntax};
+use serde_json::{Value, json};
+use std::fmt::Write;
+
+fn show(derived: &mut Derived, e: Id, syntax: Syntax) -> String {
+    let c = derived.store.collect_motion(e);
+    derived.store.print(c, syntax)
+}
+
+/// The equations, one per line, `LHS = 0`.
+pub fn equations(derived: &Derived, syntax: Syntax) -> String {
+    let mut out = String::new();
+    for &e in &derived.equations {
+        let _ = writeln!(out, "{} = 0", derived.store.print(e, syntax));
+    }
+    out
+}
+
+/// `vib eom --format json`.
+pub fn equations_json(model: &Model, derived: &mut Derived) -> Value {
+    let e = derived.energies.clone();
+    json!({
+        "coordinates": model.coords.iter().map(|c| json!({"name": c.name, "unit": c.si_unit})).collect::<Vec<_>>(),
+        "kinetic": show(derived, e.kinetic, Syntax::Text),
+        "potential": show(derived, e.potential, Syntax::Text),
+        "dissipation": show(derived, e.dissipation, Syntax::Text),
+        "equations": derived.equation_texts(),
+    })
+}
+
+/// The derivation a student can follow (`vib eom --steps`).
+pub fn steps(model: &Model, derived: &mut Derived, syntax: Syntax) -> String {
+    let latex = syntax == Syntax::Latex;
+    let mut out = String::new();
+    let e = derived.energies.clone();
+    let _ = writeln!(out, "T = {}", show(derived, e.kinetic, syntax));
+    let _ = writeln!(out, "V = {}", show(derived, e.potential, syntax));
+    let _ = writeln!(out, "D = {}", show(derived, e.dissipation, syntax));
+    let steps = derived.derivations.clone();
+    for (i, step) in steps.iter().enumerate() {
+        let name = &model.coords[i].name;
+        let q = if latex {
+            crate::symbolic::latex_name(name)
+        } else {
+            name.clone()
+        };
+        let (dq, ddt, partial) = if latex {
+            (format!("\\dot{{{q}}}"), "\\frac{d}{dt}", "\\partial ")
+        } else {
+            (format!("{q}'"), "d/dt", "∂")
+        };
+        let _ = writeln!(out);
+        let _ = writeln!(out, "Lagrange's equation for {name}:");
+        let rows = [
+            (format!("{partial}T/{partial}{dq}"), step.momentum),
+            (
+                format!("{ddt}({partial}T/{partial}{dq})"),
+                step.momentum_rate,
+            ),
+            (format!("{partial}T/{partial}{q}"), step.kinetic_gradient),
+            (format!("{partial}V/{partial}{q}"), step.potential_gradient),
+            (
+                format!("{partial}D/{partial}{dq}"),
+                step.dissipation_gradient,
+            ),
+            (format!("Q_{q}"), step.force),
+        ];
+        let width = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
+        for (label, value) in rows {
+            let pad = width - label.chars().count();
+            let _ = writeln!(
+                out,
+                "  {label}{} = {}",
+                " ".repeat(pad),
+                show(derived, value, syntax)
+            );
+        }
+        let _ = writeln!(
+            out,
+            "  {ddt}({partial}T/{partial}{dq}) - {partial}T/{partial}{q} + {partial}V/{partial}{q} + {partial}D/{partial}{dq} - Q_{q} = 0:"
+        );
+        let _ = writeln!(
+            out,
+            "  {} = 0",
+            derived.store.print(derived.equations[i], syntax)
+        );
+    }
+    let conservative = model.coords.len() == 1
+        && derived
+            .store
+            .as_num(e.dissipation)
+            .is_some_and(|n| n.is_zero())
+        && e.forces
+            .iter()
+            .all(|&f| derived.store.as_num(f).is_some_and(|n| n.is_zero()));
+    if conservative {
+        let equation = derived.derivations[0].equation;
+        let (rate, product) = energy_method(&mut derived.store, &e, equation);
+        let q = &model.coords[0].name;
+        let dq = if latex {
+            format!("\\dot{{{}}}", crate::symbolic::latex_name(q))
+        } else {
+            format!("{q}'")
+        };
+        let _ = writeln!(out);
+        let _ = writeln!(out, "Energy method (one conservative coordinate):");
+        let _ = writeln!(out, "  d(T + V)/dt = {}", show(derived, rate, syntax));
+        let _ = writeln!(out, "  {dq}·(LHS)   = {}", show(derived, product, syntax));
+        let check = if rate == product {
+            "they agree: d(T + V)/dt = 0 along every motion gives the same equation"
+        } else {
+            "they DISAGREE: this is a bug in vib; please report it"
+        };
+        let _ = writeln!(out, "  {check}");
+    }
+    out
+}
+
+fn matrix(rows: &[Vec<f64>]) -> String {
+    let cells: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| r.iter().map(|&x| format_number(x)).collect())
+        .collect();
+    let width = cells.iter().flatten().map(|c| c.len()).max().unwrap_or(1);
+    let lines: Vec<String> = cells
+        .iter()
+        .map(|r| {
+            r.iter()
+                .map(|c| format!("{c:>width$}"))
+                .collect::<Vec<_>>()
+                .join("  ")
+        })
+        .collect();
+    if lines.len() == 1 {
+        format!("[{}]", lines[0])
+    } else {
+        lines
+            .iter()
+            .map(|l| format!("[{l}]"))
+            .collect::<Vec<_>>()
+            .join("\n      ")
+    }
+}
+
+fn complex(re: f64, im: f64) -> String {
+    if im == 0.0 {
+        format_number(re)
+    } else if im > 0.0 {
+        format!("{} + {}i", format_number(re), format_number(im))
+    } else {
+        format!("{} - {}i", format_number(re), format_number(-im))
+    }
+}
+
+fn unit_suffix(unit: &str) -> String {
+    if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    }
+}
+
+fn equilibrium_text(
+    out: &mut String,
+    analysis: &Analysis,
+    model: &Model,
+    index: usize,
+    e: &Equilibrium,
+) {
+    let point = model
+        .coords
+        .iter()
+        .zip(&e.values)
+        .map(|(c, v)| {
+            format!(
+                "{} = {}{}",
+                c.name,
+                format_number(*v),
+                unit_suffix(&c.si_unit)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let kind = if e.requested {
+        if e.not_an_equilibrium {
+            "point (--at, NOT an equilibrium)"
+        } else {
+            "point (--at)"
+        }
+    } else {
+        "equilibrium"
+    };
+    let _ = writeln!(out, "\n{kind} {}: {point}", index + 1);
+    let _ = writeln!(out, "  M = {}", matrix(&e.mass_matrix));
+    let _ = writeln!(out, "  C = {}", matrix(&e.damping_matrix));
+    let _ = writeln!(out, "  K = {}", matrix(&e.stiffness_matrix));
+    if model.coords.len() == 1 {
+        let (m, c, k) = (
+            e.mass_matrix[0][0],
+            e.damping_matrix[0][0],
+            e.stiffness_matrix[0][0],
+        );
+        let q = &model.coords[0].name;
+        if m != 0.0 {
+            let term = |coefficient: f64, variable: String| -> String {
+                if coefficient == 0.0 {
+                    String::new()
+                } else if coefficient < 0.0 {
+                    format!(" - {}*{variable}", format_number(-coefficient))
+                } else {
+                    format!(" + {}*{variable}", format_number(coefficient))
+                }
+            };
+            let _ = writeln!(
+                out,
+                "  standard form: {q}''{}{} = 0   ({q}'' + 2ζω_n {q}' + ω_n² {q} = 0)",
+                term(c / m, format!("{q}'")),
+                term(k / m, q.clone())
+            );
+        }
+    }
+    for (i, mode) in e.modes.iter().enumerate() {
+        match mode.omega_n {
+            Some(w) if w > 0.0 => {
+                let _ = writeln!(
+                    out,
+                    "  mode {}: ω_n = {} rad/s, f_n = {} Hz, period = {} s",
+                    i + 1,
+                    format_number(w),
+                    mode.f_n.map(format_number).unwrap_or_default(),
+                    mode.period.map(format_number).unwrap_or_default()
+                );
+                let zeta = mode.zeta.map(format_number).unwrap_or_else(|| "-".into());
+                let class = mode
+                    .damping
+                    .map(|d| d.label().replace('_', " "))
+                    .unwrap_or_default();
+                let wd = match mode.omega_d {
+                    Some(wd) => format!(", ω_d = {} rad/s", format_number(wd)),
+                    None => String::new(),
+                };
+                let _ = writeln!(out, "          ζ = {zeta} ({class}){wd}");
+            }
+            _ => {
+                let _ = writeln!(
+                    out,
+                    "  mode {}: ω² = {}: no oscillation (the stiffness is not positive along this mode)",
+                    i + 1,
+                    format_number(mode.omega_sq)
+                );
+            }
+        }
+        let shape = mode
+            .shape
+            .iter()
+            .map(|(n, v)| format!("{n} = {}", format_number(*v)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let _ = writeln!(out, "          shape: {shape}");
+    }
+    let eig = e
+        .eigenvalues
+        .iter()
+        .map(|z| complex(z.re, z.im))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let _ = writeln!(out, "  eigenvalues: {eig}");
+    let _ = writeln!(out, "  stability: {}", e.stability.describe());
+    if let Some(cond) = &e.stability_condition {
+        let also = match &e.damping_condition {
+            Some(c) => format!("; asymptotically stable when also {c}"),
+            None => String::new(),
+        };
+        let _ = writeln!(out, "  condition: stable when {cond}{also}");
+    }
+    let _ = analysis;
+}
+
+/// The analysis report of `vib analyze`.
+pub fn analysis(analysis: &Analysis, model: &Model) -> String {
+    let mut out = String::new();
+    if let Some(title) = &analysis.model {
+        let _ = writeln!(out, "{title}");
+    }
+    let coords = model
+        .coords
+        .iter()
+        .map(|c| {
+            if c.si_unit.is_empty() {
+                c.name.clone()
+            } else {
+                format!("{} [{}]", c.name, c.si_unit)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let _ = writeln!(out, "coordinates: {coords}");
+    if !model.params.is_empty() {
+        let params = model
+            .params
+            .iter()
+            .map(|p| {
+                let unit = crate::units::si_name(p.dimension)
+                    .map(str::to_string)
+                    .unwrap_or_else(|| {
+                        if p.dimension.is_dimensionless() {
+                            String::new()
+                        } else {
+                            p.dimension.to_string()
+                        }
+                    });
+                format!(
+                    "{} = {}{}",
+                    p.name,
+                    format_number(p.value),
+                    unit_suffix(&unit)
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        let _ = writeln!(out, "parameters: {params}");
+    }
+    let _ = writeln!(out, "\nequations of motion:");
+    for e in &analysis.equations {
+        let _ = writeln!(out, "  {e}");
+    }
+    let found = analysis.equilibria.iter().filter(|e| !e.requested).count();
+    if found == 0 {
+        let _ = writeln!(out, "\nno equilibrium in the coordinates' ranges");
+    }
+    for (i, e) in analysis.equilibria.iter().enumerate() {
+        equilibrium_text(&mut out, analysis, model, i, e);
+    }
+    if let Some(fr) = &analysis.free_response {
+        let q = &model.coords[0];
+        let init = model
+            .init
+            .as_ref()
+            .and_then(|v| v.first().copied())
+            .unwrap_or_default();
+        let _ = writeln!(
+            out,
+            "\nfree response from {} = {}{}, {}' = {}{} (linearised about equilibrium {}):",
+            q.name,
+            format_number(init.position),
+            unit_suffix(&q.si_unit),
+            q.name,
+            format_number(init.velocity),
+            if q.si_unit.is_empty() {
+                " /s".to_string()
+            } else {
+                format!(" {}/s", q.si_unit)
+            },
+            fr.equilibrium + 1
+        );
+        let _ = writeln!(out, "  {}(t) = {}", q.name, fr.expression);
+        let form = match fr.form {
+            ResponseForm::Undamped => "undamped: A sin(ω_n t + φ)",
+            ResponseForm::Underdamped => "underdamped: A e^(−ζω_n t) sin(ω_d t + φ)",
+            ResponseForm::CriticallyDamped => "critically damped: (a1 + a2 t) e^(−ω_n t)",
+            ResponseForm::Overdamped => {
+                "overdamped: e^(−ζω_n t)(a1 e^(−ω_n√(ζ²−1) t) + a2 e^(ω_n√(ζ²−1) t))"
+            }
+        };
+        let _ = writeln!(out, "  form: {form}");
+        if let (Some(a), Some(p)) = (fr.amplitude, fr.phase) {
+            let _ = writeln!(
+                out,
+                "  amplitude A = {}{}, phase φ = {} rad",
+                format_number(a),
+                unit_suffix(&q.si_unit),
+                format_number(p)
+            );
+        }
+        if let (Some(a1), Some(a2)) = (fr.a1, fr.a2) {
+            let _ = writeln!(
+                out,
+                "  a1 = {}, a2 = {}",
+                format_number(a1),
+                format_number(a2)
+            );
+        }
+        if let (Some(v), Some(a)) = (fr.v_max, fr.a_max) {
+            let u = if q.si_unit.is_empty() {
+                String::new()
+            } else {
+                q.si_unit.clone()
+            };
+            let _ = writeln!(
+                out,
+                "  v_max = ω_n A = {} {u}/s, a_max = ω_n² A = {} {u}/s^2",
+                format_number(v),
+                format_number(a)
+            );
+        }
+    } else if model.coords.len() == 1 && model.init.is_some() {
+        let stable = analysis.equilibria.iter().any(|e| {
+            matches!(
+                e.stability,
+                Stability::Stable | Stability::AsymptoticallyStable
+            )
+        });
+        if !stable {
+            let _ = writeln!(
+                out,
+                "\nno free response: the equilibrium nearest the initial state is not stable"
+            );
+        }
+    }
+    for note in &analysis.notes {
+        let _ = writeln!(out, "\nnote: {note}");
+    }
+    out
+}

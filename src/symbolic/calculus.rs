@@ -1,0 +1,369 @@
+//! Calculus on the store: partial derivatives, the total time derivative by
+//! the chain rule over coordinates and velocities, substitution and
+//! expansion of products and integer powers of sums.
+
+use super::number::Num;
+use super::store::{Fun, FxMap, Id, Node, Store, SymId, SymKind};
+
+/// Products of sums larger than this many terms are left unexpanded, so a
+/// pathological input cannot exhaust memory.
+pub const EXPANSION_LIMIT: usize = 200_000;
+
+impl Store {
+    /// ∂e/∂s.
+    pub fn diff(&mut self, e: Id, s: SymId) -> Id {
+        let mut memo = FxMap::default();
+        self.diff_memo(e, s, &mut memo)
+    }
+
+    fn diff_memo(&mut self, e: Id, s: SymId, memo: &mut FxMap<Id, Id>) -> Id {
+        if !self.may_depend(e, s) {
+            return self.zero();
+        }
+        if let Some(&d) = memo.get(&e) {
+            return d;
+        }
+        let d = match self.node(e).clone() {
+            Node::Num(_) => self.zero(),
+            Node::Sym(x) => {
+                if x == s {
+                    self.one()
+                } else {
+                    self.zero()
+                }
+            }
+            Node::Add(xs) => {
+                let ds: Vec<Id> = xs.iter().map(|&x| self.diff_memo(x, s, memo)).collect();
+                self.add(&ds)
+            }
+            Node::Mul(xs) => {
+                let mut terms = Vec::new();
+                for i in 0..xs.len() {
+                    let di = self.diff_memo(xs[i], s, memo);
+                    if di == self.zero() {
+                        continue;
+                    }
+                    let mut factors: Vec<Id> = xs.to_vec();
+                    factors[i] = di;
+                    terms.push(self.mul(&factors));
+                }
+                self.add(&terms)
+            }
+            Node::Pow(b, x) => {
+                let db = self.diff_memo(b, s, memo);
+                let dx = self.diff_memo(x, s, memo);
+                let mut terms = Vec::new();
+                if db != self.zero() {
+                    // x * b^(x-1) * b'
+                    let m1 = self.minus_one();
+                    let x1 = self.add2(x, m1);
+                    let p = self.pow(b, x1);
+                    terms.push(self.mul(&[x, p, db]));
+                }
+                if dx != self.zero() {
+                    // b^x * ln(b) * x'
+                    let lnb = self.call(Fun::Ln, b);
+                    terms.push(self.mul(&[e, lnb, dx]));
+                }
+                self.add(&terms)
+            }
+            Node::Call(f, a) => {
+                let da = self.diff_memo(a, s, memo);
+                let outer = self.function_derivative(f, a);
+                self.mul2(outer, da)
+            }
+        };
+        memo.insert(e, d);
+        d
+    }
+
+    /// f'(a) for an elementary function.
+    fn function_derivative(&mut self, f: Fun, a: Id) -> Id {
+        let one = self.one();
+        match f {
+            Fun::Sin => self.call(Fun::Cos, a),
+            Fun::Cos => {
+                let s = self.call(Fun::Sin, a);
+                self.neg(s)
+            }
+            Fun::Tan => {
+                let c = self.call(Fun::Cos, a);
+                self.powi(c, -2)
+            }
+            Fun::Asin | Fun::Acos => {
+                let a2 = self.powi(a, 2);
+                let r = self.sub(one, a2);
+                let half = self.rational(-1, 2);
+                let d = self.pow(r, half);
+                if f == Fun::Acos { self.neg(d) } else { d }
+            }
+            Fun::Atan => {
+                let a2 = self.powi(a, 2);
+                let r = self.add2(one, a2);
+                self.powi(r, -1)
+            }
+            Fun::Sinh => self.call(Fun::Cosh, a),
+            Fun::Cosh => self.call(Fun::Sinh, a),
+            Fun::Tanh => {
+                let c = self.call(Fun::Cosh, a);
+                self.powi(c, -2)
+            }
+            Fun::Exp => self.call(Fun::Exp, a),
+            Fun::Ln => self.powi(a, -1),
+            Fun::Abs => self.call(Fun::Sign, a),
+            // sign is piecewise constant: its derivative is 0 where it exists.
+            Fun::Sign => self.zero(),
+        }
+    }
+
+    /// d/dt by the chain rule: Σ ∂e/∂q·q' + ∂e/∂q'·q'' + ∂e/∂t.
+    pub fn time_derivative(&mut self, e: Id) -> Id {
+        let mut terms = Vec::new();
+        let coordinates = self.coordinates().to_vec();
+        for [q, v, a] in coordinates {
+            let dq = self.diff(e, q);
+            if dq != self.zero() {
+                let vn = self.sym(v);
+                terms.push(self.mul2(dq, vn));
+            }
+            let dv = self.diff(e, v);
+            if dv != self.zero() {
+                let an = self.sym(a);
+                terms.push(self.mul2(dv, an));
+            }
+        }
+        if let Some(t) = self.time_if_used() {
+            terms.push(self.diff(e, t));
+        }
+        self.add(&terms)
+    }
+
+    /// Replaces symbols by expressions everywhere in `e`.
+    pub fn substitute(&mut self, e: Id, map: &FxMap<SymId, Id>) -> Id {
+        let mask = map.keys().fold(0u64, |m, &s| m | Store::symbol_bit(s));
+        let mut memo = FxMap::default();
+        self.substitute_memo(e, map, mask, &mut memo)
+    }
+
+    fn substitute_memo(
+        &mut self,
+        e: Id,
+        map: &FxMap<SymId, Id>,
+        mask: u64,
+        memo: &mut FxMap<Id, Id>,
+    ) -> Id {
+        if self.mask(e) & mask == 0 {
+            return e;
+        }
+        if let Some(&r) = memo.get(&e) {
+            return r;
+        }
+        let r = match self.node(e).clone() {
+            Node::Num(_) => e,
+            Node::Sym(s) => map.get(&s).copied().unwrap_or(e),
+            Node::Add(xs) => {
+                let ys: Vec<Id> = xs
+                    .iter()
+                    .map(|&x| self.substitute_memo(x, map, mask, memo))
+                    .collect();
+                self.add(&ys)
+            }
+            Node::Mul(xs) => {
+                let ys: Vec<Id> = xs
+                    .iter()
+                    .map(|&x| self.substitute_memo(x, map, mask, memo))
+                    .collect();
+                self.mul(&ys)
+            }
+            Node::Pow(b, x) => {
+                let b2 = self.substitute_memo(b, map, mask, memo);
+                let x2 = self.substitute_memo(x, map, mask, memo);
+                self.pow(b2, x2)
+            }
+            Node::Call(f, a) => {
+                let a2 = self.substitute_memo(a, map, mask, memo);
+                self.call(f, a2)
+            }
+        };
+        memo.insert(e, r);
+        r
+    }
+
+    /// Replaces every occurrence of the subexpression `from` by `to`.
+    pub fn replace(&mut self, e: Id, from: Id, to: Id) -> Id {
+        let mut memo = FxMap::default();
+        let mask = self.mask(from);
+        self.replace_memo(e, from, to, mask, &mut memo)
+    }
+
+    fn replace_memo(&mut self, e: Id, from: Id, to: Id, mask: u64, memo: &mut FxMap<Id, Id>) -> Id {
+        if e == from {
+            return to;
+        }
+        if self.mask(e) & mask != mask {
+            return e;
+        }
+        if let Some(&r) = memo.get(&e) {
+            return r;
+        }
+        let r = match self.node(e).clone() {
+            Node::Num(_) | Node::Sym(_) => e,
+            Node::Add(xs) => {
+                let ys: Vec<Id> = xs
+                    .iter()
+                    .map(|&x| self.replace_memo(x, from, to, mask, memo))
+                    .collect();
+                self.add(&ys)
+            }
+            Node::Mul(xs) => {
+                let ys: Vec<Id> = xs
+                    .iter()
+                    .map(|&x| self.replace_memo(x, from, to, mask, memo))
+                    .collect();
+                self.mul(&ys)
+            }
+            Node::Pow(b, x) => {
+                let b2 = self.replace_memo(b, from, to, mask, memo);
+                let x2 = self.replace_memo(x, from, to, mask, memo);
+                self.pow(b2, x2)
+            }
+            Node::Call(f, a) => {
+                let a2 = self.replace_memo(a, from, to, mask, memo);
+                self.call(f, a2)
+            }
+        };
+        memo.insert(e, r);
+        r
+    }
+
+    /// Sets every velocity and acceleration to zero (the state at rest).
+    pub fn at_rest(&mut self, e: Id) -> Id {
+        let zero = self.zero();
+        let mut map = FxMap::default();
+        for &[_, v, a] in self.coordinates() {
+            map.insert(v, zero);
+            map.insert(a, zero);
+        }
+        self.substitute(e, &map)
+    }
+
+    /// Multiplies out products of sums and positive integer powers of sums.
+    pub fn expand(&mut self, e: Id) -> Id {
+        let mut memo = FxMap::default();
+        self.expand_memo(e, &mut memo)
+    }
+
+    /// The terms of a sum (a single term otherwise).
+    pub fn terms(&self, e: Id) -> Vec<Id> {
+        match self.node(e) {
+            Node::Add(xs) => xs.to_vec(),
+            _ => vec![e],
+        }
+    }
+
+    fn expand_memo(&mut self, e: Id, memo: &mut FxMap<Id, Id>) -> Id {
+        if let Some(&r) = memo.get(&e) {
+            return r;
+        }
+        let r = match self.node(e).clone() {
+            Node::Num(_) | Node::Sym(_) => e,
+            Node::Add(xs) => {
+                let ys: Vec<Id> = xs.iter().map(|&x| self.expand_memo(x, memo)).collect();
+                self.add(&ys)
+            }
+            Node::Mul(xs) => {
+                let ys: Vec<Id> = xs.iter().map(|&x| self.expand_memo(x, memo)).collect();
+                self.distribute(&ys)
+            }
+            Node::Pow(b, x) => {
+                let b2 = self.expand_memo(b, memo);
+                let x2 = self.expand_memo(x, memo);
+                match (self.node(b2), self.as_num(x2).and_then(Num::as_integer)) {
+                    (Node::Add(_), Some(n)) if (2..=32).contains(&n) => {
+                        let factors = vec![b2; n as usize];
+                        self.distribute(&factors)
+                    }
+                    _ => self.pow(b2, x2),
+                }
+            }
+            Node::Call(f, a) => {
+                let a2 = self.expand_memo(a, memo);
+                self.call(f, a2)
+            }
+        };
+        memo.insert(e, r);
+        r
+    }
+
+    /// The product of already expanded factors, multiplied out.
+    fn distribute(&mut self, factors: &[Id]) -> Id {
+        let total: usize = factors
+            .iter()
+            .map(|&f| self.terms(f).len())
+            .try_fold(1usize, |acc, n| acc.checked_mul(n))
+            .unwrap_or(usize::MAX);
+        if total > EXPANSION_LIMIT {
+            return self.mul(factors);
+        }
+        let mut acc: Vec<Id> = vec![self.one()];
+        for &f in factors {
+            let fterms = self.terms(f);
+            if fterms.len() == 1 {
+                for a in acc.iter_mut() {
+                    *a = self.mul2(*a, f);
+                }
+                continue;
+            }
+            let mut next = Vec::with_capacity(acc.len() * fterms.len());
+            for &a in &acc {
+                for &t in &fterms {
+                    next.push(self.mul2(a, t));
+                }
+            }
+            // Collect like terms as we go so powers of sums stay small.
+            let summed = self.add(&next);
+            acc = self.terms(summed);
+        }
+        self.add(&acc)
+    }
+
+    /// True when the expression holds a velocity or acceleration.
+    pub fn has_motion(&self, e: Id) -> bool {
+        self.free_symbols(e).iter().any(|&s| {
+            matches!(
+                self.symbol(s).kind,
+                SymKind::Velocity(_) | SymKind::Acceleration(_)
+            )
+        })
+    }
+
+    /// Exact test: does `e` contain the symbol `s`?
+    pub fn depends_on(&self, e: Id, s: SymId) -> bool {
+        self.may_depend(e, s) && self.free_symbols(e).contains(&s)
+    }
+
+    /// Every symbol in `e`, sorted by id (one walk over the shared graph).
+    pub fn free_symbols(&self, e: Id) -> Vec<SymId> {
+        let mut seen = FxMap::default();
+        let mut stack = vec![e];
+        let mut found = Vec::new();
+        while let Some(x) = stack.pop() {
+            if self.mask(x) == 0 || seen.insert(x, ()).is_some() {
+                continue;
+            }
+            match self.node(x) {
+                Node::Num(_) => {}
+                Node::Sym(s) => found.push(*s),
+                Node::Add(xs) | Node::Mul(xs) => stack.extend(xs.iter().copied()),
+                Node::Pow(b, y) => {
+                    stack.push(*b);
+                    stack.push(*y);
+                }
+                Node::Call(_, a) => stack.push(*a),
+            }
+        }
+        found.sort_unstable();
+        found.dedup();
+        found
+    }
+}

@@ -1,0 +1,580 @@
+//! Printing expressions as text (the form users read and the parser reads
+//! back) and as LaTeX. The order of terms and factors is a display order, not
+//! the store's internal one: acceleration terms first, then velocity terms,
+//! then the rest; in a product, sums first, then constants in declaration
+//! order, then functions, then coordinates and their derivatives.
+
+use super::number::Num;
+use super::store::{Fun, Id, Node, RANK_ACCELERATION, RANK_TIME, RANK_VELOCITY, Store, SymKind};
+
+/// Output syntax.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Syntax {
+    /// `m*l^2*θ'' + m*g*l*sin(θ)`
+    Text,
+    /// `m l^{2} \ddot{\theta} + m g l \sin\left(\theta\right)`
+    Latex,
+}
+
+const PREC_SUM: u8 = 1;
+const PREC_PRODUCT: u8 = 2;
+const PREC_POWER: u8 = 3;
+
+/// Formats a float so that it reads back to the same value.
+pub fn format_float(x: f64) -> String {
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    let a = x.abs();
+    if (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+impl Store {
+    /// The text form.
+    pub fn text(&self, e: Id) -> String {
+        Printer {
+            store: self,
+            syntax: Syntax::Text,
+        }
+        .expr(e, 0)
+    }
+
+    /// The LaTeX form.
+    pub fn latex(&self, e: Id) -> String {
+        Printer {
+            store: self,
+            syntax: Syntax::Latex,
+        }
+        .expr(e, 0)
+    }
+
+    /// Either form.
+    pub fn print(&self, e: Id, syntax: Syntax) -> String {
+        Printer {
+            store: self,
+            syntax,
+        }
+        .expr(e, 0)
+    }
+
+    /// The numeric coefficient and the other factors of a term, without interning.
+    pub fn coefficient_and_factors(&self, e: Id) -> (Num, Vec<Id>) {
+        match self.node(e) {
+            Node::Num(n) => (*n, Vec::new()),
+            Node::Mul(xs) => match self.node(xs[0]) {
+                Node::Num(n) => (*n, xs[1..].to_vec()),
+                _ => (Num::ONE, xs.to_vec()),
+            },
+            _ => (Num::ONE, vec![e]),
+        }
+    }
+
+    /// Display group of a term in a sum: 0 acceleration, 1 velocity, 2 other motion, 3 constant.
+    pub fn term_group(&self, e: Id) -> u8 {
+        let r = self.max_rank(e);
+        if r >= RANK_ACCELERATION {
+            0
+        } else if r >= RANK_VELOCITY {
+            1
+        } else if r >= RANK_TIME {
+            2
+        } else {
+            3
+        }
+    }
+
+    /// The display order of the terms of a sum.
+    pub fn display_terms(&self, terms: &[Id]) -> Vec<Id> {
+        let mut keyed: Vec<(u8, bool, u32, i64, String, Id)> = terms
+            .iter()
+            .map(|&t| {
+                let group = self.term_group(t);
+                let (c, factors) = self.coefficient_and_factors(t);
+                let negative = group == 3 && c.is_negative();
+                let lead = if group == 3 {
+                    self.max_rank(t)
+                } else {
+                    self.motion_rank(t)
+                };
+                (
+                    group,
+                    negative,
+                    lead,
+                    self.motion_degree(&factors),
+                    self.text(t),
+                    t,
+                )
+            })
+            .collect();
+        keyed.sort_by(|a, b| {
+            (a.0, a.1, a.2, a.3)
+                .cmp(&(b.0, b.1, b.2, b.3))
+                .then_with(|| a.4.cmp(&b.4))
+        });
+        keyed.into_iter().map(|k| k.5).collect()
+    }
+
+    /// The total integer power of the non-constant factors (`x^3` → 3, `sin(θ)*cos(θ)` → 2).
+    fn motion_degree(&self, factors: &[Id]) -> i64 {
+        factors
+            .iter()
+            .filter(|&&f| !self.is_constant(f))
+            .map(|&f| match self.node(f) {
+                Node::Pow(_, x) => self.as_num(*x).and_then(Num::as_integer).unwrap_or(1),
+                _ => 1,
+            })
+            .sum()
+    }
+
+    /// For ordering motion terms: the rank of the highest derivative's coordinate.
+    fn motion_rank(&self, e: Id) -> u32 {
+        let top = self.max_rank(e);
+        // Fold the class away so x1'' sorts with x1' and x1 by coordinate order.
+        let class_base = if top >= RANK_ACCELERATION {
+            RANK_ACCELERATION
+        } else if top >= RANK_VELOCITY {
+            RANK_VELOCITY
+        } else {
+            RANK_TIME
+        };
+        top - class_base
+    }
+
+    fn factor_key(&self, f: Id) -> (u8, u32) {
+        let base = match self.node(f) {
+            Node::Pow(b, _) => *b,
+            _ => f,
+        };
+        match self.node(base) {
+            Node::Add(_) => (0, self.min_rank(base)),
+            Node::Sym(s) => {
+                let sym = self.symbol(*s);
+                match sym.kind {
+                    SymKind::Constant | SymKind::Pi => (1, sym.rank),
+                    _ => (4, sym.rank),
+                }
+            }
+            _ => {
+                if self.is_constant(base) {
+                    (2, self.min_rank(base))
+                } else {
+                    (3, self.max_rank(base))
+                }
+            }
+        }
+    }
+}
+
+struct Printer<'a> {
+    store: &'a Store,
+    syntax: Syntax,
+}
+
+impl Printer<'_> {
+    fn latex(&self) -> bool {
+        self.syntax == Syntax::Latex
+    }
+
+    fn expr(&self, e: Id, context: u8) -> String {
+        let s = self.store;
+        match s.node(e) {
+            Node::Num(n) => self.number(*n, context),
+            Node::Sym(x) => self.symbol(*x),
+            Node::Add(xs) => {
+                let body = self.sum(xs);
+                if context > PREC_SUM {
+                    self.paren(&body)
+                } else {
+                    body
+                }
+            }
+            Node::Mul(_) | Node::Pow(..) => {
+                let (c, factors) = s.coefficient_and_factors(e);
+                let body = if c.is_negative() {
+                    format!("-{}", self.product(c.neg(), &factors))
+                } else {
+                    self.product(c, &factors)
+                };
+                let is_power = matches!(s.node(e), Node::Pow(..));
+                let needs = if c.is_negative() {
+                    context >= PREC_PRODUCT
+                } else if is_power {
+                    context >= PREC_POWER && !self.is_sqrt_form(e)
+                } else {
+                    context >= PREC_PRODUCT
+                };
+                if needs { self.paren(&body) } else { body }
+            }
+            Node::Call(f, a) => self.call(*f, *a),
+        }
+    }
+
+    fn is_sqrt_form(&self, e: Id) -> bool {
+        match self.store.node(e) {
+            Node::Pow(_, x) => self.store.as_num(*x) == Some(Num::Rat(1, 2)),
+            _ => false,
+        }
+    }
+
+    fn paren(&self, body: &str) -> String {
+        if self.latex() {
+            format!("\\left({body}\\right)")
+        } else {
+            format!("({body})")
+        }
+    }
+
+    fn sum(&self, xs: &[Id]) -> String {
+        let s = self.store;
+        let mut out = String::new();
+        for (i, &t) in s.display_terms(xs).iter().enumerate() {
+            let (c, factors) = s.coefficient_and_factors(t);
+            let negative = c.is_negative();
+            let magnitude = if negative { c.neg() } else { c };
+            let body = if factors.is_empty() {
+                self.number(magnitude, PREC_SUM)
+            } else {
+                self.product(magnitude, &factors)
+            };
+            match (i, negative) {
+                (0, true) => {
+                    out.push('-');
+                    out.push_str(&body);
+                }
+                (0, false) => out.push_str(&body),
+                (_, true) => {
+                    out.push_str(" - ");
+                    out.push_str(&body);
+                }
+                (_, false) => {
+                    out.push_str(" + ");
+                    out.push_str(&body);
+                }
+            }
+        }
+        out
+    }
+
+    /// A product with a non-negative coefficient.
+    fn product(&self, c: Num, factors: &[Id]) -> String {
+        let s = self.store;
+        let mut numerator: Vec<(Id, Option<Num>)> = Vec::new();
+        let mut denominator: Vec<(Id, Option<Num>)> = Vec::new();
+        let mut sorted = factors.to_vec();
+        sorted.sort_by(|&a, &b| s.factor_key(a).cmp(&s.factor_key(b)).then(a.cmp(&b)));
+        for f in sorted {
+            match s.node(f) {
+                Node::Pow(b, x) => match s.as_num(*x) {
+                    Some(n) if n.is_negative() => denominator.push((*b, Some(n.neg()))),
+                    _ if s.looks_negative(*x) && s.as_num(*x).is_none() => {
+                        denominator.push((f, None));
+                    }
+                    _ => numerator.push((f, None)),
+                },
+                _ => numerator.push((f, None)),
+            }
+        }
+        let (num_part, den_part) = match c {
+            Num::Rat(p, q) => (
+                (p != 1).then(|| p.to_string()),
+                (q != 1).then(|| q.to_string()),
+            ),
+            Num::Float(x) => ((x != 1.0).then(|| format_float(x)), None),
+        };
+        let mut top: Vec<String> = Vec::new();
+        if let Some(p) = num_part {
+            top.push(if self.latex() {
+                latex_number_text(&p)
+            } else {
+                p
+            });
+        }
+        for (f, _) in &numerator {
+            top.push(match s.node(*f) {
+                Node::Pow(b, x) => self.general_power(*b, *x),
+                _ => self.expr(*f, PREC_PRODUCT),
+            });
+        }
+        let mut bottom: Vec<String> = Vec::new();
+        if let Some(q) = den_part {
+            bottom.push(q);
+        }
+        for (f, exponent) in &denominator {
+            bottom.push(match exponent {
+                Some(n) => self.power_text(*f, *n),
+                None => self.negated_power(*f),
+            });
+        }
+        let join = if self.latex() { " " } else { "*" };
+        if self.latex() && !bottom.is_empty() {
+            let t = if top.is_empty() {
+                "1".to_string()
+            } else {
+                top.join(join)
+            };
+            return format!("\\frac{{{t}}}{{{}}}", bottom.join(join));
+        }
+        let t = if top.is_empty() {
+            "1".to_string()
+        } else {
+            top.join(join)
+        };
+        let lone_sum = denominator.len() == 1
+            && matches!(s.node(denominator[0].0), Node::Add(_))
+            && denominator[0].1.is_some_and(|n| n.is_one());
+        if lone_sum && bottom.len() == 2 {
+            // `x/4/(a - 1)`: read back, `4*(a - 1)` would distribute the 4.
+            return format!("{t}/{}/{}", bottom[0], bottom[1]);
+        }
+        if bottom.is_empty() {
+            t
+        } else if bottom.len() == 1 {
+            format!("{t}/{}", bottom[0])
+        } else {
+            format!("{t}/({})", bottom.join(join))
+        }
+    }
+
+    /// `b^x` where x looks negative and is not a number: printed as `b^(-x)` in a denominator.
+    fn negated_power(&self, f: Id) -> String {
+        let s = self.store;
+        let Node::Pow(b, x) = s.node(f) else {
+            return self.expr(f, PREC_POWER);
+        };
+        let (c, factors) = s.coefficient_and_factors(*x);
+        let exponent = if factors.is_empty() {
+            self.number(c.neg(), PREC_POWER)
+        } else {
+            let body = self.product(c.neg(), &factors);
+            if factors.len() == 1 && c.neg().is_one() {
+                body
+            } else {
+                self.paren(&body)
+            }
+        };
+        let base = self.expr(*b, PREC_POWER);
+        if self.latex() {
+            format!("{base}^{{{exponent}}}")
+        } else {
+            format!("{base}^{exponent}")
+        }
+    }
+
+    /// base^x for an exponent that is not negative.
+    fn general_power(&self, base: Id, x: Id) -> String {
+        if let Some(n) = self.store.as_num(x) {
+            return self.power_text(base, n);
+        }
+        let b = self.expr(base, PREC_POWER);
+        let e = self.expr(x, PREC_POWER);
+        if self.latex() {
+            format!("{b}^{{{e}}}")
+        } else {
+            format!("{b}^{e}")
+        }
+    }
+
+    /// base^n for a positive number n.
+    fn power_text(&self, base: Id, n: Num) -> String {
+        if n.is_one() {
+            return self.expr(base, PREC_PRODUCT);
+        }
+        if n == Num::Rat(1, 2) {
+            return self.sqrt(base);
+        }
+        let b = self.expr(base, PREC_POWER);
+        let exponent = self.number(n, PREC_POWER);
+        if self.latex() {
+            format!("{b}^{{{}}}", self.number(n, 0))
+        } else {
+            format!("{b}^{exponent}")
+        }
+    }
+
+    fn sqrt(&self, base: Id) -> String {
+        let inner = self.expr(base, 0);
+        if self.latex() {
+            format!("\\sqrt{{{inner}}}")
+        } else {
+            format!("sqrt({inner})")
+        }
+    }
+
+    fn number(&self, n: Num, context: u8) -> String {
+        match n {
+            Num::Rat(p, 1) => {
+                if p < 0 && context >= PREC_PRODUCT {
+                    self.paren(&p.to_string())
+                } else {
+                    p.to_string()
+                }
+            }
+            Num::Rat(p, q) => {
+                if self.latex() {
+                    let body = format!("\\frac{{{}}}{{{q}}}", p.abs());
+                    if p < 0 { format!("-{body}") } else { body }
+                } else {
+                    let body = format!("{p}/{q}");
+                    if context >= PREC_PRODUCT {
+                        format!("({body})")
+                    } else {
+                        body
+                    }
+                }
+            }
+            Num::Float(x) => {
+                let body = format_float(x);
+                let body = if self.latex() {
+                    latex_number_text(&body)
+                } else {
+                    body
+                };
+                if (x < 0.0 && context >= PREC_PRODUCT)
+                    || (context >= PREC_POWER && body.contains('e'))
+                {
+                    self.paren(&body)
+                } else {
+                    body
+                }
+            }
+        }
+    }
+
+    fn symbol(&self, x: super::store::SymId) -> String {
+        let s = self.store;
+        if !self.latex() {
+            return s.symbol_display_name(x);
+        }
+        let sym = s.symbol(x);
+        let base = latex_name(&sym.name);
+        match sym.kind {
+            SymKind::Velocity(_) => format!("\\dot{{{base}}}"),
+            SymKind::Acceleration(_) => format!("\\ddot{{{base}}}"),
+            SymKind::Pi => "\\pi".to_string(),
+            _ => base,
+        }
+    }
+
+    fn call(&self, f: Fun, a: Id) -> String {
+        let arg = self.expr(a, 0);
+        if self.latex() {
+            let name = match f {
+                Fun::Sin
+                | Fun::Cos
+                | Fun::Tan
+                | Fun::Sinh
+                | Fun::Cosh
+                | Fun::Tanh
+                | Fun::Exp
+                | Fun::Ln => {
+                    format!("\\{}", f.name())
+                }
+                Fun::Asin => "\\arcsin".to_string(),
+                Fun::Acos => "\\arccos".to_string(),
+                Fun::Atan => "\\arctan".to_string(),
+                Fun::Abs => return format!("\\left|{arg}\\right|"),
+                Fun::Sign => "\\operatorname{sign}".to_string(),
+            };
+            format!("{name}\\left({arg}\\right)")
+        } else {
+            format!("{}({arg})", f.name())
+        }
+    }
+}
+
+fn latex_number_text(text: &str) -> String {
+    match text.split_once('e') {
+        Some((m, e)) => format!("{m} \\times 10^{{{e}}}"),
+        None => text.to_string(),
+    }
+}
+
+const GREEK: [(&str, char, &str); 24] = [
+    ("alpha", 'α', "\\alpha"),
+    ("beta", 'β', "\\beta"),
+    ("gamma", 'γ', "\\gamma"),
+    ("delta", 'δ', "\\delta"),
+    ("epsilon", 'ε', "\\epsilon"),
+    ("zeta", 'ζ', "\\zeta"),
+    ("eta", 'η', "\\eta"),
+    ("theta", 'θ', "\\theta"),
+    ("iota", 'ι', "\\iota"),
+    ("kappa", 'κ', "\\kappa"),
+    ("lambda", 'λ', "\\lambda"),
+    ("mu", 'μ', "\\mu"),
+    ("nu", 'ν', "\\nu"),
+    ("xi", 'ξ', "\\xi"),
+    ("omicron", 'ο', "o"),
+    ("rho", 'ρ', "\\rho"),
+    ("sigma", 'σ', "\\sigma"),
+    ("tau", 'τ', "\\tau"),
+    ("upsilon", 'υ', "\\upsilon"),
+    ("phi", 'φ', "\\phi"),
+    ("chi", 'χ', "\\chi"),
+    ("psi", 'ψ', "\\psi"),
+    ("omega", 'ω', "\\omega"),
+    ("Omega", 'Ω', "\\Omega"),
+];
+
+fn latex_word(word: &str) -> String {
+    if let Some(g) = GREEK.iter().find(|g| g.0 == word) {
+        return g.2.to_string();
+    }
+    let mut chars = word.chars();
+    if let (Some(c), None) = (chars.next(), chars.next()) {
+        if let Some(g) = GREEK.iter().find(|g| g.1 == c) {
+            return g.2.to_string();
+        }
+        if c == 'π' {
+            return "\\pi".to_string();
+        }
+        if c == 'Θ' {
+            return "\\Theta".to_string();
+        }
+        if c == 'Φ' {
+            return "\\Phi".to_string();
+        }
+        if c == 'Ψ' {
+            return "\\Psi".to_string();
+        }
+        return c.to_string();
+    }
+    let mut out = String::new();
+    for c in word.chars() {
+        match GREEK.iter().find(|g| g.1 == c) {
+            Some(g) => {
+                out.push_str(g.2);
+                out.push(' ');
+            }
+            None => out.push(c),
+        }
+    }
+    format!("\\mathrm{{{}}}", out.trim_end())
+}
+
+/// A LaTeX name: Greek letters as commands, `m_s` → `m_{s}`, `θ1` → `\theta_{1}`.
+pub fn latex_name(name: &str) -> String {
+    if let Some((base, sub)) = name.split_once('_') {
+        let simple = sub.chars().count() == 1 || sub.chars().all(|c| c.is_ascii_digit());
+        let sub_text = if simple || GREEK.iter().any(|g| g.0 == sub) {
+            latex_word(sub)
+        } else {
+            format!("\\mathrm{{{}}}", sub.replace('_', "\\_"))
+        };
+        return format!("{}_{{{}}}", latex_word(base), sub_text);
+    }
+    let digits_at = name
+        .char_indices()
+        .rev()
+        .take_while(|(_, c)| c.is_ascii_digit())
+        .last()
+        .map(|(i, _)| i);
+    match digits_at {
+        Some(i) if i > 0 => format!("{}_{{{}}}", latex_word(&name[..i]), &name[i..]),
+        _ => latex_word(name),
+    }
+}

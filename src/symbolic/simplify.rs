@@ -1,0 +1,411 @@
+//! Simplification: expansion followed by the trigonometric identities
+//! sin² + cos² = 1, cos a cos b ± sin a sin b = cos(a ∓ b) and
+//! sin a cos b ∓ cos a sin b = sin(a ∓ b); and the collected, factored form
+//! in which equations are printed (`(m + m_s/3)*x''`). Every rewrite here is
+//! an identity: it never changes a value.
+
+use super::number::Num;
+use super::store::{Fun, FxMap, Id, Node, Store};
+
+/// A term of an expanded sum: coefficient and (base, exponent) factors.
+struct Term {
+    coefficient: Num,
+    factors: Vec<(Id, Id)>,
+}
+
+impl Store {
+    /// Expands and applies the trigonometric identities until nothing changes.
+    pub fn simplify(&mut self, e: Id) -> Id {
+        let mut current = self.expand(e);
+        for _ in 0..8 {
+            let next = self.trig_pass(current);
+            let next = self.expand(next);
+            if next == current {
+                break;
+            }
+            current = next;
+        }
+        current
+    }
+
+    fn split_term(&mut self, t: Id) -> Term {
+        let (coefficient, rest) = self.split_coefficient(t);
+        let factors = match self.node(rest).clone() {
+            Node::Mul(xs) => xs.iter().map(|&x| self.base_exponent(x)).collect(),
+            Node::Num(_) => Vec::new(),
+            _ => vec![self.base_exponent(rest)],
+        };
+        Term {
+            coefficient,
+            factors,
+        }
+    }
+
+    fn base_exponent(&self, x: Id) -> (Id, Id) {
+        match self.node(x) {
+            Node::Pow(b, e) => (*b, *e),
+            _ => (x, self.one()),
+        }
+    }
+
+    fn integer_exponent(&self, e: Id) -> Option<i64> {
+        self.as_num(e).and_then(Num::as_integer)
+    }
+
+    /// The function and argument of a factor base `f(a)`.
+    fn trig_base(&self, base: Id) -> Option<(Fun, Id)> {
+        match self.node(base) {
+            Node::Call(f @ (Fun::Sin | Fun::Cos), a) => Some((*f, *a)),
+            _ => None,
+        }
+    }
+
+    /// term / (the given bases to the given integer powers), as (coefficient, rest).
+    fn divide_out(&mut self, t: Id, bases: &[(Id, i64)]) -> (Num, Id) {
+        let mut factors = vec![t];
+        for &(b, n) in bases {
+            factors.push(self.powi(b, -n));
+        }
+        let q = self.mul(&factors);
+        self.split_coefficient(q)
+    }
+
+    /// One pass of the identities over a sum (and inside function arguments).
+    fn trig_pass(&mut self, e: Id) -> Id {
+        let terms = self.terms(e);
+        let terms: Vec<Id> = terms.iter().map(|&t| self.simplify_arguments(t)).collect();
+        let terms = self.pythagoras(&terms);
+        let terms = self.angle_sums(&terms);
+        self.add(&terms)
+    }
+
+    /// Simplifies the arguments of the functions in a term.
+    fn simplify_arguments(&mut self, t: Id) -> Id {
+        let term = self.split_term(t);
+        let mut changed = false;
+        let mut factors = Vec::with_capacity(term.factors.len() + 1);
+        for (b, x) in term.factors {
+            let b2 = match self.node(b).clone() {
+                Node::Call(f, a) if matches!(self.node(a), Node::Add(_)) => {
+                    let a2 = self.expand(a);
+                    self.call(f, a2)
+                }
+                _ => b,
+            };
+            changed |= b2 != b;
+            factors.push(self.pow(b2, x));
+        }
+        if !changed {
+            return t;
+        }
+        let c = self.num(term.coefficient);
+        factors.push(c);
+        self.mul(&factors)
+    }
+
+    /// c·R·sin²a + c'·R·cos²a → (c' − c)·R·cos²a + c·R (and R when c = c').
+    fn pythagoras(&mut self, terms: &[Id]) -> Vec<Id> {
+        let mut cos_squares: FxMap<(Id, Id), usize> = FxMap::default();
+        let mut split: Vec<Term> = Vec::with_capacity(terms.len());
+        for (i, &t) in terms.iter().enumerate() {
+            let term = self.split_term(t);
+            for &(b, x) in &term.factors {
+                if let (Some((Fun::Cos, a)), Some(n)) =
+                    (self.trig_base(b), self.integer_exponent(x))
+                    && n >= 2
+                {
+                    let (_, rest) = self.divide_out(t, &[(b, 2)]);
+                    cos_squares.entry((rest, a)).or_insert(i);
+                }
+            }
+            split.push(term);
+        }
+        if cos_squares.is_empty() {
+            return terms.to_vec();
+        }
+        let mut used = vec![false; terms.len()];
+        let mut replacements = Vec::new();
+        for (i, &t) in terms.iter().enumerate() {
+            if used[i] {
+                continue;
+            }
+            let factors = split[i].factors.clone();
+            for (b, x) in factors {
+                let Some((Fun::Sin, a)) = self.trig_base(b) else {
+                    continue;
+                };
+                if self.integer_exponent(x).is_none_or(|n| n < 2) {
+                    continue;
+                }
+                let (c_sin, rest) = self.divide_out(t, &[(b, 2)]);
+                let Some(&j) = cos_squares.get(&(rest, a)) else {
+                    continue;
+                };
+                if j == i || used[j] {
+                    continue;
+                }
+                let cos_b = self.call(Fun::Cos, a);
+                let (c_cos, _) = self.divide_out(terms[j], &[(cos_b, 2)]);
+                used[i] = true;
+                used[j] = true;
+                // c_sin·R·sin² + c_cos·R·cos² = c_sin·R + (c_cos − c_sin)·R·cos²
+                replacements.push(self.scale(c_sin, rest));
+                let diff = c_cos.add(c_sin.neg());
+                if !diff.is_zero() {
+                    let cos2 = self.powi(cos_b, 2);
+                    let r = self.mul2(rest, cos2);
+                    replacements.push(self.scale(diff, r));
+                }
+                break;
+            }
+        }
+        let mut out: Vec<Id> = terms
+            .iter()
+            .zip(&used)
+            .filter(|(_, u)| !**u)
+            .map(|(t, _)| *t)
+            .collect();
+        out.extend(replacements);
+        out
+    }
+
+    /// Products of sin and cos of two different angles with matching partners
+    /// combine into sin or cos of the sum or difference.
+    fn angle_sums(&mut self, terms: &[Id]) -> Vec<Id> {
+        #[derive(Clone, Copy, PartialEq, Eq, Hash)]
+        enum Pair {
+            CosCos,
+            SinSin,
+            SinCos,
+        }
+        /// (kind, the rest of the term, first angle, second angle)
+        type Key = (Pair, Id, Id, Id);
+        // key → (term index, coefficient)
+        let mut index: FxMap<Key, Vec<(usize, Num)>> = FxMap::default();
+        let mut candidates: Vec<Vec<(Key, Num)>> = Vec::with_capacity(terms.len());
+        for (i, &t) in terms.iter().enumerate() {
+            let term = self.split_term(t);
+            let trig: Vec<(Fun, Id, Id)> = term
+                .factors
+                .iter()
+                .filter(|(_, x)| *x == self.one())
+                .filter_map(|&(b, _)| self.trig_base(b).map(|(f, a)| (f, a, b)))
+                .collect();
+            let mut mine = Vec::new();
+            for p in 0..trig.len() {
+                for q in (p + 1)..trig.len() {
+                    let (f1, a1, b1) = trig[p];
+                    let (f2, a2, b2) = trig[q];
+                    if a1 == a2 {
+                        continue;
+                    }
+                    let (c, rest) = self.divide_out(t, &[(b1, 1), (b2, 1)]);
+                    let (lo, hi) = if a1 < a2 { (a1, a2) } else { (a2, a1) };
+                    let key = match (f1, f2) {
+                        (Fun::Cos, Fun::Cos) => (Pair::CosCos, rest, lo, hi),
+                        (Fun::Sin, Fun::Sin) => (Pair::SinSin, rest, lo, hi),
+                        // (sin argument, cos argument)
+                        (Fun::Sin, Fun::Cos) => (Pair::SinCos, rest, a1, a2),
+                        _ => (Pair::SinCos, rest, a2, a1),
+                    };
+                    mine.push((key, c));
+                    index.entry(key).or_default().push((i, c));
+                }
+            }
+            candidates.push(mine);
+        }
+        let mut used = vec![false; terms.len()];
+        let mut out = Vec::new();
+        for i in 0..terms.len() {
+            if used[i] {
+                continue;
+            }
+            let mut done = false;
+            for &((pair, rest, a, b), c) in &candidates[i] {
+                let partner_key = match pair {
+                    Pair::CosCos => (Pair::SinSin, rest, a, b),
+                    Pair::SinSin => (Pair::CosCos, rest, a, b),
+                    Pair::SinCos => (Pair::SinCos, rest, b, a),
+                };
+                let Some(partners) = index.get(&partner_key) else {
+                    continue;
+                };
+                let found = partners
+                    .iter()
+                    .find(|&&(j, c2)| j != i && !used[j] && (c2 == c || c2 == c.neg()))
+                    .copied();
+                let Some((j, c2)) = found else { continue };
+                let same = c2 == c;
+                // The combined form's coefficient belongs to the cos·cos or the
+                // sin(a)·cos(b) term with a < b, so the result reads sin(a − b).
+                let (lead_c, fun, plus) = match pair {
+                    Pair::CosCos => (c, Fun::Cos, !same),
+                    Pair::SinSin => (c2, Fun::Cos, !same),
+                    Pair::SinCos => {
+                        if a < b {
+                            (c, Fun::Sin, same)
+                        } else {
+                            (c2, Fun::Sin, same)
+                        }
+                    }
+                };
+                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                let angle = if plus {
+                    self.add2(lo, hi)
+                } else {
+                    self.sub(lo, hi)
+                };
+                let f = self.call(fun, angle);
+                let r = self.mul2(rest, f);
+                out.push(self.scale(lead_c, r));
+                used[i] = true;
+                used[j] = true;
+                done = true;
+                break;
+            }
+            if !done {
+                out.push(terms[i]);
+                used[i] = true;
+            }
+        }
+        out
+    }
+
+    /// Groups the terms of an expanded sum by their motion part (the factors
+    /// holding coordinates, velocities, accelerations or time) and factors
+    /// each group's constant coefficient: `m*x'' + m_s*x''/3` → `(m + m_s/3)*x''`.
+    pub fn collect_motion(&mut self, e: Id) -> Id {
+        let mut groups: Vec<(Id, Vec<Id>)> = Vec::new();
+        let mut where_: FxMap<Id, usize> = FxMap::default();
+        for t in self.terms(e) {
+            let (c, rest) = self.split_coefficient(t);
+            let factors = match self.node(rest) {
+                Node::Mul(xs) => xs.to_vec(),
+                Node::Num(_) => Vec::new(),
+                _ => vec![rest],
+            };
+            let (constant, motion): (Vec<Id>, Vec<Id>) =
+                factors.into_iter().partition(|&f| self.is_constant(f));
+            let motion = self.mul(&motion);
+            let mut coefficient = constant;
+            coefficient.push(self.num(c));
+            let coefficient = self.mul(&coefficient);
+            match where_.get(&motion) {
+                Some(&g) => groups[g].1.push(coefficient),
+                None => {
+                    where_.insert(motion, groups.len());
+                    groups.push((motion, vec![coefficient]));
+                }
+            }
+        }
+        let mut out = Vec::with_capacity(groups.len());
+        for (motion, coefficients) in groups {
+            let sum = self.add(&coefficients);
+            let mut factors = self.factor_common(sum);
+            factors.push(motion);
+            out.push(self.mul(&factors));
+        }
+        self.add(&out)
+    }
+
+    /// The common factors of a sum's terms and the remaining sum, as factors
+    /// to multiply: `2*a*l^2 + 4*b*l` → `[2, l, a*l + 2*b]`.
+    pub fn factor_common(&mut self, sum: Id) -> Vec<Id> {
+        let terms = self.terms(sum);
+        if terms.len() < 2 {
+            return vec![sum];
+        }
+        let split: Vec<Term> = terms.iter().map(|&t| self.split_term(t)).collect();
+        // Numeric gcd over exact coefficients.
+        let mut numeric = None;
+        if split.iter().all(|t| t.coefficient.is_exact()) {
+            let (mut g_num, mut l_den) = (0i64, 1i64);
+            for t in &split {
+                if let Num::Rat(p, q) = t.coefficient {
+                    g_num = gcd(g_num, p);
+                    l_den = lcm(l_den, q).unwrap_or(1);
+                }
+            }
+            // Only whole factors: `m + m_s/3` reads better than `(3*m + m_s)/3`.
+            if g_num > 1 && l_den == 1 {
+                let g = Num::int(g_num);
+                if !g.is_one() {
+                    numeric = Some(g);
+                }
+            }
+        }
+        let mut common: Vec<(Id, Num)> = Vec::new();
+        for &(b, x) in &split[0].factors {
+            let Some(mut least) = self.as_num(x).filter(|n| !n.is_negative()) else {
+                continue;
+            };
+            let mut everywhere = true;
+            for t in &split[1..] {
+                match t
+                    .factors
+                    .iter()
+                    .find(|f| f.0 == b)
+                    .and_then(|f| self.as_num(f.1))
+                {
+                    Some(n) if !n.is_negative() => {
+                        if n.total_cmp(least).is_lt() {
+                            least = n;
+                        }
+                    }
+                    _ => {
+                        everywhere = false;
+                        break;
+                    }
+                }
+            }
+            if everywhere {
+                common.push((b, least));
+            }
+        }
+        if numeric.is_none() && common.is_empty() {
+            return vec![sum];
+        }
+        let mut divisor = Vec::new();
+        let mut result = Vec::new();
+        if let Some(g) = numeric {
+            result.push(self.num(g));
+            if let Some(r) = g.recip() {
+                divisor.push(self.num(r));
+            }
+        }
+        for &(b, n) in &common {
+            let e = self.num(n);
+            result.push(self.pow(b, e));
+            let ne = self.num(n.neg());
+            divisor.push(self.pow(b, ne));
+        }
+        let inner: Vec<Id> = terms
+            .iter()
+            .map(|&t| {
+                let mut fs = divisor.clone();
+                fs.push(t);
+                self.mul(&fs)
+            })
+            .collect();
+        result.push(self.add(&inner));
+        result
+    }
+}
+
+fn gcd(a: i64, b: i64) -> i64 {
+    let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
+    while b != 0 {
+        let r = a % b;
+        a = b;
+        b = r;
+    }
+    i64::try_from(a).unwrap_or(1)
+}
+
+fn lcm(a: i64, b: i64) -> Option<i64> {
+    let g = gcd(a, b);
+    if g == 0 {
+        return Some(0);
+    }
+    (a / g).checked_mul(b)
+}

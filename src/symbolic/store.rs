@@ -1,0 +1,936 @@
+//! The expression store: every expression is a node in one arena, and
+//! identical subterms are shared (hash-consing), so equality is an id
+//! comparison. The constructors here keep every node in canonical form:
+//! sums and products flattened, exact rational coefficients, like terms
+//! collected, powers of one base merged, constants folded.
+
+use super::number::Num;
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hash, Hasher};
+
+/// A small fast hasher (FxHash) for the interning tables: the keys are ours,
+/// not attacker-chosen, so DoS resistance is not needed.
+#[derive(Default, Clone, Copy)]
+pub struct FxHasher {
+    hash: u64,
+}
+
+const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+    fn write_u8(&mut self, i: u8) {
+        self.write_u64(i as u64);
+    }
+    fn write_u32(&mut self, i: u32) {
+        self.write_u64(i as u64);
+    }
+    fn write_usize(&mut self, i: usize) {
+        self.write_u64(i as u64);
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.hash = (self.hash.rotate_left(5) ^ i).wrapping_mul(SEED);
+    }
+    fn finish(&self) -> u64 {
+        self.hash
+    }
+}
+
+/// HashMap with [`FxHasher`].
+pub type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+
+/// An expression: an index into the store.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Id(pub(crate) u32);
+
+/// A symbol: an index into the store's symbol table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SymId(pub(crate) u32);
+
+impl SymId {
+    /// The index in the symbol table (and in value vectors for evaluation).
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// Elementary functions (square roots are powers `x^(1/2)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Fun {
+    /// sin
+    Sin,
+    /// cos
+    Cos,
+    /// tan
+    Tan,
+    /// asin
+    Asin,
+    /// acos
+    Acos,
+    /// atan
+    Atan,
+    /// sinh
+    Sinh,
+    /// cosh
+    Cosh,
+    /// tanh
+    Tanh,
+    /// exp
+    Exp,
+    /// natural logarithm
+    Ln,
+    /// absolute value
+    Abs,
+    /// sign, with sign(0) = 0
+    Sign,
+}
+
+impl Fun {
+    /// The name as printed and parsed.
+    pub fn name(self) -> &'static str {
+        match self {
+            Fun::Sin => "sin",
+            Fun::Cos => "cos",
+            Fun::Tan => "tan",
+            Fun::Asin => "asin",
+            Fun::Acos => "acos",
+            Fun::Atan => "atan",
+            Fun::Sinh => "sinh",
+            Fun::Cosh => "cosh",
+            Fun::Tanh => "tanh",
+            Fun::Exp => "exp",
+            Fun::Ln => "ln",
+            Fun::Abs => "abs",
+            Fun::Sign => "sign",
+        }
+    }
+
+    /// All functions, for parsing.
+    pub const ALL: [Fun; 13] = [
+        Fun::Sin,
+        Fun::Cos,
+        Fun::Tan,
+        Fun::Asin,
+        Fun::Acos,
+        Fun::Atan,
+        Fun::Sinh,
+        Fun::Cosh,
+        Fun::Tanh,
+        Fun::Exp,
+        Fun::Ln,
+        Fun::Abs,
+        Fun::Sign,
+    ];
+
+    /// f64 value.
+    pub fn apply(self, x: f64) -> f64 {
+        match self {
+            Fun::Sin => x.sin(),
+            Fun::Cos => x.cos(),
+            Fun::Tan => x.tan(),
+            Fun::Asin => x.asin(),
+            Fun::Acos => x.acos(),
+            Fun::Atan => x.atan(),
+            Fun::Sinh => x.sinh(),
+            Fun::Cosh => x.cosh(),
+            Fun::Tanh => x.tanh(),
+            Fun::Exp => x.exp(),
+            Fun::Ln => x.ln(),
+            Fun::Abs => x.abs(),
+            Fun::Sign => {
+                if x > 0.0 {
+                    1.0
+                } else if x < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// f(−x) = −f(x).
+    fn is_odd(self) -> bool {
+        matches!(
+            self,
+            Fun::Sin | Fun::Tan | Fun::Asin | Fun::Atan | Fun::Sinh | Fun::Tanh | Fun::Sign
+        )
+    }
+
+    /// f(−x) = f(x).
+    fn is_even(self) -> bool {
+        matches!(self, Fun::Cos | Fun::Cosh | Fun::Abs)
+    }
+}
+
+/// A node of the store. Children of `Add` and `Mul` are sorted by id; a
+/// `Mul` holds at most one numeric coefficient, first.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Node {
+    /// A number.
+    Num(Num),
+    /// A symbol.
+    Sym(SymId),
+    /// A sum of at least two terms.
+    Add(Box<[Id]>),
+    /// A product of at least two factors.
+    Mul(Box<[Id]>),
+    /// base ^ exponent
+    Pow(Id, Id),
+    /// f(argument)
+    Call(Fun, Id),
+}
+
+/// What a symbol stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SymKind {
+    /// A parameter or derived constant, with a numeric value.
+    Constant,
+    /// π.
+    Pi,
+    /// Time `t`.
+    Time,
+    /// Generalized coordinate `q_i`.
+    Coord(usize),
+    /// Its velocity `q_i'`.
+    Velocity(usize),
+    /// Its acceleration `q_i''`.
+    Acceleration(usize),
+}
+
+/// An entry of the symbol table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Symbol {
+    /// The base name (`θ1`; velocities print with primes added).
+    pub name: String,
+    /// What it is.
+    pub kind: SymKind,
+    /// Numeric value for constants and π (0 otherwise).
+    pub value: f64,
+    /// Display order: lower prints first in a product.
+    pub rank: u32,
+}
+
+/// The arena of expressions.
+#[derive(Debug, Clone)]
+pub struct Store {
+    nodes: Vec<Node>,
+    masks: Vec<u64>,
+    min_ranks: Vec<u32>,
+    max_ranks: Vec<u32>,
+    table: FxMap<Node, Id>,
+    symbols: Vec<Symbol>,
+    symbol_nodes: Vec<Id>,
+    coordinates: Vec<[SymId; 3]>,
+    time: Option<SymId>,
+    pi: Option<SymId>,
+}
+
+const ZERO: Id = Id(0);
+const ONE: Id = Id(1);
+const MINUS_ONE: Id = Id(2);
+
+/// Display ranks at or above this belong to time, coordinates, velocities, accelerations.
+pub const RANK_TIME: u32 = 2_000_000;
+/// Display ranks at or above this are velocities (and accelerations).
+pub const RANK_VELOCITY: u32 = 4_000_000;
+/// Display ranks at or above this are accelerations.
+pub const RANK_ACCELERATION: u32 = 5_000_000;
+
+/// The rank classes: constants first, then time, coordinates, velocities, accelerations.
+fn rank_class(kind: SymKind) -> u32 {
+    match kind {
+        SymKind::Pi => 0,
+        SymKind::Constant => 1,
+        SymKind::Time => 2,
+        SymKind::Coord(_) => 3,
+        SymKind::Velocity(_) => 4,
+        SymKind::Acceleration(_) => 5,
+    }
+}
+
+impl Default for Store {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Store {
+    /// An empty store holding only 0, 1 and −1.
+    pub fn new() -> Store {
+        let mut store = Store {
+            nodes: Vec::new(),
+            masks: Vec::new(),
+            min_ranks: Vec::new(),
+            max_ranks: Vec::new(),
+            table: FxMap::default(),
+            symbols: Vec::new(),
+            symbol_nodes: Vec::new(),
+            coordinates: Vec::new(),
+            time: None,
+            pi: None,
+        };
+        store.intern(Node::Num(Num::ZERO));
+        store.intern(Node::Num(Num::ONE));
+        store.intern(Node::Num(Num::MINUS_ONE));
+        store
+    }
+
+    /// Number of nodes (a measure of memory use).
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Never empty: 0, 1 and −1 are always there.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The node behind an id.
+    pub fn node(&self, id: Id) -> &Node {
+        &self.nodes[id.0 as usize]
+    }
+
+    /// 0
+    pub fn zero(&self) -> Id {
+        ZERO
+    }
+    /// 1
+    pub fn one(&self) -> Id {
+        ONE
+    }
+    /// −1
+    pub fn minus_one(&self) -> Id {
+        MINUS_ONE
+    }
+
+    /// The symbol table.
+    pub fn symbols(&self) -> &[Symbol] {
+        &self.symbols
+    }
+
+    /// One symbol.
+    pub fn symbol(&self, s: SymId) -> &Symbol {
+        &self.symbols[s.0 as usize]
+    }
+
+    /// Looks a symbol up by its printed name (`x`, `x'`, `x''`, `t`, `pi`).
+    pub fn find_symbol(&self, printed: &str) -> Option<SymId> {
+        (0..self.symbols.len() as u32)
+            .map(SymId)
+            .find(|&s| self.symbol_display_name(s) == printed)
+    }
+
+    /// The printed name of a symbol: primes for velocities and accelerations.
+    pub fn symbol_display_name(&self, s: SymId) -> String {
+        let sym = self.symbol(s);
+        match sym.kind {
+            SymKind::Velocity(_) => format!("{}'", sym.name),
+            SymKind::Acceleration(_) => format!("{}''", sym.name),
+            _ => sym.name.clone(),
+        }
+    }
+
+    fn add_symbol(&mut self, name: &str, kind: SymKind, value: f64) -> SymId {
+        let id = SymId(self.symbols.len() as u32);
+        let rank = rank_class(kind) * 1_000_000 + self.symbols.len() as u32;
+        self.symbols.push(Symbol {
+            name: name.to_string(),
+            kind,
+            value,
+            rank,
+        });
+        let node = self.intern(Node::Sym(id));
+        self.symbol_nodes.push(node);
+        id
+    }
+
+    /// A new constant symbol (a parameter or derived constant) with its value.
+    pub fn constant(&mut self, name: &str, value: f64) -> SymId {
+        self.add_symbol(name, SymKind::Constant, value)
+    }
+
+    /// A new coordinate with its velocity and acceleration symbols: `[q, q', q'']`.
+    pub fn coordinate(&mut self, name: &str) -> [SymId; 3] {
+        let i = self.coordinates.len();
+        let q = self.add_symbol(name, SymKind::Coord(i), 0.0);
+        let v = self.add_symbol(name, SymKind::Velocity(i), 0.0);
+        let a = self.add_symbol(name, SymKind::Acceleration(i), 0.0);
+        self.coordinates.push([q, v, a]);
+        [q, v, a]
+    }
+
+    /// The coordinates, each as `[q, q', q'']`.
+    pub fn coordinates(&self) -> &[[SymId; 3]] {
+        &self.coordinates
+    }
+
+    /// The time symbol `t` (created on first use).
+    pub fn time(&mut self) -> SymId {
+        match self.time {
+            Some(t) => t,
+            None => {
+                let t = self.add_symbol("t", SymKind::Time, 0.0);
+                self.time = Some(t);
+                t
+            }
+        }
+    }
+
+    /// The time symbol if it was ever created.
+    pub fn time_if_used(&self) -> Option<SymId> {
+        self.time
+    }
+
+    /// The symbol π (created on first use).
+    pub fn pi(&mut self) -> Id {
+        let s = match self.pi {
+            Some(p) => p,
+            None => {
+                let p = self.add_symbol("pi", SymKind::Pi, std::f64::consts::PI);
+                self.pi = Some(p);
+                p
+            }
+        };
+        self.sym(s)
+    }
+
+    /// The expression of a symbol.
+    pub fn sym(&self, s: SymId) -> Id {
+        self.symbol_nodes[s.0 as usize]
+    }
+
+    /// The symbol, if the expression is one.
+    pub fn as_symbol(&self, id: Id) -> Option<SymId> {
+        match self.node(id) {
+            Node::Sym(s) => Some(*s),
+            _ => None,
+        }
+    }
+
+    /// The number, if the expression is one.
+    pub fn as_num(&self, id: Id) -> Option<Num> {
+        match self.node(id) {
+            Node::Num(n) => Some(*n),
+            _ => None,
+        }
+    }
+
+    /// A bitmask of the symbols an expression may depend on (symbol index mod 64).
+    pub fn mask(&self, id: Id) -> u64 {
+        self.masks[id.0 as usize]
+    }
+
+    /// The bit of a symbol in [`Store::mask`].
+    pub fn symbol_bit(s: SymId) -> u64 {
+        1u64 << (s.0 % 64)
+    }
+
+    /// True when the expression may depend on the symbol (false is certain).
+    pub fn may_depend(&self, id: Id, s: SymId) -> bool {
+        self.mask(id) & Self::symbol_bit(s) != 0
+    }
+
+    /// The smallest display rank of any symbol in the expression.
+    pub fn min_rank(&self, id: Id) -> u32 {
+        self.min_ranks[id.0 as usize]
+    }
+
+    /// The largest display rank of any symbol in the expression (0 for numbers).
+    pub fn max_rank(&self, id: Id) -> u32 {
+        self.max_ranks[id.0 as usize]
+    }
+
+    /// True when the expression holds no time, coordinate, velocity or acceleration.
+    pub fn is_constant(&self, id: Id) -> bool {
+        self.max_rank(id) < RANK_TIME
+    }
+
+    fn intern(&mut self, node: Node) -> Id {
+        if let Some(&id) = self.table.get(&node) {
+            return id;
+        }
+        let max_rank = match &node {
+            Node::Num(_) => 0,
+            Node::Sym(s) => self.symbols[s.0 as usize].rank,
+            Node::Add(xs) | Node::Mul(xs) => xs
+                .iter()
+                .map(|x| self.max_ranks[x.0 as usize])
+                .max()
+                .unwrap_or(0),
+            Node::Pow(b, e) => self.max_ranks[b.0 as usize].max(self.max_ranks[e.0 as usize]),
+            Node::Call(_, a) => self.max_ranks[a.0 as usize],
+        };
+        let (mask, min_rank) = match &node {
+            Node::Num(_) => (0, u32::MAX),
+            Node::Sym(s) => (Self::symbol_bit(*s), self.symbols[s.0 as usize].rank),
+            Node::Add(xs) | Node::Mul(xs) => xs.iter().fold((0, u32::MAX), |(m, r), x| {
+                (
+                    m | self.masks[x.0 as usize],
+                    r.min(self.min_ranks[x.0 as usize]),
+                )
+            }),
+            Node::Pow(b, e) => (
+                self.masks[b.0 as usize] | self.masks[e.0 as usize],
+                self.min_ranks[b.0 as usize].min(self.min_ranks[e.0 as usize]),
+            ),
+            Node::Call(_, a) => (self.masks[a.0 as usize], self.min_ranks[a.0 as usize]),
+        };
+        let id = Id(self.nodes.len() as u32);
+        self.nodes.push(node.clone());
+        self.masks.push(mask);
+        self.min_ranks.push(min_rank);
+        self.max_ranks.push(max_rank);
+        self.table.insert(node, id);
+        id
+    }
+
+    /// A number.
+    pub fn num(&mut self, n: Num) -> Id {
+        let n = match n {
+            Num::Float(x) if x.fract() == 0.0 && x.abs() < 1e15 => Num::Rat(x as i64, 1),
+            other => other,
+        };
+        self.intern(Node::Num(n))
+    }
+
+    /// An integer.
+    pub fn int(&mut self, n: i64) -> Id {
+        self.num(Num::int(n))
+    }
+
+    /// `num/den` exactly (a zero denominator gives a float infinity).
+    pub fn rational(&mut self, num: i64, den: i64) -> Id {
+        let n = Num::ratio(num, den).unwrap_or(Num::Float(f64::INFINITY));
+        self.num(n)
+    }
+
+    /// Splits a term into its numeric coefficient and the rest: `3*x*y` → (3, x*y).
+    pub fn split_coefficient(&mut self, id: Id) -> (Num, Id) {
+        match self.node(id) {
+            Node::Num(n) => (*n, ONE),
+            Node::Mul(xs) => {
+                if let Node::Num(n) = self.nodes[xs[0].0 as usize] {
+                    let rest: Vec<Id> = xs[1..].to_vec();
+                    let rest = if rest.len() == 1 {
+                        rest[0]
+                    } else {
+                        self.intern(Node::Mul(rest.into_boxed_slice()))
+                    };
+                    (n, rest)
+                } else {
+                    (Num::ONE, id)
+                }
+            }
+            _ => (Num::ONE, id),
+        }
+    }
+
+    /// `coefficient * rest` where `rest` came from [`Store::split_coefficient`].
+    pub fn scale(&mut self, coefficient: Num, rest: Id) -> Id {
+        if coefficient.is_zero() {
+            return ZERO;
+        }
+        if coefficient.is_one() {
+            return rest;
+        }
+        match self.node(rest).clone() {
+            Node::Num(n) => self.num(n.mul(coefficient)),
+            Node::Mul(xs) => {
+                if matches!(self.node(xs[0]), Node::Num(_)) {
+                    let n = self.split_coefficient(rest);
+                    let c = n.0.mul(coefficient);
+                    self.scale(c, n.1)
+                } else {
+                    let c = self.num(coefficient);
+                    let mut children = Vec::with_capacity(xs.len() + 1);
+                    children.push(c);
+                    children.extend_from_slice(&xs);
+                    self.intern(Node::Mul(children.into_boxed_slice()))
+                }
+            }
+            Node::Add(xs) => {
+                let terms: Vec<Id> = xs
+                    .iter()
+                    .map(|&x| self.scale_term(coefficient, x))
+                    .collect();
+                self.add(&terms)
+            }
+            _ => {
+                let c = self.num(coefficient);
+                self.intern(Node::Mul(Box::new([c, rest])))
+            }
+        }
+    }
+
+    fn scale_term(&mut self, coefficient: Num, term: Id) -> Id {
+        let (c, rest) = self.split_coefficient(term);
+        self.scale(c.mul(coefficient), rest)
+    }
+
+    /// The canonical sum of the terms.
+    pub fn add(&mut self, terms: &[Id]) -> Id {
+        let mut constant = Num::ZERO;
+        let mut parts: Vec<(Id, Num)> = Vec::with_capacity(terms.len());
+        let mut stack: Vec<Id> = terms.to_vec();
+        stack.reverse();
+        while let Some(t) = stack.pop() {
+            match self.node(t) {
+                Node::Num(n) => constant = constant.add(*n),
+                Node::Add(xs) => stack.extend(xs.iter().rev().copied()),
+                _ => {
+                    let (c, rest) = self.split_coefficient(t);
+                    parts.push((rest, c));
+                }
+            }
+        }
+        parts.sort_unstable_by_key(|p| p.0);
+        let mut out: Vec<Id> = Vec::with_capacity(parts.len() + 1);
+        let mut i = 0;
+        while i < parts.len() {
+            let rest = parts[i].0;
+            let mut c = parts[i].1;
+            let mut j = i + 1;
+            while j < parts.len() && parts[j].0 == rest {
+                c = c.add(parts[j].1);
+                j += 1;
+            }
+            if !c.is_zero() {
+                let term = self.scale(c, rest);
+                out.push(term);
+            }
+            i = j;
+        }
+        if !constant.is_zero() {
+            let c = self.num(constant);
+            out.push(c);
+        }
+        match out.len() {
+            0 => ZERO,
+            1 => out[0],
+            _ => {
+                out.sort_unstable();
+                self.intern(Node::Add(out.into_boxed_slice()))
+            }
+        }
+    }
+
+    /// a + b
+    pub fn add2(&mut self, a: Id, b: Id) -> Id {
+        self.add(&[a, b])
+    }
+
+    /// a − b
+    pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        let nb = self.neg(b);
+        self.add(&[a, nb])
+    }
+
+    /// −a
+    pub fn neg(&mut self, a: Id) -> Id {
+        self.scale_term(Num::MINUS_ONE, a)
+    }
+
+    /// a * b
+    pub fn mul2(&mut self, a: Id, b: Id) -> Id {
+        self.mul(&[a, b])
+    }
+
+    /// a / b
+    pub fn div(&mut self, a: Id, b: Id) -> Id {
+        let r = self.pow(b, MINUS_ONE);
+        self.mul(&[a, r])
+    }
+
+    fn base_and_exponent(&self, id: Id) -> (Id, Id) {
+        match self.node(id) {
+            Node::Pow(b, e) => (*b, *e),
+            _ => (id, ONE),
+        }
+    }
+
+    /// The canonical product of the factors.
+    pub fn mul(&mut self, factors: &[Id]) -> Id {
+        let mut coefficient = Num::ONE;
+        let mut parts: Vec<(Id, Id)> = Vec::with_capacity(factors.len());
+        let mut stack: Vec<Id> = factors.to_vec();
+        while let Some(f) = stack.pop() {
+            match self.node(f) {
+                Node::Num(n) => coefficient = coefficient.mul(*n),
+                Node::Mul(xs) => stack.extend(xs.iter().copied()),
+                _ => parts.push(self.base_and_exponent(f)),
+            }
+        }
+        if coefficient.is_zero() {
+            return ZERO;
+        }
+        parts.sort_unstable_by_key(|p| p.0);
+        let mut out: Vec<Id> = Vec::with_capacity(parts.len());
+        let mut split_power = false;
+        let mut i = 0;
+        while i < parts.len() {
+            let base = parts[i].0;
+            let mut j = i + 1;
+            while j < parts.len() && parts[j].0 == base {
+                j += 1;
+            }
+            let exponent = if j == i + 1 {
+                parts[i].1
+            } else {
+                let exps: Vec<Id> = parts[i..j].iter().map(|p| p.1).collect();
+                self.add(&exps)
+            };
+            let factor = self.pow(base, exponent);
+            if base == ZERO && factor != ZERO {
+                // A division by zero absorbs the whole product.
+                return factor;
+            }
+            match self.node(factor) {
+                Node::Num(n) => coefficient = coefficient.mul(*n),
+                Node::Mul(xs) => {
+                    // A power whose exponents summed to an integer over a product base.
+                    split_power = true;
+                    out.extend(xs.iter().copied());
+                }
+                _ => out.push(factor),
+            }
+            i = j;
+        }
+        if coefficient.is_zero() {
+            return ZERO;
+        }
+        if split_power {
+            // The split factors may share bases with others: combine again.
+            let c = self.num(coefficient);
+            out.push(c);
+            return self.mul(&out);
+        }
+        out.sort_unstable();
+        match out.len() {
+            0 => self.num(coefficient),
+            1 => {
+                let only = out[0];
+                self.scale(coefficient, only)
+            }
+            _ => {
+                if !coefficient.is_one() {
+                    let c = self.num(coefficient);
+                    out.insert(0, c);
+                }
+                self.intern(Node::Mul(out.into_boxed_slice()))
+            }
+        }
+    }
+
+    /// base ^ exponent, canonical.
+    pub fn pow(&mut self, base: Id, exponent: Id) -> Id {
+        if exponent == ZERO || base == ONE {
+            return ONE;
+        }
+        if exponent == ONE {
+            return base;
+        }
+        let e_num = self.as_num(exponent);
+        if let (Some(b), Some(e)) = (self.as_num(base), e_num)
+            && let Some(folded) = fold_number_power(b, e)
+        {
+            return self.num(folded);
+        }
+        if base == ZERO
+            && let Some(e) = e_num
+        {
+            // 0^(negative) is undefined; one node stands for all of them.
+            return if e.is_negative() {
+                self.intern(Node::Pow(ZERO, MINUS_ONE))
+            } else {
+                ZERO
+            };
+        }
+        let e_int = e_num.and_then(Num::as_integer);
+        match self.node(base).clone() {
+            Node::Pow(b2, e2) if e_int.is_some() => {
+                let e = self.mul2(e2, exponent);
+                return self.pow(b2, e);
+            }
+            Node::Mul(xs) if e_int.is_some() => {
+                let factors: Vec<Id> = xs.iter().map(|&x| self.pow(x, exponent)).collect();
+                return self.mul(&factors);
+            }
+            Node::Call(Fun::Exp, a) => {
+                // exp(a)^e = exp(a*e)
+                let arg = self.mul2(a, exponent);
+                return self.call(Fun::Exp, arg);
+            }
+            _ => {}
+        }
+        self.intern(Node::Pow(base, exponent))
+    }
+
+    /// base ^ n
+    pub fn powi(&mut self, base: Id, n: i64) -> Id {
+        let e = self.int(n);
+        self.pow(base, e)
+    }
+
+    /// sqrt(x) = x^(1/2)
+    pub fn sqrt(&mut self, x: Id) -> Id {
+        let half = self.rational(1, 2);
+        self.pow(x, half)
+    }
+
+    /// True when the expression is written as a negation: a negative number,
+    /// a product with a negative coefficient, or a sum whose leading term
+    /// (the one with the first symbol in display order) is negative.
+    pub fn looks_negative(&self, id: Id) -> bool {
+        match self.node(id) {
+            Node::Num(n) => n.is_negative(),
+            Node::Mul(xs) => matches!(self.node(xs[0]), Node::Num(n) if n.is_negative()),
+            Node::Add(xs) => {
+                // The tie-break ignores the coefficient so that a sum and its
+                // negation pick the same leading term.
+                let lead = xs
+                    .iter()
+                    .filter(|&&x| !matches!(self.node(x), Node::Num(_)))
+                    .min_by_key(|&&x| (self.min_rank(x), self.without_coefficient(x)));
+                match lead {
+                    Some(&x) => self.looks_negative(x),
+                    None => false,
+                }
+            }
+            _ => false,
+        }
+    }
+
+    fn without_coefficient(&self, x: Id) -> Vec<Id> {
+        match self.node(x) {
+            Node::Mul(xs) if matches!(self.node(xs[0]), Node::Num(_)) => xs[1..].to_vec(),
+            _ => vec![x],
+        }
+    }
+
+    /// The rational multiple k of π, if the expression is k*pi.
+    fn pi_multiple(&self, id: Id) -> Option<Num> {
+        let pi = self.pi?;
+        let pi_node = self.symbol_nodes[pi.0 as usize];
+        if id == pi_node {
+            return Some(Num::ONE);
+        }
+        if let Node::Mul(xs) = self.node(id)
+            && xs.len() == 2
+            && xs[1] == pi_node
+            && let Node::Num(k) = self.node(xs[0])
+            && k.is_exact()
+        {
+            return Some(*k);
+        }
+        None
+    }
+
+    /// f(argument), canonical.
+    pub fn call(&mut self, f: Fun, argument: Id) -> Id {
+        if let Some(n) = self.as_num(argument)
+            && let Some(v) = fold_function(f, n)
+        {
+            return self.num(v);
+        }
+        if let Some(k) = self.pi_multiple(argument)
+            && let Some(v) = trig_of_pi_multiple(f, k)
+        {
+            return self.int(v);
+        }
+        if (f.is_odd() || f.is_even()) && self.looks_negative(argument) {
+            let positive = self.neg(argument);
+            if self.looks_negative(positive) {
+                // Neither sign reads as the positive one: leave the argument as it is.
+            } else {
+                let inner = self.call(f, positive);
+                return if f.is_odd() { self.neg(inner) } else { inner };
+            }
+        }
+        match (f, self.node(argument).clone()) {
+            (Fun::Sign | Fun::Abs, Node::Mul(xs)) => {
+                // sign(c*x) = sign(x) and abs(c*x) = c*abs(x) for a number c > 0.
+                if let Node::Num(c) = *self.node(xs[0])
+                    && !c.is_negative()
+                    && !c.is_zero()
+                {
+                    let (_, rest) = self.split_coefficient(argument);
+                    let inner = self.call(f, rest);
+                    return if f == Fun::Abs {
+                        self.scale(c, inner)
+                    } else {
+                        inner
+                    };
+                }
+            }
+            (Fun::Ln, Node::Call(Fun::Exp, a)) => return a,
+            (Fun::Abs, Node::Call(Fun::Abs, _)) => return argument,
+            (Fun::Sign, Node::Call(Fun::Sign, _)) => return argument,
+            _ => {}
+        }
+        self.intern(Node::Call(f, argument))
+    }
+}
+
+/// b^e for numbers when the result is a number: exact rational powers where
+/// an exact root exists, float when either side is a float.
+fn fold_number_power(b: Num, e: Num) -> Option<Num> {
+    if let Some(n) = e.as_integer() {
+        return b.powi(n);
+    }
+    match (b, e) {
+        (Num::Rat(..), Num::Rat(p, q)) => {
+            if b.is_negative() {
+                return None;
+            }
+            let root = b.exact_root(q)?;
+            root.powi(p)
+        }
+        _ => {
+            let v = b.to_f64().powf(e.to_f64());
+            v.is_finite().then_some(Num::Float(v))
+        }
+    }
+}
+
+/// f(n) where the result is exact (or n is a float).
+fn fold_function(f: Fun, n: Num) -> Option<Num> {
+    if let Num::Float(x) = n {
+        let v = f.apply(x);
+        return v.is_finite().then_some(Num::Float(v));
+    }
+    match f {
+        Fun::Abs => Some(if n.is_negative() { n.neg() } else { n }),
+        Fun::Sign => Some(Num::int(if n.is_zero() {
+            0
+        } else if n.is_negative() {
+            -1
+        } else {
+            1
+        })),
+        _ if n.is_zero() => match f {
+            Fun::Cos | Fun::Cosh | Fun::Exp => Some(Num::ONE),
+            Fun::Sin | Fun::Tan | Fun::Asin | Fun::Atan | Fun::Sinh | Fun::Tanh => Some(Num::ZERO),
+            _ => None,
+        },
+        Fun::Ln if n.is_one() => Some(Num::ZERO),
+        _ => None,
+    }
+}
+
+/// sin and cos of k·π for k a multiple of 1/2.
+fn trig_of_pi_multiple(f: Fun, k: Num) -> Option<i64> {
+    let twice = k.mul(Num::int(2)).as_integer()?;
+    let quarter_turns = twice.rem_euclid(4);
+    match f {
+        Fun::Sin => Some([0, 1, 0, -1][quarter_turns as usize]),
+        Fun::Cos => Some([1, 0, -1, 0][quarter_turns as usize]),
+        _ => None,
+    }
+}
