@@ -37,7 +37,8 @@ pub fn equations_json(model: &Model, derived: &mut Derived) -> Value {
     })
 }
 
-/// The derivation a student can follow (`vib eom --steps`).
+/// The derivation a student can follow (`vib eom --steps`); in LaTeX each
+/// block is an `aligned` environment and headings are `%` comments.
 pub fn steps(model: &Model, derived: &mut Derived, syntax: Syntax) -> String {
     let latex = syntax == Syntax::Latex;
     let mut out = String::new();
@@ -45,54 +46,79 @@ pub fn steps(model: &Model, derived: &mut Derived, syntax: Syntax) -> String {
     let _ = writeln!(out, "T = {}", show(derived, e.kinetic, syntax));
     let _ = writeln!(out, "V = {}", show(derived, e.potential, syntax));
     let _ = writeln!(out, "D = {}", show(derived, e.dissipation, syntax));
+    let heading = |out: &mut String, text: &str| {
+        let _ = writeln!(out);
+        let _ = writeln!(out, "{}{text}", if latex { "% " } else { "" });
+    };
+    let block = |out: &mut String, rows: &[(String, String)]| {
+        if latex {
+            let _ = writeln!(out, "\\begin{{aligned}}");
+            for (label, value) in rows {
+                let _ = writeln!(out, "{label} &= {value} \\\\");
+            }
+            let _ = writeln!(out, "\\end{{aligned}}");
+        } else {
+            let width = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
+            for (label, value) in rows {
+                let pad = width - label.chars().count();
+                let _ = writeln!(out, "  {label}{} = {value}", " ".repeat(pad));
+            }
+        }
+    };
     let steps = derived.derivations.clone();
     for (i, step) in steps.iter().enumerate() {
-        let name = &model.coords[i].name;
-        let q = if latex {
-            crate::symbolic::latex_name(name)
+        let name = model.coords[i].name.clone();
+        let labels: [String; 7] = if latex {
+            let q = crate::symbolic::latex_name(&name);
+            let dq = crate::symbolic::latex_decorated(&name, "\\dot");
+            [
+                format!("\\frac{{\\partial T}}{{\\partial {dq}}}"),
+                format!("\\frac{{d}}{{dt}} \\frac{{\\partial T}}{{\\partial {dq}}}"),
+                format!("\\frac{{\\partial T}}{{\\partial {q}}}"),
+                format!("\\frac{{\\partial V}}{{\\partial {q}}}"),
+                format!("\\frac{{\\partial D}}{{\\partial {dq}}}"),
+                format!("Q_{{{q}}}"),
+                format!(
+                    "\\frac{{d}}{{dt}} \\frac{{\\partial T}}{{\\partial {dq}}} - \\frac{{\\partial T}}{{\\partial {q}}} + \\frac{{\\partial V}}{{\\partial {q}}} + \\frac{{\\partial D}}{{\\partial {dq}}} - Q_{{{q}}}"
+                ),
+            ]
         } else {
-            name.clone()
+            let dq = format!("{name}'");
+            [
+                format!("∂T/∂{dq}"),
+                format!("d/dt(∂T/∂{dq})"),
+                format!("∂T/∂{name}"),
+                format!("∂V/∂{name}"),
+                format!("∂D/∂{dq}"),
+                format!("Q_{name}"),
+                format!("d/dt(∂T/∂{dq}) - ∂T/∂{name} + ∂V/∂{name} + ∂D/∂{dq} - Q_{name}"),
+            ]
         };
-        let (dq, ddt, partial) = if latex {
-            (format!("\\dot{{{q}}}"), "\\frac{d}{dt}", "\\partial ")
-        } else {
-            (format!("{q}'"), "d/dt", "∂")
-        };
-        let _ = writeln!(out);
-        let _ = writeln!(out, "Lagrange's equation for {name}:");
-        let rows = [
-            (format!("{partial}T/{partial}{dq}"), step.momentum),
-            (
-                format!("{ddt}({partial}T/{partial}{dq})"),
-                step.momentum_rate,
-            ),
-            (format!("{partial}T/{partial}{q}"), step.kinetic_gradient),
-            (format!("{partial}V/{partial}{q}"), step.potential_gradient),
-            (
-                format!("{partial}D/{partial}{dq}"),
-                step.dissipation_gradient,
-            ),
-            (format!("Q_{q}"), step.force),
+        heading(&mut out, &format!("Lagrange's equation for {name}:"));
+        let values = [
+            step.momentum,
+            step.momentum_rate,
+            step.kinetic_gradient,
+            step.potential_gradient,
+            step.dissipation_gradient,
+            step.force,
         ];
-        let width = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0);
-        for (label, value) in rows {
-            let pad = width - label.chars().count();
-            let _ = writeln!(
-                out,
-                "  {label}{} = {}",
-                " ".repeat(pad),
-                show(derived, value, syntax)
-            );
+        let mut rows: Vec<(String, String)> = labels
+            .iter()
+            .zip(values)
+            .map(|(l, v)| (l.clone(), show(derived, v, syntax)))
+            .collect();
+        rows.push((
+            labels[6].clone(),
+            derived.store.print(derived.equations[i], syntax),
+        ));
+        block(&mut out, &rows[..6]);
+        if latex {
+            let _ = writeln!(out, "{} = {} = 0", rows[6].0, rows[6].1);
+        } else {
+            let _ = writeln!(out, "  {} = 0:", rows[6].0);
+            let _ = writeln!(out, "  {} = 0", rows[6].1);
         }
-        let _ = writeln!(
-            out,
-            "  {ddt}({partial}T/{partial}{dq}) - {partial}T/{partial}{q} + {partial}V/{partial}{q} + {partial}D/{partial}{dq} - Q_{q} = 0:"
-        );
-        let _ = writeln!(
-            out,
-            "  {} = 0",
-            derived.store.print(derived.equations[i], syntax)
-        );
     }
     let conservative = model.coords.len() == 1
         && derived
@@ -105,22 +131,30 @@ pub fn steps(model: &Model, derived: &mut Derived, syntax: Syntax) -> String {
     if conservative {
         let equation = derived.derivations[0].equation;
         let (rate, product) = energy_method(&mut derived.store, &e, equation);
-        let q = &model.coords[0].name;
-        let dq = if latex {
-            format!("\\dot{{{}}}", crate::symbolic::latex_name(q))
+        let name = model.coords[0].name.clone();
+        heading(&mut out, "Energy method (one conservative coordinate):");
+        let (l1, l2) = if latex {
+            (
+                "\\frac{d}{dt}(T + V)".to_string(),
+                format!(
+                    "{} \\cdot (\\mathrm{{LHS}})",
+                    crate::symbolic::latex_decorated(&name, "\\dot")
+                ),
+            )
         } else {
-            format!("{q}'")
+            ("d(T + V)/dt".to_string(), format!("{name}'·(LHS)"))
         };
-        let _ = writeln!(out);
-        let _ = writeln!(out, "Energy method (one conservative coordinate):");
-        let _ = writeln!(out, "  d(T + V)/dt = {}", show(derived, rate, syntax));
-        let _ = writeln!(out, "  {dq}·(LHS)   = {}", show(derived, product, syntax));
+        let rows = [
+            (l1, show(derived, rate, syntax)),
+            (l2, show(derived, product, syntax)),
+        ];
+        block(&mut out, &rows);
         let check = if rate == product {
             "they agree: d(T + V)/dt = 0 along every motion gives the same equation"
         } else {
             "they DISAGREE: this is a bug in vib; please report it"
         };
-        let _ = writeln!(out, "  {check}");
+        let _ = writeln!(out, "{}{check}", if latex { "% " } else { "  " });
     }
     out
 }

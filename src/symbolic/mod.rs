@@ -16,5 +16,5 @@ pub use calculus::EXPANSION_LIMIT;
 pub use compile::{Tape, UnboundSymbol};
 pub use number::Num;
 pub use parse::ParseError;
-pub use print::{Syntax, format_float, latex_name};
+pub use print::{Syntax, format_float, latex_decorated, latex_name};
 pub use store::{Fun, FxMap, Id, Node, Store, SymId, SymKind, Symbol};

@@ -450,12 +450,11 @@ impl Printer<'_> {
             return s.symbol_display_name(x);
         }
         let sym = s.symbol(x);
-        let base = latex_name(&sym.name);
         match sym.kind {
-            SymKind::Velocity(_) => format!("\\dot{{{base}}}"),
-            SymKind::Acceleration(_) => format!("\\ddot{{{base}}}"),
+            SymKind::Velocity(_) => latex_decorated(&sym.name, "\\dot"),
+            SymKind::Acceleration(_) => latex_decorated(&sym.name, "\\ddot"),
             SymKind::Pi => "\\pi".to_string(),
-            _ => base,
+            _ => latex_name(&sym.name),
         }
     }
 
@@ -558,6 +557,25 @@ fn latex_word(word: &str) -> String {
 
 /// A LaTeX name: Greek letters as commands, `m_s` → `m_{s}`, `θ1` → `\theta_{1}`.
 pub fn latex_name(name: &str) -> String {
+    latex_decorated(name, "")
+}
+
+/// A LaTeX name with an accent (`\dot`, `\ddot`) on its base, not its
+/// subscript: `θ1` with `\dot` → `\dot{\theta}_{1}`.
+pub fn latex_decorated(name: &str, accent: &str) -> String {
+    let (base, sub) = latex_parts(name);
+    let base = if accent.is_empty() {
+        base
+    } else {
+        format!("{accent}{{{base}}}")
+    };
+    match sub {
+        Some(sub) => format!("{base}_{{{sub}}}"),
+        None => base,
+    }
+}
+
+fn latex_parts(name: &str) -> (String, Option<String>) {
     if let Some((base, sub)) = name.split_once('_') {
         let simple = sub.chars().count() == 1 || sub.chars().all(|c| c.is_ascii_digit());
         let sub_text = if simple || GREEK.iter().any(|g| g.0 == sub) {
@@ -565,7 +583,7 @@ pub fn latex_name(name: &str) -> String {
         } else {
             format!("\\mathrm{{{}}}", sub.replace('_', "\\_"))
         };
-        return format!("{}_{{{}}}", latex_word(base), sub_text);
+        return (latex_word(base), Some(sub_text));
     }
     let digits_at = name
         .char_indices()
@@ -574,7 +592,7 @@ pub fn latex_name(name: &str) -> String {
         .last()
         .map(|(i, _)| i);
     match digits_at {
-        Some(i) if i > 0 => format!("{}_{{{}}}", latex_word(&name[..i]), &name[i..]),
-        _ => latex_word(name),
+        Some(i) if i > 0 => (latex_word(&name[..i]), Some(name[i..].to_string())),
+        _ => (latex_word(name), None),
     }
 }
