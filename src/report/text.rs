@@ -390,7 +390,7 @@ pub fn analysis(analysis: &Analysis, model: &Model) -> String {
             q.name,
             format_number(init.velocity),
             if q.si_unit.is_empty() {
-                " /s".to_string()
+                String::new()
             } else {
                 format!(" {}/s", q.si_unit)
             },

@@ -12,15 +12,19 @@ pub const EXPANSION_LIMIT: usize = 200_000;
 impl Store {
     /// ∂e/∂s.
     pub fn diff(&mut self, e: Id, s: SymId) -> Id {
-        let mut memo = FxMap::default();
-        self.diff_memo(e, s, &mut memo)
+        // The cache lives in the store: with shared subterms a derivative
+        // once taken never needs taking again.
+        let mut memo = std::mem::take(&mut self.diff_cache);
+        let d = self.diff_memo(e, s, &mut memo);
+        self.diff_cache = memo;
+        d
     }
 
-    fn diff_memo(&mut self, e: Id, s: SymId, memo: &mut FxMap<Id, Id>) -> Id {
+    fn diff_memo(&mut self, e: Id, s: SymId, memo: &mut FxMap<(Id, SymId), Id>) -> Id {
         if !self.may_depend(e, s) {
             return self.zero();
         }
-        if let Some(&d) = memo.get(&e) {
+        if let Some(&d) = memo.get(&(e, s)) {
             return d;
         }
         let d = match self.node(e).clone() {
@@ -73,7 +77,7 @@ impl Store {
                 self.mul2(outer, da)
             }
         };
-        memo.insert(e, d);
+        memo.insert((e, s), d);
         d
     }
 
@@ -249,8 +253,10 @@ impl Store {
 
     /// Multiplies out products of sums and positive integer powers of sums.
     pub fn expand(&mut self, e: Id) -> Id {
-        let mut memo = FxMap::default();
-        self.expand_memo(e, &mut memo)
+        let mut memo = std::mem::take(&mut self.expand_cache);
+        let r = self.expand_memo(e, &mut memo);
+        self.expand_cache = memo;
+        r
     }
 
     /// The terms of a sum (a single term otherwise).

@@ -16,6 +16,16 @@ struct Term {
 impl Store {
     /// Expands and applies the trigonometric identities until nothing changes.
     pub fn simplify(&mut self, e: Id) -> Id {
+        if let Some(&done) = self.simplify_cache.get(&e) {
+            return done;
+        }
+        let r = self.simplify_uncached(e);
+        self.simplify_cache.insert(e, r);
+        self.simplify_cache.insert(r, r);
+        r
+    }
+
+    fn simplify_uncached(&mut self, e: Id) -> Id {
         let mut current = self.expand(e);
         for _ in 0..8 {
             let next = self.trig_pass(current);

@@ -230,6 +230,9 @@ pub struct Store {
     coordinates: Vec<[SymId; 3]>,
     time: Option<SymId>,
     pi: Option<SymId>,
+    pub(crate) diff_cache: FxMap<(Id, SymId), Id>,
+    pub(crate) expand_cache: FxMap<Id, Id>,
+    pub(crate) simplify_cache: FxMap<Id, Id>,
 }
 
 const ZERO: Id = Id(0);
@@ -275,6 +278,9 @@ impl Store {
             coordinates: Vec::new(),
             time: None,
             pi: None,
+            diff_cache: FxMap::default(),
+            expand_cache: FxMap::default(),
+            simplify_cache: FxMap::default(),
         };
         store.intern(Node::Num(Num::ZERO));
         store.intern(Node::Num(Num::ONE));
