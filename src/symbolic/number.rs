@@ -14,6 +14,15 @@ pub enum Num {
     Float(f64),
 }
 
+fn gcd64(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        let r = a % b;
+        a = b;
+        b = r;
+    }
+    a
+}
+
 fn gcd(mut a: i128, mut b: i128) -> i128 {
     a = a.abs();
     b = b.abs();
@@ -49,6 +58,24 @@ impl Num {
     fn from_i128(num: i128, den: i128) -> Option<Num> {
         if den == 0 {
             return None;
+        }
+        // The common case: small integers, reduced with 64-bit arithmetic.
+        if den == 1
+            && let Ok(n) = i64::try_from(num)
+        {
+            return Some(Num::Rat(n, 1));
+        }
+        if let (Ok(n), Ok(d)) = (i64::try_from(num), i64::try_from(den))
+            && n != i64::MIN
+            && d != i64::MIN
+        {
+            let g = gcd64(n.unsigned_abs(), d.unsigned_abs()).max(1) as i64;
+            let (n, d) = (n / g, d / g);
+            return Some(if d < 0 {
+                Num::Rat(-n, -d)
+            } else {
+                Num::Rat(n, d)
+            });
         }
         let g = gcd(num, den).max(1);
         let (mut n, mut d) = (num / g, den / g);
