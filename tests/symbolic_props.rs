@@ -203,7 +203,7 @@ fn known_forms() {
     assert_eq!(s.text(e), "1");
     let e = s.parse("a*(θ + 1)^2 - a*θ^2").unwrap();
     let e = s.simplify(e);
-    assert_eq!(s.text(e), "2*a*θ + a");
+    assert_eq!(s.text(e), "a + 2*a*θ");
     let e = s.parse("2*a/4 + b_2*θ'/3").unwrap();
     assert_eq!(s.text(e), "b_2*θ'/3 + a/2");
     assert_eq!(s.latex(e), "\\frac{b_{2} \\dot{\\theta}}{3} + \\frac{a}{2}");

@@ -16,6 +16,20 @@ fn show(derived: &mut Derived, e: Id, syntax: Syntax) -> String {
     derived.store.print(c, syntax)
 }
 
+/// An energy in the shorter of its collected form (`(m1 + m2)*l1^2*θ1'^2/2 + …`)
+/// and its form with the common factors taken out (`m*g*l*(1 - cos(θ))`).
+fn show_energy(derived: &mut Derived, e: Id, syntax: Syntax) -> String {
+    let collected = show(derived, e, syntax);
+    let factors = derived.store.factor_common(e);
+    let f = derived.store.mul(&factors);
+    let factored = derived.store.print(f, syntax);
+    if factored.chars().count() < collected.chars().count() {
+        factored
+    } else {
+        collected
+    }
+}
+
 /// The equations, one per line, `LHS = 0`.
 pub fn equations(derived: &Derived, syntax: Syntax) -> String {
     let mut out = String::new();
@@ -30,9 +44,9 @@ pub fn equations_json(model: &Model, derived: &mut Derived) -> Value {
     let e = derived.energies.clone();
     json!({
         "coordinates": model.coords.iter().map(|c| json!({"name": c.name, "unit": c.si_unit})).collect::<Vec<_>>(),
-        "kinetic": show(derived, e.kinetic, Syntax::Text),
-        "potential": show(derived, e.potential, Syntax::Text),
-        "dissipation": show(derived, e.dissipation, Syntax::Text),
+        "kinetic": show_energy(derived, e.kinetic, Syntax::Text),
+        "potential": show_energy(derived, e.potential, Syntax::Text),
+        "dissipation": show_energy(derived, e.dissipation, Syntax::Text),
         "equations": derived.equation_texts(),
     })
 }
@@ -43,9 +57,9 @@ pub fn steps(model: &Model, derived: &mut Derived, syntax: Syntax) -> String {
     let latex = syntax == Syntax::Latex;
     let mut out = String::new();
     let e = derived.energies.clone();
-    let _ = writeln!(out, "T = {}", show(derived, e.kinetic, syntax));
-    let _ = writeln!(out, "V = {}", show(derived, e.potential, syntax));
-    let _ = writeln!(out, "D = {}", show(derived, e.dissipation, syntax));
+    let _ = writeln!(out, "T = {}", show_energy(derived, e.kinetic, syntax));
+    let _ = writeln!(out, "V = {}", show_energy(derived, e.potential, syntax));
+    let _ = writeln!(out, "D = {}", show_energy(derived, e.dissipation, syntax));
     let heading = |out: &mut String, text: &str| {
         let _ = writeln!(out);
         let _ = writeln!(out, "{}{text}", if latex { "% " } else { "" });

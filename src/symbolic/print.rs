@@ -89,13 +89,20 @@ impl Store {
 
     /// The display order of the terms of a sum.
     pub fn display_terms(&self, terms: &[Id]) -> Vec<Id> {
+        let has_motion = terms.iter().any(|&t| self.term_group(t) <= 1);
         let mut keyed: Vec<(u8, bool, u32, i64, String, Id)> = terms
             .iter()
             .map(|&t| {
-                let group = self.term_group(t);
+                // Constants close a sum with velocities (`m*x'' + k*x - m*g`)
+                // and open one without (`1 - cos(θ)`).
+                let group = match self.term_group(t) {
+                    3 if !has_motion => 0,
+                    g => g + u8::from(!has_motion),
+                };
                 let (c, factors) = self.coefficient_and_factors(t);
-                let negative = group == 3 && c.is_negative();
-                let lead = if group == 3 {
+                let constant = self.term_group(t) == 3;
+                let negative = constant && c.is_negative();
+                let lead = if constant {
                     self.max_rank(t)
                 } else {
                     self.motion_rank(t)
@@ -150,7 +157,9 @@ impl Store {
             _ => f,
         };
         match self.node(base) {
-            Node::Add(_) => (0, self.min_rank(base)),
+            // Sums of constants lead (`(m + m_s/3)*x''`), sums of motion close (`m*g*l*(1 - cos(θ))`).
+            Node::Add(_) if self.is_constant(base) => (0, self.min_rank(base)),
+            Node::Add(_) => (5, self.min_rank(base)),
             Node::Sym(s) => {
                 let sym = self.symbol(*s);
                 match sym.kind {

@@ -329,19 +329,33 @@ impl Store {
         // Numeric gcd over exact coefficients.
         let mut numeric = None;
         if split.iter().all(|t| t.coefficient.is_exact()) {
-            let (mut g_num, mut l_den) = (0i64, 1i64);
-            for t in &split {
-                if let Num::Rat(p, q) = t.coefficient {
-                    g_num = gcd(g_num, p);
-                    l_den = lcm(l_den, q).unwrap_or(1);
-                }
-            }
-            // Only whole factors: `m + m_s/3` reads better than `(3*m + m_s)/3`.
-            if g_num > 1 && l_den == 1 {
-                let g = Num::int(g_num);
-                if !g.is_one() {
-                    numeric = Some(g);
-                }
+            // The leading term's coefficient (negated when every term is
+            // negative), taken out only when no remaining coefficient gets a
+            // new denominator: `J/2 + m*r^2/2` → `(J + m*r^2)/2`,
+            // `m/2 + m_s/6` → `(m + m_s/3)/2`, but `m + m_s/3` stays.
+            let lead = self.display_terms(&terms)[0];
+            let lead_c = split[terms.iter().position(|&t| t == lead).unwrap_or(0)].coefficient;
+            let all_negative = split.iter().all(|t| t.coefficient.is_negative());
+            let magnitude = if lead_c.is_negative() {
+                lead_c.neg()
+            } else {
+                lead_c
+            };
+            let g = if all_negative {
+                magnitude.neg()
+            } else {
+                magnitude
+            };
+            let keeps_denominators = g.recip().is_some_and(|r| {
+                split
+                    .iter()
+                    .all(|t| match (t.coefficient, t.coefficient.mul(r)) {
+                        (Num::Rat(_, q), Num::Rat(_, q2)) => q % q2 == 0,
+                        _ => false,
+                    })
+            });
+            if keeps_denominators && !g.is_one() && !g.is_zero() {
+                numeric = Some(g);
             }
         }
         let mut common: Vec<(Id, Num)> = Vec::new();
@@ -400,22 +414,4 @@ impl Store {
         result.push(self.add(&inner));
         result
     }
-}
-
-fn gcd(a: i64, b: i64) -> i64 {
-    let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
-    while b != 0 {
-        let r = a % b;
-        a = b;
-        b = r;
-    }
-    i64::try_from(a).unwrap_or(1)
-}
-
-fn lcm(a: i64, b: i64) -> Option<i64> {
-    let g = gcd(a, b);
-    if g == 0 {
-        return Some(0);
-    }
-    (a / g).checked_mul(b)
 }
