@@ -262,6 +262,10 @@ fn equilibrium_text(
             let term = |coefficient: f64, variable: String| -> String {
                 if coefficient == 0.0 {
                     String::new()
+                } else if coefficient == 1.0 {
+                    format!(" + {variable}")
+                } else if coefficient == -1.0 {
+                    format!(" - {variable}")
                 } else if coefficient < 0.0 {
                     format!(" - {}*{variable}", format_number(-coefficient))
                 } else {
@@ -323,7 +327,17 @@ fn equilibrium_text(
         .join(", ");
     let _ = writeln!(out, "  eigenvalues: {eig}");
     let _ = writeln!(out, "  stability: {}", e.stability.describe());
-    if let Some(cond) = &e.stability_condition {
+    let constant_condition = e
+        .stability_condition
+        .as_deref()
+        .and_then(|c| c.split(" > ").next())
+        .is_some_and(|lhs| lhs.parse::<f64>().is_ok());
+    if constant_condition {
+        let _ = writeln!(
+            out,
+            "  condition: none (the stiffness does not depend on the parameters)"
+        );
+    } else if let Some(cond) = &e.stability_condition {
         let also = match &e.damping_condition {
             Some(c) => format!("; asymptotically stable when also {c}"),
             None => String::new(),
