@@ -12,6 +12,7 @@ pub mod free_response;
 pub mod identify;
 pub mod modes;
 pub mod stability;
+pub mod sweep;
 
 pub use driver::{Analysis, AnalyzeError, Equilibrium, analyze, analyze_derived};
 pub use equilibria::{DEFAULT_BUDGET, EquilibriumSearch, find_equilibria};
