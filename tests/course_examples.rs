@@ -824,7 +824,6 @@ fn analyze_json_values_match_spec_4_1_sample() {
 }
 
 #[test]
-#[ignore = "BUG: analyze JSON has an extra top-level key `notes` that spec §4.1 does not list"]
 fn analyze_json_has_exactly_the_top_level_keys_of_spec_4_1() {
     for name in ["damped_bolt.vib", "wing_pod.vib", "double_pendulum.vib"] {
         assert_eq!(keys(&json_of(name)), TOP_KEYS, "{name}");

@@ -71,6 +71,8 @@ pub struct Analysis {
     /// The closed-form free response (one coordinate with `init`).
     pub free_response: Option<FreeResponse>,
     /// What the reader should know: forces left out, a search cut short, …
+    /// (in the text report; spec §4.1 has no key for it).
+    #[serde(skip)]
     pub notes: Vec<String>,
 }
 

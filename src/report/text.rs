@@ -333,9 +333,10 @@ fn equilibrium_text(
         .and_then(|c| c.split(" > ").next())
         .is_some_and(|lhs| lhs.parse::<f64>().is_ok());
     if constant_condition {
+        let cond = e.stability_condition.as_deref().unwrap_or_default();
         let _ = writeln!(
             out,
-            "  condition: none (the stiffness does not depend on the parameters)"
+            "  condition: {cond} (the stiffness here does not depend on the parameters)"
         );
     } else if let Some(cond) = &e.stability_condition {
         let also = match &e.damping_condition {
