@@ -539,3 +539,28 @@ fn identify_text_snapshot() {
     assert_eq!(status, 0, "{stderr}");
     insta::assert_snapshot!("identify_clean_decay", stdout);
 }
+
+#[test]
+fn the_example_measurement_matches_the_bolt_model() {
+    // examples/data/bolt_decay.csv: the bolt's decay in mm with ±0.05 mm of noise.
+    let model = model_of("damped_bolt.vib");
+    let (m, k, c) = (param(&model, "m"), param(&model, "k"), param(&model, "c"));
+    let omega_n = (k / m).sqrt();
+    let zeta = c / (2.0 * (k * m).sqrt());
+    let json = run_json(&[
+        "identify",
+        "examples/data/bolt_decay.csv",
+        "--json",
+        "--model",
+        "examples/damped_bolt.vib",
+    ]);
+    assert_eq!(json["column"], "x_mm");
+    assert_relative(number(&json["zeta"]), zeta, 0.05, "ζ");
+    assert_relative(number(&json["omega_n"]), omega_n, 0.005, "ω_n");
+    assert_relative(
+        number(&json["model"]["omega_n"]),
+        omega_n,
+        1e-9,
+        "model ω_n",
+    );
+}
