@@ -180,16 +180,3 @@ fn bad_set_is_a_usage_error() {
         .code(2)
         .stderr(predicate::str::contains("N*m"));
 }
-
-#[test]
-fn unbuilt_commands_fail_cleanly() {
-    let bolt = example("damped_bolt.vib");
-    for command in ["eom", "analyze", "simulate"] {
-        vib()
-            .arg(command)
-            .arg(&bolt)
-            .assert()
-            .code(1)
-            .stderr(predicate::str::contains("not yet implemented"));
-    }
-}

@@ -407,8 +407,3 @@ fn write_files(output: &CommandOutput) -> Result<(), CliError> {
     }
     Ok(())
 }
-
-/// The error of a command that is not built yet.
-pub(crate) fn not_implemented(command: &str) -> CliError {
-    CliError::Failed(format!("`vib {command}` is not yet implemented"))
-}

@@ -28,11 +28,15 @@ pub struct CompiledSystem {
     n: usize,
     mass: Tape,
     force: Tape,
+    /// M and f in one tape, so shared subterms (q_i − q_j, sin, cos) are computed once per step.
+    combined: Tape,
     energy: Tape,
     friction: Vec<bool>,
     inputs: Vec<f64>,
     mass_scratch: Vec<f64>,
     force_scratch: Vec<f64>,
+    combined_scratch: Vec<f64>,
+    combined_values: Vec<f64>,
     energy_scratch: Vec<f64>,
     mass_values: Vec<f64>,
     force_values: Vec<f64>,
@@ -76,6 +80,9 @@ impl CompiledSystem {
         let mass =
             Tape::compile(&store, &derived.mass_form.mass, &inputs).map_err(compile_error)?;
         let force = Tape::compile(&store, &forces, &inputs).map_err(compile_error)?;
+        let mut both = derived.mass_form.mass.clone();
+        both.extend_from_slice(&forces);
+        let combined = Tape::compile(&store, &both, &inputs).map_err(compile_error)?;
         let energies = [derived.energies.kinetic, derived.energies.potential];
         let energy = Tape::compile(&store, &energies, &inputs).map_err(compile_error)?;
         let mut initial = vec![0.0; 2 * n];
@@ -89,6 +96,9 @@ impl CompiledSystem {
             n,
             mass_scratch: mass.scratch(),
             force_scratch: force.scratch(),
+            combined_scratch: combined.scratch(),
+            combined_values: vec![0.0; n * n + n],
+            combined,
             energy_scratch: energy.scratch(),
             mass,
             force,
@@ -160,24 +170,25 @@ impl CompiledSystem {
         out: &mut [f64],
     ) -> Result<(), NumericError> {
         let n = self.n;
-        self.mass
-            .eval(&self.inputs, &mut self.mass_scratch, &mut self.mass_values);
-        self.force.eval(
+        self.combined.eval(
             &self.inputs,
-            &mut self.force_scratch,
-            &mut self.force_values,
+            &mut self.combined_scratch,
+            &mut self.combined_values,
         );
         if n == 1 {
-            let m = self.mass_values[0];
+            let m = self.combined_values[0];
             if m <= 0.0 || !m.is_finite() {
                 return Err(NumericError::SingularMassMatrix {
                     t,
                     state: state.to_vec(),
                 });
             }
-            out[0] = self.force_values[0] / m;
+            out[0] = self.combined_values[1] / m;
             return Ok(());
         }
+        let (mass, force) = self.combined_values.split_at(n * n);
+        self.mass_values.copy_from_slice(mass);
+        self.force_values.copy_from_slice(force);
         let l = &mut self.factor;
         l.copy_from_slice(&self.mass_values);
         for j in 0..n {

@@ -149,7 +149,12 @@ pub fn simulate(model: &Model, settings: &Settings) -> Result<Trajectory, Simula
                 let (kinetic, potential) = energy_system.energy(t, y);
                 rows.push(row(t, y, kinetic, potential));
             };
-            integrate_mechanical(&mut system, 0.0, q0, v0, &options, &mut record)?
+            if system.has_friction() {
+                integrate_mechanical(&mut system, 0.0, q0, v0, &options, &mut record)?
+            } else {
+                // Without friction the compiled system's own solve is the fast path.
+                super::integrate(&mut system, 0.0, &start, &options, &mut record)?
+            }
         }
         Some(point) => {
             let mut lin =

@@ -1,6 +1,8 @@
 //! Compilation of expressions into a flat instruction tape evaluated over
-//! f64: every shared subterm is computed once, constant subterms are folded
-//! at compile time, and evaluation allocates nothing.
+//! f64: every shared subterm is computed once, constant subterms (and the
+//! constant operands of sums and products) are folded at compile time,
+//! sin and cos of one angle are computed together, and evaluation
+//! allocates nothing.
 
 use super::number::Num;
 use super::store::{Fun, FxMap, Id, Node, Store, SymId, SymKind};
@@ -9,14 +11,27 @@ use super::store::{Fun, FxMap, Id, Node, Store, SymId, SymKind};
 enum Op {
     Const(f64),
     Input(u32),
-    Add(u32, u32),
-    Mul(u32, u32),
+    Add2(u32, u32),
+    AddConst(u32, f64),
+    /// Sum of `operands[start..start + len]` plus a constant.
+    AddN(u32, u32, f64),
+    Mul2(u32, u32),
+    MulConst(u32, f64),
+    /// Product of `operands[start..start + len]` times a constant.
+    MulN(u32, u32, f64),
     Recip(u32),
     Square(u32),
     PowI(u32, i32),
     Sqrt(u32),
     PowF(u32, f64),
     Pow(u32, u32),
+    Sin(u32),
+    Cos(u32),
+    /// sin and cos of one argument: this register gets sin (or cos when
+    /// `.2` is false), register `.1` gets the other.
+    SinCos(u32, u32, bool),
+    /// Written by an earlier `SinCos`.
+    Written,
     Call(Fun, u32),
 }
 
@@ -33,199 +48,224 @@ pub struct Tape {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct UnboundSymbol(pub String);
 
+/// A compiled node: a known constant or a register.
+#[derive(Debug, Clone, Copy)]
+enum Value {
+    Known(f64),
+    Reg(u32),
+}
+
+struct Compiler<'s> {
+    store: &'s Store,
+    input_slot: FxMap<SymId, u32>,
+    tape: Tape,
+    values: FxMap<Id, Value>,
+    constants: FxMap<u64, u32>,
+    input_regs: FxMap<u32, u32>,
+}
+
+impl Compiler<'_> {
+    fn push(&mut self, op: Op) -> u32 {
+        let r = self.tape.ops.len() as u32;
+        self.tape.ops.push(op);
+        r
+    }
+
+    fn register(&mut self, v: Value) -> u32 {
+        match v {
+            Value::Reg(r) => r,
+            Value::Known(x) => match self.constants.get(&x.to_bits()) {
+                Some(&r) => r,
+                None => {
+                    let r = self.push(Op::Const(x));
+                    self.constants.insert(x.to_bits(), r);
+                    r
+                }
+            },
+        }
+    }
+
+    fn node(&mut self, e: Id, children: &[Value]) -> Result<Value, UnboundSymbol> {
+        let store = self.store;
+        Ok(match store.node(e) {
+            Node::Num(n) => Value::Known(n.to_f64()),
+            Node::Sym(s) => match self.input_slot.get(s) {
+                Some(&slot) => match self.input_regs.get(&slot) {
+                    Some(&r) => Value::Reg(r),
+                    None => {
+                        let r = self.push(Op::Input(slot));
+                        self.input_regs.insert(slot, r);
+                        Value::Reg(r)
+                    }
+                },
+                None => {
+                    let sym = store.symbol(*s);
+                    match sym.kind {
+                        SymKind::Constant | SymKind::Pi => Value::Known(sym.value),
+                        _ => return Err(UnboundSymbol(store.symbol_display_name(*s))),
+                    }
+                }
+            },
+            Node::Add(_) => {
+                let mut c = 0.0;
+                let mut regs = Vec::new();
+                for v in children {
+                    match *v {
+                        Value::Known(x) => c += x,
+                        Value::Reg(r) => regs.push(r),
+                    }
+                }
+                match (regs.len(), c == 0.0) {
+                    (0, _) => Value::Known(c),
+                    (1, true) => Value::Reg(regs[0]),
+                    (1, false) => Value::Reg(self.push(Op::AddConst(regs[0], c))),
+                    (2, true) => Value::Reg(self.push(Op::Add2(regs[0], regs[1]))),
+                    (n, _) => {
+                        let start = self.tape.operands.len() as u32;
+                        self.tape.operands.extend_from_slice(&regs);
+                        Value::Reg(self.push(Op::AddN(start, n as u32, c)))
+                    }
+                }
+            }
+            Node::Mul(_) => {
+                let mut c = 1.0;
+                let mut regs = Vec::new();
+                for v in children {
+                    match *v {
+                        Value::Known(x) => c *= x,
+                        Value::Reg(r) => regs.push(r),
+                    }
+                }
+                match (regs.len(), c == 1.0) {
+                    (0, _) => Value::Known(c),
+                    (1, true) => Value::Reg(regs[0]),
+                    (1, false) => Value::Reg(self.push(Op::MulConst(regs[0], c))),
+                    (2, true) => Value::Reg(self.push(Op::Mul2(regs[0], regs[1]))),
+                    (n, _) => {
+                        let start = self.tape.operands.len() as u32;
+                        self.tape.operands.extend_from_slice(&regs);
+                        Value::Reg(self.push(Op::MulN(start, n as u32, c)))
+                    }
+                }
+            }
+            Node::Pow(_, x) => {
+                let base = children[0];
+                match (base, store.as_num(*x)) {
+                    (Value::Known(b), Some(n)) => Value::Known(power(b, n)),
+                    (Value::Reg(b), Some(n)) => Value::Reg(self.push(match n {
+                        Num::Rat(-1, 1) => Op::Recip(b),
+                        Num::Rat(2, 1) => Op::Square(b),
+                        Num::Rat(1, 2) => Op::Sqrt(b),
+                        n => match n.as_integer().and_then(|k| i32::try_from(k).ok()) {
+                            Some(k) => Op::PowI(b, k),
+                            None => Op::PowF(b, n.to_f64()),
+                        },
+                    })),
+                    (_, None) => match (base, children[1]) {
+                        (Value::Known(b), Value::Known(y)) => Value::Known(b.powf(y)),
+                        (b, y) => {
+                            let (b, y) = (self.register(b), self.register(y));
+                            Value::Reg(self.push(Op::Pow(b, y)))
+                        }
+                    },
+                }
+            }
+            Node::Call(f, _) => match children[0] {
+                Value::Known(a) => Value::Known(f.apply(a)),
+                Value::Reg(a) => Value::Reg(self.push(match f {
+                    Fun::Sin => Op::Sin(a),
+                    Fun::Cos => Op::Cos(a),
+                    f => Op::Call(*f, a),
+                })),
+            },
+        })
+    }
+}
+
+fn power(b: f64, n: Num) -> f64 {
+    match n.as_integer().and_then(|k| i32::try_from(k).ok()) {
+        Some(k) => b.powi(k),
+        None => b.powf(n.to_f64()),
+    }
+}
+
 impl Tape {
     /// Compiles `outputs`. The symbols in `inputs` are read, by position,
     /// from the input slice at evaluation; every other symbol must be a
     /// constant (its value from the symbol table is folded in).
     pub fn compile(store: &Store, outputs: &[Id], inputs: &[SymId]) -> Result<Tape, UnboundSymbol> {
-        let input_slot: FxMap<SymId, u32> = inputs
-            .iter()
-            .enumerate()
-            .map(|(i, &s)| (s, i as u32))
-            .collect();
-        let mut tape = Tape {
-            ops: Vec::new(),
-            operands: Vec::new(),
-            outputs: Vec::with_capacity(outputs.len()),
-            inputs: inputs.len(),
+        let mut c = Compiler {
+            store,
+            input_slot: inputs
+                .iter()
+                .enumerate()
+                .map(|(i, &s)| (s, i as u32))
+                .collect(),
+            tape: Tape {
+                ops: Vec::new(),
+                operands: Vec::new(),
+                outputs: Vec::new(),
+                inputs: inputs.len(),
+            },
+            values: FxMap::default(),
+            constants: FxMap::default(),
+            input_regs: FxMap::default(),
         };
-        let mut register: FxMap<Id, u32> = FxMap::default();
-        let mut constant_value: Vec<Option<f64>> = Vec::new();
-        let mut folded_values: Vec<f64> = Vec::new();
+        let mut results = Vec::with_capacity(outputs.len());
         for &root in outputs {
             // Iterative post-order so deep expressions cannot overflow the stack.
             let mut stack: Vec<(Id, bool)> = vec![(root, false)];
             while let Some((e, expanded)) = stack.pop() {
-                if register.contains_key(&e) {
+                if c.values.contains_key(&e) {
                     continue;
                 }
-                let children = children(store, e);
+                let kids = children(store, e);
                 if !expanded {
                     stack.push((e, true));
-                    for c in children.iter().rev() {
-                        if !register.contains_key(c) {
-                            stack.push((*c, false));
+                    for k in kids.iter().rev() {
+                        if !c.values.contains_key(k) {
+                            stack.push((*k, false));
                         }
                     }
                     continue;
                 }
-                let regs: Vec<u32> = children.iter().map(|c| register[c]).collect();
-                let all_constant = regs.iter().all(|&r| constant_value[r as usize].is_some());
-                let op = match store.node(e) {
-                    Node::Num(n) => Op::Const(n.to_f64()),
-                    Node::Sym(s) => match input_slot.get(s) {
-                        Some(&slot) => Op::Input(slot),
-                        None => {
-                            let sym = store.symbol(*s);
-                            match sym.kind {
-                                SymKind::Constant | SymKind::Pi => Op::Const(sym.value),
-                                _ => return Err(UnboundSymbol(store.symbol_display_name(*s))),
-                            }
-                        }
-                    },
-                    Node::Add(_) => {
-                        let start = tape.operands.len() as u32;
-                        tape.operands.extend_from_slice(&regs);
-                        Op::Add(start, regs.len() as u32)
-                    }
-                    Node::Mul(_) => {
-                        let start = tape.operands.len() as u32;
-                        tape.operands.extend_from_slice(&regs);
-                        Op::Mul(start, regs.len() as u32)
-                    }
-                    Node::Pow(_, x) => {
-                        let b = regs[0];
-                        match store.as_num(*x) {
-                            Some(Num::Rat(-1, 1)) => Op::Recip(b),
-                            Some(Num::Rat(2, 1)) => Op::Square(b),
-                            Some(Num::Rat(1, 2)) => Op::Sqrt(b),
-                            Some(n) => match n.as_integer().and_then(|k| i32::try_from(k).ok()) {
-                                Some(k) => Op::PowI(b, k),
-                                None => Op::PowF(b, n.to_f64()),
-                            },
-                            None => Op::Pow(b, regs[1]),
-                        }
-                    }
-                    Node::Call(f, _) => Op::Call(*f, regs[0]),
-                };
-                let folded = if all_constant && !matches!(op, Op::Input(_)) {
-                    Some(tape.apply(op, &[], &folded_values))
-                } else {
-                    None
-                };
-                let op = match folded {
-                    Some(v) => Op::Const(v),
-                    None => op,
-                };
-                let r = tape.ops.len() as u32;
-                tape.ops.push(op);
-                let value = match op {
-                    Op::Const(v) => Some(v),
-                    _ => None,
-                };
-                constant_value.push(value);
-                folded_values.push(value.unwrap_or(0.0));
-                register.insert(e, r);
+                let child_values: Vec<Value> = kids.iter().map(|k| c.values[k]).collect();
+                let v = c.node(e, &child_values)?;
+                c.values.insert(e, v);
             }
-            tape.outputs.push(register[&root]);
+            results.push(c.values[&root]);
         }
-        tape.prune();
+        for v in results {
+            let r = c.register(v);
+            c.tape.outputs.push(r);
+        }
+        let mut tape = c.tape;
+        tape.fuse_sin_cos();
         Ok(tape)
     }
 
-    /// Drops constants that were folded into others and are no longer read.
-    fn prune(&mut self) {
-        let n = self.ops.len();
-        let mut live = vec![false; n];
-        for &o in &self.outputs {
-            live[o as usize] = true;
-        }
-        for i in (0..n).rev() {
-            if !live[i] {
-                continue;
-            }
-            for r in self.reads(self.ops[i]) {
-                live[r as usize] = true;
-            }
-        }
-        let mut new_index = vec![0u32; n];
-        let mut ops = Vec::new();
-        let mut operands = Vec::new();
-        for i in 0..n {
-            if !live[i] {
-                continue;
-            }
-            new_index[i] = ops.len() as u32;
-            let m = |r: u32| new_index[r as usize];
-            let op = match self.ops[i] {
-                Op::Add(s, l) | Op::Mul(s, l) => {
-                    let start = operands.len() as u32;
-                    for k in s..s + l {
-                        operands.push(m(self.operands[k as usize]));
-                    }
-                    if matches!(self.ops[i], Op::Add(..)) {
-                        Op::Add(start, l)
-                    } else {
-                        Op::Mul(start, l)
-                    }
+    /// Computes sin and cos of one register with a single `sin_cos`.
+    fn fuse_sin_cos(&mut self) {
+        let mut sines: FxMap<u32, usize> = FxMap::default();
+        let mut cosines: FxMap<u32, usize> = FxMap::default();
+        for (i, op) in self.ops.iter().enumerate() {
+            match *op {
+                Op::Sin(a) => {
+                    sines.insert(a, i);
                 }
-                Op::Recip(a) => Op::Recip(m(a)),
-                Op::Square(a) => Op::Square(m(a)),
-                Op::PowI(a, k) => Op::PowI(m(a), k),
-                Op::Sqrt(a) => Op::Sqrt(m(a)),
-                Op::PowF(a, x) => Op::PowF(m(a), x),
-                Op::Pow(a, b) => Op::Pow(m(a), m(b)),
-                Op::Call(f, a) => Op::Call(f, m(a)),
-                other => other,
-            };
-            ops.push(op);
-        }
-        self.outputs = self
-            .outputs
-            .iter()
-            .map(|&o| new_index[o as usize])
-            .collect();
-        self.ops = ops;
-        self.operands = operands;
-    }
-
-    fn reads(&self, op: Op) -> Vec<u32> {
-        match op {
-            Op::Const(_) | Op::Input(_) => Vec::new(),
-            Op::Add(s, l) | Op::Mul(s, l) => self.operands[s as usize..(s + l) as usize].to_vec(),
-            Op::Recip(a)
-            | Op::Square(a)
-            | Op::PowI(a, _)
-            | Op::Sqrt(a)
-            | Op::PowF(a, _)
-            | Op::Call(_, a) => {
-                vec![a]
+                Op::Cos(a) => {
+                    cosines.insert(a, i);
+                }
+                _ => {}
             }
-            Op::Pow(a, b) => vec![a, b],
         }
-    }
-
-    #[inline(always)]
-    fn apply(&self, op: Op, inputs: &[f64], regs: &[f64]) -> f64 {
-        let r = |i: u32| regs[i as usize];
-        match op {
-            Op::Const(v) => v,
-            Op::Input(i) => inputs[i as usize],
-            Op::Add(s, l) => self.operands[s as usize..(s + l) as usize]
-                .iter()
-                .map(|&i| r(i))
-                .sum(),
-            Op::Mul(s, l) => self.operands[s as usize..(s + l) as usize]
-                .iter()
-                .map(|&i| r(i))
-                .product(),
-            Op::Recip(a) => 1.0 / r(a),
-            Op::Square(a) => r(a) * r(a),
-            Op::PowI(a, k) => r(a).powi(k),
-            Op::Sqrt(a) => r(a).sqrt(),
-            Op::PowF(a, x) => r(a).powf(x),
-            Op::Pow(a, b) => r(a).powf(r(b)),
-            Op::Call(f, a) => f.apply(r(a)),
+        for (a, &s) in &sines {
+            if let Some(&k) = cosines.get(a) {
+                let (first, second, first_is_sin) =
+                    if s < k { (s, k, true) } else { (k, s, false) };
+                self.ops[first] = Op::SinCos(*a, second as u32, first_is_sin);
+                self.ops[second] = Op::Written;
+            }
         }
     }
 
@@ -257,9 +297,44 @@ impl Tape {
     /// Evaluates every output. `inputs` has one value per input symbol,
     /// `scratch` comes from [`Tape::scratch`], `out` has one slot per output.
     pub fn eval(&self, inputs: &[f64], scratch: &mut [f64], out: &mut [f64]) {
-        debug_assert_eq!(scratch.len(), self.ops.len());
+        if scratch.len() < self.ops.len() {
+            return;
+        }
+        let operands = &self.operands;
         for i in 0..self.ops.len() {
-            let v = self.apply(self.ops[i], inputs, scratch);
+            let v = match self.ops[i] {
+                Op::Const(v) => v,
+                Op::Input(k) => inputs.get(k as usize).copied().unwrap_or(f64::NAN),
+                Op::Add2(a, b) => scratch[a as usize] + scratch[b as usize],
+                Op::AddConst(a, c) => scratch[a as usize] + c,
+                Op::AddN(s, l, c) => operands[s as usize..(s + l) as usize]
+                    .iter()
+                    .fold(c, |acc, &k| acc + scratch[k as usize]),
+                Op::Mul2(a, b) => scratch[a as usize] * scratch[b as usize],
+                Op::MulConst(a, c) => scratch[a as usize] * c,
+                Op::MulN(s, l, c) => operands[s as usize..(s + l) as usize]
+                    .iter()
+                    .fold(c, |acc, &k| acc * scratch[k as usize]),
+                Op::Recip(a) => 1.0 / scratch[a as usize],
+                Op::Square(a) => {
+                    let x = scratch[a as usize];
+                    x * x
+                }
+                Op::PowI(a, k) => scratch[a as usize].powi(k),
+                Op::Sqrt(a) => scratch[a as usize].sqrt(),
+                Op::PowF(a, x) => scratch[a as usize].powf(x),
+                Op::Pow(a, b) => scratch[a as usize].powf(scratch[b as usize]),
+                Op::Sin(a) => scratch[a as usize].sin(),
+                Op::Cos(a) => scratch[a as usize].cos(),
+                Op::SinCos(a, other, first_is_sin) => {
+                    let (s, c) = scratch[a as usize].sin_cos();
+                    let (mine, theirs) = if first_is_sin { (s, c) } else { (c, s) };
+                    scratch[other as usize] = theirs;
+                    mine
+                }
+                Op::Written => scratch[i],
+                Op::Call(f, a) => f.apply(scratch[a as usize]),
+            };
             scratch[i] = v;
         }
         for (o, &r) in out.iter_mut().zip(&self.outputs) {
@@ -284,8 +359,8 @@ fn children(store: &Store, e: Id) -> Vec<Id> {
 }
 
 impl Store {
-    /// Evaluates with the given symbol values (indexed by symbol; constants
-    /// and π use their own values when `values` has no entry).
+    /// Evaluates with the given symbol values (constants and π use their
+    /// own values when `values` has no entry).
     pub fn eval(&self, e: Id, values: &FxMap<SymId, f64>) -> f64 {
         let inputs: Vec<SymId> = values.keys().copied().collect();
         let input_values: Vec<f64> = inputs.iter().map(|s| values[s]).collect();
