@@ -61,7 +61,20 @@ impl CompiledSystem {
         let mut inputs: Vec<SymId> = derived.coordinates.iter().map(|c| c[0]).collect();
         inputs.extend(derived.coordinates.iter().map(|c| c[1]));
         inputs.push(t);
-        let mut forces = derived.mass_form.rhs.clone();
+        // The collected forms sum each coefficient once (Σ m_k becomes one
+        // constant), which makes the tapes much shorter than the expanded ones.
+        let mut forces: Vec<_> = derived
+            .mass_form
+            .rhs
+            .iter()
+            .map(|&f| store.collect_motion(f))
+            .collect();
+        let masses: Vec<_> = derived
+            .mass_form
+            .mass
+            .iter()
+            .map(|&m| store.collect_motion(m))
+            .collect();
         let mut friction = vec![false; n];
         for (i, c) in derived.coordinates.iter().enumerate() {
             let sigma = store.constant(&format!("sign({}')", model.coords[i].name), 0.0);
@@ -77,10 +90,9 @@ impl CompiledSystem {
                 }
             }
         }
-        let mass =
-            Tape::compile(&store, &derived.mass_form.mass, &inputs).map_err(compile_error)?;
+        let mass = Tape::compile(&store, &masses, &inputs).map_err(compile_error)?;
         let force = Tape::compile(&store, &forces, &inputs).map_err(compile_error)?;
-        let mut both = derived.mass_form.mass.clone();
+        let mut both = masses.clone();
         both.extend_from_slice(&forces);
         let combined = Tape::compile(&store, &both, &inputs).map_err(compile_error)?;
         let energies = [derived.energies.kinetic, derived.energies.potential];
@@ -140,6 +152,9 @@ impl CompiledSystem {
         self.inputs[..n].copy_from_slice(&q[..n]);
         self.inputs[n..2 * n].copy_from_slice(&v[..n]);
         self.inputs[2 * n] = t;
+        if !self.friction.iter().any(|&f| f) {
+            return;
+        }
         for i in 0..n {
             self.inputs[2 * n + 1 + i] = match signs {
                 Some(s) => s[i],
