@@ -107,3 +107,12 @@ fn double_pendulum_cartesian() {
         assert!(e.contains("θ1 - θ2"), "{e}");
     }
 }
+
+#[test]
+fn forcing_terms_print_after_the_coordinates() {
+    let source = "param m = 1 kg\nparam k = 1 N/m\nparam F = 1 N\nparam w = 2 1/s\ncoord x m\n\
+                  kinetic 1/2*m*x'^2\npotential 1/2*k*x^2\nforce x = F*sin(w*t)\n";
+    let model = vib::model::check_source(source, &[]).expect("valid");
+    let derived = vib::mechanics::derive(&model).expect("derivable");
+    assert_eq!(derived.equation_texts(), ["m*x'' + k*x - F*sin(w*t) = 0"]);
+}

@@ -145,8 +145,11 @@ impl Store {
             RANK_ACCELERATION
         } else if top >= RANK_VELOCITY {
             RANK_VELOCITY
+        } else if top >= RANK_TIME + 1_000_000 {
+            RANK_TIME + 1_000_000
         } else {
-            RANK_TIME
+            // Only time: a forcing term, printed after the coordinates' terms.
+            return u32::MAX;
         };
         top - class_base
     }
