@@ -1354,46 +1354,55 @@ fn placeholder(span: Span) -> Expr {
     }
 }
 
+/// One operand of a chain: the operator before it (ignored for the first),
+/// the expression, its exact value, its depth.
+type ChainItem = Option<(BinOp, Expr, Option<(i128, i128)>, usize)>;
+
 /// Folds `(op, operand)` pairs (the first op is ignored) into a tree:
 /// returns the expression, its exact value if known, and its depth.
-fn build_tree(mut items: Vec<(BinOp, Lowered)>) -> (Expr, Option<(i128, i128)>, usize) {
+fn build_tree(items: Vec<(BinOp, Lowered)>) -> (Expr, Option<(i128, i128)>, usize) {
+    let mut chain: Vec<ChainItem> = items
+        .into_iter()
+        .map(|(op, l)| Some((op, l.expr, l.exact, l.depth)))
+        .collect();
+    build_chain(&mut chain, false)
+}
+
+/// Left-associative when short, balanced when long:
+/// `a ∘ b ∘ c ∘ d = (a ∘ b) ∘c (c ∘' d)`, where inside the right half the
+/// operators flip when the joining one is `-` or `/` (`flipped` carries that
+/// down). Recursion depth is the log of the chain's length.
+fn build_chain(items: &mut [ChainItem], flipped: bool) -> (Expr, Option<(i128, i128)>, usize) {
+    let effective = |op: BinOp| if flipped { flip(op) } else { op };
     if items.len() <= BALANCE_ABOVE {
-        let mut iter = items.into_iter();
-        let Some((_, first)) = iter.next() else {
+        let mut iter = items.iter_mut().filter_map(Option::take);
+        let Some((_, mut expr, mut exact, mut depth)) = iter.next() else {
             return (placeholder(Span::default()), None, 1);
         };
-        let mut expr = first.expr;
-        let mut exact = first.exact;
-        let mut depth = first.depth;
-        for (op, item) in iter {
-            exact = match (exact, item.exact) {
+        for (op, item, item_exact, item_depth) in iter {
+            let op = effective(op);
+            exact = match (exact, item_exact) {
                 (Some(a), Some(b)) => exact_binary(op, a, b),
                 _ => None,
             };
-            depth = depth.max(item.depth) + 1;
-            let span = join(expr.span, item.expr.span);
+            depth = depth.max(item_depth) + 1;
+            let span = join(expr.span, item.span);
             expr = Expr {
-                kind: ExprKind::Binary(op, Box::new(expr), Box::new(item.expr)),
+                kind: ExprKind::Binary(op, Box::new(expr), Box::new(item)),
                 span,
             };
         }
         return (expr, exact, depth);
     }
-    // a ∘ b ∘ c ∘ d = (a ∘ b) op_c (c ∘' d): the right half is joined by its
-    // first operator; inside it, operators after an inverse one flip.
-    let right = items.split_off(items.len() / 2);
-    let mut right_iter = right.into_iter();
-    let Some((join_op, right_first)) = right_iter.next() else {
-        return build_tree(items);
+    let middle = items.len() / 2;
+    let join_op = match items.get(middle) {
+        Some(Some((op, ..))) => effective(*op),
+        _ => BinOp::Add,
     };
     let inverse = matches!(join_op, BinOp::Sub | BinOp::Div);
-    let mut right_items = vec![(BinOp::Add, right_first)];
-    for (op, item) in right_iter {
-        let op = if inverse { flip(op) } else { op };
-        right_items.push((op, item));
-    }
-    let (left_expr, left_exact, left_depth) = build_tree(items);
-    let (right_expr, right_exact, right_depth) = build_tree(right_items);
+    let (left_items, right_items) = items.split_at_mut(middle);
+    let (left_expr, left_exact, left_depth) = build_chain(left_items, flipped);
+    let (right_expr, right_exact, right_depth) = build_chain(right_items, flipped != inverse);
     let exact = match (left_exact, right_exact) {
         (Some(a), Some(b)) => exact_binary(join_op, a, b),
         _ => None,
