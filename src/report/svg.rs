@@ -231,18 +231,24 @@ fn ranges(series: &[Vec<(f64, f64)>]) -> Result<AxisRanges, PlotError> {
 }
 
 fn padded(low: f64, high: f64, fraction: f64) -> Result<std::ops::Range<f64>, PlotError> {
+    // Beyond this magnitude, or below this resolution, the tick arithmetic of
+    // the plotting library overflows or underflows (and can loop for ever).
+    const LARGEST: f64 = 1e300;
+    const FINEST: f64 = 1e-250;
     let span = high - low;
-    if !span.is_finite() {
+    if !span.is_finite() || low.abs() > LARGEST || high.abs() > LARGEST {
         return Err(PlotError::RangeTooLarge);
     }
-    let pad = if span > 0.0 {
+    let magnitude = low.abs().max(high.abs());
+    let flat = span <= 1e-12 * magnitude || span < FINEST;
+    let pad = if !flat {
         fraction * span
     } else {
-        0.1 * low.abs()
+        0.1 * magnitude
     };
     let range = (low - pad)..(high + pad);
     // A flat series at (or extremely near) zero gets a band of ±1.
-    let range = if range.start < range.end {
+    let range = if range.start < range.end && range.end - range.start >= FINEST {
         range
     } else {
         (low - 1.0)..(high + 1.0)
@@ -460,6 +466,26 @@ mod tests {
         assert_eq!(tiny.label(5e-7), "5.0e-7");
         let large = TickFormat::for_range(&(0.0..3e6));
         assert_eq!(large.label(1.5e6), "1.5e6");
+    }
+
+    #[test]
+    fn ranges_near_the_float_limits_are_refused_not_looped_over() {
+        // These made the plotting library's tick search run for ever.
+        for points in [
+            vec![(0.0, 0.0), (0.0, 1.7e308)],
+            vec![(-1.7e308, 0.0), (1.7e308, 1.0)],
+        ] {
+            let plot = plot_of(vec![Series {
+                name: "x".into(),
+                points,
+            }]);
+            assert_eq!(line_plot(&plot), Err(PlotError::RangeTooLarge));
+        }
+        let tiny = plot_of(vec![Series {
+            name: "x".into(),
+            points: vec![(0.0, 0.0), (5e-324, 5e-324)],
+        }]);
+        assert!(line_plot(&tiny).is_ok());
     }
 
     proptest::proptest! {
