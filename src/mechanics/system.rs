@@ -30,6 +30,10 @@ pub struct CompiledSystem {
     force: Tape,
     /// M and f in one tape, so shared subterms (q_i − q_j, sin, cos) are computed once per step.
     combined: Tape,
+    /// One coordinate with a constant positive mass: q'' = f/M compiled as one
+    /// expression (m and l cancel symbolically in m*g*l*sin(θ)/(m*l^2)).
+    direct: Option<Tape>,
+    direct_scratch: Vec<f64>,
     energy: Tape,
     friction: Vec<bool>,
     inputs: Vec<f64>,
@@ -95,6 +99,24 @@ impl CompiledSystem {
         let mut both = masses.clone();
         both.extend_from_slice(&forces);
         let combined = Tape::compile(&store, &both, &inputs).map_err(compile_error)?;
+        let direct = match (n, masses.first()) {
+            (1, Some(&m)) if store.is_constant(m) => {
+                let positive = Tape::compile(&store, &[m], &inputs).is_ok_and(|t| {
+                    let mut out = [0.0];
+                    t.eval(&vec![0.0; inputs.len()], &mut t.scratch(), &mut out);
+                    out[0] > 0.0 && out[0].is_finite()
+                });
+                if positive {
+                    let a = store.div(forces[0], m);
+                    let a = store.simplify(a);
+                    let a = store.collect_motion(a);
+                    Some(Tape::compile(&store, &[a], &inputs).map_err(compile_error)?)
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        };
         let energies = [derived.energies.kinetic, derived.energies.potential];
         let energy = Tape::compile(&store, &energies, &inputs).map_err(compile_error)?;
         let mut initial = vec![0.0; 2 * n];
@@ -111,6 +133,8 @@ impl CompiledSystem {
             combined_scratch: combined.scratch(),
             combined_values: vec![0.0; n * n + n],
             combined,
+            direct_scratch: direct.as_ref().map(Tape::scratch).unwrap_or_default(),
+            direct,
             energy_scratch: energy.scratch(),
             mass,
             force,
@@ -185,6 +209,10 @@ impl CompiledSystem {
         out: &mut [f64],
     ) -> Result<(), NumericError> {
         let n = self.n;
+        if let Some(direct) = &self.direct {
+            direct.eval(&self.inputs, &mut self.direct_scratch, out);
+            return Ok(());
+        }
         self.combined.eval(
             &self.inputs,
             &mut self.combined_scratch,
