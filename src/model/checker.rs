@@ -92,11 +92,38 @@ enum Symbol {
     Coord(usize),
 }
 
+/// A small set of coordinate indices, kept sorted. Most expressions touch
+/// one or two coordinates, so a vector beats a tree node per expression.
+#[derive(Debug, Clone, Default)]
+struct IndexSet(Vec<usize>);
+
+impl IndexSet {
+    fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    fn insert(&mut self, index: usize) {
+        if let Err(at) = self.0.binary_search(&index) {
+            self.0.insert(at, index);
+        }
+    }
+
+    fn extend(&mut self, indices: impl IntoIterator<Item = usize>) {
+        for index in indices {
+            self.insert(index);
+        }
+    }
+
+    fn iter(&self) -> std::slice::Iter<'_, usize> {
+        self.0.iter()
+    }
+}
+
 /// What an expression depends on.
 #[derive(Debug, Clone, Default)]
 struct Deps {
-    coords: BTreeSet<usize>,
-    velocities: BTreeSet<usize>,
+    coords: IndexSet,
+    velocities: IndexSet,
     time: bool,
     /// Where a velocity first appears (directly or through a let).
     velocity_span: Option<Span>,
@@ -108,8 +135,12 @@ impl Deps {
     }
 
     fn merge(&mut self, other: &Deps) {
-        self.coords.extend(other.coords.iter().copied());
-        self.velocities.extend(other.velocities.iter().copied());
+        if self.coords.0 != other.coords.0 {
+            self.coords.extend(other.coords.iter().copied());
+        }
+        if self.velocities.0 != other.velocities.0 {
+            self.velocities.extend(other.velocities.iter().copied());
+        }
         self.time |= other.time;
         if self.velocity_span.is_none() {
             self.velocity_span = other.velocity_span;
