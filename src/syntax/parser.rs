@@ -3,7 +3,7 @@
 //! parsed on its own, so every statement's first syntax error is reported.
 
 use pest::Parser as _;
-use pest::iterators::Pair;
+use pest::iterators::{Pair, Pairs};
 
 use super::ast::*;
 use crate::diagnostics::Diagnostic;
@@ -284,7 +284,6 @@ fn describe(rule: Rule) -> &'static str {
         Rule::number | Rule::signed_number | Rule::sign => "a number",
         Rule::expr
         | Rule::term
-        | Rule::factor
         | Rule::power
         | Rule::paren
         | Rule::call
@@ -741,8 +740,7 @@ fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnost
         }
         Rule::term => {
             let mut inner = pair.into_inner();
-            let (first, mut depth) =
-                build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?;
+            let (first, mut depth) = build_factor(&mut inner, offset, span)?;
             let mut rest = Vec::new();
             while let Some(op) = inner.next() {
                 let op = if op.as_str() == "/" {
@@ -750,7 +748,7 @@ fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnost
                 } else {
                     MulOp::Mul
                 };
-                let (factor, d) = build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?;
+                let (factor, d) = build_factor(&mut inner, offset, span)?;
                 depth = depth.max(d);
                 rest.push((op, factor));
             }
@@ -764,29 +762,6 @@ fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnost
                 },
                 depth + 1,
             )
-        }
-        Rule::factor => {
-            let mut negations = 0usize;
-            let mut power = None;
-            for part in pair.into_inner() {
-                match part.as_rule() {
-                    Rule::neg => negations += 1,
-                    _ => power = Some(build_expr(part, offset)?),
-                }
-            }
-            let (operand, depth) = power.ok_or_else(|| internal(span))?;
-            // Double negation folds away, so a run of minus signs stays shallow.
-            if negations % 2 == 1 {
-                checked_depth(
-                    Expr {
-                        kind: ExprKind::Neg(Box::new(operand)),
-                        span,
-                    },
-                    depth + 1,
-                )
-            } else {
-                Ok((operand, depth))
-            }
         }
         Rule::power => build_power(pair, offset),
         Rule::paren => {
@@ -832,6 +807,39 @@ fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnost
             1,
         )),
         _ => Err(internal(span)),
+    }
+}
+
+/// One factor of a term, `neg* power`, taken from the term's pairs (the
+/// `factor` rule is silent, which saves a pest pair per factor).
+fn build_factor(
+    inner: &mut Pairs<Rule>,
+    offset: usize,
+    term_span: Span,
+) -> Result<(Expr, usize), Diagnostic> {
+    let mut negations = 0usize;
+    let mut neg_start: Option<usize> = None;
+    loop {
+        let part = inner.next().ok_or_else(|| internal(term_span))?;
+        if part.as_rule() == Rule::neg {
+            negations += 1;
+            neg_start.get_or_insert(offset + part.as_span().start());
+            continue;
+        }
+        // Double negation folds away, so a run of minus signs stays shallow.
+        if negations % 2 == 0 {
+            return build_expr(part, offset);
+        }
+        let end = span_of(&part, offset).end;
+        let (operand, depth) = build_expr(part, offset)?;
+        let start = neg_start.unwrap_or(operand.span.start);
+        return checked_depth(
+            Expr {
+                kind: ExprKind::Neg(Box::new(operand)),
+                span: Span { start, end },
+            },
+            depth + 1,
+        );
     }
 }
 
