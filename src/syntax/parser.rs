@@ -827,7 +827,7 @@ fn build_factor(
             continue;
         }
         // Double negation folds away, so a run of minus signs stays shallow.
-        if negations % 2 == 0 {
+        if negations.is_multiple_of(2) {
             return build_expr(part, offset);
         }
         let end = span_of(&part, offset).end;
