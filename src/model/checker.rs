@@ -135,12 +135,8 @@ impl Deps {
     }
 
     fn merge(&mut self, other: &Deps) {
-        if self.coords.0 != other.coords.0 {
-            self.coords.extend(other.coords.iter().copied());
-        }
-        if self.velocities.0 != other.velocities.0 {
-            self.velocities.extend(other.velocities.iter().copied());
-        }
+        self.coords.extend(other.coords.iter().copied());
+        self.velocities.extend(other.velocities.iter().copied());
         self.time |= other.time;
         if self.velocity_span.is_none() {
             self.velocity_span = other.velocity_span;
@@ -279,10 +275,37 @@ fn join(a: Span, b: Span) -> Span {
 }
 
 /// Converts an exact literal to a [`Number`]; `None` when it is not a finite f64.
-pub(crate) fn to_number(literal: &ast::NumberLit) -> Option<Number> {
-    let value: f64 = format!("{}e{}", literal.digits, literal.exponent)
+/// Exact powers of ten as `f64` (10^22 is the largest one).
+const EXACT_POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The value of `digits × 10^exponent`, correctly rounded.
+fn decimal_value(literal: &ast::NumberLit) -> Option<f64> {
+    // Clinger's fast path: digits below 10^15 and a power of ten up to 10^22
+    // are exact in f64, so one correctly rounded operation equals parsing.
+    if literal.digits.len() <= 15
+        && let Ok(digits) = literal.digits.parse::<u64>()
+        && let Ok(power) = usize::try_from(literal.exponent.unsigned_abs())
+        && let Some(&scale) = EXACT_POWERS_OF_TEN.get(power)
+    {
+        // Below 10^15, so the conversion is exact.
+        #[allow(clippy::cast_precision_loss)]
+        let digits = digits as f64;
+        return Some(if literal.exponent >= 0 {
+            digits * scale
+        } else {
+            digits / scale
+        });
+    }
+    format!("{}e{}", literal.digits, literal.exponent)
         .parse()
-        .ok()?;
+        .ok()
+}
+
+pub(crate) fn to_number(literal: &ast::NumberLit) -> Option<Number> {
+    let value = decimal_value(literal)?;
     if !value.is_finite() {
         return None;
     }
