@@ -638,13 +638,16 @@ pub(crate) fn build_number(text: &str) -> NumberLit {
         Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
         None => (mantissa, ""),
     };
-    let mut digits: String = int_part.chars().chain(frac_part.chars()).collect();
-    let trimmed = digits.trim_start_matches('0');
-    digits = if trimmed.is_empty() {
-        "0".to_string()
-    } else {
-        trimmed.to_string()
-    };
+    // The digits without leading zeros ("0" when all are zero), built once.
+    let mut digits = String::with_capacity(int_part.len() + frac_part.len());
+    for c in int_part.chars().chain(frac_part.chars()) {
+        if !(digits.is_empty() && c == '0') {
+            digits.push(c);
+        }
+    }
+    if digits.is_empty() {
+        digits.push('0');
+    }
     let written_exponent = parse_saturating(exponent_text);
     let frac_len = i64::try_from(frac_part.len()).unwrap_or(i64::MAX);
     let exponent = if digits == "0" {
