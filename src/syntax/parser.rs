@@ -857,11 +857,19 @@ fn checked_depth(expr: Expr, depth: usize) -> Result<(Expr, usize), Diagnostic> 
 /// `p0 ^ N1 p1 ^ N2 p2 …`, folded right to left without recursion.
 fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnostic> {
     let span = span_of(&pair, offset);
+    let parts = pair.into_inner();
+    // Most powers are a lone primary (never a sign: a power starts with a
+    // primary): build it without the operand stack.
+    if let Some(first) = parts.peek()
+        && parts.len() == 1
+    {
+        return build_expr(first, offset);
+    }
     // (negation count before the operand, where its signs start, operand, depth)
     let mut operands: Vec<(usize, usize, Expr, usize)> = Vec::new();
     let mut negations = 0usize;
     let mut neg_start: Option<usize> = None;
-    for part in pair.into_inner() {
+    for part in parts {
         if part.as_rule() == Rule::neg {
             negations += 1;
             neg_start.get_or_insert(offset + part.as_span().start());
