@@ -9,27 +9,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
-/// The N-link planar pendulum with Cartesian lets (as in benches/derive.rs).
-fn pendulum_source(links: usize) -> String {
-    let mut source = format!("model \"{links}-link pendulum\"\nparam g = 9.81 m/s^2\n");
-    for i in 1..=links {
-        source.push_str(&format!("param m{i} = 1 kg\nparam l{i} = 1 m\n"));
-    }
-    for i in 1..=links {
-        source.push_str(&format!("coord q{i} rad in [-1, 1]\n"));
-    }
-    source.push_str("let X1 = l1*sin(q1)\nlet Y1 = -l1*cos(q1)\n");
-    for i in 2..=links {
-        let p = i - 1;
-        source.push_str(&format!("let X{i} = X{p} + l{i}*sin(q{i})\n"));
-        source.push_str(&format!("let Y{i} = Y{p} - l{i}*cos(q{i})\n"));
-    }
-    for i in 1..=links {
-        source.push_str(&format!("kinetic 1/2*m{i}*(X{i}'^2 + Y{i}'^2)\n"));
-        source.push_str(&format!("potential m{i}*g*Y{i}\n"));
-    }
-    source
-}
+mod models;
+
+use models::uniform_pendulum as pendulum_source;
 
 fn run_analyze(binary: &Path, example: &Path) -> std::process::Output {
     match Command::new(binary).arg("analyze").arg(example).output() {

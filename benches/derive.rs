@@ -9,29 +9,9 @@ use criterion::{BenchmarkId, Criterion, SamplingMode};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// The N-link planar pendulum: X1 = l1*sin(q1), Y1 = -l1*cos(q1),
-/// X_i = X_{i-1} + l_i*sin(q_i), Y_i = Y_{i-1} - l_i*cos(q_i);
-/// T = Σ 1/2*m_i*(X_i'^2 + Y_i'^2), V = Σ m_i*g*Y_i.
-fn pendulum_source(links: usize) -> String {
-    let mut source = format!("model \"{links}-link pendulum\"\nparam g = 9.81 m/s^2\n");
-    for i in 1..=links {
-        source.push_str(&format!("param m{i} = 1 kg\nparam l{i} = 1 m\n"));
-    }
-    for i in 1..=links {
-        source.push_str(&format!("coord q{i} rad in [-1, 1]\n"));
-    }
-    source.push_str("let X1 = l1*sin(q1)\nlet Y1 = -l1*cos(q1)\n");
-    for i in 2..=links {
-        let p = i - 1;
-        source.push_str(&format!("let X{i} = X{p} + l{i}*sin(q{i})\n"));
-        source.push_str(&format!("let Y{i} = Y{p} - l{i}*cos(q{i})\n"));
-    }
-    for i in 1..=links {
-        source.push_str(&format!("kinetic 1/2*m{i}*(X{i}'^2 + Y{i}'^2)\n"));
-        source.push_str(&format!("potential m{i}*g*Y{i}\n"));
-    }
-    source
-}
+mod models;
+
+use models::uniform_pendulum as pendulum_source;
 
 /// wall –k1,c1– x1 –k2,c2– x2 … xN –k(N+1),c(N+1)– wall.
 fn chain_source(masses: usize) -> String {

@@ -21,29 +21,11 @@ const GRAVITY: f64 = 9.81;
 const MASSES: [f64; LINKS] = [1.0, 0.8, 1.2, 0.6, 0.9];
 const LENGTHS: [f64; LINKS] = [1.0, 0.7, 0.9, 0.5, 0.8];
 
-/// The 5-link pendulum with Cartesian lets and `MASSES`, `LENGTHS`.
+mod models;
+
+/// The 5-link pendulum with `MASSES`, `LENGTHS` and an initial state.
 fn five_link_source() -> String {
-    let mut source = format!("model \"5-link pendulum\"\nparam g = {GRAVITY} m/s^2\n");
-    for i in 1..=LINKS {
-        source.push_str(&format!(
-            "param m{i} = {} kg\nparam l{i} = {} m\n",
-            MASSES[i - 1],
-            LENGTHS[i - 1]
-        ));
-    }
-    for i in 1..=LINKS {
-        source.push_str(&format!("coord q{i} rad\n"));
-    }
-    source.push_str("let X1 = l1*sin(q1)\nlet Y1 = -l1*cos(q1)\n");
-    for i in 2..=LINKS {
-        let p = i - 1;
-        source.push_str(&format!("let X{i} = X{p} + l{i}*sin(q{i})\n"));
-        source.push_str(&format!("let Y{i} = Y{p} - l{i}*cos(q{i})\n"));
-    }
-    for i in 1..=LINKS {
-        source.push_str(&format!("kinetic 1/2*m{i}*(X{i}'^2 + Y{i}'^2)\n"));
-        source.push_str(&format!("potential m{i}*g*Y{i}\n"));
-    }
+    let mut source = models::pendulum(GRAVITY, &MASSES, &LENGTHS, "");
     source.push_str("init q1 = 30 deg, q2 = -20 deg, q3 = 45 deg, q4 = 10 deg, q5 = -35 deg\n");
     source
 }
