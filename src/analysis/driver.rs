@@ -140,6 +140,15 @@ impl Linearized {
         out.iter().all(|v| v.is_finite())
     }
 
+    /// True when the forces balance at q: every |g_i| ≤ 1e-8 (1 + max |K_ij|).
+    pub fn is_equilibrium(&mut self, q: &[f64]) -> bool {
+        let mut g = vec![0.0; self.n];
+        let finite = self.residual(q, &mut g);
+        let (_, _, k) = self.matrices(q);
+        let scale = 1.0 + k.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        finite && g.iter().all(|v| v.abs() <= 1e-8 * scale)
+    }
+
     /// (M, C, K) at q, at rest.
     pub fn matrices(&mut self, q: &[f64]) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let n = self.n;
@@ -192,7 +201,6 @@ pub fn analyze_derived(
     derived: &mut Derived,
     extra_points: &[Vec<f64>],
 ) -> Result<Analysis, AnalyzeError> {
-    let n = model.coords.len();
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let mut lin = Linearized::new(derived)?;
     let mut notes = Vec::new();
@@ -232,11 +240,8 @@ pub fn analyze_derived(
     let found = equilibria.len();
     for point in extra_points {
         let mut e = linearize_at(model, derived, &mut lin, point, &names)?;
-        let mut g = vec![0.0; n];
-        let finite = lin.residual(point, &mut g);
-        let scale = 1.0 + lin_scale(&e);
         e.requested = true;
-        e.not_an_equilibrium = !finite || g.iter().any(|v| v.abs() > 1e-8 * scale);
+        e.not_an_equilibrium = !lin.is_equilibrium(point);
         if e.not_an_equilibrium {
             notes.push(format!(
                 "the point {} given with --at is not an equilibrium: the linearisation there ignores the static force",
@@ -266,13 +271,6 @@ pub fn analyze_derived(
         free_response: free,
         notes,
     })
-}
-
-fn lin_scale(e: &Equilibrium) -> f64 {
-    e.stiffness_matrix
-        .iter()
-        .flatten()
-        .fold(0.0f64, |a, b| a.max(b.abs()))
 }
 
 /// `x = 0, θ = 3.1416`

@@ -4,8 +4,7 @@
 use super::args::Point;
 use super::{AnalyzeArgs, CliError, CommandOutput, ModelInput};
 use crate::analysis::driver::analyze;
-use crate::model::Model;
-use crate::syntax::parse_unit;
+use crate::model::{Model, resolve_unit_text};
 use crate::units;
 
 /// Converts `--at NAME=VALUE[UNIT],...` to SI, coordinates not named at 0.
@@ -28,19 +27,8 @@ pub(crate) fn point_to_si(model: &Model, point: &Point) -> Result<Vec<f64>, CliE
         let scale = if unit_text.is_empty() {
             1.0
         } else {
-            let parsed = parse_unit(&unit_text)
+            let resolved = resolve_unit_text(&unit_text)
                 .map_err(|e| CliError::Usage(format!("--at {}: {e}", v.text)))?;
-            let resolved = units::resolve(&parsed).map_err(|errors| {
-                CliError::Usage(format!(
-                    "--at {}: {}",
-                    v.text,
-                    errors
-                        .into_iter()
-                        .map(|d| d.message)
-                        .collect::<Vec<_>>()
-                        .join("; ")
-                ))
-            })?;
             if resolved.dimension != coord.dimension {
                 return Err(CliError::Usage(format!(
                     "--at {}: '{}' is {} but '{unit_text}' is {}",

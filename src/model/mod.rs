@@ -10,7 +10,9 @@ pub mod types;
 
 pub use checker::{FUNCTIONS, KEYWORDS, MAX_EXPR_DEPTH};
 pub use eval::{apply_func, eval_constant, sign};
-pub use overrides::{Override, apply_overrides, override_value, parse_override, split_number};
+pub use overrides::{
+    Override, apply_overrides, override_value, parse_override, resolve_unit_text, split_number,
+};
 pub use types::*;
 
 use crate::diagnostics::Diagnostic;

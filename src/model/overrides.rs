@@ -54,6 +54,19 @@ pub fn split_number(text: &str) -> Option<(f64, &str)> {
     value.is_finite().then_some((value, text.get(end..)?))
 }
 
+/// Parses and resolves a unit written on the command line (`mm`, `N*s/m`);
+/// the error joins the messages of the unit's problems.
+pub fn resolve_unit_text(unit: &str) -> Result<units::ResolvedUnit, String> {
+    let parsed = parse_unit(unit)?;
+    units::resolve(&parsed).map_err(|errors| {
+        errors
+            .into_iter()
+            .map(|d| d.message)
+            .collect::<Vec<_>>()
+            .join("; ")
+    })
+}
+
 /// Checks that a unit text is a known unit; the error has a did-you-mean.
 fn check_unit(unit: &str) -> Result<(), String> {
     let parsed = parse_unit(unit)?;
@@ -124,14 +137,7 @@ pub fn override_value(model: &Model, over: &Override) -> Result<(usize, f64), St
     let si = match &over.unit {
         None => over.value * param.unit_scale,
         Some(unit) => {
-            let parsed = parse_unit(unit)?;
-            let resolved = units::resolve(&parsed).map_err(|errors| {
-                errors
-                    .into_iter()
-                    .map(|d| d.message)
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            })?;
+            let resolved = resolve_unit_text(unit)?;
             if resolved.dimension != param.dimension {
                 let declared = if param.unit.is_empty() {
                     "dimensionless".to_string()

@@ -159,11 +159,7 @@ pub fn simulate(model: &Model, settings: &Settings) -> Result<Trajectory, Simula
         Some(point) => {
             let mut lin =
                 Linearized::new(&mut derived).map_err(|e| SimulateError::Model(e.to_string()))?;
-            let mut g = vec![0.0; n];
-            let finite = lin.residual(point, &mut g);
-            let (m, c, k) = lin.matrices(point);
-            let scale = 1.0 + k.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-            if !finite || g.iter().any(|v| v.abs() > 1e-8 * scale) {
+            if !lin.is_equilibrium(point) {
                 return Err(SimulateError::Model(format!(
                     "--linear: {} is not an equilibrium (give one with --at; `vib analyze` lists them)",
                     crate::analysis::driver::describe_point(
@@ -176,6 +172,7 @@ pub fn simulate(model: &Model, settings: &Settings) -> Result<Trajectory, Simula
                     )
                 )));
             }
+            let (m, c, k) = lin.matrices(point);
             let to_rows = |x: &nalgebra::DMatrix<f64>| -> Vec<f64> {
                 (0..n)
                     .flat_map(|i| (0..n).map(move |j| (i, j)))
