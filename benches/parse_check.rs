@@ -1,4 +1,5 @@
-//! Parse + check of a generated 10 000-statement model (goal: under 50 ms).
+//! Parse + check of a generated 10 000-statement model (goal: under 50 ms),
+//! the parse alone, and one 1.6 MB line of 200 000 terms.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -38,7 +39,36 @@ fn bench(c: &mut Criterion) {
     c.bench_function("parse_check_10000_statements", |b| {
         b.iter(|| vib::model::check_source(black_box(&source), &[]).map(|m| m.params.len()))
     });
+    c.bench_function("parse_only_10000_statements", |b| {
+        b.iter(|| vib::syntax::parse(black_box(&source)).map(|f| f.statements.len()))
+    });
 }
 
-criterion_group!(benches, bench);
+/// The line of `tests/bad_inputs.rs`: 200 000 terms, over 1.6 MB.
+fn long_line_model() -> String {
+    let mut source =
+        String::from("param m = 1 kg\nparam k = 1 N/m\ncoord x m\nkinetic 1/2*m*x'^2\n");
+    source.push_str("potential k*x^2");
+    for i in 0..200_000 {
+        source.push_str(&format!(" + k*x^2/{}", i % 7 + 1));
+    }
+    source.push('\n');
+    source
+}
+
+fn bench_long_line(c: &mut Criterion) {
+    let source = long_line_model();
+    assert!(source.len() > 1_600_000);
+    let mut group = c.benchmark_group("long_line_200000_terms");
+    group.sample_size(10);
+    group.bench_function("parse_check", |b| {
+        b.iter(|| vib::model::check_source(black_box(&source), &[]).map(|m| m.potential.len()))
+    });
+    group.bench_function("parse_only", |b| {
+        b.iter(|| vib::syntax::parse(black_box(&source)).map(|f| f.statements.len()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_long_line);
 criterion_main!(benches);

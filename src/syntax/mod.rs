@@ -1,8 +1,11 @@
-//! The syntax of `.vib` files: the AST ([`ast`]), the pest parser that builds
-//! it ([`parse`], the only user of pest) and a printer ([`print_file`]) whose
-//! output parses back to the same AST.
+//! The syntax of `.vib` files: the AST ([`ast`]), the parser that builds it
+//! ([`parse`]: a hand-written reader of valid statements, with the pest
+//! grammar of record behind it for everything else and every syntax error;
+//! the only user of pest) and a printer ([`print_file`]) whose output parses
+//! back to the same AST.
 
 pub mod ast;
+mod fast;
 mod parser;
 mod printer;
 

@@ -1,6 +1,8 @@
 //! Source text → AST. The only module that uses pest. The source is first
 //! scanned (nesting depth, statement boundaries), then each statement is
 //! parsed on its own, so every statement's first syntax error is reported.
+//! A statement is first offered to the hand-written reader of `fast.rs`; what
+//! it gives up on is parsed by pest, which words the syntax errors.
 
 use pest::Parser as _;
 use pest::iterators::{Pair, Pairs};
@@ -19,7 +21,7 @@ pub const MAX_AST_DEPTH: usize = 1000;
 struct VibParser;
 
 /// Words that start a statement.
-const STATEMENT_KEYWORDS: [&str; 9] = [
+pub(super) const STATEMENT_KEYWORDS: [&str; 9] = [
     "model",
     "param",
     "let",
@@ -139,7 +141,7 @@ fn has_content(chunk: &str) -> bool {
 /// Byte ranges of the statements: the text is cut before every statement
 /// keyword outside comments and strings (white space and comments between
 /// statements stay with the previous one).
-fn split_statements(source: &str) -> Vec<(usize, usize)> {
+pub(super) fn split_statements(source: &str) -> Vec<(usize, usize)> {
     let mut cuts = vec![0];
     let mut chars = source.char_indices().peekable();
     let mut in_comment = false;
@@ -240,6 +242,19 @@ fn check_nesting(chunk: &str, offset: usize) -> Option<Diagnostic> {
 }
 
 fn parse_statement(chunk: &str, offset: usize, at_file_end: bool) -> Result<Statement, Diagnostic> {
+    if let Some(statement) = super::fast::parse_statement(chunk, offset) {
+        return Ok(statement);
+    }
+    parse_statement_with_pest(chunk, offset, at_file_end)
+}
+
+/// The grammar of record: parses a statement with pest (and words its
+/// syntax errors).
+pub(super) fn parse_statement_with_pest(
+    chunk: &str,
+    offset: usize,
+    at_file_end: bool,
+) -> Result<Statement, Diagnostic> {
     let pairs = VibParser::parse(statement_rule(chunk), chunk)
         .map_err(|e| syntax_error(&e, chunk, offset, at_file_end))?;
     for pair in pairs {
@@ -900,7 +915,8 @@ fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnos
     Ok((acc, depth))
 }
 
-fn negate(expr: Expr, negations: usize, start: usize) -> Expr {
+/// `expr` under an odd number of minus signs starting at `start`.
+pub(super) fn negate(expr: Expr, negations: usize, start: usize) -> Expr {
     if negations % 2 == 1 {
         let span = Span {
             start: start.min(expr.span.start),
