@@ -27,6 +27,7 @@ pub(super) fn parse_statement(chunk: &str, offset: usize) -> Option<Statement> {
         pos: 0,
         offset,
         nesting: 0,
+        last_skip: (usize::MAX, 0),
     };
     reader.skip();
     let statement = reader.statement()?;
@@ -71,6 +72,10 @@ struct Reader<'a> {
     offset: usize,
     /// Parentheses and calls open around the current position.
     nesting: usize,
+    /// The last run of white space skipped (from, to): looking ahead for an
+    /// operator skips the same run several times, and a long comment must
+    /// not be scanned once per nesting level.
+    last_skip: (usize, usize),
 }
 
 impl Reader<'_> {
@@ -91,6 +96,11 @@ impl Reader<'_> {
 
     /// White space and comments (`WHITESPACE`, `COMMENT`).
     fn skip(&mut self) {
+        if self.pos == self.last_skip.0 {
+            self.pos = self.last_skip.1;
+            return;
+        }
+        let from = self.pos;
         while let Some(byte) = self.peek() {
             match byte {
                 b' ' | b'\t' | b'\n' | b'\r' => self.pos += 1,
@@ -106,6 +116,7 @@ impl Reader<'_> {
                 _ => break,
             }
         }
+        self.last_skip = (from, self.pos);
     }
 
     /// Skips white space, then consumes `byte` if it is next; otherwise
@@ -460,6 +471,8 @@ impl Reader<'_> {
         if rest.is_empty() {
             return Some((first, depth));
         }
+        // A long line's AST is large: keep no spare capacity in it.
+        rest.shrink_to_fit();
         let expr = Expr {
             kind: ExprKind::Sum(Box::new(first), rest),
             span: self.span(start),
@@ -488,6 +501,8 @@ impl Reader<'_> {
         if rest.is_empty() {
             return Some((first, depth));
         }
+        // A long line's AST is large: keep no spare capacity in it.
+        rest.shrink_to_fit();
         let expr = Expr {
             kind: ExprKind::Product(Box::new(first), rest),
             span: self.span(start),

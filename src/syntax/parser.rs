@@ -85,9 +85,10 @@ pub fn parse(source: &str) -> Result<File, Vec<Diagnostic>> {
 
 /// [`parse`] on the current thread's stack.
 pub(crate) fn parse_here(source: &str) -> Result<File, Vec<Diagnostic>> {
-    let mut statements = Vec::new();
+    let ranges = split_statements(source);
+    let mut statements = Vec::with_capacity(ranges.len());
     let mut errors = Vec::new();
-    for (start, end) in split_statements(source) {
+    for (start, end) in ranges {
         let Some(chunk) = source.get(start..end) else {
             continue;
         };
@@ -206,19 +207,21 @@ fn check_nesting(chunk: &str, offset: usize) -> Option<Diagnostic> {
     let mut depth = 0usize;
     let mut in_comment = false;
     let mut in_string = false;
-    for (index, c) in chunk.char_indices() {
+    // Bytes, not characters: every byte looked at is ASCII, and in UTF-8 an
+    // ASCII byte is never part of another character.
+    for (index, &byte) in chunk.as_bytes().iter().enumerate() {
         if in_comment {
-            in_comment = c != '\n';
+            in_comment = byte != b'\n';
             continue;
         }
         if in_string {
-            in_string = !(c == '"' || c == '\n');
+            in_string = !(byte == b'"' || byte == b'\n');
             continue;
         }
-        match c {
-            '#' => in_comment = true,
-            '"' => in_string = true,
-            '(' | '[' => {
+        match byte {
+            b'#' => in_comment = true,
+            b'"' => in_string = true,
+            b'(' | b'[' => {
                 depth += 1;
                 if depth > MAX_NESTING {
                     let start = offset + index;
@@ -234,7 +237,7 @@ fn check_nesting(chunk: &str, offset: usize) -> Option<Diagnostic> {
                     );
                 }
             }
-            ')' | ']' => depth = depth.saturating_sub(1),
+            b')' | b']' => depth = depth.saturating_sub(1),
             _ => {}
         }
     }
