@@ -4,6 +4,7 @@
 //! [`Deferred`] work so that `--set` overrides apply before they are computed.
 
 use std::collections::{BTreeSet, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use super::eval::eval_constant;
 use super::types::*;
@@ -92,30 +93,90 @@ enum Symbol {
     Coord(usize),
 }
 
-/// A small set of coordinate indices, kept sorted. Most expressions touch
-/// one or two coordinates, so a vector beats a tree node per expression.
-#[derive(Debug, Clone, Default)]
-struct IndexSet(Vec<usize>);
+/// FxHash (as in rustc): the checker's maps are keyed by short names and
+/// small integers from one trusted pass, so SipHash's flooding resistance
+/// buys nothing and costs a large share of every name lookup.
+#[derive(Default)]
+struct FxHasher(u64);
 
-impl IndexSet {
-    fn is_empty(&self) -> bool {
-        self.0.is_empty()
+impl FxHasher {
+    const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(Self::SEED);
     }
+}
 
-    fn insert(&mut self, index: usize) {
-        if let Err(at) = self.0.binary_search(&index) {
-            self.0.insert(at, index);
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for chunk in &mut chunks {
+            let mut word = [0u8; 8];
+            word.copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+        for &byte in chunks.remainder() {
+            self.add(u64::from(byte));
         }
     }
 
-    fn extend(&mut self, indices: impl IntoIterator<Item = usize>) {
-        for index in indices {
+    fn write_u8(&mut self, value: u8) {
+        self.add(u64::from(value));
+    }
+
+    fn write_usize(&mut self, value: usize) {
+        self.add(value as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+
+/// A set of coordinate indices, iterated in increasing order. The first
+/// [`IndexSet::INLINE`] indices are bits of a mask, so the sets of most
+/// models never allocate; larger indices go to a sorted vector.
+#[derive(Debug, Clone, Default)]
+struct IndexSet {
+    low: u128,
+    high: Vec<usize>,
+}
+
+impl IndexSet {
+    const INLINE: usize = 128;
+
+    fn is_empty(&self) -> bool {
+        self.low == 0 && self.high.is_empty()
+    }
+
+    fn insert(&mut self, index: usize) {
+        if index < Self::INLINE {
+            self.low |= 1u128 << index;
+        } else if let Err(at) = self.high.binary_search(&index) {
+            self.high.insert(at, index);
+        }
+    }
+
+    fn union_with(&mut self, other: &IndexSet) {
+        self.low |= other.low;
+        for &index in &other.high {
             self.insert(index);
         }
     }
 
-    fn iter(&self) -> std::slice::Iter<'_, usize> {
-        self.0.iter()
+    fn iter(&self) -> impl Iterator<Item = usize> + '_ {
+        let mut bits = self.low;
+        std::iter::from_fn(move || {
+            if bits == 0 {
+                return None;
+            }
+            let index = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            Some(index)
+        })
+        .chain(self.high.iter().copied())
     }
 }
 
@@ -135,8 +196,8 @@ impl Deps {
     }
 
     fn merge(&mut self, other: &Deps) {
-        self.coords.extend(other.coords.iter().copied());
-        self.velocities.extend(other.velocities.iter().copied());
+        self.coords.union_with(&other.coords);
+        self.velocities.union_with(&other.velocities);
         self.time |= other.time;
         if self.velocity_span.is_none() {
             self.velocity_span = other.velocity_span;
@@ -152,7 +213,7 @@ struct Lowered {
     dim: Option<Dimension>,
     deps: Deps,
     /// The exact rational value when it is made of numbers only.
-    exact: Option<(i128, i128)>,
+    exact: Option<Ratio>,
     depth: usize,
 }
 
@@ -166,9 +227,10 @@ struct Checker<'a> {
     errors: Vec<Diagnostic>,
     model: Model,
     deferred: Deferred,
-    scope: HashMap<String, Symbol>,
+    /// Names borrow from the AST, which outlives the checker.
+    scope: FastMap<&'a str, Symbol>,
     /// Every declaration in the file (first one per name), for "declared later".
-    declarations: HashMap<String, Span>,
+    declarations: FastMap<&'a str, Span>,
     param_dims: Vec<Option<Dimension>>,
     lets: Vec<LetInfo>,
     coord_scales: Vec<f64>,
@@ -178,7 +240,7 @@ struct Checker<'a> {
     dimensional: bool,
     kinetic_velocities: BTreeSet<usize>,
     kinetic_failed: bool,
-    init_seen: HashMap<(usize, bool), Span>,
+    init_seen: FastMap<(usize, bool), Span>,
     title_span: Option<Span>,
     /// True once a `coord` statement was seen (even one with errors).
     coord_declared: bool,
@@ -186,35 +248,39 @@ struct Checker<'a> {
 
 /// Checks a parsed file. On success returns the model with params from the
 /// source and the numeric work still to do.
-pub(crate) fn check_file(
-    source: &str,
-    file: &ast::File,
+pub(crate) fn check_file<'a>(
+    source: &'a str,
+    file: &'a ast::File,
 ) -> Result<(Model, Deferred), Vec<Diagnostic>> {
+    // Sized up front: growing these one statement at a time reallocates
+    // large blocks over and over in big files.
+    let counts = StatementCounts::of(file);
+    let names = counts.params + counts.lets + counts.coords;
     let mut checker = Checker {
         source,
         errors: Vec::new(),
         model: Model {
             title: None,
-            params: Vec::new(),
-            lets: Vec::new(),
-            coords: Vec::new(),
-            kinetic: Vec::new(),
-            potential: Vec::new(),
-            dissipation: Vec::new(),
-            forces: Vec::new(),
+            params: Vec::with_capacity(counts.params),
+            lets: Vec::with_capacity(counts.lets),
+            coords: Vec::with_capacity(counts.coords),
+            kinetic: Vec::with_capacity(counts.kinetic),
+            potential: Vec::with_capacity(counts.potential),
+            dissipation: Vec::with_capacity(counts.dissipation),
+            forces: Vec::with_capacity(counts.forces),
             init: None,
         },
         deferred: Deferred::default(),
-        scope: HashMap::new(),
-        declarations: HashMap::new(),
-        param_dims: Vec::new(),
-        lets: Vec::new(),
-        coord_scales: Vec::new(),
-        coord_dim_known: Vec::new(),
+        scope: FastMap::with_capacity_and_hasher(names, Default::default()),
+        declarations: FastMap::with_capacity_and_hasher(names, Default::default()),
+        param_dims: Vec::with_capacity(counts.params),
+        lets: Vec::with_capacity(counts.lets),
+        coord_scales: Vec::with_capacity(counts.coords),
+        coord_dim_known: Vec::with_capacity(counts.coords),
         dimensional: file_has_dimensioned_unit(file),
         kinetic_velocities: BTreeSet::new(),
         kinetic_failed: false,
-        init_seen: HashMap::new(),
+        init_seen: FastMap::default(),
         title_span: None,
         coord_declared: false,
     };
@@ -222,7 +288,7 @@ pub(crate) fn check_file(
         if let Some(name) = declared_name(statement) {
             checker
                 .declarations
-                .entry(name.text.clone())
+                .entry(name.text.as_str())
                 .or_insert(name.span);
         }
     }
@@ -234,6 +300,38 @@ pub(crate) fn check_file(
         Ok((checker.model, checker.deferred))
     } else {
         Err(checker.errors)
+    }
+}
+
+/// How many statements of each kind a file has.
+#[derive(Default)]
+struct StatementCounts {
+    params: usize,
+    lets: usize,
+    coords: usize,
+    kinetic: usize,
+    potential: usize,
+    dissipation: usize,
+    forces: usize,
+}
+
+impl StatementCounts {
+    fn of(file: &ast::File) -> StatementCounts {
+        let mut counts = StatementCounts::default();
+        for statement in &file.statements {
+            let slot = match &statement.kind {
+                ast::StatementKind::Param { .. } => &mut counts.params,
+                ast::StatementKind::Let { .. } => &mut counts.lets,
+                ast::StatementKind::Coord { .. } => &mut counts.coords,
+                ast::StatementKind::Kinetic(_) => &mut counts.kinetic,
+                ast::StatementKind::Potential(_) => &mut counts.potential,
+                ast::StatementKind::Dissipation(_) => &mut counts.dissipation,
+                ast::StatementKind::Force { .. } => &mut counts.forces,
+                ast::StatementKind::Model { .. } | ast::StatementKind::Init(_) => continue,
+            };
+            *slot += 1;
+        }
+        counts
     }
 }
 
@@ -315,13 +413,33 @@ pub(crate) fn to_number(literal: &ast::NumberLit) -> Option<Number> {
     })
 }
 
-fn gcd(mut a: i128, mut b: i128) -> i128 {
+/// An exact rational `(num, den)`, reduced, `den > 0`.
+type Ratio = (i64, i64);
+
+fn gcd(a: i128, b: i128) -> i128 {
+    // Most operands fit 64 bits, where division is a machine instruction.
+    if let (Ok(a), Ok(b)) = (
+        u64::try_from(a.unsigned_abs()),
+        u64::try_from(b.unsigned_abs()),
+    ) {
+        return i128::from(gcd_u64(a, b));
+    }
+    let (mut a, mut b) = (a, b);
     while b != 0 {
         let r = a % b;
         a = b;
         b = r;
     }
     a.abs()
+}
+
+fn gcd_u64(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        let r = a % b;
+        a = b;
+        b = r;
+    }
+    a
 }
 
 fn exact_rational(literal: &ast::NumberLit) -> Option<(i64, i64)> {
@@ -339,7 +457,7 @@ fn exact_rational(literal: &ast::NumberLit) -> Option<(i64, i64)> {
     Some((i64::try_from(num / g).ok()?, i64::try_from(den / g).ok()?))
 }
 
-fn reduce(num: i128, den: i128) -> Option<(i128, i128)> {
+fn reduce(num: i128, den: i128) -> Option<Ratio> {
     if den == 0 {
         return None;
     }
@@ -349,16 +467,13 @@ fn reduce(num: i128, den: i128) -> Option<(i128, i128)> {
     if num.abs() > bound || den.abs() > bound {
         return None;
     }
-    if den < 0 {
-        Some((-num, -den))
-    } else {
-        Some((num, den))
-    }
+    let (num, den) = if den < 0 { (-num, -den) } else { (num, den) };
+    Some((i64::try_from(num).ok()?, i64::try_from(den).ok()?))
 }
 
-fn exact_binary(op: BinOp, a: (i128, i128), b: (i128, i128)) -> Option<(i128, i128)> {
-    let (an, ad) = a;
-    let (bn, bd) = b;
+fn exact_binary(op: BinOp, a: Ratio, b: Ratio) -> Option<Ratio> {
+    let (an, ad) = (i128::from(a.0), i128::from(a.1));
+    let (bn, bd) = (i128::from(b.0), i128::from(b.1));
     match op {
         BinOp::Add => reduce(
             an.checked_mul(bd)?.checked_add(bn.checked_mul(ad)?)?,
@@ -381,7 +496,7 @@ fn exact_binary(op: BinOp, a: (i128, i128), b: (i128, i128)) -> Option<(i128, i1
     }
 }
 
-fn ratio_text(num: i128, den: i128) -> String {
+fn ratio_text(num: i64, den: i64) -> String {
     if den == 1 {
         num.to_string()
     } else {
@@ -389,7 +504,7 @@ fn ratio_text(num: i128, den: i128) -> String {
     }
 }
 
-impl Checker<'_> {
+impl<'a> Checker<'a> {
     fn coord_dim(&self, index: usize) -> Option<Dimension> {
         if self.coord_dim_known.get(index).copied().unwrap_or(false) {
             self.model.coords.get(index).map(|c| c.dimension)
@@ -408,7 +523,7 @@ impl Checker<'_> {
     }
 
     /// Checks a name being declared; returns false when it cannot be used.
-    fn declare(&mut self, name: &ast::Name) -> bool {
+    fn declare(&mut self, name: &'a ast::Name) -> bool {
         if let Some(why) = reserved(&name.text) {
             self.error(
                 Diagnostic::error(
@@ -419,8 +534,8 @@ impl Checker<'_> {
             );
             return false;
         }
-        if self.scope.contains_key(&name.text) {
-            let first = self.declarations.get(&name.text).copied();
+        if self.scope.contains_key(name.text.as_str()) {
+            let first = self.declarations.get(name.text.as_str()).copied();
             let mut diagnostic =
                 Diagnostic::error(format!("'{}' is declared twice", name.text), name.span);
             if let Some(first) = first {
@@ -432,7 +547,7 @@ impl Checker<'_> {
         true
     }
 
-    fn statement(&mut self, statement: &ast::Statement) {
+    fn statement(&mut self, statement: &'a ast::Statement) {
         match &statement.kind {
             ast::StatementKind::Model { title } => {
                 if let Some(first) = self.title_span {
@@ -479,7 +594,7 @@ impl Checker<'_> {
 
     fn param(
         &mut self,
-        name: &ast::Name,
+        name: &'a ast::Name,
         negative: bool,
         number: &ast::NumberLit,
         number_span: Span,
@@ -521,10 +636,10 @@ impl Checker<'_> {
             span: name.span,
         });
         self.param_dims.push(dimension);
-        self.scope.insert(name.text.clone(), Symbol::Param(index));
+        self.scope.insert(&name.text, Symbol::Param(index));
     }
 
-    fn let_statement(&mut self, name: &ast::Name, expr: &ast::Expr) {
+    fn let_statement(&mut self, name: &'a ast::Name, expr: &ast::Expr) {
         let usable = self.declare(name);
         let lowered = self.lower_top(expr, Some(name));
         if !usable {
@@ -544,12 +659,12 @@ impl Checker<'_> {
             span: name.span,
         });
         self.lets.push(LetInfo { deps, dim });
-        self.scope.insert(name.text.clone(), Symbol::Let(index));
+        self.scope.insert(&name.text, Symbol::Let(index));
     }
 
     fn coord(
         &mut self,
-        name: &ast::Name,
+        name: &'a ast::Name,
         unit: Option<&ast::Unit>,
         range: Option<&(ast::Quantity, ast::Quantity)>,
     ) {
@@ -606,7 +721,7 @@ impl Checker<'_> {
         });
         self.coord_scales.push(resolved.scale);
         self.coord_dim_known.push(dim_known);
-        self.scope.insert(name.text.clone(), Symbol::Coord(index));
+        self.scope.insert(&name.text, Symbol::Coord(index));
     }
 
     /// A constant quantity meant to have dimension `target`. Without a unit,
@@ -698,7 +813,7 @@ impl Checker<'_> {
         match kind {
             EnergyKind::Kinetic => {
                 self.kinetic_velocities
-                    .extend(lowered.deps.velocities.iter().copied());
+                    .extend(lowered.deps.velocities.iter());
                 self.model.kinetic.push(term);
             }
             EnergyKind::Potential => self.model.potential.push(term),
@@ -707,7 +822,7 @@ impl Checker<'_> {
     }
 
     fn force(&mut self, coord: &ast::Name, expr: &ast::Expr) {
-        let target = match self.scope.get(&coord.text) {
+        let target = match self.scope.get(coord.text.as_str()) {
             Some(Symbol::Coord(i)) => Some(*i),
             Some(_) => {
                 self.error(
@@ -768,7 +883,7 @@ impl Checker<'_> {
     }
 
     fn unknown_coordinate(&self, name: &ast::Name) -> Diagnostic {
-        let message = if self.declarations.contains_key(&name.text) {
+        let message = if self.declarations.contains_key(name.text.as_str()) {
             format!("'{}' is used before its declaration", name.text)
         } else {
             format!("unknown coordinate '{}'", name.text)
@@ -777,7 +892,7 @@ impl Checker<'_> {
         let coords: Vec<&str> = self.model.coords.iter().map(|c| c.name.as_str()).collect();
         if let Some(better) = suggest(&name.text, coords) {
             diagnostic = diagnostic.with_hint(format!("did you mean '{better}'?"));
-        } else if let Some(span) = self.declarations.get(&name.text) {
+        } else if let Some(span) = self.declarations.get(name.text.as_str()) {
             diagnostic =
                 diagnostic.with_hint(format!("it is declared later, at {}", self.at(*span)));
         }
@@ -789,7 +904,7 @@ impl Checker<'_> {
             self.model.init = Some(Vec::new());
         }
         for item in items {
-            let index = match self.scope.get(&item.name.text) {
+            let index = match self.scope.get(item.name.text.as_str()) {
                 Some(Symbol::Coord(i)) => Some(*i),
                 Some(_) => {
                     self.error(
@@ -898,7 +1013,7 @@ impl Checker<'_> {
 
     fn leaf(&self, kind: ExprKind, span: Span, dim: Option<Dimension>, deps: Deps) -> Lowered {
         let exact = match &kind {
-            ExprKind::Number(n) => n.exact.map(|(a, b)| (i128::from(a), i128::from(b))),
+            ExprKind::Number(n) => n.exact,
             _ => None,
         };
         Lowered {
@@ -932,7 +1047,9 @@ impl Checker<'_> {
             ast::ExprKind::Neg(operand) => {
                 let inner = self.lower(operand, defining)?;
                 Some(Lowered {
-                    exact: inner.exact.and_then(|(n, d)| reduce(-n, d)),
+                    exact: inner
+                        .exact
+                        .and_then(|(n, d)| reduce(-i128::from(n), i128::from(d))),
                     depth: inner.depth + 1,
                     dim: inner.dim,
                     deps: inner.deps,
@@ -943,13 +1060,16 @@ impl Checker<'_> {
                 })
             }
             ast::ExprKind::Sum(first, rest) => {
-                let mut items = Vec::with_capacity(rest.len() + 1);
+                let mut chain = Chain::with_capacity(rest.len() + 1);
                 let mut ok = true;
+                let mut left_dim = None;
                 match self.lower(first, defining) {
-                    Some(l) => items.push((BinOp::Add, l)),
+                    Some(l) => {
+                        left_dim = l.dim;
+                        chain.push(BinOp::Add, l);
+                    }
                     None => ok = false,
                 }
-                let mut left_dim = items.first().and_then(|(_, l)| l.dim);
                 for (op, term) in rest {
                     let Some(lowered) = self.lower(term, defining) else {
                         ok = false;
@@ -981,21 +1101,21 @@ impl Checker<'_> {
                         );
                         left_dim = None;
                     }
-                    items.push((op, lowered));
+                    chain.push(op, lowered);
                 }
                 if !ok {
                     return None;
                 }
-                Some(self.combine(items, span, left_dim))
+                Some(chain.finish(span, left_dim))
             }
             ast::ExprKind::Product(first, rest) => {
-                let mut items = Vec::with_capacity(rest.len() + 1);
+                let mut chain = Chain::with_capacity(rest.len() + 1);
                 let mut ok = true;
                 let mut dim = Some(Dimension::NONE);
                 match self.lower(first, defining) {
                     Some(l) => {
                         dim = l.dim;
-                        items.push((BinOp::Mul, l));
+                        chain.push(BinOp::Mul, l);
                     }
                     None => ok = false,
                 }
@@ -1026,12 +1146,12 @@ impl Checker<'_> {
                         }
                         _ => None,
                     };
-                    items.push((op, lowered));
+                    chain.push(op, lowered);
                 }
                 if !ok {
                     return None;
                 }
-                Some(self.combine(items, span, dim))
+                Some(chain.finish(span, dim))
             }
             ast::ExprKind::Pow(base, exponent) => {
                 let base = self.lower(base, defining);
@@ -1052,7 +1172,7 @@ impl Checker<'_> {
     }
 
     fn unknown_function(&self, name: &ast::Name) -> Diagnostic {
-        if self.scope.contains_key(&name.text) {
+        if self.scope.contains_key(name.text.as_str()) {
             return Diagnostic::error(format!("'{}' is not a function", name.text), name.span)
                 .with_hint("write '*' for a product: k*(x - y)");
         }
@@ -1136,7 +1256,7 @@ impl Checker<'_> {
                 ));
         }
         let mut diagnostic = Diagnostic::error(format!("unknown name '{name}'"), span);
-        let mut names: Vec<&str> = self.scope.keys().map(String::as_str).collect();
+        let mut names: Vec<&str> = self.scope.keys().copied().collect();
         names.sort_unstable();
         names.extend(["t", "pi"]);
         if let Some(better) = suggest(name, names) {
@@ -1184,8 +1304,7 @@ impl Checker<'_> {
                 let mut deps = info.deps.clone();
                 let dim = info.dim.map(|d| d / Dimension::TIME);
                 // The chain rule brings in the velocity of every coordinate the let uses.
-                let coords: Vec<usize> = deps.coords.iter().copied().collect();
-                deps.velocities.extend(coords);
+                deps.velocities.union_with(&deps.coords);
                 if !deps.velocities.is_empty() {
                     deps.velocity_span = Some(span);
                 }
@@ -1213,30 +1332,6 @@ impl Checker<'_> {
                 self.error(diagnostic);
                 None
             }
-        }
-    }
-
-    /// Joins operands into a binary tree: left-associative when short,
-    /// balanced (same value) when long, so the tree stays shallow.
-    fn combine(
-        &mut self,
-        items: Vec<(BinOp, Lowered)>,
-        span: Span,
-        dim: Option<Dimension>,
-    ) -> Lowered {
-        let mut deps = Deps::default();
-        for (_, item) in &items {
-            deps.merge(&item.deps);
-        }
-        let (expr, exact, depth) = build_tree(items);
-        let mut expr = expr;
-        expr.span = span;
-        Lowered {
-            expr,
-            dim,
-            deps,
-            exact,
-            depth,
         }
     }
 
@@ -1277,10 +1372,7 @@ impl Checker<'_> {
                     return None;
                 }
                 Some((num, den)) => {
-                    let result = i64::try_from(num)
-                        .ok()
-                        .zip(i64::try_from(den).ok())
-                        .and_then(|(n, d_)| d.checked_pow_ratio(n, d_));
+                    let result = d.checked_pow_ratio(num, den);
                     if result.is_none() {
                         self.error(
                             Diagnostic::error(
@@ -1410,23 +1502,50 @@ fn placeholder(span: Span) -> Expr {
 
 /// One operand of a chain: the operator before it (ignored for the first),
 /// the expression, its exact value, its depth.
-type ChainItem = Option<(BinOp, Expr, Option<(i128, i128)>, usize)>;
+type ChainItem = Option<(BinOp, Expr, Option<Ratio>, usize)>;
 
-/// Folds `(op, operand)` pairs (the first op is ignored) into a tree:
-/// returns the expression, its exact value if known, and its depth.
-fn build_tree(items: Vec<(BinOp, Lowered)>) -> (Expr, Option<(i128, i128)>, usize) {
-    let mut chain: Vec<ChainItem> = items
-        .into_iter()
-        .map(|(op, l)| Some((op, l.expr, l.exact, l.depth)))
-        .collect();
-    build_chain(&mut chain, false)
+/// The operands of a sum or product as they are lowered, with what they
+/// depend on merged on the way (no second pass over the operands).
+struct Chain {
+    items: Vec<ChainItem>,
+    deps: Deps,
+}
+
+impl Chain {
+    fn with_capacity(capacity: usize) -> Chain {
+        Chain {
+            items: Vec::with_capacity(capacity),
+            deps: Deps::default(),
+        }
+    }
+
+    /// Appends an operand; `op` is ignored for the first.
+    fn push(&mut self, op: BinOp, operand: Lowered) {
+        self.deps.merge(&operand.deps);
+        self.items
+            .push(Some((op, operand.expr, operand.exact, operand.depth)));
+    }
+
+    /// Joins the operands into a binary tree: left-associative when short,
+    /// balanced (same value) when long, so the tree stays shallow.
+    fn finish(mut self, span: Span, dim: Option<Dimension>) -> Lowered {
+        let (mut expr, exact, depth) = build_chain(&mut self.items, false);
+        expr.span = span;
+        Lowered {
+            expr,
+            dim,
+            deps: self.deps,
+            exact,
+            depth,
+        }
+    }
 }
 
 /// Left-associative when short, balanced when long:
 /// `a ∘ b ∘ c ∘ d = (a ∘ b) ∘c (c ∘' d)`, where inside the right half the
 /// operators flip when the joining one is `-` or `/` (`flipped` carries that
 /// down). Recursion depth is the log of the chain's length.
-fn build_chain(items: &mut [ChainItem], flipped: bool) -> (Expr, Option<(i128, i128)>, usize) {
+fn build_chain(items: &mut [ChainItem], flipped: bool) -> (Expr, Option<Ratio>, usize) {
     let effective = |op: BinOp| if flipped { flip(op) } else { op };
     if items.len() <= BALANCE_ABOVE {
         let mut iter = items.iter_mut().filter_map(Option::take);
