@@ -859,8 +859,39 @@ mod tests {
         "m^-2", "^-", "--", "1/s", "5mm", "(", ")", ",", "=", "\u{0C}",
     ];
 
+    const KEYWORD_STARTS: [&str; 9] = [
+        "model",
+        "param k =",
+        "let a =",
+        "coord x",
+        "kinetic",
+        "potential",
+        "dissipation",
+        "force x =",
+        "init",
+    ];
+
+    const SOUP: [&str; 36] = [
+        "x", "θ1", "m", "k", "in", "x'", "=", "+", "-", "*", "/", "^", "(", ")", "[", "]", ",",
+        "1", "0.5", ".5", "5.", "1e-3", "2e", "\"t\"", "sin", "sqrt", "N/m", "kg", "mm", "deg",
+        "1/s", "#c\n", "\n", "'", "µm", "m^-2",
+    ];
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(512))]
+
+        #[test]
+        fn token_soups_read_alike(
+            start in prop::sample::select(&KEYWORD_STARTS[..]),
+            tokens in prop::collection::vec((prop::sample::select(&SOUP[..]), space()), 0..24),
+        ) {
+            let mut chunk = start.to_string();
+            for (token, space) in tokens {
+                chunk.push_str(space);
+                chunk.push_str(token);
+            }
+            agree(&chunk, 1);
+        }
 
         #[test]
         fn valid_statements_read_alike_and_fast(text in statement(), before in space(), after in space()) {
