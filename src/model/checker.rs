@@ -9,7 +9,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 use super::eval::eval_constant;
 use super::types::*;
 use crate::diagnostics::{Diagnostic, line_col, suggest};
-use crate::syntax::ast;
+use crate::syntax::{KEYWORDS, ast};
 use crate::units::{self, Dimension, describe, describe_long};
 
 /// Deepest [`Expr`] the checker hands on; downstream recursion may rely on it.
@@ -17,20 +17,6 @@ pub const MAX_EXPR_DEPTH: usize = 512;
 
 /// Sums and products longer than this become balanced trees.
 const BALANCE_ABOVE: usize = 4;
-
-/// The statement keywords and `in`.
-pub const KEYWORDS: [&str; 10] = [
-    "model",
-    "param",
-    "let",
-    "coord",
-    "kinetic",
-    "potential",
-    "dissipation",
-    "force",
-    "init",
-    "in",
-];
 
 /// The built-in functions by name.
 pub const FUNCTIONS: [(&str, Func); 14] = [

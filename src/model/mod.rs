@@ -8,7 +8,8 @@ mod eval;
 mod overrides;
 pub mod types;
 
-pub use checker::{FUNCTIONS, KEYWORDS, MAX_EXPR_DEPTH};
+pub use crate::syntax::KEYWORDS;
+pub use checker::{FUNCTIONS, MAX_EXPR_DEPTH};
 pub use eval::{apply_func, eval_constant, sign};
 pub use overrides::{
     Override, apply_overrides, override_value, parse_override, resolve_unit_text, split_number,

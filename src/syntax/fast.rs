@@ -10,13 +10,8 @@
 //! AST on the examples and on random statements.
 
 use super::ast::*;
-use super::parser::{MAX_AST_DEPTH, MAX_NESTING, STATEMENT_KEYWORDS, build_number, negate};
+use super::parser::{KEYWORDS, MAX_AST_DEPTH, MAX_NESTING, build_number, negate};
 use crate::model::Span;
-
-/// True for the words that may not start a unit (`keyword` in the grammar).
-fn is_keyword(word: &str) -> bool {
-    word == "in" || STATEMENT_KEYWORDS.contains(&word)
-}
 
 /// Reads one statement chunk (the text between two statement keywords) that
 /// starts at byte `offset` of the file. `None`: not certainly valid; ask pest.
@@ -351,7 +346,7 @@ impl Reader<'_> {
             Some(b'1') => !self.bytes.get(self.pos + 1).is_some_and(u8::is_ascii_digit),
             _ => {
                 self.peek_char().is_some_and(is_unit_char)
-                    && !is_keyword(self.text.get(self.pos..self.word_end()).unwrap_or(""))
+                    && !KEYWORDS.contains(&self.text.get(self.pos..self.word_end()).unwrap_or(""))
             }
         }
     }

@@ -10,5 +10,7 @@ mod parser;
 mod printer;
 
 pub(crate) use parser::parse_here;
-pub use parser::{LARGE_STACK, MAX_AST_DEPTH, MAX_NESTING, parse, parse_unit, with_large_stack};
+pub use parser::{
+    KEYWORDS, LARGE_STACK, MAX_AST_DEPTH, MAX_NESTING, parse, parse_unit, with_large_stack,
+};
 pub use printer::{print_expr, print_file, print_number, print_statement, print_unit};

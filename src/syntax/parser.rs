@@ -20,8 +20,8 @@ pub const MAX_AST_DEPTH: usize = 1000;
 #[grammar = "../grammar/vib.pest"]
 struct VibParser;
 
-/// Words that start a statement.
-pub(super) const STATEMENT_KEYWORDS: [&str; 9] = [
+/// The reserved words: the statement keywords, then `in`.
+pub const KEYWORDS: [&str; 10] = [
     "model",
     "param",
     "let",
@@ -31,7 +31,10 @@ pub(super) const STATEMENT_KEYWORDS: [&str; 9] = [
     "dissipation",
     "force",
     "init",
+    "in",
 ];
+/// Words that start a statement: all of [`KEYWORDS`] but `in`.
+pub(super) const STATEMENT_KEYWORDS: &[&str] = KEYWORDS.split_at(9).0;
 /// Keywords after which the next word is a name being declared, not a new
 /// statement (`let param = 1` is a reserved-word error, not two statements).
 const DECLARING_KEYWORDS: [&str; 4] = ["param", "let", "coord", "force"];
@@ -445,7 +448,8 @@ fn found_hint(chunk: &str, text: &str) -> Option<String> {
         return Some("a param is a literal number; write a derived value with `let`".into());
     }
     if text.chars().next().is_some_and(is_ident_start) {
-        if let Some(keyword) = crate::diagnostics::suggest(text, STATEMENT_KEYWORDS) {
+        if let Some(keyword) = crate::diagnostics::suggest(text, STATEMENT_KEYWORDS.iter().copied())
+        {
             return Some(format!("did you mean '{keyword}'?"));
         }
         return Some("juxtaposition is not multiplication: write '*'".into());
