@@ -307,39 +307,13 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// m x'' + k x = −μ m g sign(x') with mass 1, stiffness 1 (ω_n = 1).
-    struct Block {
-        friction_force: f64,
-    }
+    use crate::numeric::test_systems::ConstantMass;
 
-    impl MechanicalSystem for Block {
-        fn n(&self) -> usize {
-            1
-        }
-        fn mass_matrix(
-            &mut self,
-            _t: f64,
-            _q: &[f64],
-            _v: &[f64],
-            m: &mut [f64],
-        ) -> Result<(), NumericError> {
-            m[0] = 1.0;
-            Ok(())
-        }
-        fn forces(
-            &mut self,
-            _t: f64,
-            q: &[f64],
-            _v: &[f64],
-            signs: &[f64],
-            f: &mut [f64],
-        ) -> Result<(), NumericError> {
-            f[0] = -q[0] - self.friction_force * signs[0];
-            Ok(())
-        }
-        fn friction(&self) -> &[bool] {
-            &[true]
-        }
+    /// m x'' + k x = −μ m g sign(x') with mass 1, stiffness 1 (ω_n = 1).
+    fn block(friction_force: f64) -> ConstantMass {
+        ConstantMass::new(&[1.0], &[true], move |q, signs, f| {
+            f[0] = -q[0] - friction_force * signs[0];
+        })
     }
 
     type Rows = Vec<(f64, Vec<f64>)>;
@@ -389,9 +363,7 @@ mod tests {
     fn block_amplitude_drops_linearly_and_sticks_at_the_analytic_time() -> Result<(), NumericError>
     {
         let (x0, friction) = (1.02, 0.05);
-        let mut block = Block {
-            friction_force: friction,
-        };
+        let mut block = block(friction);
         let (rows, stats) = run(&mut block, &[x0], &[0.0], &tight(40.0))?;
         // The first row from which the block is at rest for good.
         let rest = rows
@@ -439,9 +411,7 @@ mod tests {
     #[test]
     fn rows_at_every_follow_the_piecewise_solution() -> Result<(), NumericError> {
         let (x0, friction) = (1.02, 0.05);
-        let mut block = Block {
-            friction_force: friction,
-        };
+        let mut block = block(friction);
         let every = PI / 7.0;
         let options = Options {
             every: Some(every),
@@ -465,9 +435,7 @@ mod tests {
 
     #[test]
     fn block_within_the_friction_band_never_moves() -> Result<(), NumericError> {
-        let mut block = Block {
-            friction_force: 0.05,
-        };
+        let mut block = block(0.05);
         let (rows, stats) = run(&mut block, &[0.04], &[0.0], &Options::new(10.0))?;
         assert!(rows.iter().all(|(_, y)| y[0] == 0.04 && y[1] == 0.0));
         assert_eq!(stats.switches, 0);
@@ -482,59 +450,37 @@ mod tests {
 
     /// Two coupled masses with mass matrix [[1, 0.2], [0.2, 0.5]], springs
     /// k1 = 1 (wall–x1), k2 = 2 (x1–x2), friction 0.3 on x1 only.
-    struct Coupled;
+    fn coupled() -> ConstantMass {
+        ConstantMass::new(&MASS, &[true, false], |q, signs, f| {
+            f.copy_from_slice(&coupled_force(q, signs[0]));
+        })
+    }
 
     const MASS: [f64; 4] = [1.0, 0.2, 0.2, 0.5];
     const FRICTION: f64 = 0.3;
 
-    impl Coupled {
-        /// Forces with sign s for x1.
-        fn force(q: &[f64], sign: f64) -> [f64; 2] {
-            [
-                -q[0] - 2.0 * (q[0] - q[1]) - FRICTION * sign,
-                -2.0 * (q[1] - q[0]),
-            ]
-        }
-        fn energy(y: &[f64]) -> f64 {
-            let kinetic =
-                0.5 * (MASS[0] * y[2] * y[2] + 2.0 * MASS[1] * y[2] * y[3] + MASS[3] * y[3] * y[3]);
-            kinetic + 0.5 * y[0] * y[0] + (y[0] - y[1]).powi(2)
-        }
+    /// The coupled masses' forces with sign s for x1.
+    fn coupled_force(q: &[f64], sign: f64) -> [f64; 2] {
+        [
+            -q[0] - 2.0 * (q[0] - q[1]) - FRICTION * sign,
+            -2.0 * (q[1] - q[0]),
+        ]
     }
 
-    impl MechanicalSystem for Coupled {
-        fn n(&self) -> usize {
-            2
-        }
-        fn mass_matrix(
-            &mut self,
-            _t: f64,
-            _q: &[f64],
-            _v: &[f64],
-            m: &mut [f64],
-        ) -> Result<(), NumericError> {
-            m.copy_from_slice(&MASS);
-            Ok(())
-        }
-        fn forces(
-            &mut self,
-            _t: f64,
-            q: &[f64],
-            _v: &[f64],
-            signs: &[f64],
-            f: &mut [f64],
-        ) -> Result<(), NumericError> {
-            f.copy_from_slice(&Self::force(q, signs[0]));
-            Ok(())
-        }
-        fn friction(&self) -> &[bool] {
-            &[true, false]
-        }
+    fn coupled_energy(y: &[f64]) -> f64 {
+        let kinetic =
+            0.5 * (MASS[0] * y[2] * y[2] + 2.0 * MASS[1] * y[2] * y[3] + MASS[3] * y[3] * y[3]);
+        kinetic + 0.5 * y[0] * y[0] + (y[0] - y[1]).powi(2)
     }
 
     #[test]
     fn coupled_masses_keep_the_stick_rule_and_lose_energy() -> Result<(), NumericError> {
-        let (rows, stats) = run(&mut Coupled, &[0.0, 1.0], &[0.0, 0.0], &Options::new(60.0))?;
+        let (rows, stats) = run(
+            &mut coupled(),
+            &[0.0, 1.0],
+            &[0.0, 0.0],
+            &Options::new(60.0),
+        )?;
         assert!(stats.switches >= 2, "{stats:?}");
         let mut stuck_rows = 0;
         for pair in rows.windows(2) {
@@ -543,11 +489,11 @@ mod tests {
             if before[2] == 0.0 && after[2] == 0.0 && before[0] == after[0] {
                 stuck_rows += 1;
                 // λ1 = (M a)_1 − f_1(0) with a1 = 0, a2 = f2/M22.
-                let force = Coupled::force(after, 0.0);
+                let force = coupled_force(after, 0.0);
                 let reaction = MASS[1] * force[1] / MASS[3] - force[0];
                 assert!(reaction.abs() <= FRICTION * (1.0 + 1e-9), "λ = {reaction}");
             }
-            let (e0, e1) = (Coupled::energy(before), Coupled::energy(after));
+            let (e0, e1) = (coupled_energy(before), coupled_energy(after));
             assert!(e1 <= e0 + 1e-9 * e0.max(1e-3), "energy rose {e0} -> {e1}");
         }
         assert!(stuck_rows > 0);
@@ -556,9 +502,7 @@ mod tests {
 
     #[test]
     fn friction_needs_rk45_and_frictionless_systems_use_any_method() -> Result<(), NumericError> {
-        let mut block = Block {
-            friction_force: 0.05,
-        };
+        let mut block = block(0.05);
         let options = Options {
             method: Method::Rk4,
             dt: Some(0.01),
@@ -568,43 +512,14 @@ mod tests {
             run(&mut block, &[1.0], &[0.0], &options),
             Err(NumericError::FrictionNeedsRk45)
         ));
-        struct Spring;
-        impl MechanicalSystem for Spring {
-            fn n(&self) -> usize {
-                1
-            }
-            fn mass_matrix(
-                &mut self,
-                _t: f64,
-                _q: &[f64],
-                _v: &[f64],
-                m: &mut [f64],
-            ) -> Result<(), NumericError> {
-                m[0] = 2.0;
-                Ok(())
-            }
-            fn forces(
-                &mut self,
-                _t: f64,
-                q: &[f64],
-                _v: &[f64],
-                _signs: &[f64],
-                f: &mut [f64],
-            ) -> Result<(), NumericError> {
-                f[0] = -8.0 * q[0];
-                Ok(())
-            }
-            fn friction(&self) -> &[bool] {
-                &[false]
-            }
-        }
+        let mut spring = ConstantMass::new(&[2.0], &[false], |q, _signs, f| f[0] = -8.0 * q[0]);
         // ω = 2: x = cos 2t; RK4 with dt = 0.01 is accurate to ~1e-9.
-        let (rows, _) = run(&mut Spring, &[1.0], &[0.0], &options)?;
+        let (rows, _) = run(&mut spring, &[1.0], &[0.0], &options)?;
         for (t, y) in &rows {
             assert!((y[0] - (2.0 * t).cos()).abs() < 1e-8);
         }
         assert!(matches!(
-            run(&mut Spring, &[1.0, 2.0], &[0.0], &options),
+            run(&mut spring, &[1.0, 2.0], &[0.0], &options),
             Err(NumericError::InvalidOptions(_))
         ));
         Ok(())

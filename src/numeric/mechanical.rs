@@ -228,48 +228,20 @@ impl OdeSystem for MechanicalOde<'_> {
 mod tests {
     use super::*;
 
-    /// Two masses on springs, x1 held by a wall spring, with a symmetric
-    /// non-diagonal mass matrix [[2, 1], [1, 3]] and forces [1, 2].
-    struct Coupled {
-        mass: [f64; 4],
-    }
+    use crate::numeric::test_systems::ConstantMass;
 
-    impl MechanicalSystem for Coupled {
-        fn n(&self) -> usize {
-            2
-        }
-        fn mass_matrix(
-            &mut self,
-            _t: f64,
-            _q: &[f64],
-            _v: &[f64],
-            m: &mut [f64],
-        ) -> Result<(), NumericError> {
-            m.copy_from_slice(&self.mass);
-            Ok(())
-        }
-        fn forces(
-            &mut self,
-            _t: f64,
-            _q: &[f64],
-            _v: &[f64],
-            signs: &[f64],
-            f: &mut [f64],
-        ) -> Result<(), NumericError> {
+    /// Two masses with the mass matrix `mass`, friction on x1 only, and
+    /// forces [1 − 0.5 sign(x1'), 2].
+    fn coupled(mass: [f64; 4]) -> ConstantMass {
+        ConstantMass::new(&mass, &[true, false], |_q, signs, f| {
             f[0] = 1.0 - 0.5 * signs[0];
             f[1] = 2.0;
-            Ok(())
-        }
-        fn friction(&self) -> &[bool] {
-            &[true, false]
-        }
+        })
     }
 
     #[test]
     fn solves_full_and_reduced_systems() -> Result<(), NumericError> {
-        let mut system = Coupled {
-            mass: [2.0, 1.0, 1.0, 3.0],
-        };
+        let mut system = coupled([2.0, 1.0, 1.0, 3.0]);
         let mut ode = MechanicalOde::new(&mut system)?;
         let mut dy = [0.0; 4];
         ode.rhs(0.0, &[0.0, 0.0, 0.5, -1.0], &mut dy)?;
@@ -290,7 +262,7 @@ mod tests {
     #[test]
     fn singular_mass_matrix_is_an_error() -> Result<(), NumericError> {
         for mass in [[1.0, 1.0, 1.0, 1.0], [1.0, 0.0, 0.0, -1.0], [0.0; 4]] {
-            let mut system = Coupled { mass };
+            let mut system = coupled(mass);
             let mut ode = MechanicalOde::new(&mut system)?;
             let mut dy = [0.0; 4];
             let result = ode.rhs(2.0, &[0.0; 4], &mut dy);

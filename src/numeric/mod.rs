@@ -239,4 +239,6 @@ pub fn default_fixed_step(fastest_omega: Option<f64>, t_end: f64) -> f64 {
 }
 
 #[cfg(test)]
+mod test_systems;
+#[cfg(test)]
 mod tests;
