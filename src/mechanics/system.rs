@@ -19,7 +19,7 @@
 
 use super::derive::{Derived, MechanicsError};
 use crate::model::Model;
-use crate::numeric::{MechanicalSystem, NumericError, OdeSystem};
+use crate::numeric::{MechanicalSystem, NumericError, OdeSystem, check_state_length};
 use crate::symbolic::{Fun, SymId, Tape};
 
 /// A model compiled for numeric integration.
@@ -280,12 +280,7 @@ impl OdeSystem for CompiledSystem {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
         let n = self.n;
-        if y.len() != 2 * n || dy.len() != 2 * n {
-            return Err(NumericError::InvalidOptions(format!(
-                "a state of length {} for {n} coordinates",
-                y.len()
-            )));
-        }
+        check_state_length(n, y, dy)?;
         let (q, v) = y.split_at(n);
         self.load(t, q, v, None);
         let (dq, dv) = dy.split_at_mut(n);

@@ -5,7 +5,7 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector};
 
-use super::{MechanicalSystem, NumericError, OdeSystem};
+use super::{MechanicalSystem, NumericError, OdeSystem, check_state_length};
 
 /// A pivot whose square is below this fraction of its diagonal entry of M
 /// marks the mass matrix as numerically singular.
@@ -207,12 +207,7 @@ impl OdeSystem for MechanicalOde<'_> {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
         let n = self.n;
-        if y.len() != 2 * n || dy.len() != 2 * n {
-            return Err(NumericError::InvalidOptions(format!(
-                "a state of length {} for a system of {n} coordinates",
-                y.len()
-            )));
-        }
+        check_state_length(n, y, dy)?;
         let (q, v) = y.split_at(n);
         self.solve_accelerations(t, q, v)?;
         let (dq, dv) = dy.split_at_mut(n);

@@ -38,6 +38,17 @@ pub trait OdeSystem {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError>;
 }
 
+/// Checks that a state `[q, v]` and its derivative both hold `2 n` numbers.
+pub(crate) fn check_state_length(n: usize, y: &[f64], dy: &[f64]) -> Result<(), NumericError> {
+    if y.len() != 2 * n || dy.len() != 2 * n {
+        return Err(NumericError::InvalidOptions(format!(
+            "a state of length {} for a system of {n} coordinates",
+            y.len()
+        )));
+    }
+    Ok(())
+}
+
 /// A mechanical system M(q) q'' = f(t, q, v) with optional Coulomb friction.
 pub trait MechanicalSystem {
     /// Number of coordinates n.
