@@ -39,6 +39,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod diagnostics;
+mod fxhash;
 pub mod mechanics;
 pub mod model;
 pub mod numeric;

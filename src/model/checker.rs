@@ -3,12 +3,12 @@
 //! parameters (constant lets, ranges, initial values) are left as
 //! [`Deferred`] work so that `--set` overrides apply before they are computed.
 
-use std::collections::{BTreeSet, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::collections::BTreeSet;
 
 use super::eval::eval_constant;
 use super::types::*;
 use crate::diagnostics::{Diagnostic, line_col, suggest};
+use crate::fxhash::FxMap;
 use crate::syntax::{KEYWORDS, ast};
 use crate::units::{self, Dimension, describe, describe_long};
 
@@ -78,48 +78,6 @@ enum Symbol {
     Let(usize),
     Coord(usize),
 }
-
-/// FxHash (as in rustc): the checker's maps are keyed by short names and
-/// small integers from one trusted pass, so SipHash's flooding resistance
-/// buys nothing and costs a large share of every name lookup.
-#[derive(Default)]
-struct FxHasher(u64);
-
-impl FxHasher {
-    const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
-
-    fn add(&mut self, word: u64) {
-        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(Self::SEED);
-    }
-}
-
-impl Hasher for FxHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        let mut chunks = bytes.chunks_exact(8);
-        for chunk in &mut chunks {
-            let mut word = [0u8; 8];
-            word.copy_from_slice(chunk);
-            self.add(u64::from_le_bytes(word));
-        }
-        for &byte in chunks.remainder() {
-            self.add(u64::from(byte));
-        }
-    }
-
-    fn write_u8(&mut self, value: u8) {
-        self.add(u64::from(value));
-    }
-
-    fn write_usize(&mut self, value: usize) {
-        self.add(value as u64);
-    }
-
-    fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
 
 /// A set of coordinate indices, iterated in increasing order. The first
 /// [`IndexSet::INLINE`] indices are bits of a mask, so the sets of most
@@ -214,9 +172,9 @@ struct Checker<'a> {
     model: Model,
     deferred: Deferred,
     /// Names borrow from the AST, which outlives the checker.
-    scope: FastMap<&'a str, Symbol>,
+    scope: FxMap<&'a str, Symbol>,
     /// Every declaration in the file (first one per name), for "declared later".
-    declarations: FastMap<&'a str, Span>,
+    declarations: FxMap<&'a str, Span>,
     param_dims: Vec<Option<Dimension>>,
     lets: Vec<LetInfo>,
     coord_scales: Vec<f64>,
@@ -226,7 +184,7 @@ struct Checker<'a> {
     dimensional: bool,
     kinetic_velocities: BTreeSet<usize>,
     kinetic_failed: bool,
-    init_seen: FastMap<(usize, bool), Span>,
+    init_seen: FxMap<(usize, bool), Span>,
     title_span: Option<Span>,
     /// True once a `coord` statement was seen (even one with errors).
     coord_declared: bool,
@@ -257,8 +215,8 @@ pub(crate) fn check_file<'a>(
             init: None,
         },
         deferred: Deferred::default(),
-        scope: FastMap::with_capacity_and_hasher(names, Default::default()),
-        declarations: FastMap::with_capacity_and_hasher(names, Default::default()),
+        scope: FxMap::with_capacity_and_hasher(names, Default::default()),
+        declarations: FxMap::with_capacity_and_hasher(names, Default::default()),
         param_dims: Vec::with_capacity(counts.params),
         lets: Vec::with_capacity(counts.lets),
         coord_scales: Vec::with_capacity(counts.coords),
@@ -266,7 +224,7 @@ pub(crate) fn check_file<'a>(
         dimensional: file_has_dimensioned_unit(file),
         kinetic_velocities: BTreeSet::new(),
         kinetic_failed: false,
-        init_seen: FastMap::default(),
+        init_seen: FxMap::default(),
         title_span: None,
         coord_declared: false,
     };
