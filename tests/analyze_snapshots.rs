@@ -1,13 +1,11 @@
 //! `vib analyze` on every example, as text and `--json`, as reviewed insta
 //! snapshots; the JSON is also checked to be the library's analysis.
 
-use assert_cmd::Command;
+mod common;
+use common::vib;
+
 use serde_json::Value;
 use std::path::Path;
-
-fn vib() -> Command {
-    Command::cargo_bin("vib").unwrap_or_else(|error| panic!("the vib binary is not built: {error}"))
-}
 
 /// Runs `vib analyze FILE ARGS...`, asserts success and an empty stderr, returns stdout.
 fn analyze(path: &Path, args: &[&str]) -> String {

@@ -1,16 +1,11 @@
 //! The `vib` command: every example checks, exit statuses 0/1/2, unreadable
 //! files, invalid UTF-8 and `--set`.
 
-use assert_cmd::Command;
+mod common;
+use common::{example, vib};
+
 use predicates::prelude::*;
 use std::path::PathBuf;
-
-fn vib() -> Command {
-    match Command::cargo_bin("vib") {
-        Ok(command) => command,
-        Err(error) => panic!("the vib binary is not built: {error}"),
-    }
-}
 
 fn examples() -> Vec<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
@@ -25,12 +20,6 @@ fn examples() -> Vec<PathBuf> {
         .unwrap_or_default();
     files.sort();
     files
-}
-
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name)
 }
 
 #[test]

@@ -4,49 +4,22 @@
 //! computed here from the model's parameter values (tight tolerance), and
 //! against the rounded value printed in the course (its rounding).
 
+mod common;
+use common::{example_model, value};
+
 use serde_json::Value;
 use std::f64::consts::PI;
 use vib::analysis::{Analysis, Equilibrium, Mode, ResponseForm, analyze};
-use vib::model::{Model, Override, check_source, parse_override};
-
-fn source_of(name: &str) -> String {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name);
-    std::fs::read_to_string(&path)
-        .unwrap_or_else(|error| panic!("cannot read {}: {error}", path.display()))
-}
-
-fn model_with(name: &str, overrides: &[&str]) -> Model {
-    let overrides: Vec<Override> = overrides
-        .iter()
-        .map(|text| parse_override(text).unwrap_or_else(|e| panic!("bad override {text}: {e}")))
-        .collect();
-    check_source(&source_of(name), &overrides)
-        .unwrap_or_else(|errors| panic!("{name} does not check: {errors:?}"))
-}
+use vib::model::Model;
 
 fn analysis_with(name: &str, overrides: &[&str]) -> (Model, Analysis) {
-    let model = model_with(name, overrides);
+    let model = example_model(name, overrides);
     let analysis = analyze(&model, &[]).unwrap_or_else(|e| panic!("{name}: analyze failed: {e}"));
     (model, analysis)
 }
 
 fn analysis_of(name: &str) -> (Model, Analysis) {
     analysis_with(name, &[])
-}
-
-/// The SI value of a parameter or constant let.
-fn value(model: &Model, name: &str) -> f64 {
-    if let Some(p) = model.params.iter().find(|p| p.name == name) {
-        return p.value;
-    }
-    model
-        .lets
-        .iter()
-        .find(|l| l.name == name)
-        .and_then(|l| l.value)
-        .unwrap_or_else(|| panic!("no constant named {name}"))
 }
 
 fn assert_rel(actual: f64, expected: f64, rel: f64, what: &str) {

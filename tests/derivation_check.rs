@@ -4,9 +4,12 @@
 //! physics (Newton's law or the textbook closed forms), to 1e-10 relative;
 //! and T, V equal the hand-written energies.
 
+mod common;
+use common::{example_model, value};
+
 use std::f64::consts::PI;
 use vib::mechanics::{CompiledSystem, derive};
-use vib::model::{Model, Override, check_source, parse_override};
+use vib::model::Model;
 use vib::numeric::OdeSystem;
 
 const RELATIVE_TOLERANCE: f64 = 1e-10;
@@ -28,32 +31,6 @@ impl Random {
     fn symmetric(&mut self, scale: f64) -> f64 {
         scale * (2.0 * self.next_unit() - 1.0)
     }
-}
-
-fn model_with(name: &str, overrides: &[&str]) -> Model {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name);
-    let source = std::fs::read_to_string(&path)
-        .unwrap_or_else(|error| panic!("cannot read {}: {error}", path.display()));
-    let overrides: Vec<Override> = overrides
-        .iter()
-        .map(|text| parse_override(text).unwrap_or_else(|e| panic!("bad override {text}: {e}")))
-        .collect();
-    check_source(&source, &overrides).unwrap_or_else(|errors| panic!("{name}: {errors:?}"))
-}
-
-/// The SI value of a parameter or constant let.
-fn value(model: &Model, name: &str) -> f64 {
-    if let Some(p) = model.params.iter().find(|p| p.name == name) {
-        return p.value;
-    }
-    model
-        .lets
-        .iter()
-        .find(|l| l.name == name)
-        .and_then(|l| l.value)
-        .unwrap_or_else(|| panic!("no constant named {name}"))
 }
 
 /// Hand-derived accelerations q'' at state `[q.., v..]`.
@@ -467,7 +444,7 @@ fn compiled_accelerations_match_the_hand_derivations() {
     let mut random = Random(0x9E37_79B9_7F4A_7C15);
     for case in cases() {
         let what = format!("{} {:?}", case.file, case.overrides);
-        let model = model_with(case.file, case.overrides);
+        let model = example_model(case.file, case.overrides);
         let derived = derive(&model).unwrap_or_else(|e| panic!("{what}: derive: {e}"));
         let mut system =
             CompiledSystem::new(&derived, &model).unwrap_or_else(|e| panic!("{what}: {e}"));
@@ -500,7 +477,7 @@ fn compiled_accelerations_match_the_hand_derivations() {
 #[test]
 fn coulomb_friction_force_vanishes_at_rest() {
     // sign(0) = 0: at rest only the spring acts.
-    let model = model_with("coulomb.vib", &[]);
+    let model = example_model("coulomb.vib", &[]);
     let derived = derive(&model).unwrap_or_else(|e| panic!("derive: {e}"));
     let mut system = CompiledSystem::new(&derived, &model).unwrap_or_else(|e| panic!("{e}"));
     for x in [-0.05, 0.0, 0.003] {

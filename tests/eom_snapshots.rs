@@ -1,18 +1,10 @@
 //! `vib eom` on every example (text, LaTeX, JSON, `--steps`) as reviewed
 //! insta snapshots, and the textbook forms of the course asserted exactly.
 
-use assert_cmd::Command;
-use std::path::{Path, PathBuf};
+mod common;
+use common::{example, vib};
 
-fn vib() -> Command {
-    Command::cargo_bin("vib").unwrap_or_else(|error| panic!("the vib binary is not built: {error}"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name)
-}
+use std::path::Path;
 
 /// Runs `vib eom FILE ARGS...`, asserts success and an empty stderr, returns stdout.
 fn eom(path: &Path, args: &[&str]) -> String {

@@ -2,19 +2,15 @@
 //! state, overrides, exact numbers, and the shape of long expressions.
 //! Values are compared with closed forms at a relative tolerance of 1e-12.
 
+mod common;
+use common::example_source;
+
 use std::f64::consts::PI;
 
 use vib::model::{
     BinOp, CheckError, Expr, ExprKind, Model, Override, check_source, check_source_detailed,
     eval_constant, parse_override,
 };
-
-fn example(name: &str) -> String {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name);
-    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
 
 fn check(source: &str) -> Model {
     match check_source(source, &[]) {
@@ -47,7 +43,7 @@ fn let_value(model: &Model, name: &str) -> f64 {
 
 #[test]
 fn damped_bolt_is_in_si() {
-    let model = check(&example("damped_bolt.vib"));
+    let model = check(&example_source("damped_bolt.vib"));
     assert_eq!(
         model.title.as_deref(),
         Some("Hardware-store spring and bolt")
@@ -84,13 +80,13 @@ fn damped_bolt_is_in_si() {
 
 #[test]
 fn derived_constants_follow_their_closed_forms() {
-    let leg = check(&example("leg.vib"));
+    let leg = check(&example_source("leg.vib"));
     let k = 1.0 * (2.0 * PI * 20.0f64).powi(2);
     assert!(close(let_value(&leg, "k"), k));
     assert!(close(let_value(&leg, "c"), 2.0 * 0.224 * (k * 1.0).sqrt()));
     assert!(close(leg.init.clone().unwrap_or_default()[0].velocity, 0.6));
 
-    let shaft = check(&example("shaft.vib"));
+    let shaft = check(&example_source("shaft.vib"));
     let j_p = PI * 0.005f64.powi(4) / 32.0;
     assert!(close(let_value(&shaft, "J_p"), j_p));
     let omega = (80e9 * j_p / 2.0 / 0.5f64).sqrt();
@@ -100,14 +96,14 @@ fn derived_constants_follow_their_closed_forms() {
     ));
     assert!((omega - 2.2).abs() < 0.02, "ω_n = {omega}");
 
-    let pod = check(&example("wing_pod.vib"));
+    let pod = check(&example_source("wing_pod.vib"));
     let omega = (let_value(&pod, "k") / param(&pod, "m")).sqrt();
     assert!((omega - 11.6).abs() < 0.05, "ω_n = {omega}");
 }
 
 #[test]
 fn angles_default_to_a_half_turn_and_degrees_convert() {
-    let pendulum = check(&example("pendulum.vib"));
+    let pendulum = check(&example_source("pendulum.vib"));
     let theta = &pendulum.coords[0];
     assert!(theta.angle);
     assert_eq!(theta.si_unit, "rad");
@@ -143,13 +139,13 @@ fn ranges_and_initial_values_use_the_coordinate_unit() {
 
 #[test]
 fn a_model_without_init_has_none() {
-    let model = check(&example("wing_pod.vib"));
+    let model = check(&example_source("wing_pod.vib"));
     assert_eq!(model.init, None);
 }
 
 #[test]
 fn coordinate_lets_are_not_constant_and_have_rates() {
-    let model = check(&example("double_pendulum.vib"));
+    let model = check(&example_source("double_pendulum.vib"));
     assert!(model.lets.iter().all(|l| !l.constant && l.value.is_none()));
     let mut rates = Vec::new();
     collect_rates(&model.kinetic[0].expr, &mut rates);
@@ -186,7 +182,7 @@ fn numbers_are_exact_rationals() {
 
 #[test]
 fn a_model_without_units_is_dimensionless_and_passes() {
-    let model = check(&example("ode_1_9.vib"));
+    let model = check(&example_source("ode_1_9.vib"));
     assert!(model.coords[0].dimension.is_dimensionless());
     assert_eq!(model.coords[0].si_unit, "");
     let init = model.init.clone().unwrap_or_default();
@@ -243,7 +239,7 @@ fn long_chains_are_balanced_and_keep_their_value() {
 
 #[test]
 fn eval_constant_rejects_coordinate_dependence() {
-    let model = check(&example("double_pendulum.vib"));
+    let model = check(&example_source("double_pendulum.vib"));
     assert_eq!(eval_constant(&model, &model.lets[0].expr), None);
     assert_eq!(eval_constant(&model, &model.kinetic[0].expr), None);
 }
@@ -254,7 +250,7 @@ fn set(text: &str) -> Override {
 
 #[test]
 fn overrides_use_the_declared_unit_and_refresh_lets() {
-    let source = example("damped_bolt.vib");
+    let source = example_source("damped_bolt.vib");
     let model =
         check_source(&source, &[set("m=50"), set("k=1 kN/m")]).unwrap_or_else(|e| panic!("{e:?}"));
     assert!(close(param(&model, "m"), 0.05));
@@ -263,8 +259,8 @@ fn overrides_use_the_declared_unit_and_refresh_lets() {
         let_value(&model, "c_cr"),
         2.0 * (1000.0f64 * 0.05).sqrt()
     ));
-    let shaft =
-        check_source(&example("shaft.vib"), &[set("d=5 mm")]).unwrap_or_else(|e| panic!("{e:?}"));
+    let shaft = check_source(&example_source("shaft.vib"), &[set("d=5 mm")])
+        .unwrap_or_else(|e| panic!("{e:?}"));
     assert!(close(param(&shaft, "d"), 0.005));
     assert!(close(
         let_value(&shaft, "J_p"),
@@ -274,7 +270,7 @@ fn overrides_use_the_declared_unit_and_refresh_lets() {
 
 #[test]
 fn bad_overrides_are_usage_errors() {
-    let source = example("damped_bolt.vib");
+    let source = example_source("damped_bolt.vib");
     let usage = |o: Override| match check_source_detailed(&source, &[o]) {
         Err(CheckError::Usage(message)) => message,
         other => panic!("expected a usage error, got {other:?}"),

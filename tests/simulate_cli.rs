@@ -3,20 +3,15 @@
 //! RK4's order, the nonlinear pendulum of Example 1.10.4, Coulomb friction,
 //! Verlet's energy, and the file options (`--output`, `--plot`, atomicity).
 
-use assert_cmd::Command;
+mod common;
+use common::{example, vib};
+
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Output;
 
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name)
-}
-
 fn run(file: &str, args: &[&str]) -> Output {
-    Command::cargo_bin("vib")
-        .unwrap_or_else(|error| panic!("the vib binary is not built: {error}"))
+    vib()
         .arg("simulate")
         .arg(example(file))
         .args(args)

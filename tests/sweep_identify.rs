@@ -4,41 +4,16 @@
 //! of decays generated from the closed form (clean and noisy), malformed
 //! CSVs, the `--model` comparison, and snapshots of the text reports.
 
+mod common;
+use common::{example_model, example_source, vib};
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use assert_cmd::Command;
 use serde_json::Value;
 use vib::analysis::Stability;
 use vib::analysis::sweep::{SweepParameter, sweep};
-use vib::model::{Model, check_source};
-
-fn vib() -> Command {
-    match Command::cargo_bin("vib") {
-        Ok(command) => command,
-        Err(error) => panic!("the vib binary is not built: {error}"),
-    }
-}
-
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name)
-}
-
-fn source_of(name: &str) -> String {
-    match std::fs::read_to_string(example(name)) {
-        Ok(text) => text,
-        Err(error) => panic!("cannot read {name}: {error}"),
-    }
-}
-
-fn model_of(name: &str) -> Model {
-    match check_source(&source_of(name), &[]) {
-        Ok(model) => model,
-        Err(diagnostics) => panic!("{name} does not check: {diagnostics:?}"),
-    }
-}
+use vib::model::Model;
 
 /// A parameter's SI value from the checked model.
 fn param(model: &Model, name: &str) -> f64 {
@@ -96,7 +71,7 @@ fn assert_relative(actual: f64, expected: f64, tolerance: f64, what: &str) {
 
 #[test]
 fn wing_pod_sweep_follows_the_cantilever_formula() {
-    let model = model_of("wing_pod.vib");
+    let model = example_model("wing_pod.vib", &[]);
     let (e, i, l) = (param(&model, "E"), param(&model, "I"), param(&model, "l"));
     let json = run_json(&[
         "sweep",
@@ -124,7 +99,7 @@ fn wing_pod_sweep_follows_the_cantilever_formula() {
 #[test]
 fn sweeping_a_length_recomputes_the_constant_let() {
     // k = 3EI/l³ is a let: each value must re-check the source.
-    let model = model_of("wing_pod.vib");
+    let model = example_model("wing_pod.vib", &[]);
     let (e, i, m) = (param(&model, "E"), param(&model, "I"), param(&model, "m"));
     let json = run_json(&[
         "sweep",
@@ -160,7 +135,7 @@ fn upright_labels(json: &Value) -> Vec<(f64, String)> {
 
 #[test]
 fn inverted_pendulum_becomes_stable_at_m_g_over_l() {
-    let model = model_of("inverted_pendulum.vib");
+    let model = example_model("inverted_pendulum.vib", &[]);
     let critical = param(&model, "m") * param(&model, "g") / param(&model, "l");
     let json = run_json(&[
         "sweep",
@@ -206,7 +181,7 @@ fn inverted_pendulum_becomes_stable_at_m_g_over_l() {
 #[test]
 fn set_overrides_apply_at_every_sweep_value() {
     // With m doubled the crossing moves to 2 m g / l.
-    let model = model_of("inverted_pendulum.vib");
+    let model = example_model("inverted_pendulum.vib", &[]);
     let critical = 20.0 * param(&model, "g") / param(&model, "l");
     let json = run_json(&[
         "--set",
@@ -229,8 +204,8 @@ fn set_overrides_apply_at_every_sweep_value() {
 
 #[test]
 fn library_sweep_reports_progress_and_the_crossing() {
-    let source = source_of("inverted_pendulum.vib");
-    let model = model_of("inverted_pendulum.vib");
+    let source = example_source("inverted_pendulum.vib");
+    let model = example_model("inverted_pendulum.vib", &[]);
     let critical = param(&model, "m") * param(&model, "g") / param(&model, "l");
     let parameter = SweepParameter {
         name: "k".to_string(),
@@ -495,7 +470,7 @@ fn malformed_csvs_are_located_errors() {
 
 #[test]
 fn identify_compares_with_the_model() {
-    let model = model_of("damped_bolt.vib");
+    let model = example_model("damped_bolt.vib", &[]);
     let (m, k, c) = (param(&model, "m"), param(&model, "k"), param(&model, "c"));
     let omega_n = (k / m).sqrt();
     let zeta = c / (2.0 * (k * m).sqrt());
@@ -543,7 +518,7 @@ fn identify_text_snapshot() {
 #[test]
 fn the_example_measurement_matches_the_bolt_model() {
     // examples/data/bolt_decay.csv: the bolt's decay in mm with ±0.05 mm of noise.
-    let model = model_of("damped_bolt.vib");
+    let model = example_model("damped_bolt.vib", &[]);
     let (m, k, c) = (param(&model, "m"), param(&model, "k"), param(&model, "c"));
     let omega_n = (k / m).sqrt();
     let zeta = c / (2.0 * (k * m).sqrt());

@@ -1,0 +1,51 @@
+//! Helpers shared by the integration tests: the `vib` binary and the
+//! example models.
+
+// Each test binary uses its own share of these.
+#![allow(dead_code)]
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+use vib::model::{Model, Override, check_source, parse_override};
+
+/// The `vib` binary of this build.
+pub fn vib() -> Command {
+    Command::cargo_bin("vib").unwrap_or_else(|error| panic!("the vib binary is not built: {error}"))
+}
+
+/// The path of `examples/NAME`.
+pub fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
+}
+
+/// The text of `examples/NAME`.
+pub fn example_source(name: &str) -> String {
+    let path = example(name);
+    std::fs::read_to_string(&path)
+        .unwrap_or_else(|error| panic!("cannot read {}: {error}", path.display()))
+}
+
+/// `examples/NAME` checked, with `--set`-style overrides (`"m=2 kg"`).
+pub fn example_model(name: &str, overrides: &[&str]) -> Model {
+    let overrides: Vec<Override> = overrides
+        .iter()
+        .map(|text| parse_override(text).unwrap_or_else(|e| panic!("bad override {text}: {e}")))
+        .collect();
+    check_source(&example_source(name), &overrides)
+        .unwrap_or_else(|errors| panic!("{name} does not check: {errors:?}"))
+}
+
+/// The SI value of a parameter or constant let.
+pub fn value(model: &Model, name: &str) -> f64 {
+    if let Some(p) = model.params.iter().find(|p| p.name == name) {
+        return p.value;
+    }
+    model
+        .lets
+        .iter()
+        .find(|l| l.name == name)
+        .and_then(|l| l.value)
+        .unwrap_or_else(|| panic!("no constant named {name}"))
+}
