@@ -217,3 +217,15 @@ fn known_forms() {
     let d = s.diff(d, f.x);
     assert_eq!(f.store.text(d), "3*a*θ^2");
 }
+
+/// 0^(negative) is one unsigned node that absorbs the products it is in, so
+/// `-1/0` and `1/0` are the same node; its value is NaN, never a signed
+/// infinity a bounded function would turn into a plausible number.
+#[test]
+fn division_by_an_exact_zero_is_undefined_not_infinite() {
+    let mut f = fixture();
+    let minus = f.store.parse("atan(-1/0 + θ)").unwrap();
+    let plus = f.store.parse("atan(1/0 + θ)").unwrap();
+    assert_eq!(minus, plus);
+    assert!(at(&f, minus, 0.0, 0.0, 0.0, 0.0).is_nan());
+}

@@ -148,9 +148,13 @@ impl Compiler<'_> {
                     }
                 }
             }
-            Node::Pow(_, x) => {
+            Node::Pow(b, x) => {
                 let base = children[0];
                 match (base, store.as_num(*x)) {
+                    // 0^(negative) is the store's one undefined node: it absorbs
+                    // the products it is in, signs included, so no signed
+                    // infinity is its value.
+                    (_, Some(n)) if *b == store.zero() && n.is_negative() => Value::Known(f64::NAN),
                     (Value::Known(b), Some(n)) => Value::Known(power(b, n)),
                     (Value::Reg(b), Some(n)) => Value::Reg(self.push(match n {
                         Num::Rat(-1, 1) => Op::Recip(b),
