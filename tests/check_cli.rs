@@ -2,7 +2,7 @@
 //! files, invalid UTF-8 and `--set`.
 
 mod common;
-use common::{example, vib};
+use common::{example, scratch_file, vib};
 
 use predicates::prelude::*;
 use std::path::PathBuf;
@@ -32,20 +32,40 @@ fn every_example_passes_check() {
     );
     for file in files {
         vib().arg("check").arg(&file).assert().success().stdout(
-            predicate::str::is_match(r"^ok: \d+ coordinates, \d+ parameters\n$")
+            predicate::str::is_match(r"^ok: \d+ coordinates?, \d+ parameters?\n$")
                 .unwrap_or_else(|e| panic!("{e}")),
         );
     }
 }
 
 #[test]
-fn check_prints_the_counts() {
+fn check_says_1_coordinate_not_1_coordinates() {
     vib()
         .arg("check")
         .arg(example("damped_bolt.vib"))
         .assert()
         .success()
-        .stdout("ok: 1 coordinates, 3 parameters\n");
+        .stdout("ok: 1 coordinate, 3 parameters\n");
+    vib()
+        .arg("check")
+        .arg(scratch_file(
+            "check",
+            "one.vib",
+            "param m = 1 kg\ncoord x m\nkinetic 1/2*m*x'^2\n",
+        ))
+        .assert()
+        .success()
+        .stdout("ok: 1 coordinate, 1 parameter\n");
+    vib()
+        .arg("check")
+        .arg(scratch_file(
+            "check",
+            "none.vib",
+            "coord x\nkinetic 1/2*x'^2\n",
+        ))
+        .assert()
+        .success()
+        .stdout("ok: 1 coordinate, 0 parameters\n");
     vib()
         .arg("check")
         .arg(example("double_pendulum.vib"))
@@ -168,4 +188,70 @@ fn bad_set_is_a_usage_error() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("N*m"));
+}
+
+#[test]
+fn help_texts_cite_no_spec_section() {
+    for command in ["check", "eom", "analyze", "simulate", "sweep", "identify"] {
+        let output = vib().arg(command).arg("--help").output();
+        let text = output
+            .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+            .unwrap_or_default();
+        assert!(text.contains("Usage"), "{command} --help printed {text}");
+        assert!(
+            !text.contains('§') && !text.contains("spec"),
+            "{command} --help cites the spec: {text}"
+        );
+    }
+}
+
+#[test]
+fn readme_links_stay_inside_the_repository_and_reach_the_language_reference() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap_or_default();
+    assert!(
+        readme.contains("(docs/language.md)"),
+        "README links docs/language.md"
+    );
+    assert!(
+        readme.contains("cargo install --path ."),
+        "README says how to install"
+    );
+    assert!(
+        !readme.contains("shared/") && !readme.contains("vib-spec"),
+        "README points outside"
+    );
+    for link in readme.split("](").skip(1) {
+        let target = link.split(')').next().unwrap_or_default();
+        if target.starts_with("http") || target.starts_with('#') {
+            continue;
+        }
+        assert!(
+            !target.starts_with("..") && root.join(target).exists(),
+            "README links '{target}', which is not a file of the repository"
+        );
+    }
+    let reference = std::fs::read_to_string(root.join("docs/language.md")).unwrap_or_default();
+    for needed in [
+        "param",
+        "let",
+        "coord",
+        "kinetic",
+        "potential",
+        "dissipation",
+        "force",
+        "init",
+        "GPa",
+        "deg",
+        "φᵀCφ",
+        "−Re λ / |λ|",
+        "--t-end",
+        "--dt",
+        "overdamped",
+    ] {
+        assert!(
+            reference.contains(needed),
+            "docs/language.md lacks '{needed}'"
+        );
+    }
 }

@@ -54,7 +54,7 @@ pub struct Cli {
 /// The commands of spec §4.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Parse and check a model; print `ok: N coordinates, N parameters`.
+    /// Parse and check a model; print `ok: 1 coordinate, 3 parameters`.
     Check(CheckArgs),
     /// Print the equations of motion.
     Eom(EomArgs),
@@ -104,7 +104,7 @@ pub struct EomArgs {
 pub struct AnalyzeArgs {
     /// The model file.
     pub file: PathBuf,
-    /// Print one JSON object (spec §4.1).
+    /// Print one JSON object, all values in SI.
     #[arg(long)]
     pub json: bool,
     /// Also linearise about this point (repeatable).

@@ -49,3 +49,15 @@ pub fn value(model: &Model, name: &str) -> f64 {
         .and_then(|l| l.value)
         .unwrap_or_else(|| panic!("no constant named {name}"))
 }
+
+/// Writes `contents` to a fresh file `NAME` in a scratch directory of this
+/// test process (`tag` keeps tests apart) and returns its path.
+pub fn scratch_file(tag: &str, name: &str, contents: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir)
+        .unwrap_or_else(|error| panic!("cannot create {}: {error}", dir.display()));
+    let path = dir.join(name);
+    std::fs::write(&path, contents)
+        .unwrap_or_else(|error| panic!("cannot write {}: {error}", path.display()));
+    path
+}
