@@ -44,7 +44,7 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-/// The line of `tests/bad_inputs.rs`: 200 000 terms, over 1.6 MB.
+/// The line of `tests/library/bad_inputs.rs`: 200 000 terms, over 1.6 MB.
 fn long_line_model() -> String {
     let mut source =
         String::from("param m = 1 kg\nparam k = 1 N/m\ncoord x m\nkinetic 1/2*m*x'^2\n");

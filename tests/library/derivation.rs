@@ -1,0 +1,490 @@
+//! The derived equations of every example against an independent derivation:
+//! at random states, the accelerations of the compiled mass-matrix form
+//! (`CompiledSystem::rhs`) equal the ones written here by hand from the
+//! physics (Newton's law or the textbook closed forms), to 1e-10 relative;
+//! and T, V equal the hand-written energies.
+
+use crate::common::{example_model, value};
+
+use std::f64::consts::PI;
+use vib::mechanics::{CompiledSystem, derive};
+use vib::model::Model;
+use vib::numeric::OdeSystem;
+
+const RELATIVE_TOLERANCE: f64 = 1e-10;
+const STATES_PER_EXAMPLE: usize = 25;
+
+/// xorshift64*: deterministic, so a failure is reproducible.
+struct Random(u64);
+
+impl Random {
+    fn next_unit(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let bits = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
+        bits as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [-scale, scale].
+    fn symmetric(&mut self, scale: f64) -> f64 {
+        scale * (2.0 * self.next_unit() - 1.0)
+    }
+}
+
+/// Hand-derived accelerations q'' at state `[q.., v..]`.
+type Accelerations = fn(&Model, &[f64]) -> Vec<f64>;
+/// Hand-derived (T, V) at a state.
+type Energies = fn(&Model, &[f64]) -> (f64, f64);
+
+struct Case {
+    file: &'static str,
+    overrides: &'static [&'static str],
+    /// Scale of the random positions and velocities.
+    scale: (f64, f64),
+    accelerations: Accelerations,
+    energies: Option<Energies>,
+}
+
+fn spring_mass(model: &Model, s: &[f64]) -> Vec<f64> {
+    vec![-value(model, "k") * s[0] / value(model, "m")]
+}
+
+fn spring_mass_energy(model: &Model, s: &[f64]) -> (f64, f64) {
+    (
+        0.5 * value(model, "m") * s[1] * s[1],
+        0.5 * value(model, "k") * s[0] * s[0],
+    )
+}
+
+fn damped(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, c, k) = (value(model, "m"), value(model, "c"), value(model, "k"));
+    vec![-(c * s[1] + k * s[0]) / m]
+}
+
+fn pendulum(model: &Model, s: &[f64]) -> Vec<f64> {
+    vec![-value(model, "g") / value(model, "l") * s[0].sin()]
+}
+
+fn pendulum_energy(model: &Model, s: &[f64]) -> (f64, f64) {
+    let (m, g, l) = (value(model, "m"), value(model, "g"), value(model, "l"));
+    (
+        0.5 * m * l * l * s[1] * s[1],
+        m * g * l * (1.0 - s[0].cos()),
+    )
+}
+
+/// The standard closed form of the double pendulum (e.g. myphysicslab).
+fn double_pendulum(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m1, m2, g, l1, l2) = (
+        value(model, "m1"),
+        value(model, "m2"),
+        value(model, "g"),
+        value(model, "l1"),
+        value(model, "l2"),
+    );
+    let (t1, t2, w1, w2) = (s[0], s[1], s[2], s[3]);
+    let delta = t1 - t2;
+    let den = 2.0 * m1 + m2 - m2 * (2.0 * delta).cos();
+    let a1 = (-g * (2.0 * m1 + m2) * t1.sin()
+        - m2 * g * (t1 - 2.0 * t2).sin()
+        - 2.0 * delta.sin() * m2 * (w2 * w2 * l2 + w1 * w1 * l1 * delta.cos()))
+        / (l1 * den);
+    let a2 = 2.0
+        * delta.sin()
+        * (w1 * w1 * l1 * (m1 + m2) + g * (m1 + m2) * t1.cos() + w2 * w2 * l2 * m2 * delta.cos())
+        / (l2 * den);
+    vec![a1, a2]
+}
+
+fn double_pendulum_energy(model: &Model, s: &[f64]) -> (f64, f64) {
+    let (m1, m2, g, l1, l2) = (
+        value(model, "m1"),
+        value(model, "m2"),
+        value(model, "g"),
+        value(model, "l1"),
+        value(model, "l2"),
+    );
+    let (t1, t2, w1, w2) = (s[0], s[1], s[2], s[3]);
+    let kinetic = 0.5 * (m1 + m2) * l1 * l1 * w1 * w1
+        + 0.5 * m2 * l2 * l2 * w2 * w2
+        + m2 * l1 * l2 * w1 * w2 * (t1 - t2).cos();
+    let potential = -(m1 + m2) * g * l1 * t1.cos() - m2 * g * l2 * t2.cos();
+    (kinetic, potential)
+}
+
+fn two_mass_chain(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m1, m2, k1, k2, k3) = (
+        value(model, "m1"),
+        value(model, "m2"),
+        value(model, "k1"),
+        value(model, "k2"),
+        value(model, "k3"),
+    );
+    let (x1, x2) = (s[0], s[1]);
+    // Newton on each mass: the middle spring pulls them together.
+    vec![
+        (-k1 * x1 + k2 * (x2 - x1)) / m1,
+        (-k2 * (x2 - x1) - k3 * x2) / m2,
+    ]
+}
+
+fn coulomb(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k, mu, g) = (
+        value(model, "m"),
+        value(model, "k"),
+        value(model, "mu"),
+        value(model, "g"),
+    );
+    let sign = if s[1] > 0.0 {
+        1.0
+    } else if s[1] < 0.0 {
+        -1.0
+    } else {
+        0.0
+    };
+    vec![(-k * s[0] - mu * m * g * sign) / m]
+}
+
+fn inverted_pendulum(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, g, k, l) = (
+        value(model, "m"),
+        value(model, "g"),
+        value(model, "k"),
+        value(model, "l"),
+    );
+    // Moment about the pivot: gravity tips it over, the horizontal spring
+    // (stretched l sin θ, arm l cos θ) pulls it back.
+    let theta = s[0];
+    vec![(m * g * l * theta.sin() - k * l * theta.sin() * l * theta.cos()) / (m * l * l)]
+}
+
+fn rolling_disk(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (j, m, k, r) = (
+        value(model, "J"),
+        value(model, "m"),
+        value(model, "k"),
+        value(model, "r"),
+    );
+    vec![-k * r * r * s[0] / (j + m * r * r)]
+}
+
+fn massive_spring(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, m_s, k) = (value(model, "m"), value(model, "m_s"), value(model, "k"));
+    vec![-k * s[0] / (m + m_s / 3.0)]
+}
+
+fn shaft(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (g, d, l, j) = (
+        value(model, "G"),
+        value(model, "d"),
+        value(model, "l"),
+        value(model, "J"),
+    );
+    let k = g * PI * d.powi(4) / 32.0 / l;
+    vec![-k * s[0] / j]
+}
+
+fn softening_spring(model: &Model, s: &[f64]) -> Vec<f64> {
+    let beta = value(model, "β");
+    vec![-s[0] + beta * beta * s[0].powi(3)]
+}
+
+fn springs_series(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k1, k2) = (value(model, "m"), value(model, "k1"), value(model, "k2"));
+    vec![-(1.0 / (1.0 / k1 + 1.0 / k2)) * s[0] / m]
+}
+
+fn springs_parallel(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k1, k2) = (value(model, "m"), value(model, "k1"), value(model, "k2"));
+    vec![-(k1 + k2) * s[0] / m]
+}
+
+fn wing_pod(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (e, i, l, m) = (
+        value(model, "E"),
+        value(model, "I"),
+        value(model, "l"),
+        value(model, "m"),
+    );
+    vec![-3.0 * e * i / l.powi(3) * s[0] / m]
+}
+
+fn helical_spring(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (g, d, n, r, m) = (
+        value(model, "G"),
+        value(model, "d"),
+        value(model, "n"),
+        value(model, "R"),
+        value(model, "m"),
+    );
+    vec![-g * d.powi(4) / (64.0 * n * r.powi(3)) * s[0] / m]
+}
+
+fn leg(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, f_n, zeta) = (value(model, "m"), value(model, "f_n"), value(model, "zeta"));
+    // k from the frequency, c from the damping ratio (course example 1.3.2).
+    let k = m * (2.0 * PI * f_n).powi(2);
+    let c = zeta * 2.0 * (k * m).sqrt();
+    vec![-(c * s[1] + k * s[0]) / m]
+}
+
+fn ode_1_9(_: &Model, s: &[f64]) -> Vec<f64> {
+    vec![-(s[1] + 2.0 * s[0]) / 3.0]
+}
+
+fn cases() -> Vec<Case> {
+    let metres = (0.1, 2.0);
+    let angles = (3.0, 3.0);
+    vec![
+        Case {
+            file: "bolt.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: spring_mass,
+            energies: Some(spring_mass_energy),
+        },
+        Case {
+            file: "damped_bolt.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: damped,
+            energies: Some(spring_mass_energy),
+        },
+        Case {
+            file: "critically_damped.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: damped,
+            energies: None,
+        },
+        Case {
+            file: "overdamped.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: damped,
+            energies: None,
+        },
+        Case {
+            file: "flutter.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: damped,
+            energies: None,
+        },
+        Case {
+            file: "divergent.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: damped,
+            energies: Some(spring_mass_energy),
+        },
+        Case {
+            file: "leg.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: leg,
+            energies: None,
+        },
+        Case {
+            file: "coulomb.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: coulomb,
+            energies: Some(spring_mass_energy),
+        },
+        Case {
+            file: "pendulum.vib",
+            overrides: &["l=0.7"],
+            scale: angles,
+            accelerations: pendulum,
+            energies: Some(pendulum_energy),
+        },
+        Case {
+            file: "pendulum_nonlinear.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: pendulum,
+            energies: Some(pendulum_energy),
+        },
+        Case {
+            file: "pendulum_equilibria.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: pendulum,
+            energies: None,
+        },
+        Case {
+            file: "double_pendulum.vib",
+            overrides: &["m1=1.3", "m2=0.7", "l1=0.9", "l2=1.4"],
+            scale: angles,
+            accelerations: double_pendulum,
+            energies: Some(double_pendulum_energy),
+        },
+        Case {
+            file: "double_pendulum.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: double_pendulum,
+            energies: Some(double_pendulum_energy),
+        },
+        Case {
+            file: "two_mass_chain.vib",
+            overrides: &["k3=70"],
+            scale: metres,
+            accelerations: two_mass_chain,
+            energies: None,
+        },
+        Case {
+            file: "inverted_pendulum.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: inverted_pendulum,
+            energies: None,
+        },
+        Case {
+            file: "rolling_disk.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: rolling_disk,
+            energies: None,
+        },
+        Case {
+            file: "massive_spring.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: massive_spring,
+            energies: None,
+        },
+        Case {
+            file: "shaft.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: shaft,
+            energies: None,
+        },
+        Case {
+            file: "softening_spring.vib",
+            overrides: &[],
+            scale: (3.0, 3.0),
+            accelerations: softening_spring,
+            energies: None,
+        },
+        Case {
+            file: "springs_series.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: springs_series,
+            energies: None,
+        },
+        Case {
+            file: "springs_parallel.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: springs_parallel,
+            energies: None,
+        },
+        Case {
+            file: "wing_pod.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: wing_pod,
+            energies: None,
+        },
+        Case {
+            file: "helical_spring.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: helical_spring,
+            energies: None,
+        },
+        Case {
+            file: "ode_1_9.vib",
+            overrides: &[],
+            scale: (2.0, 2.0),
+            accelerations: ode_1_9,
+            energies: None,
+        },
+    ]
+}
+
+fn assert_close(actual: &[f64], expected: &[f64], what: &str) {
+    assert_eq!(actual.len(), expected.len(), "{what}: length");
+    let scale = expected.iter().fold(0.0_f64, |a, e| a.max(e.abs()));
+    for (a, e) in actual.iter().zip(expected) {
+        assert!(
+            (a - e).abs() <= RELATIVE_TOLERANCE * scale.max(f64::MIN_POSITIVE),
+            "{what}: got {actual:?}, expected {expected:?}"
+        );
+    }
+}
+
+#[test]
+fn every_example_has_a_hand_derivation() {
+    let mut covered: Vec<&str> = cases().iter().map(|c| c.file).collect();
+    covered.sort();
+    covered.dedup();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut examples: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("examples: {e}"))
+        .filter_map(Result::ok)
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".vib"))
+        .collect();
+    examples.sort();
+    assert_eq!(
+        covered, examples,
+        "add a hand derivation for each new example"
+    );
+}
+
+#[test]
+fn compiled_accelerations_match_the_hand_derivations() {
+    let mut random = Random(0x9E37_79B9_7F4A_7C15);
+    for case in cases() {
+        let what = format!("{} {:?}", case.file, case.overrides);
+        let model = example_model(case.file, case.overrides);
+        let derived = derive(&model).unwrap_or_else(|e| panic!("{what}: derive: {e}"));
+        let mut system =
+            CompiledSystem::new(&derived, &model).unwrap_or_else(|e| panic!("{what}: {e}"));
+        let n = model.coords.len();
+        assert_eq!(system.dim(), 2 * n);
+        for _ in 0..STATES_PER_EXAMPLE {
+            let mut state: Vec<f64> = (0..n).map(|_| random.symmetric(case.scale.0)).collect();
+            state.extend((0..n).map(|_| random.symmetric(case.scale.1)));
+            let mut rate = vec![f64::NAN; 2 * n];
+            system
+                .rhs(0.0, &state, &mut rate)
+                .unwrap_or_else(|e| panic!("{what}: rhs at {state:?}: {e}"));
+            assert_eq!(&rate[..n], &state[n..], "{what}: q' = v");
+            let expected = (case.accelerations)(&model, &state);
+            assert_close(&rate[n..], &expected, &format!("{what} at {state:?}"));
+            if let Some(energies) = case.energies {
+                let (kinetic, potential) = system.energy(0.0, &state);
+                let (t, v) = energies(&model, &state);
+                let scale = t.abs().max(v.abs());
+                assert!(
+                    (kinetic - t).abs() <= RELATIVE_TOLERANCE * scale
+                        && (potential - v).abs() <= RELATIVE_TOLERANCE * scale,
+                    "{what} at {state:?}: (T, V) = ({kinetic}, {potential}), expected ({t}, {v})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn coulomb_friction_force_vanishes_at_rest() {
+    // sign(0) = 0: at rest only the spring acts.
+    let model = example_model("coulomb.vib", &[]);
+    let derived = derive(&model).unwrap_or_else(|e| panic!("derive: {e}"));
+    let mut system = CompiledSystem::new(&derived, &model).unwrap_or_else(|e| panic!("{e}"));
+    for x in [-0.05, 0.0, 0.003] {
+        let state = [x, 0.0];
+        let mut rate = [f64::NAN; 2];
+        system
+            .rhs(0.0, &state, &mut rate)
+            .unwrap_or_else(|e| panic!("rhs: {e}"));
+        assert_close(&rate[1..], &coulomb(&model, &state), "at rest");
+    }
+}

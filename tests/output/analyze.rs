@@ -1,0 +1,132 @@
+//! `vib analyze` on every example, as text and `--json`, as reviewed insta
+//! snapshots; the JSON is also checked to be the library's analysis.
+
+use crate::common::vib;
+
+use serde_json::Value;
+use std::path::Path;
+
+/// Runs `vib analyze FILE ARGS...`, asserts success and an empty stderr, returns stdout.
+fn analyze(path: &Path, args: &[&str]) -> String {
+    let output = vib()
+        .arg("analyze")
+        .arg(path)
+        .args(args)
+        .output()
+        .unwrap_or_else(|error| panic!("cannot run vib: {error}"));
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(
+        output.status.success(),
+        "vib analyze {} {args:?} failed: {stderr}",
+        path.display()
+    );
+    assert_eq!(stderr, "", "vib analyze {} {args:?} warned", path.display());
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+/// Equal JSON, numbers within 4 ulp: serde_json's default float parser
+/// (without `float_roundtrip`) may be one ulp off the printed digits.
+fn assert_json_close(actual: &Value, expected: &Value, at: &str) {
+    match (actual, expected) {
+        (Value::Number(a), Value::Number(e)) => {
+            let (a, e) = (a.as_f64(), e.as_f64());
+            let close = match (a, e) {
+                (Some(a), Some(e)) => (a - e).abs() <= 4.0 * f64::EPSILON * e.abs(),
+                _ => false,
+            };
+            assert!(close, "{at}: {a:?} != {e:?}");
+        }
+        (Value::Array(a), Value::Array(e)) => {
+            assert_eq!(a.len(), e.len(), "{at}: array length");
+            for (index, (a, e)) in a.iter().zip(e).enumerate() {
+                assert_json_close(a, e, &format!("{at}[{index}]"));
+            }
+        }
+        (Value::Object(a), Value::Object(e)) => {
+            let (ka, ke): (Vec<&String>, Vec<&String>) = (a.keys().collect(), e.keys().collect());
+            assert_eq!(ka, ke, "{at}: keys");
+            for (key, value) in a {
+                assert_json_close(value, &e[key], &format!("{at}.{key}"));
+            }
+        }
+        _ => assert_eq!(actual, expected, "{at}"),
+    }
+}
+
+#[test]
+fn analyze_text_of_every_example() {
+    insta::glob!("../../examples", "*.vib", |path| {
+        insta::assert_snapshot!(analyze(path, &[]));
+    });
+}
+
+#[test]
+fn analyze_json_of_every_example() {
+    insta::glob!("../../examples", "*.vib", |path| {
+        let text = analyze(path, &["--json"]);
+        let json: Value = serde_json::from_str(&text)
+            .unwrap_or_else(|error| panic!("{}: not JSON: {error}", path.display()));
+        // The command prints the library's analysis.
+        let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("read: {e}"));
+        let model = vib::model::check_source(&source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+        let analysis = vib::analysis::analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
+        assert_json_close(&json, &library, &path.display().to_string());
+        insta::assert_snapshot!(text);
+    });
+}
+
+/// The expressions `analyze` prints: the standard forms and free responses.
+fn printed_expressions(text: &str) -> Vec<String> {
+    text.lines()
+        .filter_map(|line| {
+            let line = line.trim_start();
+            if let Some(rest) = line.strip_prefix("standard form: ") {
+                return rest.split("   (").next().map(str::to_string);
+            }
+            line.split_once("(t) = ").map(|(_, rest)| rest.to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn printed_expressions_hold_no_trivial_factors() {
+    // Spec §3.1: no `1*`, `+ -`, `0*` or `x^1` in printed equations.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("examples: {e}"))
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "vib"))
+        .collect();
+    files.sort();
+    let mut bad = Vec::new();
+    for path in &files {
+        for expression in printed_expressions(&analyze(path, &[])) {
+            let padded = format!(" {expression} ");
+            for pattern in [" 1*", "(1*", "+ -", "- -", " 0*", "^1 ", "^1*", "^1)"] {
+                if padded.contains(pattern) {
+                    bad.push(format!("{}: '{pattern}' in {expression}", path.display()));
+                }
+            }
+        }
+    }
+    assert!(files.len() >= 20);
+    assert!(bad.is_empty(), "{bad:#?}");
+}
+
+#[test]
+fn printed_expressions_are_found() {
+    // The helper above sees the lines it should (so its test can fail).
+    let text = analyze(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/damped_bolt.vib"),
+        &[],
+    );
+    assert_eq!(
+        printed_expressions(&text),
+        [
+            "x'' + 2.2358*x' + 17435*x = 0",
+            "0.01*exp(-1.1179*t)*sin(132.04*t + 1.5623)"
+        ]
+    );
+}

@@ -1,0 +1,231 @@
+//! Property tests of the symbolic core: derivatives agree with central
+//! finite differences, simplification never changes a value, and printing
+//! then parsing gives back the same expression.
+
+use proptest::prelude::*;
+use vib::symbolic::{Fun, FxMap, Id, Store, SymId};
+
+#[derive(Debug, Clone)]
+enum Ast {
+    Int(i64),
+    Half,
+    A,
+    B,
+    X,
+    V,
+    Add(Box<Ast>, Box<Ast>),
+    Sub(Box<Ast>, Box<Ast>),
+    Mul(Box<Ast>, Box<Ast>),
+    Div(Box<Ast>, Box<Ast>),
+    Pow(Box<Ast>, i64),
+    Call(u8, Box<Ast>),
+}
+
+fn ast() -> impl Strategy<Value = Ast> {
+    let leaf = prop_oneof![
+        (-3i64..4).prop_map(Ast::Int),
+        Just(Ast::Half),
+        Just(Ast::A),
+        Just(Ast::B),
+        Just(Ast::X),
+        Just(Ast::V),
+    ];
+    leaf.prop_recursive(5, 40, 2, |inner| {
+        prop_oneof![
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Ast::Add(Box::new(a), Box::new(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Ast::Sub(Box::new(a), Box::new(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Ast::Mul(Box::new(a), Box::new(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Ast::Div(Box::new(a), Box::new(b))),
+            (inner.clone(), -2i64..4).prop_map(|(a, n)| Ast::Pow(Box::new(a), n)),
+            (0u8..6, inner).prop_map(|(f, a)| Ast::Call(f, Box::new(a))),
+        ]
+    })
+}
+
+struct Fixture {
+    store: Store,
+    a: SymId,
+    b: SymId,
+    x: SymId,
+    v: SymId,
+}
+
+fn fixture() -> Fixture {
+    let mut store = Store::new();
+    let a = store.constant("a", 1.3);
+    let b = store.constant("b_2", -0.7);
+    let [x, v, _] = store.coordinate("θ");
+    Fixture { store, a, b, x, v }
+}
+
+fn build(f: &mut Fixture, e: &Ast) -> Id {
+    let s = &mut f.store;
+    match e {
+        Ast::Int(n) => s.int(*n),
+        Ast::Half => s.rational(1, 2),
+        Ast::A => s.sym(f.a),
+        Ast::B => s.sym(f.b),
+        Ast::X => s.sym(f.x),
+        Ast::V => s.sym(f.v),
+        Ast::Add(p, q) => {
+            let (p, q) = (build(f, p), build(f, q));
+            f.store.add2(p, q)
+        }
+        Ast::Sub(p, q) => {
+            let (p, q) = (build(f, p), build(f, q));
+            f.store.sub(p, q)
+        }
+        Ast::Mul(p, q) => {
+            let (p, q) = (build(f, p), build(f, q));
+            f.store.mul2(p, q)
+        }
+        Ast::Div(p, q) => {
+            let (p, q) = (build(f, p), build(f, q));
+            f.store.div(p, q)
+        }
+        Ast::Pow(p, n) => {
+            let p = build(f, p);
+            f.store.powi(p, *n)
+        }
+        Ast::Call(k, p) => {
+            let p = build(f, p);
+            let s = &mut f.store;
+            match k {
+                0 => s.call(Fun::Sin, p),
+                1 => s.call(Fun::Cos, p),
+                2 => {
+                    // exp of a bounded argument
+                    let sn = s.call(Fun::Sin, p);
+                    s.call(Fun::Exp, sn)
+                }
+                3 => {
+                    // sqrt(1 + p^2) is defined everywhere
+                    let one = s.one();
+                    let sq = s.powi(p, 2);
+                    let r = s.add2(one, sq);
+                    s.sqrt(r)
+                }
+                4 => s.call(Fun::Atan, p),
+                _ => s.call(Fun::Tanh, p),
+            }
+        }
+    }
+}
+
+fn at(f: &Fixture, e: Id, x: f64, v: f64, a: f64, b: f64) -> f64 {
+    let mut values = FxMap::default();
+    values.insert(f.x, x);
+    values.insert(f.v, v);
+    values.insert(f.a, a);
+    values.insert(f.b, b);
+    f.store.eval(e, &values)
+}
+
+fn close(p: f64, q: f64, tol: f64) -> bool {
+    (p - q).abs() <= tol * (1.0 + p.abs().max(q.abs()))
+}
+
+proptest! {
+    #![proptest_config(crate::config(400))]
+
+    #[test]
+    fn derivative_agrees_with_central_difference(e in ast(), x in -2.0f64..2.0, v in -2.0f64..2.0) {
+        let mut f = fixture();
+        let id = build(&mut f, &e);
+        let d = f.store.diff(id, f.x);
+        let h = 1e-5;
+        let (a, b) = (1.3, -0.7);
+        let exact = at(&f, d, x, v, a, b);
+        let plus = at(&f, id, x + h, v, a, b);
+        let minus = at(&f, id, x - h, v, a, b);
+        let mid = at(&f, id, x, v, a, b);
+        prop_assume!(exact.is_finite() && plus.is_finite() && minus.is_finite() && mid.is_finite());
+        prop_assume!(exact.abs() < 1e4 && mid.abs() < 1e4);
+        // Skip points near a singularity, where the difference quotient is meaningless.
+        let h2 = at(&f, id, x + 2.0 * h, v, a, b);
+        let m2 = at(&f, id, x - 2.0 * h, v, a, b);
+        prop_assume!(h2.is_finite() && m2.is_finite());
+        let fd = (plus - minus) / (2.0 * h);
+        let fd4 = (m2 - 8.0 * minus + 8.0 * plus - h2) / (12.0 * h);
+        prop_assume!(close(fd, fd4, 1e-4));
+        prop_assert!(close(exact, fd4, 1e-5), "{} : d = {} fd = {}", f.store.text(id), exact, fd4);
+    }
+
+    #[test]
+    fn simplification_never_changes_a_value(e in ast(), x in -2.0f64..2.0, v in -2.0f64..2.0, a in -2.0f64..2.0) {
+        let mut f = fixture();
+        let id = build(&mut f, &e);
+        let simple = f.store.simplify(id);
+        let collected = f.store.collect_motion(simple);
+        let before = at(&f, id, x, v, a, 0.4);
+        prop_assume!(before.is_finite() && before.abs() < 1e8);
+        let after = at(&f, simple, x, v, a, 0.4);
+        let grouped = at(&f, collected, x, v, a, 0.4);
+        prop_assert!(close(before, after, 1e-8), "{} -> {}: {} vs {}", f.store.text(id), f.store.text(simple), before, after);
+        prop_assert!(close(before, grouped, 1e-8), "{} -> {}: {} vs {}", f.store.text(id), f.store.text(collected), before, grouped);
+    }
+
+    #[test]
+    fn print_then_parse_gives_the_same_expression(e in ast()) {
+        let mut f = fixture();
+        let id = build(&mut f, &e);
+        // Only expressions that are defined (no division by an exact zero).
+        prop_assume!(at(&f, id, 0.3, -0.2, 1.3, -0.7).is_finite());
+        let text = f.store.text(id);
+        let back = f.store.parse(&text);
+        prop_assert!(back.is_ok(), "{text}: {back:?}");
+        let back = back.unwrap_or(id);
+        prop_assert_eq!(f.store.text(back), text.clone());
+        prop_assert_eq!(back, id, "{}", text);
+    }
+
+    #[test]
+    fn time_derivative_is_the_chain_rule(e in ast(), x in -2.0f64..2.0, v in -2.0f64..2.0) {
+        // Along the path θ(t) = x + v t (zero acceleration), d/dt e = de/dθ · v + de/dθ' · 0.
+        let mut f = fixture();
+        let id = build(&mut f, &e);
+        let vel = f.store.sym(f.v);
+        let dt = f.store.time_derivative(id);
+        let dx = f.store.diff(id, f.x);
+        let chain = f.store.mul2(dx, vel);
+        let (p, q) = (at(&f, dt, x, v, 1.3, -0.7), at(&f, chain, x, v, 1.3, -0.7));
+        prop_assume!(p.is_finite() && q.is_finite());
+        prop_assert!(close(p, q, 1e-9));
+    }
+}
+
+#[test]
+fn known_forms() {
+    let mut f = fixture();
+    let s = &mut f.store;
+    let e = s.parse("sin(θ)^2 + cos(θ)^2").unwrap();
+    let e = s.simplify(e);
+    assert_eq!(s.text(e), "1");
+    let e = s.parse("a*(θ + 1)^2 - a*θ^2").unwrap();
+    let e = s.simplify(e);
+    assert_eq!(s.text(e), "a + 2*a*θ");
+    let e = s.parse("2*a/4 + b_2*θ'/3").unwrap();
+    assert_eq!(s.text(e), "b_2*θ'/3 + a/2");
+    assert_eq!(s.latex(e), "\\frac{b_{2} \\dot{\\theta}}{3} + \\frac{a}{2}");
+    let e = s.parse("sqrt(a)*sqrt(a) - a").unwrap();
+    assert_eq!(s.text(e), "0");
+    let e = s.parse("cos(-θ) + sin(-θ)").unwrap();
+    assert_eq!(s.text(e), "-sin(θ) + cos(θ)");
+    let e = s.parse("sin(pi) + cos(pi)").unwrap();
+    assert_eq!(s.text(e), "-1");
+    let d = s.parse("a*θ^3").unwrap();
+    let d = s.diff(d, f.x);
+    assert_eq!(f.store.text(d), "3*a*θ^2");
+}
+
+/// 0^(negative) is one unsigned node that absorbs the products it is in, so
+/// `-1/0` and `1/0` are the same node; its value is NaN, never a signed
+/// infinity a bounded function would turn into a plausible number.
+#[test]
+fn division_by_an_exact_zero_is_undefined_not_infinite() {
+    let mut f = fixture();
+    let minus = f.store.parse("atan(-1/0 + θ)").unwrap();
+    let plus = f.store.parse("atan(1/0 + θ)").unwrap();
+    assert_eq!(minus, plus);
+    assert!(at(&f, minus, 0.0, 0.0, 0.0, 0.0).is_nan());
+}
