@@ -225,8 +225,61 @@ pub struct OutputFile {
     pub contents: Vec<u8>,
 }
 
+/// A file a command streamed into a temporary beside its target while it
+/// ran: renamed into place once everything succeeded, removed otherwise
+/// (when dropped uncommitted), so no partial file is ever left.
+#[derive(Debug, PartialEq)]
+pub struct StagedFile {
+    temporary: PathBuf,
+    path: PathBuf,
+    committed: bool,
+}
+
+impl StagedFile {
+    /// Creates the temporary for `path` (same directory, so the rename is atomic).
+    pub fn create(path: &Path) -> Result<(StagedFile, std::fs::File), CliError> {
+        let temporary = temporary_beside(path);
+        let file = std::fs::File::create(&temporary)
+            .map_err(|e| CliError::Failed(format!("cannot write '{}': {e}", path.display())))?;
+        Ok((
+            StagedFile {
+                temporary,
+                path: path.to_path_buf(),
+                committed: false,
+            },
+            file,
+        ))
+    }
+
+    /// The file's final name.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn commit(&mut self) -> std::io::Result<()> {
+        std::fs::rename(&self.temporary, &self.path)?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for StagedFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            // Best effort: the temporary may not exist any more.
+            let _ = std::fs::remove_file(&self.temporary);
+        }
+    }
+}
+
+fn temporary_beside(path: &Path) -> PathBuf {
+    let mut temporary = path.to_path_buf().into_os_string();
+    temporary.push(format!(".vib-tmp-{}", std::process::id()));
+    PathBuf::from(temporary)
+}
+
 /// What a command produced.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 pub struct CommandOutput {
     /// Printed on stdout.
     pub stdout: String,
@@ -234,6 +287,8 @@ pub struct CommandOutput {
     pub stderr: String,
     /// Written after success.
     pub files: Vec<OutputFile>,
+    /// Already written beside their targets; renamed after success.
+    pub staged: Vec<StagedFile>,
 }
 
 impl CommandOutput {
@@ -303,7 +358,7 @@ pub fn run_with_args(
 
 /// Runs a parsed command line; prints, writes files, returns the exit status.
 pub fn run(cli: &Cli, stdout: &mut dyn Write, stderr: &mut dyn Write) -> i32 {
-    match dispatch(cli).and_then(|output| write_files(&output).map(|()| output)) {
+    match dispatch(cli).and_then(|mut output| write_files(&mut output).map(|()| output)) {
         Ok(output) => {
             let printed = stdout
                 .write_all(output.stdout.as_bytes())
@@ -389,12 +444,10 @@ pub fn load_model(path: &Path, overrides: &[Override]) -> Result<ModelInput, Cli
 }
 
 /// Writes every file through a temporary file and a rename, so a failure
-/// never leaves a partial file behind.
-fn write_files(output: &CommandOutput) -> Result<(), CliError> {
+/// never leaves a partial file behind; then renames the staged files.
+fn write_files(output: &mut CommandOutput) -> Result<(), CliError> {
     for file in &output.files {
-        let mut temporary = file.path.clone().into_os_string();
-        temporary.push(format!(".vib-tmp-{}", std::process::id()));
-        let temporary = PathBuf::from(temporary);
+        let temporary = temporary_beside(&file.path);
         let result = std::fs::write(&temporary, &file.contents)
             .and_then(|()| std::fs::rename(&temporary, &file.path));
         if let Err(e) = result {
@@ -404,6 +457,11 @@ fn write_files(output: &CommandOutput) -> Result<(), CliError> {
                 file.path.display()
             )));
         }
+    }
+    for staged in &mut output.staged {
+        staged.commit().map_err(|e| {
+            CliError::Failed(format!("cannot write '{}': {e}", staged.path.display()))
+        })?;
     }
     Ok(())
 }

@@ -1,12 +1,87 @@
 //! `vib simulate` (spec §4): integrates the nonlinear (or, with `--linear`,
 //! the linearised) equations; CSV on stdout or `--output`, an SVG plot with
-//! `--plot`. Files are written only when the whole run succeeded.
+//! `--plot`. Rows are formatted and written as the integrator produces them
+//! (into a temporary beside `--output`, renamed when the whole run
+//! succeeded; stdout gets the text only after success), and the plot keeps
+//! only what it can show, so memory does not grow with the run's length.
+
+use std::io::{BufWriter, Write};
 
 use super::analyze::point_to_si;
-use super::{CliError, CommandOutput, Method as CliMethod, ModelInput, OutputFile, SimulateArgs};
+use super::{
+    CliError, CommandOutput, Method as CliMethod, ModelInput, OutputFile, SimulateArgs, StagedFile,
+};
 use crate::numeric::Method;
-use crate::numeric::simulate::{Settings, simulate};
+use crate::numeric::simulate::{RowSink, Settings, simulate};
+use crate::report::csv::CsvWriter;
+use crate::report::envelope::Envelope;
 use crate::report::svg::{LinePlot, Series, line_plot};
+
+/// Where the rows go while the run lasts: the CSV writer and the plot's
+/// envelopes; the first write error is kept and reported after the run.
+struct Rows<W: Write> {
+    csv: CsvWriter<W>,
+    error: Option<std::io::Error>,
+    /// With `--plot`: how many coordinates, and their envelopes once the
+    /// end time is known.
+    plotted: Option<usize>,
+    plot: Vec<Envelope>,
+}
+
+impl<W: Write> RowSink for Rows<W> {
+    fn header(&mut self, columns: &[String], t_end: f64) {
+        if let Some(n) = self.plotted {
+            self.plot = (0..n).map(|_| Envelope::new(0.0, t_end)).collect();
+        }
+        if self.error.is_none()
+            && let Err(e) = self.csv.header(columns)
+        {
+            self.error = Some(e);
+        }
+    }
+
+    fn row(&mut self, values: &[f64]) {
+        if let Some((&t, rest)) = values.split_first() {
+            for (envelope, &q) in self.plot.iter_mut().zip(rest) {
+                envelope.push(t, q);
+            }
+        }
+        if self.error.is_none()
+            && let Err(e) = self.csv.row(values)
+        {
+            self.error = Some(e);
+        }
+    }
+}
+
+/// A finished run: its notes, the plot's points per coordinate, the writer.
+type Finished<W> = (crate::numeric::simulate::Run, Vec<Vec<(f64, f64)>>, W);
+
+/// Runs the simulation into `out`; returns the run's notes, the plot's
+/// points per coordinate and the writer.
+fn run_into<W: Write + Send>(
+    input: &ModelInput,
+    settings: &Settings,
+    out: W,
+    plot: bool,
+) -> Result<Finished<W>, CliError> {
+    let model = &input.model;
+    let mut rows = Rows {
+        csv: CsvWriter::new(out, settings.every),
+        error: None,
+        plotted: plot.then_some(model.coords.len()),
+        plot: Vec::new(),
+    };
+    let run = crate::syntax::with_large_stack(|| simulate(model, settings, &mut rows))
+        .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
+    let write_error = |e: std::io::Error| CliError::Failed(format!("cannot write the CSV: {e}"));
+    if let Some(e) = rows.error {
+        return Err(write_error(e));
+    }
+    let points = rows.plot.into_iter().map(Envelope::into_points).collect();
+    let out = rows.csv.finish().map_err(write_error)?;
+    Ok((run, points, out))
+}
 
 /// Runs `vib simulate` on a checked model.
 pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOutput, CliError> {
@@ -36,11 +111,27 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
         every: args.every,
         linear_about,
     };
-    let trajectory = crate::syntax::with_large_stack(|| simulate(model, &settings))
-        .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
-    let csv = trajectory.to_csv();
     let mut output = CommandOutput::default();
-    for note in &trajectory.notes {
+    let plot = args.plot.is_some();
+    let (run, points) = match &args.output {
+        Some(path) => {
+            let (staged, file) = StagedFile::create(path)?;
+            let (run, points, file) = run_into(input, &settings, BufWriter::new(file), plot)?;
+            file.into_inner().map_err(|e| {
+                let e = e.into_error();
+                CliError::Failed(format!("cannot write '{}': {e}", staged.path().display()))
+            })?;
+            output.staged.push(staged);
+            (run, points)
+        }
+        None => {
+            let (run, points, text) = run_into(input, &settings, Vec::new(), plot)?;
+            output.stdout = String::from_utf8(text)
+                .map_err(|e| CliError::Failed(format!("the CSV is not text: {e}")))?;
+            (run, points)
+        }
+    };
+    for note in &run.notes {
         output.stderr.push_str(&format!("note: using {note}\n"));
     }
     if let Some(path) = &args.plot {
@@ -55,7 +146,7 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
                 } else {
                     format!("{} [{}]", c.name, c.si_unit)
                 },
-                points: trajectory.rows.iter().map(|r| (r[0], r[1 + i])).collect(),
+                points: points.get(i).cloned().unwrap_or_default(),
             })
             .collect::<Vec<_>>();
         let units: Vec<&str> = model.coords.iter().map(|c| c.si_unit.as_str()).collect();
@@ -81,13 +172,6 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
             path: path.clone(),
             contents: svg.into_bytes(),
         });
-    }
-    match &args.output {
-        Some(path) => output.files.push(OutputFile {
-            path: path.clone(),
-            contents: csv.into_bytes(),
-        }),
-        None => output.stdout = csv,
     }
     Ok(output)
 }

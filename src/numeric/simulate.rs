@@ -1,7 +1,8 @@
 //! The simulation of a checked model (spec §4 `simulate`): the compiled
 //! nonlinear system (or the linearised one), the defaults for the end time
 //! and the fixed step taken from the model's modes, and the rows of the CSV
-//! (t, coordinates, velocities, T, V, T + V).
+//! (t, coordinates, velocities, T, V, T + V), handed to a [`RowSink`] as
+//! they are produced so that a run of any length holds one row at a time.
 
 use super::{Method, NumericError, Options, default_fixed_step, integrate_mechanical};
 use crate::analysis::driver::{Linearized, analyze_derived};
@@ -28,13 +29,38 @@ pub struct Settings {
     pub linear_about: Option<Vec<f64>>,
 }
 
-/// The rows of a simulation.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
-    /// Column names: `t`, coordinates, velocities, `kinetic,potential,energy`.
+/// Receives the rows of a simulation while it runs.
+pub trait RowSink {
+    /// Called once, before any row, with the column names (`t`,
+    /// coordinates, velocities, `kinetic,potential,energy`) and the end
+    /// time of the run (the rows' t go from 0 to it).
+    fn header(&mut self, columns: &[String], t_end: f64);
+    /// One row, in the header's order; the slice is reused for the next row.
+    fn row(&mut self, values: &[f64]);
+}
+
+/// Every row kept in memory (for tests and library callers with short runs).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CollectedRows {
+    /// The column names.
     pub header: Vec<String>,
     /// One row per output time.
     pub rows: Vec<Vec<f64>>,
+}
+
+impl RowSink for CollectedRows {
+    fn header(&mut self, columns: &[String], _t_end: f64) {
+        self.header = columns.to_vec();
+    }
+
+    fn row(&mut self, values: &[f64]) {
+        self.rows.push(values.to_vec());
+    }
+}
+
+/// What a finished simulation reports besides its rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
     /// Defaults that were chosen, for the user's information.
     pub notes: Vec<String>,
     /// Steps, rejections, evaluations, switches.
@@ -80,8 +106,12 @@ fn mode_range(
     (slow.is_finite() && fast > 0.0).then_some((slow, fast))
 }
 
-/// Integrates a model.
-pub fn simulate(model: &Model, settings: &Settings) -> Result<Trajectory, SimulateError> {
+/// Integrates a model, handing each row to `sink` as soon as it is computed.
+pub fn simulate(
+    model: &Model,
+    settings: &Settings,
+    sink: &mut dyn RowSink,
+) -> Result<Run, SimulateError> {
     let mut derived = derive(model).map_err(|e| SimulateError::Model(e.to_string()))?;
     let n = model.coords.len();
     let mut system =
@@ -140,14 +170,22 @@ pub fn simulate(model: &Model, settings: &Settings) -> Result<Trajectory, Simula
     let mut header = vec!["t".to_string()];
     header.extend(system.state_names());
     header.extend(["kinetic", "potential", "energy"].map(String::from));
-    let mut rows: Vec<Vec<f64>> = Vec::new();
+    sink.header(&header, t_end);
+    let mut row = Vec::with_capacity(2 * n + 4);
+    let mut emit = |t: f64, y: &[f64], kinetic: f64, potential: f64| {
+        row.clear();
+        row.push(t);
+        row.extend_from_slice(y);
+        row.extend([kinetic, potential, kinetic + potential]);
+        sink.row(&row);
+    };
     let (q0, v0) = start.split_at(n);
     let stats = match &settings.linear_about {
         None => {
             let mut energy_system = system.clone();
             let mut record = |t: f64, y: &[f64]| {
                 let (kinetic, potential) = energy_system.energy(t, y);
-                rows.push(row(t, y, kinetic, potential));
+                emit(t, y, kinetic, potential);
             };
             if system.has_friction() {
                 integrate_mechanical(&mut system, 0.0, q0, v0, &options, &mut record)?
@@ -184,44 +222,10 @@ pub fn simulate(model: &Model, settings: &Settings) -> Result<Trajectory, Simula
             let energy = linear.clone();
             let mut record = |t: f64, y: &[f64]| {
                 let (kinetic, potential) = energy.energy(y);
-                rows.push(row(t, y, kinetic, potential));
+                emit(t, y, kinetic, potential);
             };
             integrate_mechanical(&mut linear, 0.0, q0, v0, &options, &mut record)?
         }
     };
-    Ok(Trajectory {
-        header,
-        rows,
-        notes,
-        stats,
-    })
-}
-
-fn row(t: f64, y: &[f64], kinetic: f64, potential: f64) -> Vec<f64> {
-    let mut r = Vec::with_capacity(y.len() + 4);
-    r.push(t);
-    r.extend_from_slice(y);
-    r.extend([kinetic, potential, kinetic + potential]);
-    r
-}
-
-impl Trajectory {
-    /// The CSV text: a header line, then one line per row, numbers in the
-    /// shortest form that reads back exactly.
-    pub fn to_csv(&self) -> String {
-        let mut out = String::with_capacity(self.rows.len() * 24 * self.header.len());
-        out.push_str(&self.header.join(","));
-        out.push('\n');
-        for r in &self.rows {
-            for (i, v) in r.iter().enumerate() {
-                if i > 0 {
-                    out.push(',');
-                }
-                let v = if *v == 0.0 { 0.0 } else { *v };
-                out.push_str(&format!("{v}"));
-            }
-            out.push('\n');
-        }
-        out
-    }
+    Ok(Run { notes, stats })
 }

@@ -1,3 +1,5 @@
 //! Reports: the text and JSON of each command, and SVG plots.
+pub mod csv;
+pub mod envelope;
 pub mod svg;
 pub mod text;

@@ -470,3 +470,73 @@ fn plot_writes_an_svg_naming_the_coordinate() {
     assert!(svg.contains('θ'), "the coordinate name is missing");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_failure_after_rows_were_streamed_leaves_no_file() {
+    // x'' = x^3 from x = 1 reaches infinity at t ≈ 1.854: rk45 writes rows
+    // into the temporary until its step underflows.
+    let dir = scratch_dir("blowup");
+    let model = dir.join("blowup.vib");
+    let source = "param m = 1 kg\nparam k = 1 N/m^3\ncoord x m\n\
+                  kinetic 1/2*m*x'^2\npotential -1/4*k*x^4\ninit x = 1 m\n";
+    std::fs::write(&model, source).unwrap_or_else(|e| panic!("cannot write the model: {e}"));
+    let path = dir.join("never.csv");
+    let plot = dir.join("never.svg");
+    let output = vib()
+        .arg("simulate")
+        .arg(&model)
+        .args(["--t-end", "10", "--every", "0.001", "--output"])
+        .arg(&path)
+        .arg("--plot")
+        .arg(&plot)
+        .output()
+        .unwrap_or_else(|error| panic!("cannot run vib: {error}"));
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("t = 1.85"),
+        "the failure is located: {stderr}"
+    );
+    assert!(!path.exists() && !plot.exists());
+    let entries: Vec<_> = std::fs::read_dir(&dir)
+        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name()).collect())
+        .unwrap_or_default();
+    assert_eq!(
+        entries,
+        vec![std::ffi::OsString::from("blowup.vib")],
+        "no temporary left"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn times_print_as_exact_multiples_of_every() {
+    // 3 * 0.1 is 0.30000000000000004 in floating point; the CSV says 0.3.
+    let text = csv("bolt.vib", &["--every", "0.1", "--t-end", "1.25"]);
+    let times: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').next().unwrap_or(""))
+        .collect();
+    assert_eq!(
+        times,
+        [
+            "0", "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9", "1", "1.1", "1.2",
+            "1.25"
+        ]
+    );
+    for method in ["rk4", "euler", "verlet"] {
+        let text = csv(
+            "bolt.vib",
+            &[
+                "--method", method, "--dt", "0.001", "--every", "0.1", "--t-end", "0.35",
+            ],
+        );
+        let times: Vec<&str> = text
+            .lines()
+            .skip(1)
+            .map(|line| line.split(',').next().unwrap_or(""))
+            .collect();
+        assert_eq!(times, ["0", "0.1", "0.2", "0.3", "0.35"], "{method}");
+    }
+}

@@ -1,0 +1,182 @@
+//! What a line plot can show of a long series, kept while the series
+//! streams past: the x range (known in advance) is cut into one bucket per
+//! pixel column and each bucket keeps its first, lowest, highest and last
+//! point, in their order. The drawn envelope is the same as the full
+//! series' at screen resolution, and memory does not grow with the run.
+
+/// Buckets per series: more than the plot's drawing width in pixels.
+pub const COLUMNS: usize = 1000;
+
+/// The kept points of one series whose x values arrive in increasing order.
+#[derive(Debug, Clone)]
+pub struct Envelope {
+    start: f64,
+    scale: f64,
+    kept: Vec<(f64, f64)>,
+    bucket: Option<Bucket>,
+}
+
+/// The points of the bucket being filled.
+#[derive(Debug, Clone, Copy)]
+struct Bucket {
+    index: usize,
+    first: (f64, f64),
+    lowest: (f64, f64, u64),
+    highest: (f64, f64, u64),
+    last: (f64, f64, u64),
+    count: u64,
+}
+
+impl Envelope {
+    /// An envelope for x in `[start, end]` (points outside go to the end buckets).
+    pub fn new(start: f64, end: f64) -> Envelope {
+        let width = end - start;
+        let scale = if width.is_finite() && width > 0.0 {
+            COLUMNS as f64 / width
+        } else {
+            0.0
+        };
+        Envelope {
+            start,
+            scale,
+            kept: Vec::with_capacity(4 * COLUMNS),
+            bucket: None,
+        }
+    }
+
+    /// Adds one point; non-finite points are skipped (the plot skips them too).
+    pub fn push(&mut self, x: f64, y: f64) {
+        if !(x.is_finite() && y.is_finite()) {
+            return;
+        }
+        let index = self.column(x);
+        match &mut self.bucket {
+            Some(bucket) if bucket.index == index => {
+                let order = bucket.count;
+                bucket.count += 1;
+                if y < bucket.lowest.1 {
+                    bucket.lowest = (x, y, order);
+                }
+                if y > bucket.highest.1 {
+                    bucket.highest = (x, y, order);
+                }
+                bucket.last = (x, y, order);
+            }
+            _ => {
+                self.flush();
+                self.bucket = Some(Bucket {
+                    index,
+                    first: (x, y),
+                    lowest: (x, y, 0),
+                    highest: (x, y, 0),
+                    last: (x, y, 0),
+                    count: 1,
+                });
+            }
+        }
+    }
+
+    /// The bucket of `x`.
+    pub fn column(&self, x: f64) -> usize {
+        // `as` saturates: below the start (or NaN) is bucket 0.
+        (((x - self.start) * self.scale) as usize).min(COLUMNS - 1)
+    }
+
+    fn flush(&mut self) {
+        let Some(bucket) = self.bucket.take() else {
+            return;
+        };
+        self.kept.push(bucket.first);
+        let mut inner = [bucket.lowest, bucket.highest, bucket.last];
+        inner.sort_by_key(|p| p.2);
+        let mut previous = 0;
+        for (x, y, order) in inner {
+            if order > previous {
+                self.kept.push((x, y));
+                previous = order;
+            }
+        }
+    }
+
+    /// The kept points, in order.
+    pub fn into_points(mut self) -> Vec<(f64, f64)> {
+        self.flush();
+        self.kept
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn short_series_are_kept_whole() {
+        let mut envelope = Envelope::new(0.0, 10.0);
+        let points: Vec<(f64, f64)> = (0..=10).map(|i| (i as f64, (i * i) as f64)).collect();
+        for &(x, y) in &points {
+            envelope.push(x, y);
+        }
+        assert_eq!(envelope.into_points(), points);
+    }
+
+    #[test]
+    fn a_long_series_keeps_at_most_four_points_per_column() {
+        let mut envelope = Envelope::new(0.0, 1.0);
+        let n = 1_000_000;
+        for i in 0..=n {
+            let x = i as f64 / n as f64;
+            envelope.push(x, (40.0 * x).sin());
+        }
+        let kept = envelope.into_points();
+        assert!(kept.len() <= 4 * COLUMNS, "{}", kept.len());
+        let highest = kept.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        assert!((highest - 1.0).abs() < 1e-9, "the peaks survive: {highest}");
+    }
+
+    #[test]
+    fn non_finite_points_are_skipped() {
+        let mut envelope = Envelope::new(0.0, 1.0);
+        envelope.push(0.0, f64::NAN);
+        envelope.push(0.5, 1.0);
+        envelope.push(f64::INFINITY, 1.0);
+        assert_eq!(envelope.into_points(), vec![(0.5, 1.0)]);
+    }
+
+    proptest! {
+        /// Against the obvious method: every column's extremes, first and
+        /// last point of the full series are among the kept points, and the
+        /// kept points are a subsequence of the series.
+        #[test]
+        fn each_column_keeps_its_first_last_and_extremes(
+            ys in proptest::collection::vec(-1e3f64..1e3, 1..5000),
+        ) {
+            let n = ys.len();
+            let points: Vec<(f64, f64)> = ys.iter().enumerate().map(|(i, &y)| (i as f64, y)).collect();
+            let mut envelope = Envelope::new(0.0, n as f64);
+            for &(x, y) in &points {
+                envelope.push(x, y);
+            }
+            let columns: Vec<usize> = points.iter().map(|p| envelope.column(p.0)).collect();
+            let kept = envelope.into_points();
+            let mut cursor = points.iter();
+            for p in &kept {
+                prop_assert!(cursor.any(|q| q == p), "kept points keep their order");
+            }
+            let mut start = 0;
+            while start < n {
+                let c = columns[start];
+                let end = start + columns[start..].iter().take_while(|&&k| k == c).count();
+                let in_column = &points[start..end];
+                let low = in_column.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+                let high = in_column.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+                let kept_here: Vec<&(f64, f64)> =
+                    kept.iter().filter(|p| p.0 >= in_column[0].0 && p.0 <= in_column[end - start - 1].0).collect();
+                prop_assert!(kept_here.contains(&&in_column[0]) && kept_here.contains(&&in_column[end - start - 1]));
+                prop_assert!(kept_here.iter().any(|p| p.1 == low) && kept_here.iter().any(|p| p.1 == high));
+                prop_assert!(kept_here.len() <= 4);
+                start = end;
+            }
+        }
+    }
+}
