@@ -205,6 +205,9 @@ pub struct ModelInput {
     pub model: Model,
     /// The `--set` overrides (already applied to `model`).
     pub overrides: Vec<Override>,
+    /// The model's warnings, rendered; printed on stderr before the
+    /// command's own output.
+    pub warnings: String,
 }
 
 /// A data file (for `identify`).
@@ -376,13 +379,24 @@ pub fn run(cli: &Cli, stdout: &mut dyn Write, stderr: &mut dyn Write) -> i32 {
     }
 }
 
+/// Runs a command on a loaded model; the model's warnings go first on stderr.
+fn on_model(
+    input: &ModelInput,
+    command: impl FnOnce(&ModelInput) -> Result<CommandOutput, CliError>,
+) -> Result<CommandOutput, CliError> {
+    let mut output = command(input)?;
+    output.stderr.insert_str(0, &input.warnings);
+    Ok(output)
+}
+
 fn dispatch(cli: &Cli) -> Result<CommandOutput, CliError> {
+    let load = |file: &Path| load_model(file, &cli.set);
     match &cli.command {
-        Command::Check(args) => run_check(&load_model(&args.file, &cli.set)?, args),
-        Command::Eom(args) => run_eom(&load_model(&args.file, &cli.set)?, args),
-        Command::Analyze(args) => run_analyze(&load_model(&args.file, &cli.set)?, args),
-        Command::Simulate(args) => run_simulate(&load_model(&args.file, &cli.set)?, args),
-        Command::Sweep(args) => run_sweep(&load_model(&args.file, &cli.set)?, args),
+        Command::Check(args) => on_model(&load(&args.file)?, |m| run_check(m, args)),
+        Command::Eom(args) => on_model(&load(&args.file)?, |m| run_eom(m, args)),
+        Command::Analyze(args) => on_model(&load(&args.file)?, |m| run_analyze(m, args)),
+        Command::Simulate(args) => on_model(&load(&args.file)?, |m| run_simulate(m, args)),
+        Command::Sweep(args) => on_model(&load(&args.file)?, |m| run_sweep(m, args)),
         Command::Identify(args) => {
             let data = read_text(&args.data)?;
             let model = match &args.model {
@@ -431,6 +445,7 @@ pub fn load_model(path: &Path, overrides: &[Override]) -> Result<ModelInput, Cli
     let file_name = path.display().to_string();
     match check_source_detailed(&source, overrides) {
         Ok(model) => Ok(ModelInput {
+            warnings: render(&file_name, &source, &model.warnings),
             file_name,
             source,
             model,

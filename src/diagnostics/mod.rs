@@ -15,6 +15,8 @@ pub enum DiagnosticKind {
     /// A usage error, such as `--set` of an unknown parameter (exit status 2);
     /// its span means nothing.
     Usage,
+    /// A warning about a model that checks: printed, never a reason to stop.
+    Warning,
 }
 
 /// One error, located in the source.
@@ -38,6 +40,14 @@ impl Diagnostic {
             span,
             hint: None,
             kind: DiagnosticKind::Model,
+        }
+    }
+
+    /// A warning at `span` (rendered as `FILE:LINE:COL: warning: MESSAGE`).
+    pub fn warning(message: impl Into<String>, span: Span) -> Diagnostic {
+        Diagnostic {
+            kind: DiagnosticKind::Warning,
+            ..Diagnostic::error(message, span)
         }
     }
 
@@ -110,8 +120,12 @@ pub fn render(file_name: &str, source: &str, diagnostics: &[Diagnostic]) -> Stri
 fn render_one(file_name: &str, source: &str, diagnostic: &Diagnostic) -> String {
     let start = clamp_to_char_boundary(source, diagnostic.span.start);
     let (line, column) = line_col(source, start);
+    let severity = match diagnostic.kind {
+        DiagnosticKind::Warning => "warning",
+        DiagnosticKind::Model | DiagnosticKind::Usage => "error",
+    };
     let mut out = format!(
-        "{file_name}:{line}:{column}: error: {}\n",
+        "{file_name}:{line}:{column}: {severity}: {}\n",
         diagnostic.message
     );
     let file = SimpleFile::new(file_name, source);
@@ -215,6 +229,126 @@ pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
     best.map(|(_, c)| c.to_string())
 }
 
+/// Greek letters and their Latin spellings, small letters first; `θ` and
+/// `theta` are the same name to a reader, so did-you-mean treats them so.
+const GREEK: [(&str, &str); 38] = [
+    ("α", "alpha"),
+    ("β", "beta"),
+    ("γ", "gamma"),
+    ("δ", "delta"),
+    ("ε", "epsilon"),
+    ("ϵ", "epsilon"),
+    ("ζ", "zeta"),
+    ("η", "eta"),
+    ("θ", "theta"),
+    ("ϑ", "theta"),
+    ("ι", "iota"),
+    ("κ", "kappa"),
+    ("λ", "lambda"),
+    ("μ", "mu"),
+    ("ν", "nu"),
+    ("ξ", "xi"),
+    ("ο", "omicron"),
+    ("π", "pi"),
+    ("ρ", "rho"),
+    ("σ", "sigma"),
+    ("τ", "tau"),
+    ("υ", "upsilon"),
+    ("φ", "phi"),
+    ("ϕ", "phi"),
+    ("χ", "chi"),
+    ("ψ", "psi"),
+    ("ω", "omega"),
+    ("Γ", "Gamma"),
+    ("Δ", "Delta"),
+    ("Θ", "Theta"),
+    ("Λ", "Lambda"),
+    ("Ξ", "Xi"),
+    ("Π", "Pi"),
+    ("Σ", "Sigma"),
+    ("Φ", "Phi"),
+    ("Ψ", "Psi"),
+    ("Ω", "Omega"),
+    ("µ", "mu"),
+];
+
+/// A name with every Greek letter spelt out (`θ1` → `theta1`): the common
+/// form of `θ1` and `theta1`.
+fn spelt_out(name: &str) -> String {
+    let mut out = String::with_capacity(name.len() + 8);
+    for c in name.chars() {
+        let mut buffer = [0u8; 4];
+        let letter: &str = c.encode_utf8(&mut buffer);
+        match GREEK.iter().find(|(greek, _)| *greek == letter) {
+            Some((_, latin)) => out.push_str(latin),
+            None => out.push(c),
+        }
+    }
+    out
+}
+
+/// The candidate that is `word` in another spelling of its Greek letters
+/// (`θ` for `theta`, `theta1` for `θ1`, `Omega` for `Ω`), if there is one.
+pub fn same_name_in_greek_or_latin<'a>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<String> {
+    let spelt = spelt_out(word);
+    candidates
+        .into_iter()
+        .find(|candidate| *candidate != word && spelt_out(candidate) == spelt)
+        .map(str::to_string)
+}
+
+/// Did-you-mean for a name: the same name spelt with or without Greek
+/// letters first, else the nearest by [`suggest`].
+pub fn suggest_name<'a>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'a str> + Clone,
+) -> Option<String> {
+    same_name_in_greek_or_latin(word, candidates.clone()).or_else(|| suggest(word, candidates))
+}
+
+/// Letters written with a dot (or two) above for a time derivative, and the
+/// letter under it: `ẋ` is x with one dot (a velocity), `ẍ` with two.
+const DOTTED: [(char, char, u8); 13] = [
+    ('ẋ', 'x', 1),
+    ('ẍ', 'x', 2),
+    ('ẏ', 'y', 1),
+    ('ÿ', 'y', 2),
+    ('ż', 'z', 1),
+    ('ṡ', 's', 1),
+    ('ṙ', 'r', 1),
+    ('ṗ', 'p', 1),
+    ('ḣ', 'h', 1),
+    ('ẇ', 'w', 1),
+    ('ẅ', 'w', 2),
+    ('ȧ', 'a', 1),
+    ('ṫ', 't', 1),
+];
+
+/// A name written in dot notation (`ẋ`, `ẍ`, `θ̇`, `θ̈`): the name without
+/// its dots and how many dots it had. Only a trailing dotted letter counts.
+pub fn dot_notation(name: &str) -> Option<(String, u8)> {
+    let mut chars: Vec<char> = name.chars().collect();
+    let last = *chars.last()?;
+    // Combining dot above (U+0307) and diaeresis (U+0308).
+    let dots = match last {
+        '\u{307}' => Some(1),
+        '\u{308}' => Some(2),
+        _ => None,
+    };
+    if let Some(dots) = dots {
+        chars.pop();
+        let base: String = chars.into_iter().collect();
+        return (!base.is_empty()).then_some((base, dots));
+    }
+    let (_, letter, dots) = DOTTED.iter().find(|(dotted, _, _)| *dotted == last)?;
+    chars.pop();
+    chars.push(*letter);
+    Some((chars.into_iter().collect(), *dots))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,6 +358,28 @@ mod tests {
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert_eq!(edit_distance("", "abc"), 3);
         assert_eq!(edit_distance("θ", "θ1"), 1);
+    }
+
+    #[test]
+    fn greek_letters_match_their_spelt_out_names() {
+        assert_eq!(suggest_name("θ", ["g", "theta"]).as_deref(), Some("theta"));
+        assert_eq!(suggest_name("theta", ["g", "θ"]).as_deref(), Some("θ"));
+        assert_eq!(
+            suggest_name("θ1", ["theta1", "θ2"]).as_deref(),
+            Some("theta1")
+        );
+        assert_eq!(suggest_name("Omega", ["ω", "Ω"]).as_deref(), Some("Ω"));
+        assert_eq!(suggest_name("phi", ["ϕ"]).as_deref(), Some("ϕ"));
+        assert_eq!(suggest_name("kk", ["k"]).as_deref(), Some("k"));
+    }
+
+    #[test]
+    fn dot_notation_is_read_as_derivatives() {
+        assert_eq!(dot_notation("ẋ"), Some(("x".to_string(), 1)));
+        assert_eq!(dot_notation("ẍ"), Some(("x".to_string(), 2)));
+        assert_eq!(dot_notation("θ\u{307}"), Some(("θ".to_string(), 1)));
+        assert_eq!(dot_notation("x1"), None);
+        assert_eq!(dot_notation("\u{307}"), None);
     }
 
     #[test]

@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 
 use super::eval::eval_constant;
 use super::types::*;
-use crate::diagnostics::{Diagnostic, line_col, suggest};
+use crate::diagnostics::{self, Diagnostic, line_col, suggest, suggest_name};
 use crate::fxhash::FxMap;
 use crate::syntax::{KEYWORDS, ast};
 use crate::units::{self, Dimension, describe, describe_long};
@@ -70,6 +70,9 @@ pub(crate) struct Deferred {
     pub ranges: Vec<(usize, DeferredValue, DeferredValue)>,
     /// (coord, velocity?, value)
     pub init: Vec<(usize, bool, DeferredValue)>,
+    /// Initial positions of coordinates in `rad` written without a unit:
+    /// (coord, span of the value), to warn about when over 2π.
+    pub unitless_angles: Vec<(usize, Span)>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -213,6 +216,7 @@ pub(crate) fn check_file<'a>(
             dissipation: Vec::with_capacity(counts.dissipation),
             forces: Vec::with_capacity(counts.forces),
             init: None,
+            warnings: Vec::new(),
         },
         deferred: Deferred::default(),
         scope: FxMap::with_capacity_and_hasher(names, Default::default()),
@@ -600,6 +604,10 @@ impl<'a> Checker<'a> {
             constant: deps.is_constant(),
             value: None,
             dimension: dim.unwrap_or(Dimension::NONE),
+            unit: dim
+                .filter(|d| !d.is_dimensionless())
+                .map(describe)
+                .unwrap_or_default(),
             span: name.span,
         });
         self.lets.push(LetInfo { deps, dim });
@@ -660,6 +668,7 @@ impl<'a> Checker<'a> {
             si_unit,
             dimension: resolved.dimension,
             angle: resolved.angle,
+            unit_scale: resolved.scale,
             range: default_range,
             span: name.span,
         });
@@ -720,12 +729,31 @@ impl<'a> Checker<'a> {
     }
 
     fn energy_term(&mut self, expr: &ast::Expr, kind: EnergyKind) {
+        let first_error = self.errors.len();
         let Some(lowered) = self.lower_top(expr, None) else {
             if kind == EnergyKind::Kinetic {
                 self.kinetic_failed = true;
             }
             return;
         };
+        if kind == EnergyKind::Potential
+            && let Some(span) = lowered.deps.velocity_span
+        {
+            // The root mistake: said first, and the unit complaint that
+            // follows from it (a power, not an energy) is left out.
+            let hint = if lowered.dim == Some(Dimension::POWER) {
+                "this is a power (W), like a damper's ½c·x'^2: write it as `dissipation`"
+            } else {
+                "velocity-dependent energy belongs in a kinetic term"
+            };
+            self.errors.insert(
+                first_error,
+                Diagnostic::error("a potential term cannot depend on a velocity", span)
+                    .with_hint(hint),
+            );
+            self.model.potential.push(Term { expr: lowered.expr });
+            return;
+        }
         let (expected, word) = match kind {
             EnergyKind::Kinetic => (Dimension::ENERGY, "a kinetic term must be an energy (J)"),
             EnergyKind::Potential => (Dimension::ENERGY, "a potential term must be an energy (J)"),
@@ -744,14 +772,6 @@ impl<'a> Checker<'a> {
                 diagnostic = diagnostic.with_hint(hint);
             }
             self.error(diagnostic);
-        }
-        if kind == EnergyKind::Potential
-            && let Some(span) = lowered.deps.velocity_span
-        {
-            self.error(
-                Diagnostic::error("a potential term cannot depend on a velocity", span)
-                    .with_hint("velocity-dependent energy belongs in a kinetic term"),
-            );
         }
         let term = Term { expr: lowered.expr };
         match kind {
@@ -834,7 +854,7 @@ impl<'a> Checker<'a> {
         };
         let mut diagnostic = Diagnostic::error(message, name.span);
         let coords: Vec<&str> = self.model.coords.iter().map(|c| c.name.as_str()).collect();
-        if let Some(better) = suggest(&name.text, coords) {
+        if let Some(better) = suggest_name(&name.text, coords.iter().copied()) {
             diagnostic = diagnostic.with_hint(format!("did you mean '{better}'?"));
         } else if let Some(span) = self.declarations.get(name.text.as_str()) {
             diagnostic =
@@ -898,7 +918,17 @@ impl<'a> Checker<'a> {
             } else {
                 (dim, "an initial position")
             };
+            let unitless_radians = !item.velocity
+                && item.value.unit.is_none()
+                && self
+                    .model
+                    .coords
+                    .get(index)
+                    .is_some_and(|c| c.angle && scale == 1.0);
             if let Some(value) = self.quantity(&item.value, target, scale, what) {
+                if unitless_radians {
+                    self.deferred.unitless_angles.push((index, value.span));
+                }
                 self.deferred.init.push((index, item.velocity, value));
             }
         }
@@ -1200,13 +1230,36 @@ impl<'a> Checker<'a> {
                 ));
         }
         let mut diagnostic = Diagnostic::error(format!("unknown name '{name}'"), span);
+        if let Some(hint) = self.dot_notation_hint(name) {
+            return diagnostic.with_hint(hint);
+        }
         let mut names: Vec<&str> = self.scope.keys().copied().collect();
         names.sort_unstable();
         names.extend(["t", "pi"]);
-        if let Some(better) = suggest(name, names) {
+        if let Some(better) = suggest_name(name, names.iter().copied()) {
             diagnostic = diagnostic.with_hint(format!("did you mean '{better}'?"));
         }
         diagnostic
+    }
+
+    /// For `ẋ`, `ẍ`, `θ̇` naming a coordinate (in any spelling of its Greek
+    /// letters): how vib writes a velocity, and that accelerations are not
+    /// written.
+    fn dot_notation_hint(&self, name: &str) -> Option<String> {
+        let (base, dots) = diagnostics::dot_notation(name)?;
+        let coords = self.model.coords.iter().map(|c| c.name.as_str());
+        let coord = if coords.clone().any(|c| c == base) {
+            base
+        } else {
+            diagnostics::same_name_in_greek_or_latin(&base, coords)?
+        };
+        Some(if dots == 1 {
+            format!("a velocity is written with a prime: {coord}'")
+        } else {
+            format!(
+                "only first derivatives are written: {coord}' is the velocity, and vib derives {coord}'' from the energies"
+            )
+        })
     }
 
     fn lower_primed(
@@ -1613,6 +1666,26 @@ pub(crate) fn finalize(model: &mut Model, deferred: &Deferred) -> Result<(), Vec
                 } else {
                     slot.position = v;
                 }
+            }
+        }
+        for (coord, span) in &deferred.unitless_angles {
+            let (Some(c), Some(start)) = (model.coords.get(*coord), init.get(*coord)) else {
+                continue;
+            };
+            if start.position.abs() > std::f64::consts::TAU {
+                model.warnings.push(
+                    Diagnostic::warning(
+                        format!(
+                            "the initial angle of '{}' has no unit, so it is {} rad: more than a full turn",
+                            c.name, start.position
+                        ),
+                        *span,
+                    )
+                    .with_hint(format!(
+                        "if you meant degrees, write `{} deg`",
+                        start.position
+                    )),
+                );
             }
         }
         model.init = Some(init);

@@ -137,6 +137,10 @@ pub struct Let {
     pub value: Option<f64>,
     /// Dimension.
     pub dimension: Dimension,
+    /// The unit reports print its value in: a let declares none, so this is
+    /// the SI name of its dimension (`"N/m"`, `"kg*m^3*s^-2"`), empty when
+    /// dimensionless; the value in it is the SI value.
+    pub unit: String,
     /// Span of the name.
     pub span: Span,
 }
@@ -154,6 +158,9 @@ pub struct Coord {
     pub dimension: Dimension,
     /// True for `rad` or `deg`.
     pub angle: bool,
+    /// Factor from the written unit to SI (`mm` → 1e-3, `deg` → π/180): a
+    /// position in the written unit is `si_value / unit_scale`.
+    pub unit_scale: f64,
     /// Search range for equilibria in SI (default per spec §1).
     pub range: (f64, f64),
     /// Span of the name.
@@ -206,4 +213,7 @@ pub struct Model {
     pub forces: Vec<Force>,
     /// One entry per coordinate (zeros where not given); `None` when the model has no `init`.
     pub init: Option<Vec<Initial>>,
+    /// Warnings about a model that checks (an initial angle over 2π without
+    /// a unit), to print on stderr; never a reason to stop.
+    pub warnings: Vec<crate::diagnostics::Diagnostic>,
 }

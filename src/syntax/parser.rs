@@ -408,7 +408,7 @@ fn syntax_error(
             };
             let diagnostic =
                 Diagnostic::error(format!("expected {expected}, found '{text}'"), span);
-            match found_hint(chunk, &text) {
+            match found_hint(chunk, pos, &text) {
                 Some(hint) => diagnostic.with_hint(hint),
                 None => diagnostic,
             }
@@ -433,8 +433,68 @@ fn syntax_error(
     }
 }
 
-/// A hint for a syntax error that found `text`.
-fn found_hint(chunk: &str, text: &str) -> Option<String> {
+/// Characters that look like an ASCII one, with the fix.
+const LOOKALIKES: [(&str, &str); 14] = [
+    ("’", "a velocity is written with the ASCII apostrophe ': x'"),
+    ("‘", "a velocity is written with the ASCII apostrophe ': x'"),
+    ("′", "a velocity is written with the ASCII apostrophe ': x'"),
+    ("´", "a velocity is written with the ASCII apostrophe ': x'"),
+    ("`", "a velocity is written with the ASCII apostrophe ': x'"),
+    (
+        "“",
+        "a title is written between ASCII double quotes: \"...\"",
+    ),
+    (
+        "”",
+        "a title is written between ASCII double quotes: \"...\"",
+    ),
+    ("½", "write fractions with '/': 1/2"),
+    ("⅓", "write fractions with '/': 1/3"),
+    ("¼", "write fractions with '/': 1/4"),
+    ("¾", "write fractions with '/': 3/4"),
+    ("·", "multiplication is written '*'"),
+    ("×", "multiplication is written '*'"),
+    (
+        "\u{307}",
+        "dot notation is not written: a velocity is x' (a prime)",
+    ),
+];
+
+/// A hint for a syntax error that found `text` at byte `pos` of `chunk`.
+fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<String> {
+    let before = chunk.get(..pos).unwrap_or("");
+    let after = chunk.get(pos + text.len()..).unwrap_or("");
+    if let Some((_, fix)) = LOOKALIKES.iter().find(|(c, _)| *c == text) {
+        return Some((*fix).to_string());
+    }
+    let digit_before = |s: &str| s.chars().next_back().is_some_and(|c| c.is_ascii_digit());
+    let starts_with_digit = |s: &str| s.chars().next().is_some_and(|c| c.is_ascii_digit());
+    // `2,5 kg`: a decimal comma (found at the comma, or in `init` at the digits after it).
+    if (text == "," && digit_before(before) && starts_with_digit(after))
+        || (starts_with_digit(text)
+            && before.ends_with(',')
+            && digit_before(&before[..before.len() - 1]))
+    {
+        return Some("numbers are written with a decimal point: 2.5, not 2,5".into());
+    }
+    // `m/s2`: a unit's power without '^'.
+    if starts_with_digit(text)
+        && let Some(last) = before.chars().next_back()
+        && last.is_alphabetic()
+    {
+        let unit: String = before
+            .chars()
+            .rev()
+            .take_while(|c| c.is_alphabetic())
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .collect();
+        let power: String = text.chars().take_while(char::is_ascii_digit).collect();
+        return Some(format!(
+            "a unit's power is written with '^': {unit}^{power}"
+        ));
+    }
     if text == "'" {
         return Some(
             "only first derivatives (x') can be written; vib derives the accelerations".into(),
@@ -446,6 +506,14 @@ fn found_hint(chunk: &str, text: &str) -> Option<String> {
     let statement = chunk.trim_start();
     if statement.starts_with("param") && matches!(text, "*" | "/" | "+" | "-" | "^" | "(") {
         return Some("a param is a literal number; write a derived value with `let`".into());
+    }
+    if statement.starts_with("init")
+        && text.chars().next().is_some_and(is_ident_start)
+        && crate::syntax::KEYWORDS.iter().all(|k| *k != text)
+    {
+        return Some(format!(
+            "the items of `init` are separated by commas: put ',' before '{text}'"
+        ));
     }
     if text.chars().next().is_some_and(is_ident_start) {
         if let Some(keyword) = crate::diagnostics::suggest(text, STATEMENT_KEYWORDS.iter().copied())

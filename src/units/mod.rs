@@ -287,6 +287,93 @@ pub fn all_names() -> Vec<String> {
     names
 }
 
+/// Names people write that are no units of vib, with the fix.
+const NOT_UNITS: [(&str, &str); 22] = [
+    ("gm", "a gram is 'g'"),
+    ("gms", "a gram is 'g'"),
+    ("gr", "a gram is 'g'"),
+    ("gram", "a gram is 'g'"),
+    ("grams", "a gram is 'g'"),
+    ("Kg", "a kilogram is 'kg' (unit names are case-sensitive)"),
+    ("KG", "a kilogram is 'kg' (unit names are case-sensitive)"),
+    ("kgs", "a kilogram is 'kg'"),
+    ("sec", "a second is 's'"),
+    ("secs", "a second is 's'"),
+    ("S", "a second is 's' (unit names are case-sensitive)"),
+    ("t", "vib has no tonne ('t' is time): write 1000 kg"),
+    ("ton", "vib has no tonne: write 1000 kg"),
+    ("tonne", "vib has no tonne: write 1000 kg"),
+    (
+        "rpm",
+        "vib has no rpm: write rad/s (1 rpm = 2*pi/60 rad/s, about 0.10472 rad/s)",
+    ),
+    ("min", "vib has no minutes: write s (1 min = 60 s)"),
+    ("h", "vib has no hours: write s (1 h = 3600 s)"),
+    ("lb", "vib uses SI units: 1 lb = 0.45359 kg"),
+    ("lbs", "vib uses SI units: 1 lb = 0.45359 kg"),
+    ("ft", "vib uses SI units: 1 ft = 0.3048 m"),
+    ("inch", "vib uses SI units: 1 inch = 25.4 mm"),
+    ("hz", "a hertz is 'Hz' (unit names are case-sensitive)"),
+];
+
+/// The SI prefixes by their symbol, with their names.
+const PREFIX_NAMES: [(char, &str, &str); 9] = [
+    ('n', "nano", "1e-9"),
+    ('u', "micro", "1e-6"),
+    ('µ', "micro", "1e-6"),
+    ('μ', "micro", "1e-6"),
+    ('m', "milli", "1e-3"),
+    ('c', "centi", "1e-2"),
+    ('k', "kilo", "1e3"),
+    ('M', "mega", "1e6"),
+    ('G', "giga", "1e9"),
+];
+
+/// For a name that reads as an SI prefix on a base unit that vib does not
+/// accept with that prefix (`Mg`, `Ms`, `cs`, `kdeg`): what it would be, and
+/// that vib does not have it. Never a unit of another size instead.
+fn unaccepted_prefix_hint(name: &str) -> Option<String> {
+    let mut chars = name.chars();
+    let prefix = chars.next()?;
+    let base = chars.as_str();
+    let (_, prefix_name, factor) = PREFIX_NAMES.iter().find(|(p, _, _)| *p == prefix)?;
+    let (base_name, ..) = BASE_UNITS.iter().find(|(b, ..)| *b == base)?;
+    if name == "Mg" {
+        return Some(
+            "'Mg' would be a megagram (1 Mg = 1000 kg, a tonne), which vib does not have: \
+             write the mass in kg ('mg' is a milligram, 10^-9 of a megagram)"
+                .to_string(),
+        );
+    }
+    let accepted: Vec<String> = all_names()
+        .into_iter()
+        .filter(|n| n.ends_with(base_name) && n != base_name)
+        .collect();
+    Some(format!(
+        "'{name}' would be {prefix_name}-{base_name} ({factor} {base_name}), which vib does not accept; \
+         the prefixed forms of '{base_name}' are {}",
+        if accepted.is_empty() {
+            "none".to_string()
+        } else {
+            accepted.join(", ")
+        }
+    ))
+}
+
+/// The hint for an unknown unit name: the fix for a common non-unit
+/// (`gm`, `t`, `rpm`), what a prefix vib does not accept would mean (`Mg`),
+/// a product of known names (`Nm` → `N*m`), else the nearest known name of
+/// the same size (a case slip to another prefix is never suggested).
+pub fn unknown_unit_hint(name: &str) -> Option<String> {
+    if let Some((_, fix)) = NOT_UNITS.iter().find(|(n, _)| *n == name) {
+        return Some((*fix).to_string());
+    }
+    if let Some(hint) = unaccepted_prefix_hint(name) {
+        return Some(hint);
+    }
+    suggest_unit(name).map(|better| format!("did you mean '{better}'?"))
+}
+
 /// A suggestion for an unknown unit name: a product of known names
 /// (`Nm` → `N*m`), else the nearest known name.
 pub fn suggest_unit(name: &str) -> Option<String> {
@@ -323,8 +410,8 @@ pub fn resolve(unit: &ast::Unit) -> Result<ResolvedUnit, Vec<Diagnostic>> {
         let Some(info) = lookup(&factor.name) else {
             let mut diagnostic =
                 Diagnostic::error(format!("unknown unit '{}'", factor.name), factor.span);
-            if let Some(better) = suggest_unit(&factor.name) {
-                diagnostic = diagnostic.with_hint(format!("did you mean '{better}'?"));
+            if let Some(hint) = unknown_unit_hint(&factor.name) {
+                diagnostic = diagnostic.with_hint(hint);
             }
             errors.push(diagnostic);
             continue;
@@ -416,6 +503,25 @@ mod tests {
         assert_eq!(lookup("kdeg"), None);
         assert_eq!(lookup("Ms"), None);
         assert_eq!(suggest_unit("Kg").as_deref(), Some("kg"));
+    }
+
+    #[test]
+    fn a_case_slip_never_gets_a_unit_of_another_size() {
+        let mega = unknown_unit_hint("Mg").unwrap_or_default();
+        assert!(
+            mega.contains("megagram") && mega.contains("1 Mg = 1000 kg"),
+            "{mega}"
+        );
+        assert!(!mega.contains("did you mean"), "{mega}");
+        let mega_second = unknown_unit_hint("Ms").unwrap_or_default();
+        assert!(mega_second.contains("mega-s"), "{mega_second}");
+        assert!(!mega_second.contains("did you mean"), "{mega_second}");
+        assert_eq!(unknown_unit_hint("gm").as_deref(), Some("a gram is 'g'"));
+        assert!(unknown_unit_hint("t").unwrap_or_default().contains("tonne"));
+        assert_eq!(
+            unknown_unit_hint("Nm").as_deref(),
+            Some("did you mean 'N*m'?")
+        );
     }
 
     #[test]

@@ -254,3 +254,24 @@ fn readme_links_stay_inside_the_repository_and_reach_the_language_reference() {
         );
     }
 }
+
+#[test]
+fn an_initial_angle_of_30_without_a_unit_warns_that_it_is_30_rad() {
+    let pendulum = "param m = 1 kg\nparam g = 9.81 m/s^2\nparam l = 1 m\ncoord θ rad\n\
+                    kinetic 1/2*m*l^2*θ'^2\npotential m*g*l*(1 - cos(θ))\n";
+    let unitless = scratch_file("angle", "thirty.vib", &format!("{pendulum}init θ = 30\n"));
+    vib()
+        .arg("check")
+        .arg(&unitless)
+        .assert()
+        .success()
+        .stdout("ok: 1 coordinate, 3 parameters\n")
+        .stderr(predicate::str::contains(
+            "warning: the initial angle of 'θ' has no unit, so it is 30 rad",
+        ))
+        .stderr(predicate::str::contains("write `30 deg`"));
+    for quiet in ["init θ = 30 deg\n", "init θ = 0.5\n", "init θ = 30 rad\n"] {
+        let file = scratch_file("angle", "quiet.vib", &format!("{pendulum}{quiet}"));
+        vib().arg("check").arg(&file).assert().success().stderr("");
+    }
+}
