@@ -2,6 +2,7 @@
 //! form M(q) q'' = f(q, q', t), the equilibrium conditions and the
 //! linearised matrices, and the compiled system the integrators run.
 
+pub mod contacts;
 pub mod derive;
 pub mod lagrange;
 pub mod linearize;

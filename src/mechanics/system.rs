@@ -17,10 +17,11 @@
 //! assert!((potential - 0.04).abs() < 1e-15 && kinetic == 0.0);
 //! ```
 
+use super::contacts::{Contact, find_contacts, substitute_contacts};
 use super::derive::{Derived, MechanicsError};
 use crate::model::Model;
 use crate::numeric::{MechanicalSystem, NumericError, OdeSystem, check_state_length};
-use crate::symbolic::{Fun, SymId, Tape};
+use crate::symbolic::{SymId, Tape};
 
 /// A model compiled for numeric integration.
 #[derive(Debug, Clone)]
@@ -35,7 +36,12 @@ pub struct CompiledSystem {
     direct: Option<Tape>,
     direct_scratch: Vec<f64>,
     energy: Tape,
-    friction: Vec<bool>,
+    /// ∂f/∂σ_k of each contact k, n entries per contact.
+    contact_force: Tape,
+    contact_force_scratch: Vec<f64>,
+    contacts: Vec<Contact>,
+    /// Sign terms that are not contacts, in words.
+    contact_notes: Vec<String>,
     inputs: Vec<f64>,
     mass_scratch: Vec<f64>,
     force_scratch: Vec<f64>,
@@ -56,8 +62,9 @@ fn compile_error(e: crate::symbolic::UnboundSymbol) -> MechanicsError {
 }
 
 impl CompiledSystem {
-    /// Compiles the mass-matrix form, the forces (with each `sign(q_i')`
-    /// made an input, for the friction driver) and the energies.
+    /// Compiles the mass-matrix form, the forces (with the sign of each
+    /// contact's relative velocity made an input, for the contact driver),
+    /// the contacts' forces per unit sign and the energies.
     pub fn new(derived: &Derived, model: &Model) -> Result<CompiledSystem, MechanicsError> {
         let mut store = derived.store.clone();
         let n = derived.coordinates.len();
@@ -79,21 +86,20 @@ impl CompiledSystem {
             .iter()
             .map(|&m| store.collect_motion(m))
             .collect();
-        let mut friction = vec![false; n];
-        for (i, c) in derived.coordinates.iter().enumerate() {
-            let sigma = store.constant(&format!("sign({}')", model.coords[i].name), 0.0);
-            inputs.push(sigma);
-            let v = store.sym(c[1]);
-            let sign = store.call(Fun::Sign, v);
-            let sigma_node = store.sym(sigma);
-            for f in forces.iter_mut() {
-                let replaced = store.replace(*f, sign, sigma_node);
-                if replaced != *f {
-                    friction[i] = true;
-                    *f = replaced;
-                }
+        let mut found = find_contacts(&mut store, &forces, &derived.coordinates);
+        let mut sigmas: Vec<SymId> = (0..found.contacts.len())
+            .map(|k| store.constant(&format!("sign#{k}"), 0.0))
+            .collect();
+        forces = substitute_contacts(&mut store, &forces, &mut found, &mut sigmas);
+        inputs.extend(&sigmas);
+        let mut slopes = Vec::with_capacity(n * sigmas.len());
+        for &sigma in &sigmas {
+            for &f in &forces {
+                let slope = store.diff(f, sigma);
+                slopes.push(store.simplify(slope));
             }
         }
+        let contact_force = Tape::compile(&store, &slopes, &inputs).map_err(compile_error)?;
         let mass = Tape::compile(&store, &masses, &inputs).map_err(compile_error)?;
         let force = Tape::compile(&store, &forces, &inputs).map_err(compile_error)?;
         let mut both = masses.clone();
@@ -139,8 +145,11 @@ impl CompiledSystem {
             mass,
             force,
             energy,
-            friction,
-            inputs: vec![0.0; 3 * n + 1],
+            contact_force_scratch: contact_force.scratch(),
+            contact_force,
+            inputs: vec![0.0; 2 * n + 1 + found.contacts.len()],
+            contacts: found.contacts,
+            contact_notes: found.notes,
             mass_values: vec![0.0; n * n],
             force_values: vec![0.0; n],
             factor: vec![0.0; n * n],
@@ -166,9 +175,14 @@ impl CompiledSystem {
         self.n
     }
 
-    /// True when some force holds `sign(q')` (Coulomb friction).
+    /// True when some force holds a Coulomb contact (spec §3.4).
     pub fn has_friction(&self) -> bool {
-        self.friction.iter().any(|&f| f)
+        !self.contacts.is_empty()
+    }
+
+    /// One note per `sign(·)` term of the forces that is not a contact.
+    pub fn contact_notes(&self) -> &[String] {
+        &self.contact_notes
     }
 
     fn load(&mut self, t: f64, q: &[f64], v: &[f64], signs: Option<&[f64]>) {
@@ -176,13 +190,10 @@ impl CompiledSystem {
         self.inputs[..n].copy_from_slice(&q[..n]);
         self.inputs[n..2 * n].copy_from_slice(&v[..n]);
         self.inputs[2 * n] = t;
-        if !self.friction.iter().any(|&f| f) {
-            return;
-        }
-        for i in 0..n {
-            self.inputs[2 * n + 1 + i] = match signs {
-                Some(s) => s[i],
-                None => crate::symbolic::Fun::Sign.apply(v[i]),
+        for (k, contact) in self.contacts.iter().enumerate() {
+            self.inputs[2 * n + 1 + k] = match signs {
+                Some(s) => s.get(k).copied().unwrap_or(0.0),
+                None => crate::symbolic::Fun::Sign.apply(contact.velocity(v)),
             };
         }
     }
@@ -314,19 +325,33 @@ impl MechanicalSystem for CompiledSystem {
         signs: &[f64],
         f: &mut [f64],
     ) -> Result<(), NumericError> {
-        let n = self.n;
-        self.load(t, q, v, None);
-        for (i, (&has, &sign)) in self.friction.iter().zip(signs).enumerate() {
-            if has {
-                self.inputs[2 * n + 1 + i] = sign;
-            }
-        }
+        self.load(t, q, v, Some(signs));
         self.force.eval(&self.inputs, &mut self.force_scratch, f);
         Ok(())
     }
 
-    fn friction(&self) -> &[bool] {
-        &self.friction
+    fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
+    fn contact_forces(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        g: &mut [f64],
+    ) -> Result<(), NumericError> {
+        if g.len() != self.contact_force.outputs() {
+            return Err(NumericError::InvalidOptions(format!(
+                "{} contact force entries for {} contacts",
+                g.len(),
+                self.contacts.len()
+            )));
+        }
+        self.load(t, q, v, None);
+        self.contact_force
+            .eval(&self.inputs, &mut self.contact_force_scratch, g);
+        Ok(())
     }
 }
 
@@ -338,7 +363,6 @@ pub struct LinearSystem {
     damping: Vec<f64>,
     stiffness: Vec<f64>,
     point: Vec<f64>,
-    no_friction: Vec<bool>,
 }
 
 impl LinearSystem {
@@ -356,7 +380,6 @@ impl LinearSystem {
             damping,
             stiffness,
             point,
-            no_friction: vec![false; n],
         }
     }
 
@@ -415,7 +438,7 @@ impl MechanicalSystem for LinearSystem {
         Ok(())
     }
 
-    fn friction(&self) -> &[bool] {
-        &self.no_friction
+    fn contacts(&self) -> &[Contact] {
+        &[]
     }
 }

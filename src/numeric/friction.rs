@@ -1,57 +1,62 @@
-//! Coulomb friction (spec §3.4): piecewise DOPRI5 integration of a
-//! [`MechanicalSystem`] with a stick/slip mode per friction coordinate,
-//! located switches, and seamless output rows across the pieces.
+//! Coulomb contacts (spec §3.4): piecewise DOPRI5 integration of a
+//! [`MechanicalSystem`] with a stick/slip mode per contact, switches
+//! located on the dense output, and seamless output rows across the pieces.
 //!
-//! Modes: `Slip(s)` holds sign(v_i) = s (±1) in the forces; `Stick` holds
-//! v_i = 0 and q_i fixed, the other coordinates solving the reduced
-//! mass-matrix system, and the reaction needed to hold coordinate i is
-//! λ_i = (M a)_i − f_i with sign 0. The capacity is
-//! |f_i(sign +1) − f_i(sign 0)|.
+//! A contact k has the relative velocity w_k = c_k·v + b_k. Slipping, its
+//! sign is held at s = ±1 and its event is s·w_k reaching 0 (sampled on the
+//! dense output at 4 points per step, cheap: w is linear in the state).
+//! Stuck, w_k is held and its friction multiplier σ_k solved in every
+//! evaluation (see [`MechanicalOde`]); its event is |σ_k| reaching 1. The
+//! stage evaluations of each step already give σ_k at six points of the
+//! step, so the dense output is searched (with evaluations) only when one
+//! of them reached the limit: a contact that stays stuck costs nothing per
+//! step beyond the reduced system.
 //!
-//! Events, located on the dense output of each accepted step (sampled at 4
-//! points, then refined by the Illinois method to 1e-12 relative in time):
-//! while slipping, s·v_i reaching 0; while sticking, |λ_i| exceeding the
-//! capacity. The step is then retaken to end exactly at the event (no step
-//! crosses a switch), v_i is set to exactly 0, and the new mode decided:
-//! at a velocity zero (and at t0 with v_i = 0), Stick when |λ_i| ≤ capacity,
-//! else Slip with the sign −sign(λ_i) in which the other forces push; a
-//! stick → slip event always slips that way. A slip whose acceleration
-//! would not point in its direction sticks instead. Coordinates are decided
-//! one at a time with the others in their current modes.
+//! A located event (refined by the Illinois method to 1e-12 relative in
+//! time) ends the step exactly there (the step is retaken: no step crosses
+//! a switch). Then every contact at zero relative velocity — the stuck ones
+//! and those whose velocity just reached zero — has its w set to exactly 0
+//! (an impulse in the kinetic-energy metric of the size of the event
+//! tolerance) and all of them are decided together ([`stick_set`]): the
+//! consistent set of stuck contacts with their forces within their limits,
+//! the others slipping the way they are pushed. A contact whose force
+//! reached its limit slips the way it was pushed.
 //!
-//! Only [`Method::Rk45`] is supported with friction (the fixed-step
-//! methods return [`NumericError::FrictionNeedsRk45`]); without friction
-//! every method runs through [`integrate`].
+//! Only [`Method::Rk45`] is supported with contacts (the fixed-step methods
+//! return [`NumericError::FrictionNeedsRk45`]); without contacts every
+//! method runs through [`integrate`].
+
+mod stick_set;
 
 use super::dopri::Dopri5;
-use super::mechanical::MechanicalOde;
+use super::mechanical::{ContactMode, MechanicalOde};
 use super::roots::illinois;
 use super::rows::RowSchedule;
 use super::{
-    MAX_SWITCHES, MechanicalSystem, Method, NumericError, OdeSystem, Options, Stats, integrate,
+    MAX_SWITCHES, MechanicalSystem, Method, NumericError, Options, Stats, integrate,
     validate,
 };
+use stick_set::{StickProblem, decide};
 
 /// Interior samples per step (plus the step's end) searched for a sign change.
 const SAMPLES: usize = 4;
 /// Relative time accuracy of a located event.
 const EVENT_TOLERANCE: f64 = 1e-12;
 
-/// The state of one friction coordinate.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Mode {
-    /// Slipping with sign(v_i) held at the given ±1.
-    Slip(f64),
-    /// Stuck: v_i = 0, q_i fixed.
-    Stick,
+/// What one contact did over a run.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactHistory {
+    /// Phases in which it slipped (a reversal through zero starts a new one).
+    pub slip_phases: u64,
+    /// Phases in which it was stuck.
+    pub stick_phases: u64,
+    /// When it stuck for the last time, if it was stuck at the end.
+    pub stuck_since: Option<f64>,
 }
 
 /// Integrates `sys` from `(t0, q0, v0)` with state rows `[q, v]`, like
-/// [`integrate`], handling Coulomb friction by stick/slip switching (see
-/// the module documentation). Without friction coordinates this is
-/// [`integrate`] on a [`MechanicalOde`] for any method; with friction it
-/// needs [`Method::Rk45`] and returns [`NumericError::FrictionNeedsRk45`]
-/// otherwise. [`NumericError::TooManySwitches`] bounds chattering.
+/// [`integrate`], deciding the contacts' stick and slip (see the module
+/// documentation); the statistics only. See [`integrate_contacts`].
 pub fn integrate_mechanical(
     sys: &mut dyn MechanicalSystem,
     t0: f64,
@@ -60,6 +65,22 @@ pub fn integrate_mechanical(
     options: &Options,
     out: &mut dyn FnMut(f64, &[f64]),
 ) -> Result<Stats, NumericError> {
+    integrate_contacts(sys, t0, q0, v0, options, out).map(|(stats, _)| stats)
+}
+
+/// [`integrate_mechanical`], with what each contact did. Without contacts
+/// this is [`integrate`] on a [`MechanicalOde`] for any method; with
+/// contacts it needs [`Method::Rk45`] and returns
+/// [`NumericError::FrictionNeedsRk45`] otherwise.
+/// [`NumericError::TooManySwitches`] bounds chattering.
+pub fn integrate_contacts(
+    sys: &mut dyn MechanicalSystem,
+    t0: f64,
+    q0: &[f64],
+    v0: &[f64],
+    options: &Options,
+    out: &mut dyn FnMut(f64, &[f64]),
+) -> Result<(Stats, Vec<ContactHistory>), NumericError> {
     let mut ode = MechanicalOde::new(sys)?;
     let n = ode.n();
     if q0.len() != n || v0.len() != n {
@@ -70,133 +91,122 @@ pub fn integrate_mechanical(
         )));
     }
     let y0: Vec<f64> = q0.iter().chain(v0).copied().collect();
-    let friction: Vec<usize> = (0..n).filter(|&i| ode.friction()[i]).collect();
-    if friction.is_empty() {
-        return integrate(&mut ode, t0, &y0, options, out);
+    let count = ode.contacts().len();
+    if count == 0 {
+        return integrate(&mut ode, t0, &y0, options, out).map(|stats| (stats, Vec::new()));
     }
     validate(t0, &y0, 2 * n, options)?;
     if options.method != Method::Rk45 {
         return Err(NumericError::FrictionNeedsRk45);
     }
-    FrictionRun {
+    let mut run = ContactRun {
         ode,
         n,
-        coordinates: friction.iter().map(|&i| (i, Mode::Stick)).collect(),
         stats: Stats::default(),
+        history: vec![ContactHistory::default(); count],
         sample: vec![0.0; 2 * n],
-        derivative: vec![0.0; 2 * n],
-    }
-    .run(t0, y0, options, out)
+    };
+    run.run(t0, y0, options, out)?;
+    Ok((run.stats, run.history))
 }
 
-/// The state of a piecewise integration with friction.
-struct FrictionRun<'s> {
+/// The state of a piecewise integration with contacts.
+struct ContactRun<'s> {
     ode: MechanicalOde<'s>,
     n: usize,
-    /// Friction coordinates and their modes.
-    coordinates: Vec<(usize, Mode)>,
     stats: Stats,
+    history: Vec<ContactHistory>,
     sample: Vec<f64>,
-    derivative: Vec<f64>,
 }
 
-impl FrictionRun<'_> {
-    /// Sets the mode of coordinate `index` in the adapter.
-    fn apply(&mut self, index: usize, mode: Mode) {
-        match mode {
-            Mode::Slip(sign) => {
-                self.ode.set_sign(index, sign);
-                self.ode.set_held(index, false);
-            }
-            Mode::Stick => {
-                self.ode.set_sign(index, 0.0);
-                self.ode.set_held(index, true);
-            }
-        }
-        if let Some(entry) = self.coordinates.iter_mut().find(|(i, _)| *i == index) {
-            entry.1 = mode;
-        }
+impl ContactRun<'_> {
+    /// Relative velocity of contact k at state y.
+    fn relative_velocity(&self, k: usize, y: &[f64]) -> f64 {
+        self.ode.contacts()[k].velocity(&y[self.n..])
     }
 
-    /// Decides the mode of coordinate `index` at rest (y has v_i = 0):
-    /// Stick if the friction can hold it (unless `must_slip`), else Slip in
-    /// the direction the other forces push, if the acceleration agrees.
-    fn decide(
+    /// Sets the modes of the contacts in `zero` (all at w = 0 in `y`, the
+    /// others slipping) jointly, `forced[i]` the slip direction a contact
+    /// must take. Counts phases and switches; `first` marks the start.
+    fn settle(
         &mut self,
         t: f64,
-        y: &[f64],
-        index: usize,
-        must_slip: bool,
-    ) -> Result<Mode, NumericError> {
+        y: &mut [f64],
+        zero: &[usize],
+        forced: &[Option<f64>],
+        first: bool,
+    ) -> Result<(), NumericError> {
+        self.ode.project(t, y, zero)?;
         self.stats.evaluations += 1;
-        let (reaction, capacity) = self.ode.reaction(t, y, index)?;
-        if (!must_slip && reaction.abs() <= capacity) || reaction == 0.0 {
-            return Ok(Mode::Stick);
+        let (w, r) = self.ode.stick_problem(t, y, zero)?;
+        let modes = decide(&StickProblem { w: &w, r: &r, forced });
+        for (&k, &mode) in zero.iter().zip(&modes) {
+            let old = self.ode.modes()[k];
+            if first || old != mode {
+                if !first {
+                    self.stats.switches += 1;
+                }
+                self.start_phase(k, mode, t);
+            }
+            self.ode.set_mode(k, mode);
         }
-        let sign = -reaction.signum();
-        let previous = self
-            .coordinates
-            .iter()
-            .find(|(i, _)| *i == index)
-            .map_or(Mode::Stick, |entry| entry.1);
-        self.apply(index, Mode::Slip(sign));
-        self.stats.evaluations += 1;
-        let result = self.ode.rhs(t, y, &mut self.derivative);
-        self.apply(index, previous);
-        result?;
-        let acceleration = self.ode.acceleration().get(index).copied().unwrap_or(0.0);
-        Ok(if acceleration * sign > 0.0 {
-            Mode::Slip(sign)
-        } else {
-            Mode::Stick
-        })
+        Ok(())
     }
 
-    /// The event function of a coordinate at `t` on the dense output
+    /// Records the start of a phase of contact k.
+    fn start_phase(&mut self, k: usize, mode: ContactMode, t: f64) {
+        let entry = &mut self.history[k];
+        match mode {
+            ContactMode::Stick => {
+                entry.stick_phases += 1;
+                entry.stuck_since = Some(t);
+            }
+            ContactMode::Slip(_) => {
+                entry.slip_phases += 1;
+                entry.stuck_since = None;
+            }
+        }
+    }
+
+    /// The event function of contact k at `t` on the dense output
     /// (positive while its mode holds).
-    fn event_value(
-        &mut self,
-        stepper: &Dopri5,
-        t: f64,
-        index: usize,
-        mode: Mode,
-    ) -> Result<f64, NumericError> {
+    fn event_value(&mut self, stepper: &Dopri5, t: f64, k: usize) -> Result<f64, NumericError> {
         stepper.dense_at(t, &mut self.sample);
-        match mode {
-            Mode::Slip(sign) => Ok(sign * self.sample[self.n + index]),
-            Mode::Stick => {
+        match self.ode.modes()[k] {
+            ContactMode::Slip(sign) => Ok(sign * self.relative_velocity(k, &self.sample)),
+            ContactMode::Stick => {
                 self.stats.evaluations += 1;
-                let (reaction, capacity) = self.ode.reaction(t, &self.sample, index)?;
-                Ok(capacity - reaction.abs())
+                self.ode.evaluate(t, &self.sample)?;
+                Ok(1.0 - self.ode.multipliers()[k].abs())
             }
         }
     }
 
-    /// The first event of coordinate `index` in the last accepted step, if any.
-    fn locate(
-        &mut self,
-        stepper: &Dopri5,
-        index: usize,
-        mode: Mode,
-    ) -> Result<Option<f64>, NumericError> {
+    /// The first event of contact k in the last accepted step, if any.
+    fn locate(&mut self, stepper: &Dopri5, k: usize) -> Result<Option<f64>, NumericError> {
+        let mode = self.ode.modes()[k];
+        if mode == ContactMode::Stick && self.ode.peaks()[k] < 1.0 {
+            // No stage of the step came near the limit.
+            return Ok(None);
+        }
         let triggered = |before: f64, after: f64| match mode {
-            Mode::Slip(_) => before > 0.0 && after <= 0.0,
-            Mode::Stick => before >= 0.0 && after < 0.0,
+            ContactMode::Slip(_) => before > 0.0 && after <= 0.0,
+            ContactMode::Stick => before >= 0.0 && after < 0.0,
         };
         let (t_start, t_stop) = (stepper.t_old(), stepper.t());
         let mut t_before = t_start;
-        let mut before = self.event_value(stepper, t_start, index, mode)?;
+        let mut before = self.event_value(stepper, t_start, k)?;
         for sample in 1..=SAMPLES {
             let t_after = if sample == SAMPLES {
                 t_stop
             } else {
                 t_start + (t_stop - t_start) * sample as f64 / SAMPLES as f64
             };
-            let after = self.event_value(stepper, t_after, index, mode)?;
+            let after = self.event_value(stepper, t_after, k)?;
             if triggered(before, after) {
                 let tolerance = EVENT_TOLERANCE * t_after.abs().max(t_after - t_before);
                 let root = illinois(
-                    |t| self.event_value(stepper, t, index, mode),
+                    |t| self.event_value(stepper, t, k),
                     t_before,
                     before,
                     t_after,
@@ -213,33 +223,30 @@ impl FrictionRun<'_> {
 
     /// Runs the piecewise integration.
     fn run(
-        mut self,
+        &mut self,
         t0: f64,
         mut y: Vec<f64>,
         options: &Options,
         out: &mut dyn FnMut(f64, &[f64]),
-    ) -> Result<Stats, NumericError> {
-        let n = self.n;
+    ) -> Result<(), NumericError> {
         let t_end = options.t_end;
-        // Initial modes: moving coordinates slip; those at rest are decided.
-        let coordinates = self.coordinates.clone();
-        for &(index, _) in &coordinates {
-            let velocity = y[n + index];
-            let mode = if velocity != 0.0 {
-                Mode::Slip(velocity.signum())
+        let count = self.history.len();
+        // Moving contacts slip; those at rest are decided together.
+        let mut zero = Vec::new();
+        for k in 0..count {
+            let w = self.relative_velocity(k, &y);
+            if w == 0.0 {
+                zero.push(k);
             } else {
-                Mode::Stick
-            };
-            self.apply(index, mode);
-        }
-        for &(index, _) in &coordinates {
-            if y[n + index] == 0.0 {
-                let mode = self.decide(t0, &y, index, false)?;
-                self.apply(index, mode);
+                self.ode.set_mode(k, ContactMode::Slip(w.signum()));
+                self.start_phase(k, ContactMode::Slip(w.signum()), t0);
             }
         }
+        if !zero.is_empty() {
+            self.settle(t0, &mut y, &zero, &vec![None; zero.len()], true)?;
+        }
         let mut rows = RowSchedule::new(t0, t_end, options.every);
-        let mut buffer = vec![0.0; 2 * n];
+        let mut buffer = vec![0.0; y.len()];
         out(t0, &y);
         let mut t = t0;
         let mut first_step = options.dt;
@@ -248,16 +255,17 @@ impl FrictionRun<'_> {
                 Dopri5::new(&mut self.ode, t, &y, first_step, options, &mut self.stats)?;
             first_step = None;
             loop {
+                self.ode.reset_peaks();
                 stepper.step(&mut self.ode, &mut self.stats)?;
-                let mut events: Vec<(usize, Mode, f64)> = Vec::new();
-                for &(index, mode) in &self.coordinates.clone() {
-                    if let Some(time) = self.locate(&stepper, index, mode)? {
-                        events.push((index, mode, time));
+                let mut events: Vec<(usize, f64)> = Vec::new();
+                for k in 0..count {
+                    if let Some(time) = self.locate(&stepper, k)? {
+                        events.push((k, time));
                     }
                 }
                 let earliest = events
                     .iter()
-                    .map(|event| event.2)
+                    .map(|event| event.1)
                     .fold(f64::INFINITY, f64::min);
                 if earliest.is_finite() && earliest < stepper.t() {
                     stepper.redo_to(&mut self.ode, earliest, &mut self.stats)?;
@@ -265,10 +273,43 @@ impl FrictionRun<'_> {
                 y.copy_from_slice(stepper.y());
                 t = stepper.t();
                 let together = EVENT_TOLERANCE * 10.0 * t.abs().max(stepper.last_step());
-                events.retain(|event| event.2 <= t + together);
-                for &(index, _, _) in &events {
-                    y[n + index] = 0.0;
+                events.retain(|event| event.1 <= t + together);
+                if events.is_empty() {
+                    rows.emit_step(
+                        t,
+                        &y,
+                        &mut buffer,
+                        |time, state| stepper.dense_at(time, state),
+                        out,
+                    );
+                    if t >= t_end {
+                        break;
+                    }
+                    continue;
                 }
+                // The forces of the stuck contacts at the event, for the
+                // direction a released one slips.
+                self.stats.evaluations += 1;
+                self.ode.evaluate(t, &y)?;
+                let mut zero: Vec<usize> = Vec::new();
+                let mut forced: Vec<Option<f64>> = Vec::new();
+                for k in 0..count {
+                    let event = events.iter().any(|e| e.0 == k);
+                    match self.ode.modes()[k] {
+                        ContactMode::Stick => {
+                            zero.push(k);
+                            forced.push(event.then(|| self.ode.multipliers()[k].signum()));
+                        }
+                        ContactMode::Slip(_) if event => {
+                            zero.push(k);
+                            forced.push(None);
+                        }
+                        ContactMode::Slip(_) => {}
+                    }
+                }
+                let mut settled = y.clone();
+                self.settle(t, &mut settled, &zero, &forced, false)?;
+                y = settled;
                 rows.emit_step(
                     t,
                     &y,
@@ -276,18 +317,6 @@ impl FrictionRun<'_> {
                     |time, state| stepper.dense_at(time, state),
                     out,
                 );
-                if events.is_empty() {
-                    if t >= t_end {
-                        break;
-                    }
-                    continue;
-                }
-                for &(index, mode, _) in &events {
-                    let must_slip = mode == Mode::Stick;
-                    let new_mode = self.decide(t, &y, index, must_slip)?;
-                    self.apply(index, new_mode);
-                }
-                self.stats.switches += events.len() as u64;
                 if self.stats.switches > MAX_SWITCHES {
                     return Err(NumericError::TooManySwitches {
                         t,
@@ -298,7 +327,7 @@ impl FrictionRun<'_> {
             }
         }
         rows.finish(&y, out);
-        Ok(self.stats)
+        Ok(())
     }
 }
 
@@ -311,7 +340,7 @@ mod tests {
 
     /// m x'' + k x = −μ m g sign(x') with mass 1, stiffness 1 (ω_n = 1).
     fn block(friction_force: f64) -> ConstantMass {
-        ConstantMass::new(&[1.0], &[true], move |q, signs, f| {
+        ConstantMass::new(&[1.0], &[&[1.0]], move |q, signs, f| {
             f[0] = -q[0] - friction_force * signs[0];
         })
     }
@@ -451,7 +480,7 @@ mod tests {
     /// Two coupled masses with mass matrix [[1, 0.2], [0.2, 0.5]], springs
     /// k1 = 1 (wall–x1), k2 = 2 (x1–x2), friction 0.3 on x1 only.
     fn coupled() -> ConstantMass {
-        ConstantMass::new(&MASS, &[true, false], |q, signs, f| {
+        ConstantMass::new(&MASS, &[&[1.0, 0.0]], |q, signs, f| {
             f.copy_from_slice(&coupled_force(q, signs[0]));
         })
     }
@@ -512,7 +541,7 @@ mod tests {
             run(&mut block, &[1.0], &[0.0], &options),
             Err(NumericError::FrictionNeedsRk45)
         ));
-        let mut spring = ConstantMass::new(&[2.0], &[false], |q, _signs, f| f[0] = -8.0 * q[0]);
+        let mut spring = ConstantMass::new(&[2.0], &[], |q, _signs, f| f[0] = -8.0 * q[0]);
         // ω = 2: x = cos 2t; RK4 with dt = 0.01 is accurate to ~1e-9.
         let (rows, _) = run(&mut spring, &[1.0], &[0.0], &options)?;
         for (t, y) in &rows {

@@ -1,8 +1,8 @@
 //! Numeric time integration of vib's equations of motion: the system
 //! interfaces ([`OdeSystem`], [`MechanicalSystem`]), the integrators (explicit
 //! Euler, classical RK4, Dormand–Prince 5(4) with dense output, velocity
-//! Verlet) behind one entry point [`integrate`], and Coulomb friction with
-//! stick/slip switching in [`integrate_mechanical`].
+//! Verlet) behind one entry point [`integrate`], and Coulomb contacts with
+//! stick/slip switching decided jointly in [`integrate_mechanical`].
 //!
 //! Output rows: `out(t, y)` is called at `t0`, then at every exact multiple
 //! `t0 + k*every` (computed by multiplication, never by accumulation) before
@@ -18,8 +18,9 @@ mod roots;
 mod rows;
 pub mod simulate;
 
+pub use crate::mechanics::contacts::Contact;
 pub use error::NumericError;
-pub use friction::integrate_mechanical;
+pub use friction::{ContactHistory, integrate_contacts, integrate_mechanical};
 pub use mechanical::MechanicalOde;
 
 /// Upper bound on the number of steps (accepted plus rejected) of one run.
@@ -49,7 +50,7 @@ pub(crate) fn check_state_length(n: usize, y: &[f64], dy: &[f64]) -> Result<(), 
     Ok(())
 }
 
-/// A mechanical system M(q) q'' = f(t, q, v) with optional Coulomb friction.
+/// A mechanical system M(q) q'' = f(t, q, v) with optional Coulomb contacts.
 pub trait MechanicalSystem {
     /// Number of coordinates n.
     fn n(&self) -> usize;
@@ -62,8 +63,9 @@ pub trait MechanicalSystem {
         m: &mut [f64],
     ) -> Result<(), NumericError>;
     /// Writes the generalized forces f (everything except M q'') into `f`,
-    /// where for each coordinate i with friction, sign(v_i) is replaced by
-    /// `signs[i]` (`signs[i]` is ignored for the other coordinates).
+    /// with the sign of each contact k's relative velocity replaced by
+    /// `signs[k]` (one entry per [`MechanicalSystem::contacts`]; the forces
+    /// are affine in each of them).
     fn forces(
         &mut self,
         t: f64,
@@ -72,8 +74,39 @@ pub trait MechanicalSystem {
         signs: &[f64],
         f: &mut [f64],
     ) -> Result<(), NumericError>;
-    /// `friction()[i]` is true when the forces hold sign(v_i) (Coulomb friction on coordinate i).
-    fn friction(&self) -> &[bool];
+    /// The Coulomb contacts (spec §3.4): relative velocities whose sign the
+    /// forces hold.
+    fn contacts(&self) -> &[Contact];
+    /// Writes ∂f/∂sign_k, the generalized force of contact k per unit sign
+    /// (its friction force), into `g[k*n..(k+1)*n]` for every contact k.
+    /// The default takes differences of [`MechanicalSystem::forces`], exact
+    /// because the forces are affine in the signs.
+    fn contact_forces(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        g: &mut [f64],
+    ) -> Result<(), NumericError> {
+        let n = self.n();
+        let count = self.contacts().len();
+        let entries = g.len();
+        let mut signs = vec![0.0; count];
+        let mut base = vec![0.0; n];
+        self.forces(t, q, v, &signs, &mut base)?;
+        for k in 0..count {
+            signs[k] = 1.0;
+            let column = g.get_mut(k * n..(k + 1) * n).ok_or_else(|| {
+                NumericError::InvalidOptions(format!("{entries} contact force entries"))
+            })?;
+            self.forces(t, q, v, &signs, column)?;
+            for (value, at_zero) in column.iter_mut().zip(&base) {
+                *value -= at_zero;
+            }
+            signs[k] = 0.0;
+        }
+        Ok(())
+    }
 }
 
 /// The integration method.
@@ -138,7 +171,7 @@ pub struct Stats {
     /// Right-hand-side evaluations (calls of [`OdeSystem::rhs`]; friction
     /// reaction checks count one each).
     pub evaluations: u64,
-    /// Stick/slip switches ([`integrate_mechanical`] with friction only).
+    /// Stick/slip switches of the contacts ([`integrate_mechanical`] only).
     pub switches: u64,
 }
 

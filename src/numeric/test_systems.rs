@@ -1,7 +1,8 @@
-//! The mechanical systems of the integrator tests: a constant mass matrix
-//! and forces of q and the friction signs, each test giving only those.
+//! The mechanical systems of the integrator tests: a constant mass matrix,
+//! forces of q and the contact signs, and the contacts' directions, each
+//! test giving only those.
 
-use super::{MechanicalSystem, NumericError};
+use super::{Contact, MechanicalSystem, NumericError};
 
 /// Forces `f(q, signs, out)` of a test system.
 type Forces = Box<dyn FnMut(&[f64], &[f64], &mut [f64])>;
@@ -10,29 +11,48 @@ type Forces = Box<dyn FnMut(&[f64], &[f64], &mut [f64])>;
 pub(crate) struct ConstantMass {
     /// Row-major n×n mass matrix.
     mass: Vec<f64>,
-    /// Which coordinates carry Coulomb friction; its length is n.
-    friction: Vec<bool>,
+    n: usize,
+    contacts: Vec<Contact>,
     forces: Forces,
 }
 
 impl ConstantMass {
-    /// A system of `friction.len()` coordinates.
+    /// A system with the row-major mass matrix `mass` (n² entries) and one
+    /// contact per entry of `directions` (relative velocity direction·v).
     pub(crate) fn new(
         mass: &[f64],
-        friction: &[bool],
+        directions: &[&[f64]],
         forces: impl FnMut(&[f64], &[f64], &mut [f64]) + 'static,
     ) -> ConstantMass {
+        let n = (mass.len() as f64).sqrt().round() as usize;
         ConstantMass {
             mass: mass.to_vec(),
-            friction: friction.to_vec(),
+            n,
+            contacts: directions
+                .iter()
+                .enumerate()
+                .map(|(k, d)| Contact {
+                    direction: d.to_vec(),
+                    offset: 0.0,
+                    label: format!("w{k}"),
+                })
+                .collect(),
             forces: Box::new(forces),
         }
+    }
+
+    /// Sets the constant parts of the contacts' relative velocities.
+    pub(crate) fn with_offsets(mut self, offsets: &[f64]) -> ConstantMass {
+        for (contact, &offset) in self.contacts.iter_mut().zip(offsets) {
+            contact.offset = offset;
+        }
+        self
     }
 }
 
 impl MechanicalSystem for ConstantMass {
     fn n(&self) -> usize {
-        self.friction.len()
+        self.n
     }
 
     fn mass_matrix(
@@ -58,7 +78,7 @@ impl MechanicalSystem for ConstantMass {
         Ok(())
     }
 
-    fn friction(&self) -> &[bool] {
-        &self.friction
+    fn contacts(&self) -> &[Contact] {
+        &self.contacts
     }
 }
