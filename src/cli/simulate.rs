@@ -134,6 +134,12 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
     for note in &run.notes {
         output.stderr.push_str(&format!("note: using {note}\n"));
     }
+    for note in &run.contact_notes {
+        output.stderr.push_str(&format!("note: {note}\n"));
+    }
+    for line in crate::report::text::contact_report(&run.contacts) {
+        output.stderr.push_str(&format!("{line}\n"));
+    }
     if let Some(path) = &args.plot {
         let n = model.coords.len();
         let series = model

@@ -156,7 +156,8 @@ fn proportional(direction: &[f64], offset: f64, to: &Contact) -> Option<f64> {
     if alpha == 0.0 || !alpha.is_finite() {
         return None;
     }
-    let close = |a: f64, b: f64| (a - b).abs() <= SAME * a.abs().max(b.abs()).max(f64::MIN_POSITIVE);
+    let close =
+        |a: f64, b: f64| (a - b).abs() <= SAME * a.abs().max(b.abs()).max(f64::MIN_POSITIVE);
     let same_direction = to
         .direction
         .iter()
@@ -175,7 +176,8 @@ pub fn find_contacts(store: &mut Store, forces: &[Id], coordinates: &[[SymId; 3]
         let Node::Call(_, argument) = *store.node(node) else {
             continue;
         };
-        let Some((direction, offset)) = velocity_combination(store, argument, &velocities) else {
+        let Some((mut direction, mut offset)) = velocity_combination(store, argument, &velocities)
+        else {
             found.notes.push(format!(
                 "sign({}) is not a linear combination of velocities with constant coefficients: \
                  it is integrated as a plain discontinuous function, not as a Coulomb contact",
@@ -183,6 +185,18 @@ pub fn find_contacts(store: &mut Store, forces: &[Id], coordinates: &[[SymId; 3]
             ));
             continue;
         };
+        // Oriented so that the first velocity counts positive (`x' - v0`,
+        // not `-x' + v0`); the term's factor carries the sign.
+        let mut orientation = 1.0;
+        if direction
+            .iter()
+            .find(|&&c| c != 0.0)
+            .is_some_and(|&c| c < 0.0)
+        {
+            orientation = -1.0;
+            direction.iter_mut().for_each(|c| *c = -*c);
+            offset = -offset;
+        }
         let existing = found
             .contacts
             .iter()
@@ -191,10 +205,15 @@ pub fn find_contacts(store: &mut Store, forces: &[Id], coordinates: &[[SymId; 3]
         let (contact, factor) = match existing {
             Some((k, alpha)) => (k, alpha.signum()),
             None => {
+                let oriented = if orientation < 0.0 {
+                    store.neg(argument)
+                } else {
+                    argument
+                };
                 found.contacts.push(Contact {
                     direction,
                     offset,
-                    label: store.text(argument),
+                    label: store.text(oriented),
                 });
                 (found.contacts.len() - 1, 1.0)
             }
@@ -202,7 +221,7 @@ pub fn find_contacts(store: &mut Store, forces: &[Id], coordinates: &[[SymId; 3]
         found.terms.push(ContactTerm {
             node,
             contact,
-            factor,
+            factor: factor * orientation,
         });
     }
     found
@@ -288,11 +307,13 @@ mod tests {
         assert_eq!(found.contacts.len(), 2, "{found:?}");
         let joint = &found.contacts[0];
         assert_eq!(joint.direction.len(), 2);
-        assert_eq!(joint.direction[0], -joint.direction[1]);
+        assert_eq!(joint.direction, vec![1.0, -1.0]);
+        assert_eq!(joint.label, "x1' - x2'");
         assert_eq!(joint.offset, 0.0);
         let belt = &found.contacts[1];
         assert_eq!(belt.direction, vec![0.0, 1.0]);
         assert_eq!(belt.offset, -3.0);
+        assert_eq!(belt.label, "x2' - 3");
         assert_eq!(belt.single_coordinate(), Some(1));
         assert_eq!(joint.single_coordinate(), None);
         assert_eq!(belt.velocity(&[5.0, 4.0]), 1.0);
@@ -305,9 +326,7 @@ mod tests {
         let (mut store, coordinates) = setup();
         store.constant("F", 2.0);
         let forces = [
-            store
-                .parse("-F*sign(x1')^2 - F*sign(x2')")
-                .expect("parses"),
+            store.parse("-F*sign(x1')^2 - F*sign(x2')").expect("parses"),
             store.zero(),
         ];
         let mut found = find_contacts(&mut store, &forces, &coordinates);

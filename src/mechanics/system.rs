@@ -180,6 +180,11 @@ impl CompiledSystem {
         !self.contacts.is_empty()
     }
 
+    /// The Coulomb contacts of the forces.
+    pub fn contacts(&self) -> &[Contact] {
+        &self.contacts
+    }
+
     /// One note per `sign(·)` term of the forces that is not a contact.
     pub fn contact_notes(&self) -> &[String] {
         &self.contact_notes

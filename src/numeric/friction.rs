@@ -33,8 +33,7 @@ use super::mechanical::{ContactMode, MechanicalOde};
 use super::roots::illinois;
 use super::rows::RowSchedule;
 use super::{
-    MAX_SWITCHES, MechanicalSystem, Method, NumericError, Options, Stats, integrate,
-    validate,
+    MAX_SWITCHES, MechanicalSystem, Method, NumericError, Options, Stats, integrate, validate,
 };
 use stick_set::{StickProblem, decide};
 
@@ -139,7 +138,11 @@ impl ContactRun<'_> {
         self.ode.project(t, y, zero)?;
         self.stats.evaluations += 1;
         let (w, r) = self.ode.stick_problem(t, y, zero)?;
-        let modes = decide(&StickProblem { w: &w, r: &r, forced });
+        let modes = decide(&StickProblem {
+            w: &w,
+            r: &r,
+            forced,
+        });
         for (&k, &mode) in zero.iter().zip(&modes) {
             let old = self.ode.modes()[k];
             if first || old != mode {
@@ -526,6 +529,31 @@ mod tests {
             assert!(e1 <= e0 + 1e-9 * e0.max(1e-3), "energy rose {e0} -> {e1}");
         }
         assert!(stuck_rows > 0);
+        Ok(())
+    }
+
+    #[test]
+    fn a_belt_carries_the_block_until_the_spring_exceeds_the_friction() -> Result<(), NumericError>
+    {
+        // m = k = 1, F = 0.5, belt speed 0.2: x'' = −x + F from rest reaches
+        // the belt's speed at F sin t = 0.2, x = F(1 − cos t) < F, and sticks;
+        // carried at 0.2 until x = F/k, where it releases at the belt's speed.
+        let (friction, belt) = (0.5, 0.2);
+        let mut block = ConstantMass::new(&[1.0], &[&[1.0]], move |q, signs, f| {
+            f[0] = -q[0] - friction * signs[0];
+        })
+        .with_offsets(&[-belt]);
+        let (rows, stats) = run(&mut block, &[0.0], &[0.0], &tight(3.0))?;
+        let t_stick = (belt / friction).asin();
+        let x_stick = friction * (1.0 - t_stick.cos());
+        let t_release = t_stick + (friction - x_stick) / belt;
+        let carried: Vec<&(f64, Vec<f64>)> = rows.iter().filter(|(_, y)| y[1] == belt).collect();
+        let (first, last) = (carried[0], carried[carried.len() - 1]);
+        assert!((first.0 - t_stick).abs() < 1e-9, "stuck at {}", first.0);
+        assert!((first.1[0] - x_stick).abs() < 1e-9);
+        assert!((last.0 - t_release).abs() < 1e-9, "released at {}", last.0);
+        assert!((last.1[0] - friction).abs() < 1e-9);
+        assert!(stats.switches >= 2);
         Ok(())
     }
 

@@ -39,15 +39,13 @@ pub(crate) fn solve_dense(a: &mut [f64], b: &mut [f64], m: usize) -> bool {
         return m == 0;
     }
     for column in 0..m {
-        let Some(pivot_row) = (column..m).max_by(|&i, &j| {
-            a[i * m + column]
-                .abs()
-                .total_cmp(&a[j * m + column].abs())
-        }) else {
+        let Some(pivot_row) = (column..m)
+            .max_by(|&i, &j| a[i * m + column].abs().total_cmp(&a[j * m + column].abs()))
+        else {
             return false;
         };
         let pivot = a[pivot_row * m + column];
-        if !(pivot.abs() > SINGULAR_DENSE * largest) {
+        if pivot.is_nan() || pivot.abs() <= SINGULAR_DENSE * largest {
             return false;
         }
         if pivot_row != column {
@@ -261,8 +259,7 @@ impl<'s> MechanicalOde<'s> {
         self.acceleration.copy_from_slice(&self.force);
         Self::solve_mass(&self.factor, n, &mut self.acceleration);
         if responses && !self.stuck.is_empty() {
-            self.sys
-                .contact_forces(t, q, v, &mut self.contact_force)?;
+            self.sys.contact_forces(t, q, v, &mut self.contact_force)?;
             if !self.contact_force.iter().all(|x| x.is_finite()) {
                 return Err(NumericError::NonFinite {
                     t,
@@ -313,11 +310,7 @@ impl<'s> MechanicalOde<'s> {
             }
             self.multiplier_work[i] = -self.along(ki, &self.acceleration);
         }
-        if !solve_dense(
-            &mut self.schur[..m * m],
-            &mut self.multiplier_work[..m],
-            m,
-        ) {
+        if !solve_dense(&mut self.schur[..m * m], &mut self.multiplier_work[..m], m) {
             let labels: Vec<String> = self
                 .stuck
                 .iter()

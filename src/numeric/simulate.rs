@@ -4,7 +4,10 @@
 //! (t, coordinates, velocities, T, V, T + V), handed to a [`RowSink`] as
 //! they are produced so that a run of any length holds one row at a time.
 
-use super::{Method, NumericError, Options, default_fixed_step, integrate_mechanical};
+use super::{
+    ContactHistory, Method, NumericError, Options, default_fixed_step, integrate_contacts,
+    integrate_mechanical,
+};
 use crate::analysis::driver::{Linearized, analyze_derived};
 use crate::mechanics::system::LinearSystem;
 use crate::mechanics::{CompiledSystem, derive};
@@ -65,6 +68,10 @@ pub struct Run {
     pub notes: Vec<String>,
     /// Steps, rejections, evaluations, switches.
     pub stats: super::Stats,
+    /// Each Coulomb contact's relative velocity (`x1' - x2'`) and what it did.
+    pub contacts: Vec<(String, ContactHistory)>,
+    /// The `sign(·)` terms that are no contacts (integrated as plain functions).
+    pub contact_notes: Vec<String>,
 }
 
 /// Why a simulation failed.
@@ -180,6 +187,9 @@ pub fn simulate(
         sink.row(&row);
     };
     let (q0, v0) = start.split_at(n);
+    let contact_notes = system.contact_notes().to_vec();
+    let labels: Vec<String> = system.contacts().iter().map(|c| c.label.clone()).collect();
+    let mut contacts = Vec::new();
     let stats = match &settings.linear_about {
         None => {
             let mut energy_system = system.clone();
@@ -188,7 +198,10 @@ pub fn simulate(
                 emit(t, y, kinetic, potential);
             };
             if system.has_friction() {
-                integrate_mechanical(&mut system, 0.0, q0, v0, &options, &mut record)?
+                let (stats, histories) =
+                    integrate_contacts(&mut system, 0.0, q0, v0, &options, &mut record)?;
+                contacts = labels.into_iter().zip(histories).collect();
+                stats
             } else {
                 // Without friction the compiled system's own solve is the fast path.
                 super::integrate(&mut system, 0.0, &start, &options, &mut record)?
@@ -227,5 +240,10 @@ pub fn simulate(
             integrate_mechanical(&mut linear, 0.0, q0, v0, &options, &mut record)?
         }
     };
-    Ok(Run { notes, stats })
+    Ok(Run {
+        notes,
+        stats,
+        contacts,
+        contact_notes,
+    })
 }

@@ -484,3 +484,25 @@ pub fn analysis(analysis: &Analysis, model: &Model) -> String {
     }
     out
 }
+
+/// The stderr lines of `simulate` about its Coulomb contacts: per contact
+/// the number of slip and stick phases and, when it ended stuck, since when.
+pub fn contact_report(contacts: &[(String, crate::numeric::ContactHistory)]) -> Vec<String> {
+    let plural = |count: u64, word: &str| {
+        format!("{count} {word} phase{}", if count == 1 { "" } else { "s" })
+    };
+    contacts
+        .iter()
+        .map(|(label, history)| {
+            let end = match history.stuck_since {
+                Some(t) => format!("; stuck from t = {} s to the end", format_number(t)),
+                None => "; slipping at the end".to_string(),
+            };
+            format!(
+                "contact sign({label}): {}, {}{end}",
+                plural(history.slip_phases, "slip"),
+                plural(history.stick_phases, "stick"),
+            )
+        })
+        .collect()
+}

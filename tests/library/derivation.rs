@@ -146,6 +146,69 @@ fn coulomb(model: &Model, s: &[f64]) -> Vec<f64> {
     vec![(-k * s[0] - mu * m * g * sign) / m]
 }
 
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+fn friction_joint(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m1, m2, k1, k, f) = (
+        value(model, "m1"),
+        value(model, "m2"),
+        value(model, "k1"),
+        value(model, "k"),
+        value(model, "F"),
+    );
+    // The joint's friction F pulls the faster mass back and the slower on.
+    let joint = f * sign(s[2] - s[3]);
+    vec![
+        (-k1 * s[0] + k * (s[1] - s[0]) - joint) / m1,
+        (-k * (s[1] - s[0]) + joint) / m2,
+    ]
+}
+
+fn two_blocks(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m1, m2, k1, k, mu, g) = (
+        value(model, "m1"),
+        value(model, "m2"),
+        value(model, "k1"),
+        value(model, "k"),
+        value(model, "mu"),
+        value(model, "g"),
+    );
+    vec![
+        (-k1 * s[0] + k * (s[1] - s[0]) - mu * m1 * g * sign(s[2])) / m1,
+        (-k * (s[1] - s[0]) - mu * m2 * g * sign(s[3])) / m2,
+    ]
+}
+
+fn belt(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k, v0, fs, fk, vs) = (
+        value(model, "m"),
+        value(model, "k"),
+        value(model, "v0"),
+        value(model, "Fs"),
+        value(model, "Fk"),
+        value(model, "vs"),
+    );
+    // Friction against the belt's motion relative to the block, falling
+    // from Fs to Fk with the slip speed.
+    let slip = s[1] - v0;
+    let friction = fk + (fs - fk) * (-slip.abs() / vs).exp();
+    vec![(-k * s[0] - friction * sign(slip)) / m]
+}
+
+fn brake(model: &Model, s: &[f64]) -> Vec<f64> {
+    // At t = 0 (where the states are checked) the load T0 sin(w t) is 0.
+    let (j, kt, tb) = (value(model, "J"), value(model, "kt"), value(model, "Tb"));
+    vec![(-kt * s[0] - tb * sign(s[1])) / j]
+}
+
 fn inverted_pendulum(model: &Model, s: &[f64]) -> Vec<f64> {
     let (m, g, k, l) = (
         value(model, "m"),
@@ -292,6 +355,34 @@ fn cases() -> Vec<Case> {
             scale: metres,
             accelerations: coulomb,
             energies: Some(spring_mass_energy),
+        },
+        Case {
+            file: "friction_joint.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: friction_joint,
+            energies: None,
+        },
+        Case {
+            file: "two_blocks.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: two_blocks,
+            energies: None,
+        },
+        Case {
+            file: "belt.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: belt,
+            energies: Some(spring_mass_energy),
+        },
+        Case {
+            file: "brake.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: brake,
+            energies: None,
         },
         Case {
             file: "pendulum.vib",

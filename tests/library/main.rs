@@ -1,12 +1,14 @@
 //! The library API without the binary: the checked model, the course's
 //! numbers through `check_source` + `analyze`, the derived equations against
-//! hand derivations, the symbolic Lagrange equations, and malformed input.
+//! hand derivations, the symbolic Lagrange equations, Coulomb contacts
+//! against closed forms, and malformed input.
 //! Where other tests go: see `tests/cli/main.rs`.
 
 #[path = "../common/mod.rs"]
 mod common;
 
 mod bad_inputs;
+mod contacts;
 mod course_examples;
 mod derivation;
 mod model;
