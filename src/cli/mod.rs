@@ -13,6 +13,7 @@ mod analyze;
 pub mod args;
 mod check;
 mod eom;
+mod export;
 mod identify;
 mod simulate;
 mod sweep;
@@ -27,6 +28,7 @@ pub use analyze::run_analyze;
 pub use args::{Point, SweepSpec};
 pub use check::run_check;
 pub use eom::run_eom;
+pub use export::{run_completions, run_export};
 pub use identify::run_identify;
 pub use simulate::run_simulate;
 pub use sweep::run_sweep;
@@ -66,12 +68,16 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Identify damping and frequency from a measured free decay (CSV).
     Identify(IdentifyArgs),
+    /// The equations of motion as a self-contained C, Python or Rust file.
+    Export(ExportArgs),
+    /// A completion script for bash, zsh, fish, elvish or powershell.
+    Completions(CompletionsArgs),
 }
 
 /// `vib check FILE`
 #[derive(Debug, Clone, clap::Args)]
 pub struct CheckArgs {
-    /// The model file.
+    /// The model file (`-` reads standard input).
     pub file: PathBuf,
 }
 
@@ -89,7 +95,7 @@ pub enum EomFormat {
 /// `vib eom FILE [--format text|latex|json] [--steps]`
 #[derive(Debug, Clone, clap::Args)]
 pub struct EomArgs {
-    /// The model file.
+    /// The model file (`-` reads standard input).
     pub file: PathBuf,
     /// Output format.
     #[arg(long, value_enum, default_value_t = EomFormat::Text)]
@@ -102,7 +108,7 @@ pub struct EomArgs {
 /// `vib analyze FILE [--json] [--at NAME=VALUE,...]`
 #[derive(Debug, Clone, clap::Args)]
 pub struct AnalyzeArgs {
-    /// The model file.
+    /// The model file (`-` reads standard input).
     pub file: PathBuf,
     /// Print one JSON object, all values in SI.
     #[arg(long)]
@@ -128,7 +134,7 @@ pub enum Method {
 /// `vib simulate FILE [OPTIONS]`
 #[derive(Debug, Clone, clap::Args)]
 pub struct SimulateArgs {
-    /// The model file.
+    /// The model file (`-` reads standard input).
     pub file: PathBuf,
     /// Integration method.
     #[arg(long, value_enum, default_value_t = Method::Rk45)]
@@ -165,7 +171,7 @@ pub struct SimulateArgs {
 /// `vib sweep FILE --param NAME=START:STOP:STEP [--json] [--plot FILE.svg]`
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
-    /// The model file.
+    /// The model file (`-` reads standard input).
     pub file: PathBuf,
     /// The parameter and its values.
     #[arg(long, value_name = "NAME=START:STOP:STEP", value_parser = args::parse_sweep)]
@@ -192,6 +198,38 @@ pub struct IdentifyArgs {
     /// A model to compare the identified values with.
     #[arg(long, value_name = "FILE")]
     pub model: Option<PathBuf>,
+}
+
+/// Target language of `export`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ExportLanguage {
+    /// C99, `<math.h>` only.
+    C,
+    /// Python 3, standard library only.
+    Python,
+    /// Rust, no dependencies.
+    Rust,
+}
+
+/// `vib export FILE --lang c|python|rust [--output FILE]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct ExportArgs {
+    /// The model file (`-` for standard input).
+    pub file: PathBuf,
+    /// The language of the source file.
+    #[arg(long, value_enum)]
+    pub lang: ExportLanguage,
+    /// Write the source here (atomically) instead of stdout.
+    #[arg(long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// `vib completions SHELL`
+#[derive(Debug, Clone, clap::Args)]
+pub struct CompletionsArgs {
+    /// The shell.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
 }
 
 /// A checked model with what it came from.
@@ -397,6 +435,8 @@ fn dispatch(cli: &Cli) -> Result<CommandOutput, CliError> {
         Command::Analyze(args) => on_model(&load(&args.file)?, |m| run_analyze(m, args)),
         Command::Simulate(args) => on_model(&load(&args.file)?, |m| run_simulate(m, args)),
         Command::Sweep(args) => on_model(&load(&args.file)?, |m| run_sweep(m, args)),
+        Command::Export(args) => on_model(&load(&args.file)?, |m| run_export(m, args)),
+        Command::Completions(args) => Ok(run_completions(args)),
         Command::Identify(args) => {
             let data = read_text(&args.data)?;
             let model = match &args.model {
@@ -405,7 +445,7 @@ fn dispatch(cli: &Cli) -> Result<CommandOutput, CliError> {
             };
             run_identify(
                 &DataInput {
-                    file_name: args.data.display().to_string(),
+                    file_name: input_name(&args.data),
                     text: data,
                 },
                 model.as_ref(),
@@ -415,11 +455,30 @@ fn dispatch(cli: &Cli) -> Result<CommandOutput, CliError> {
     }
 }
 
-/// Reads a file as UTF-8; a missing file or invalid UTF-8 is a located error.
+/// The name of an input in messages: `<stdin>` for `-`, else the path.
+pub fn input_name(path: &Path) -> String {
+    if path == Path::new("-") {
+        STDIN_NAME.to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+/// How standard input is named in diagnostics.
+pub const STDIN_NAME: &str = "<stdin>";
+
+/// Reads a file as UTF-8 (`-` reads standard input); a missing file or
+/// invalid UTF-8 is a located error.
 pub fn read_text(path: &Path) -> Result<String, CliError> {
-    let name = path.display().to_string();
-    let bytes =
-        std::fs::read(path).map_err(|e| CliError::Failed(format!("cannot read '{name}': {e}")))?;
+    let name = input_name(path);
+    let bytes = if path == Path::new("-") {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin().lock(), &mut bytes)
+            .map(|_| bytes)
+            .map_err(|e| CliError::Failed(format!("cannot read {name}: {e}")))?
+    } else {
+        std::fs::read(path).map_err(|e| CliError::Failed(format!("cannot read '{name}': {e}")))?
+    };
     String::from_utf8(bytes).map_err(|e| {
         let offset = e.utf8_error().valid_up_to();
         let bytes = e.as_bytes();
@@ -442,7 +501,7 @@ pub fn read_text(path: &Path) -> Result<String, CliError> {
 /// Reads and checks a model file with the overrides.
 pub fn load_model(path: &Path, overrides: &[Override]) -> Result<ModelInput, CliError> {
     let source = read_text(path)?;
-    let file_name = path.display().to_string();
+    let file_name = input_name(path);
     match check_source_detailed(&source, overrides) {
         Ok(model) => Ok(ModelInput {
             warnings: render(&file_name, &source, &model.warnings),

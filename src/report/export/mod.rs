@@ -1,0 +1,387 @@
+//! `vib export`: the equations of motion as one self-contained source file
+//! in C, Python or Rust, for other integrators. Each file holds the
+//! parameters (SI, named, as defaults), the state layout [q…, q'…], the
+//! initial state, the right-hand side with the mass matrix solved inside
+//! (the closed form for one coordinate, a Cholesky solve written out for
+//! more), T and V, and M, C, K at each equilibrium as constants.
+//!
+//! [`plan`] gathers the pieces; [`code`] writes expressions as straight-line
+//! code (shared subterms once, sin and cos once, no `pow` for small integer
+//! powers); one module per language prints the file.
+
+mod c;
+pub mod code;
+pub mod names;
+pub mod plan;
+mod python;
+mod rust;
+
+use std::collections::BTreeSet;
+
+use code::{Block, Syntax, block};
+use names::{Names, Renamed};
+pub use plan::{ExportError, Plan, plan};
+
+use crate::model::Model;
+use crate::symbolic::{FxMap, Id, SymId, SymKind};
+
+/// A target language.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Language {
+    /// C99 with `<math.h>` only.
+    C,
+    /// Python 3 with the standard library only.
+    Python,
+    /// Rust without dependencies.
+    Rust,
+}
+
+/// The exported source of a checked model; `source_name` is the model
+/// file's name as given (for the header).
+pub fn export(model: &Model, source_name: &str, language: Language) -> Result<String, ExportError> {
+    let plan = plan(model, source_name)?;
+    export_plan(&plan, language)
+}
+
+/// The exported source of a plan.
+pub fn export_plan(plan: &Plan, language: Language) -> Result<String, ExportError> {
+    match language {
+        Language::C => c::write(plan),
+        Language::Python => python::write(plan),
+        Language::Rust => rust::write(plan),
+    }
+}
+
+/// Where a symbol's value comes from inside a generated function.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Input {
+    /// `state[i]`
+    State(usize),
+    /// The parameter with this index.
+    Param(usize),
+}
+
+/// The identifiers of one exported file.
+#[derive(Debug, Clone)]
+pub(crate) struct Idents {
+    pub params: Vec<String>,
+    pub lets: Vec<String>,
+    pub coords: Vec<String>,
+    pub velocities: Vec<String>,
+    /// Every symbol's identifier (time as `t`).
+    pub by_symbol: FxMap<SymId, String>,
+    /// Model names changed on the way.
+    pub renamed: Vec<Renamed>,
+    /// The allocator, for the locals of the functions.
+    pub names: Names,
+}
+
+impl Idents {
+    /// Names the model's symbols for a language with these keywords and
+    /// the names its generated code uses itself.
+    pub fn new(
+        plan: &Plan,
+        language: &'static str,
+        keywords: &[&'static str],
+        reserved: &[&str],
+    ) -> Idents {
+        let mut names = Names::new(language, keywords, reserved);
+        let mut by_symbol = FxMap::default();
+        let coords: Vec<String> = plan
+            .coords
+            .iter()
+            .map(|c| names.model_name(&c.name, "coordinate"))
+            .collect();
+        let params: Vec<String> = plan
+            .params
+            .iter()
+            .map(|p| names.model_name(&p.name, "parameter"))
+            .collect();
+        let lets: Vec<String> = plan
+            .lets
+            .iter()
+            .map(|l| names.model_name(&l.name, "constant"))
+            .collect();
+        let velocities: Vec<String> = coords
+            .iter()
+            .map(|c| names.fresh(&format!("{c}_dot")))
+            .collect();
+        for (i, c) in plan.coords.iter().enumerate() {
+            by_symbol.insert(c.position, coords[i].clone());
+            by_symbol.insert(c.velocity, velocities[i].clone());
+        }
+        for (p, name) in plan.params.iter().zip(&params) {
+            by_symbol.insert(p.symbol, name.clone());
+        }
+        for (l, name) in plan.lets.iter().zip(&lets) {
+            by_symbol.insert(l.symbol, name.clone());
+        }
+        if let Some(t) = plan.time {
+            by_symbol.insert(t, "t".to_string());
+        }
+        Idents {
+            params,
+            lets,
+            coords,
+            velocities,
+            by_symbol,
+            renamed: names.renamed.clone(),
+            names,
+        }
+    }
+}
+
+/// A derived constant computed inside a function.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LetCode {
+    /// Its own locals.
+    pub locals: Vec<(String, String)>,
+    /// Its identifier.
+    pub name: String,
+    /// Its value.
+    pub value: String,
+}
+
+/// The body of one generated function: the inputs it reads, the derived
+/// constants it computes, its locals and its results.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Body {
+    /// `(identifier, where from)`, state first, then parameters.
+    pub inputs: Vec<(String, Input)>,
+    /// Derived constants in declaration order.
+    pub lets: Vec<LetCode>,
+    /// Locals of the results.
+    pub locals: Vec<(String, String)>,
+    /// One value per root.
+    pub results: Vec<String>,
+    /// True when the code reads `t`.
+    pub uses_time: bool,
+    /// True when the code calls the sign helper.
+    pub uses_sign: bool,
+}
+
+/// Writes `roots` as the body of a function.
+pub(crate) fn body(
+    plan: &Plan,
+    idents: &Idents,
+    syntax: &dyn Syntax,
+    roots: &[Id],
+) -> Result<Body, ExportError> {
+    let mut names = idents.names.clone();
+    let store = &plan.store;
+    let lookup = |s: SymId| -> Option<String> {
+        match store.symbol(s).kind {
+            SymKind::Pi => Some(syntax.pi()),
+            _ => idents.by_symbol.get(&s).cloned(),
+        }
+    };
+    let unexportable = |e: code::Unexportable| ExportError(e.0);
+    let main: Block = block(store, roots, syntax, &mut names, &lookup).map_err(unexportable)?;
+    let mut symbols: BTreeSet<SymId> = main.symbols.clone();
+    let mut uses_sign = main.uses_sign;
+    // The derived constants used, with those their definitions use.
+    let mut needed = vec![false; plan.lets.len()];
+    for (i, l) in plan.lets.iter().enumerate().rev() {
+        if symbols.contains(&l.symbol) {
+            needed[i] = true;
+            let mut inner = names.clone();
+            let b =
+                block(store, &[l.definition], syntax, &mut inner, &lookup).map_err(unexportable)?;
+            symbols.extend(b.symbols.iter().copied());
+        }
+    }
+    let mut lets = Vec::new();
+    for (i, l) in plan.lets.iter().enumerate() {
+        if needed[i] {
+            let b =
+                block(store, &[l.definition], syntax, &mut names, &lookup).map_err(unexportable)?;
+            uses_sign |= b.uses_sign;
+            let value = b.roots.first().cloned().unwrap_or_default();
+            lets.push(LetCode {
+                locals: b.locals,
+                name: idents.lets[i].clone(),
+                value,
+            });
+        }
+    }
+    let n = plan.n();
+    let mut inputs = Vec::new();
+    for (i, c) in plan.coords.iter().enumerate() {
+        if symbols.contains(&c.position) {
+            inputs.push((idents.coords[i].clone(), Input::State(i)));
+        }
+    }
+    for (i, c) in plan.coords.iter().enumerate() {
+        if symbols.contains(&c.velocity) {
+            inputs.push((idents.velocities[i].clone(), Input::State(n + i)));
+        }
+    }
+    for (i, p) in plan.params.iter().enumerate() {
+        if symbols.contains(&p.symbol) {
+            inputs.push((idents.params[i].clone(), Input::Param(i)));
+        }
+    }
+    Ok(Body {
+        inputs,
+        lets,
+        locals: main.locals,
+        results: main.roots,
+        uses_time: plan.time.is_some_and(|t| symbols.contains(&t)),
+        uses_sign,
+    })
+}
+
+/// The lower triangle of M, row by row: (i, j, id) with j ≤ i.
+pub(crate) fn lower_triangle(plan: &Plan) -> Vec<(usize, usize, Id)> {
+    let n = plan.n();
+    let mut out = Vec::new();
+    for i in 0..n {
+        for j in 0..=i {
+            if let Some(&m) = plan.mass.get(i * n + j) {
+                out.push((i, j, m));
+            }
+        }
+    }
+    out
+}
+
+/// A number for data (round trip, always with a point or an exponent).
+pub(crate) fn literal(x: f64, nan: &str, infinity: &str) -> String {
+    if x.is_nan() {
+        return nan.to_string();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 {
+            infinity.to_string()
+        } else {
+            format!("-{infinity}")
+        };
+    }
+    let text = format!("{:?}", x + 0.0);
+    if text.contains(['.', 'e', 'E']) {
+        text
+    } else {
+        format!("{text}.0")
+    }
+}
+
+/// The header lines shared by every language (without comment markers).
+pub(crate) fn header(plan: &Plan, idents: &Idents, language: &str, command: &str) -> Vec<String> {
+    let mut lines = Vec::new();
+    let title = plan
+        .title
+        .as_ref()
+        .map(|t| format!(" \"{t}\""))
+        .unwrap_or_default();
+    lines.push(format!(
+        "The equations of motion of {}{title}, exported by vib {} as {language}.",
+        plan.source_name,
+        env!("CARGO_PKG_VERSION")
+    ));
+    lines.push(format!(
+        "Generated: re-run `{command}` after changing the model."
+    ));
+    lines.push(String::new());
+    lines.push("Equations of motion (Lagrange):".to_string());
+    for e in &plan.equations {
+        lines.push(format!("    {e}"));
+    }
+    lines.push(String::new());
+    let n = plan.n();
+    let mut layout: Vec<String> = idents.coords.clone();
+    layout.extend(idents.velocities.iter().cloned());
+    lines.push(format!(
+        "State ({} values, SI): [{}]",
+        2 * n,
+        layout.join(", ")
+    ));
+    for (i, c) in plan.coords.iter().enumerate() {
+        let unit = if c.si_unit.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", c.si_unit)
+        };
+        let rate_unit = if c.si_unit.is_empty() {
+            " [1/s]".to_string()
+        } else {
+            format!(" [{}/s]", c.si_unit)
+        };
+        lines.push(format!(
+            "    state[{i}] = {} ({}){unit}, state[{}] = {} ({}'){rate_unit}",
+            idents.coords[i],
+            c.name,
+            n + i,
+            idents.velocities[i],
+            c.name,
+        ));
+    }
+    lines.push(format!(
+        "The rate is [q', q'']: the mass matrix M(q) is solved inside ({}).",
+        if n == 1 {
+            "q'' = f/M"
+        } else {
+            "Cholesky, M being symmetric positive definite where the coordinates are regular"
+        }
+    ));
+    if !idents.renamed.is_empty() {
+        lines.push(String::new());
+        lines.push("Names changed on the way from the model:".to_string());
+        for r in &idents.renamed {
+            lines.push(format!("    {} -> {} ({})", r.model, r.exported, r.reason));
+        }
+    }
+    if plan.energies_depend_on_time() {
+        lines.push(String::new());
+        lines.push(
+            "T or V depends on t in this model: the energy function takes t as its last argument."
+                .to_string(),
+        );
+    }
+    lines
+}
+
+/// The comment on the sign helper.
+pub(crate) const SIGN_NOTE: [&str; 3] = [
+    "sign(x): -1, 0 or 1 (copysign with 0 at 0), as in the model's Coulomb friction.",
+    "A plain integrator chatters where a friction contact sticks: stick-slip needs",
+    "event handling (vib simulate does it; spec 3.4).",
+];
+
+/// The point of an equilibrium for a comment: `θ = 0 rad, x = 0.1 m`.
+pub(crate) fn describe_point(plan: &Plan, point: &[f64]) -> String {
+    plan.coords
+        .iter()
+        .zip(point)
+        .map(|(c, v)| {
+            let unit = if c.si_unit.is_empty() {
+                String::new()
+            } else {
+                format!(" {}", c.si_unit)
+            };
+            format!("{} = {}{unit}", c.name, literal(*v, "nan", "inf"))
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A parameter's comment: its SI unit and its declaration where that differs.
+pub(crate) fn param_comment(p: &plan::ParamEntry) -> String {
+    let unit = if p.si_unit.is_empty() {
+        "dimensionless".to_string()
+    } else {
+        p.si_unit.clone()
+    };
+    match &p.declared {
+        Some(declared) => format!("{} [{unit}] (declared {declared})", p.name),
+        None => format!("{} [{unit}]", p.name),
+    }
+}
+
+/// The command that writes the file again.
+pub(crate) fn rerun_command(plan: &Plan, language: &str) -> String {
+    if plan.source_name == "<stdin>" {
+        format!("vib export - --lang {language} < MODEL.vib")
+    } else {
+        format!("vib export {} --lang {language}", plan.source_name)
+    }
+}
