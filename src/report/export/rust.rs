@@ -104,12 +104,12 @@ fn statements(body: &Body, out: &mut String) {
     } in &body.lets
     {
         for (local, v) in locals {
-            out.push_str(&format!("    let {local} = {v};\n"));
+            out.push_str(&format!("    let {local}: f64 = {v};\n"));
         }
-        out.push_str(&format!("    let {name} = {value};\n"));
+        out.push_str(&format!("    let {name}: f64 = {value};\n"));
     }
     for (local, v) in &body.locals {
-        out.push_str(&format!("    let {local} = {v};\n"));
+        out.push_str(&format!("    let {local}: f64 = {v};\n"));
     }
 }
 
@@ -185,7 +185,9 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     if n == 1 {
         let m = mass_values.first().cloned().unwrap_or_default();
         let f = force_values.first().cloned().unwrap_or_default();
-        out.push_str(&format!("    let mass = {m};\n    let force = {f};\n"));
+        out.push_str(&format!(
+            "    let mass: f64 = {m};\n    let force: f64 = {f};\n"
+        ));
         out.push_str("    rate[1] = if mass > 0.0 && mass.is_finite() {\n        force / mass\n    } else {\n        f64::NAN // M is singular here\n    };\n}\n\n");
     } else {
         out.push_str(&format!(
@@ -268,7 +270,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     }
     statements(&energy, &mut out);
     out.push_str(&format!(
-        "    let kinetic = {};\n    let potential = {};\n    (kinetic, potential)\n}}\n\n",
+        "    let kinetic: f64 = {};\n    let potential: f64 = {};\n    (kinetic, potential)\n}}\n\n",
         energy.results.first().cloned().unwrap_or_default(),
         energy.results.get(1).cloned().unwrap_or_default()
     ));
