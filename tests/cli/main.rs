@@ -17,5 +17,7 @@
 mod common;
 
 mod check;
+mod export_cli;
+mod export_run;
 mod simulate;
 mod sweep_identify;

@@ -13,3 +13,4 @@ mod common;
 mod analyze;
 mod eom;
 mod errors;
+mod export;

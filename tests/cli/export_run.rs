@@ -8,8 +8,7 @@
 //! simulate` brings sticking contacts to rest (events) and the export does
 //! not. A missing `cc`, `rustc` or `python3` fails the test.
 
-mod common;
-use common::{example, example_model, vib};
+use crate::common::{example, vib};
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -19,6 +18,7 @@ const DT: f64 = 1.0 / 1024.0;
 const T_END: f64 = 0.5;
 const TOLERANCE: f64 = 1e-6;
 
+/// Every example, then the model of names the export must change.
 fn examples() -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(example(""))
         .unwrap_or_else(|e| panic!("cannot list examples/: {e}"))
@@ -27,7 +27,21 @@ fn examples() -> Vec<String> {
         .filter(|name| name.ends_with(".vib"))
         .collect();
     names.sort();
+    names.push(NAMES_MODEL.to_string());
     names
+}
+
+/// Models beside the harnesses rather than in examples/.
+const NAMES_MODEL: &str = "names.vib";
+
+fn model_path(name: &str) -> PathBuf {
+    if name == NAMES_MODEL {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/cli/export_harness")
+            .join(name)
+    } else {
+        example(name)
+    }
 }
 
 fn work_dir(language: &str) -> PathBuf {
@@ -42,7 +56,7 @@ fn work_dir(language: &str) -> PathBuf {
 fn export(name: &str, language: &str, path: &Path) {
     let output = vib()
         .arg("export")
-        .arg(example(name))
+        .arg(model_path(name))
         .args(["--lang", language, "--output"])
         .arg(path)
         .output()
@@ -88,7 +102,10 @@ fn parse_rows(text: &str) -> Vec<Vec<f64>> {
 
 /// Rows `t, state…, T, V` of the reference integration.
 fn reference(name: &str) -> Vec<Vec<f64>> {
-    let model = example_model(name, &[]);
+    let source = std::fs::read_to_string(model_path(name))
+        .unwrap_or_else(|e| panic!("cannot read {name}: {e}"));
+    let model = vib::model::check_source(&source, &[])
+        .unwrap_or_else(|e| panic!("{name} does not check: {e:?}"));
     let derived = vib::mechanics::derive(&model).unwrap_or_else(|e| panic!("{name}: {e}"));
     let mut system = vib::mechanics::CompiledSystem::new(&derived, &model)
         .unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -118,7 +135,7 @@ fn reference(name: &str) -> Vec<Vec<f64>> {
     }
     let output = vib()
         .arg("simulate")
-        .arg(example(name))
+        .arg(model_path(name))
         .args([
             "--method",
             "rk4",
@@ -186,7 +203,7 @@ fn sections(text: &str) -> Vec<(String, Vec<Vec<f64>>)> {
 #[test]
 fn exported_c_matches_vib_simulate_on_every_example() {
     let dir = work_dir("c");
-    let harness = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export/harness.c");
+    let harness = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cli/export_harness/harness.c");
     for name in examples() {
         let stem = name.trim_end_matches(".vib");
         let source = dir.join(format!("{stem}.c"));
@@ -219,7 +236,7 @@ fn exported_c_matches_vib_simulate_on_every_example() {
 #[test]
 fn exported_python_matches_vib_simulate_on_every_example() {
     let dir = work_dir("python");
-    let harness = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export/harness.py");
+    let harness = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cli/export_harness/harness.py");
     let names = examples();
     let mut args: Vec<std::ffi::OsString> = vec![
         "-I".into(),
