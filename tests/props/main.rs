@@ -1,9 +1,11 @@
-//! Property tests (proptest) of the front end and of the symbolic core.
+//! Property tests (proptest) of the front end, of the symbolic core and of
+//! the Coulomb contacts.
 //!
 //! Each module keeps the seeds of past failures beside its source, as
 //! `tests/props/MODULE.proptest-regressions` (see [`config`]); commit them.
 //! Where other tests go: see `tests/cli/main.rs`.
 
+mod contacts;
 mod frontend;
 mod symbolic;
 
