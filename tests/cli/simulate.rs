@@ -540,3 +540,47 @@ fn times_print_as_exact_multiples_of_every() {
         assert_eq!(times, ["0", "0.1", "0.2", "0.3", "0.35"], "{method}");
     }
 }
+
+#[test]
+fn stderr_reports_each_contact_and_the_signs_that_are_no_contacts() {
+    let output = run("friction_joint.vib", &["--t-end", "5"]);
+    assert!(output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains(
+            "contact sign(x1' - x2'): 5 slip phases, 4 stick phases; stuck from t = 1.7616 s to the end"
+        ),
+        "{stderr}"
+    );
+    let output = run("belt.vib", &["--t-end", "10"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("contact sign(x' - v0): ") && stderr.contains("slipping at the end"),
+        "{stderr}"
+    );
+    let model = crate::common::scratch_file(
+        "plain-sign",
+        "plain.vib",
+        "coord x\nkinetic 1/2*x'^2\npotential 1/2*x^2\nforce x = -0.1*sign(x)\ninit x = 1\n",
+    );
+    let output = vib()
+        .arg("simulate")
+        .arg(&model)
+        .args(["--t-end", "1"])
+        .output()
+        .unwrap_or_else(|error| panic!("cannot run vib: {error}"));
+    assert!(output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("note: sign(x) is not a linear combination of velocities")
+            && !stderr.contains("contact sign"),
+        "{stderr}"
+    );
+    // The fixed-step methods refuse contacts, with the reason.
+    let output = run(
+        "friction_joint.vib",
+        &["--t-end", "1", "--method", "rk4", "--dt", "0.001"],
+    );
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("needs --method rk45"));
+}
