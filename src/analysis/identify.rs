@@ -17,6 +17,14 @@ const NOISE_THRESHOLD_FACTOR: f64 = 5.0;
 /// standard deviations.
 const WINDOW_NOISE_FACTOR: f64 = 6.0;
 
+/// One decay model fits the crests this many times better (in the sum of
+/// squared residuals) than the other before the verdict names it.
+const VERDICT_RATIO: f64 = 4.0;
+
+/// Crests falling by less than this fraction from first to last cannot tell
+/// an exponential from a straight line.
+const MIN_VERDICT_FALL: f64 = 0.15;
+
 /// Names longer than this are not compared for a did-you-mean hint, which
 /// keeps the edit-distance cost bounded on hostile input.
 const MAX_SUGGESTION_NAME_CHARS: usize = 64;
@@ -66,6 +74,18 @@ pub struct Spread {
     pub std_dev: Option<f64>,
 }
 
+/// Which damping the crests' decay points to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Equal successive decrements δ_i: the crests fall geometrically.
+    Viscous,
+    /// Equal successive drops: the crests fall on a straight line.
+    Coulomb,
+    /// Neither fits clearly better (too few crests, too little decay, noise).
+    Unclear,
+}
+
 /// The result of identifying a free decay. Serialises with the keys of the
 /// spec (`peaks`, `delta`, `zeta`, `omega_d`, `omega_n`, `period`) first.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -94,11 +114,23 @@ pub struct Identification {
     pub delta_spread: Spread,
     /// Successive amplitude drops x_i − x_{i+1}: equal for Coulomb friction.
     pub drop_spread: Spread,
+    /// The unit the time column was written in (`s`, `ms`, …); every time
+    /// above is in seconds.
+    pub time_unit: String,
+    /// With a Coulomb verdict, the fall of the crests per cycle (signal
+    /// units; the slope of a straight line through them), else `None`.
+    pub drop_per_cycle: Option<f64>,
+    /// With a Coulomb verdict, the friction force per unit stiffness F/k =
+    /// drop/4 (signal units), else `None`.
+    pub friction_per_stiffness: Option<f64>,
+    /// Viscous, Coulomb or unclear, from which decay fits the crests.
+    pub verdict: Verdict,
 }
 
 /// Identifies the damping ratio and frequencies of a measured free decay.
 ///
-/// `csv_text` is a CSV file with a header row, time (s) in the first column.
+/// `csv_text` is a CSV file with a header row, time in the first column: in
+/// seconds, or in the unit its header names (`t_ms`, `time [ms]`, `t (s)`).
 /// `column` names the signal column; `None` takes the second column.
 pub fn identify(csv_text: &str, column: Option<&str>) -> Result<Identification, IdentifyError> {
     let samples = read_samples(csv_text, column)?;
@@ -123,7 +155,8 @@ pub fn identify(csv_text: &str, column: Option<&str>) -> Result<Identification, 
             ),
         ));
     }
-    let result = from_peaks(peaks, samples.column, mean + offset);
+    let mut result = from_peaks(peaks, samples.column, mean + offset);
+    result.time_unit = samples.time_unit;
     let all_finite = [
         result.delta,
         result.zeta,
@@ -145,9 +178,10 @@ pub fn identify(csv_text: &str, column: Option<&str>) -> Result<Identification, 
     Ok(result)
 }
 
-/// The two columns that matter, parsed and checked.
+/// The two columns that matter, parsed and checked; time in seconds.
 struct Samples {
     column: String,
+    time_unit: String,
     time: Vec<f64>,
     signal: Vec<f64>,
 }
@@ -170,13 +204,20 @@ fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Samples, Identif
         .collect();
     let header_line = 1;
     if header.len() < 2 {
+        let semicolons = header.first().is_some_and(|h| h.contains(';'));
         return Err(IdentifyError::new(
             Some(header_line),
             None,
             format!(
                 "the header has {} column(s); need time in the first column and at \
-                 least one signal column",
-                header.len()
+                 least one signal column{}",
+                header.len(),
+                if semicolons {
+                    "; the file looks ';'-separated: vib reads comma-separated values \
+                     (replace ';' by ',', and a decimal comma by '.')"
+                } else {
+                    ""
+                }
             ),
         ));
     }
@@ -186,6 +227,8 @@ fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Samples, Identif
         _ => return Err(IdentifyError::new(Some(header_line), None, "bad header")),
     };
 
+    let (time_unit, time_scale) = time_unit_of(&time_name)
+        .map_err(|message| IdentifyError::new(Some(header_line), Some(&time_name), message))?;
     let mut time = Vec::new();
     let mut signal = Vec::new();
     let mut previous_time: Option<(f64, usize)> = None;
@@ -218,7 +261,7 @@ fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Samples, Identif
             ));
         }
         previous_time = Some((t, line.unwrap_or(0)));
-        time.push(t);
+        time.push(t * time_scale);
         signal.push(x);
     }
     if time.is_empty() {
@@ -230,9 +273,112 @@ fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Samples, Identif
     }
     Ok(Samples {
         column: signal_name,
+        time_unit,
         time,
         signal,
     })
+}
+
+/// Time units a header may name, with their factor to seconds.
+const TIME_UNITS: [(&str, f64); 8] = [
+    ("s", 1.0),
+    ("sec", 1.0),
+    ("ms", 1e-3),
+    ("us", 1e-6),
+    ("µs", 1e-6),
+    ("μs", 1e-6),
+    ("ns", 1e-9),
+    ("min", 60.0),
+];
+
+/// The unit a time column's header names, and its factor to seconds:
+/// `time [ms]`, `t (ms)`, `t/ms`, `t_ms`, `t in ms`; seconds when it names
+/// none. A bracketed unit that is no time unit is an error; a suffix that is
+/// none is part of the name (`t_sample`).
+fn time_unit_of(header: &str) -> Result<(String, f64), String> {
+    let header = header.trim();
+    let known = |unit: &str| {
+        TIME_UNITS
+            .iter()
+            .find(|(name, _)| *name == unit)
+            .map(|(name, scale)| ((*name).to_string(), *scale))
+    };
+    let bracketed = [('[', ']'), ('(', ')')].iter().find_map(|(open, close)| {
+        let inner = header.strip_suffix(*close)?;
+        let at = inner.rfind(*open)?;
+        Some(inner[at + open.len_utf8()..].trim())
+    });
+    if let Some(unit) = bracketed {
+        return known(unit).ok_or_else(|| {
+            format!("the time column's unit '{unit}' is not a time unit (s, ms, us, ns, min)")
+        });
+    }
+    let suffix = header
+        .rfind(['_', '/', ' '])
+        .map(|at| header[at + 1..].trim());
+    Ok(suffix
+        .and_then(known)
+        .unwrap_or_else(|| ("s".to_string(), 1.0)))
+}
+
+/// Sum of squared residuals of the least-squares line through (i, y_i),
+/// and its slope.
+fn line_fit(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean_i = (n - 1.0) / 2.0;
+    let mean_y = values.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, y) in values.iter().enumerate() {
+        let di = i as f64 - mean_i;
+        sxy += di * (y - mean_y);
+        sxx += di * di;
+    }
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    let ssr = values
+        .iter()
+        .enumerate()
+        .map(|(i, y)| (y - (mean_y + slope * (i as f64 - mean_i))).powi(2))
+        .sum();
+    (ssr, slope)
+}
+
+/// The verdict from the crest heights, and the drop per cycle of the
+/// straight line through them. Viscous damping makes ln x_i a straight line
+/// in i (equal δ_i), Coulomb friction x_i itself (equal drops); each model is
+/// fitted and its residuals compared in x, and the verdict goes to the one
+/// that fits [`VERDICT_RATIO`] times better. With fewer than four crests, or
+/// crests that fall too little to tell the curves apart, it is unclear.
+fn verdict_of(heights: &[f64]) -> (Verdict, f64) {
+    let (linear_ssr, slope) = line_fit(heights);
+    let drop = -slope;
+    let (Some(first), Some(last)) = (heights.first(), heights.last()) else {
+        return (Verdict::Unclear, drop);
+    };
+    if heights.len() < 4
+        || heights.iter().any(|h| *h <= 0.0)
+        || 1.0 - last / first < MIN_VERDICT_FALL
+    {
+        return (Verdict::Unclear, drop);
+    }
+    let logs: Vec<f64> = heights.iter().map(|h| h.ln()).collect();
+    let (_, log_slope) = line_fit(&logs);
+    let n = logs.len() as f64;
+    let mean_i = (n - 1.0) / 2.0;
+    let mean_log = logs.iter().sum::<f64>() / n;
+    let exponential_ssr: f64 = heights
+        .iter()
+        .enumerate()
+        .map(|(i, h)| (h - (mean_log + log_slope * (i as f64 - mean_i)).exp()).powi(2))
+        .sum();
+    let scale = first * first * 1e-24;
+    let verdict = if linear_ssr > VERDICT_RATIO * exponential_ssr.max(scale) {
+        Verdict::Viscous
+    } else if exponential_ssr > VERDICT_RATIO * linear_ssr.max(scale) {
+        Verdict::Coulomb
+    } else {
+        Verdict::Unclear
+    };
+    (verdict, drop)
 }
 
 fn csv_error(error: csv::Error) -> IdentifyError {
@@ -673,6 +819,12 @@ fn from_peaks(peaks: Vec<[f64; 2]>, column: String, equilibrium: f64) -> Identif
         [a, b] => a[1] - b[1],
         _ => f64::NAN,
     });
+    let heights: Vec<f64> = peaks.iter().map(|p| p[1]).collect();
+    let (verdict, drop) = verdict_of(&heights);
+    let coulomb = verdict == Verdict::Coulomb;
+    // Dry friction does not change the frequency of the oscillation:
+    // ω_n from ζ would pretend a viscous damping that is not there.
+    let omega_n = if coulomb { omega_d } else { omega_n };
     Identification {
         delta,
         zeta,
@@ -685,6 +837,10 @@ fn from_peaks(peaks: Vec<[f64; 2]>, column: String, equilibrium: f64) -> Identif
         delta_spread: spread(decrements.collect()),
         drop_spread: spread(drops.collect()),
         peaks,
+        time_unit: "s".to_string(),
+        drop_per_cycle: coulomb.then_some(drop),
+        friction_per_stiffness: coulomb.then_some(drop / 4.0),
+        verdict,
     }
 }
 
@@ -728,8 +884,42 @@ pub fn render_text(id: &Identification) -> String {
             number(*x)
         ));
     }
-    line(format!("logarithmic decrement δ = {}", number(id.delta)));
-    line(format!("damping ratio ζ = {}", number(id.zeta)));
+    if id.time_unit != "s" {
+        line(format!(
+            "time read in {} (the time column's header), shown in s",
+            id.time_unit
+        ));
+    }
+    match (id.verdict, id.drop_per_cycle, id.friction_per_stiffness) {
+        (Verdict::Coulomb, Some(drop), Some(per_stiffness)) => {
+            line(
+                "verdict: Coulomb friction: the crests fall by equal drops, on a straight line"
+                    .to_string(),
+            );
+            line(format!("drop per cycle = {}", number(drop)));
+            line(format!(
+                "friction force per unit stiffness F/k = drop/4 = {}",
+                number(per_stiffness)
+            ));
+            line(format!(
+                "(δ = {} and ζ = {} describe viscous damping, and mean nothing here)",
+                number(id.delta),
+                number(id.zeta)
+            ));
+        }
+        (verdict, ..) => {
+            line(format!(
+                "verdict: {}",
+                if verdict == Verdict::Viscous {
+                    "viscous damping: the crests fall by equal ratios (equal δ_i)"
+                } else {
+                    "unclear: neither equal ratios (viscous) nor equal drops (Coulomb) fit clearly better"
+                }
+            ));
+            line(format!("logarithmic decrement δ = {}", number(id.delta)));
+            line(format!("damping ratio ζ = {}", number(id.zeta)));
+        }
+    }
     line(format!(
         "damped frequency ω_d = {} rad/s ({} Hz)",
         number(id.omega_d),
@@ -947,6 +1137,30 @@ mod tests {
         assert!(drops.std_dev.unwrap() < 0.05 * drops.min.abs());
         // Successive decrements grow as the amplitude falls.
         assert!(decrements.max > 1.5 * decrements.min);
+        assert_eq!(id.verdict, Verdict::Coulomb);
+        // The envelope falls 0.15 per second, one period is 2π/8 s.
+        let drop = 0.15 * 2.0 * PI / omega;
+        let measured = id.drop_per_cycle.unwrap_or(f64::NAN);
+        // The crests of (A − r t) sin ωt lie a little off the envelope: 0.2 %.
+        assert!(
+            relative_error(measured, drop) < 2e-3,
+            "{measured} vs {drop}"
+        );
+        let per_stiffness = id.friction_per_stiffness.unwrap_or(f64::NAN);
+        assert!(relative_error(per_stiffness, measured / 4.0) < 1e-12);
+    }
+
+    #[test]
+    fn time_headers_name_their_unit() {
+        let scale = time_unit_of;
+        assert_eq!(scale("t"), Ok(("s".to_string(), 1.0)));
+        assert_eq!(scale("t_ms"), Ok(("ms".to_string(), 1e-3)));
+        assert_eq!(scale("time [ms]"), Ok(("ms".to_string(), 1e-3)));
+        assert_eq!(scale("t (s)"), Ok(("s".to_string(), 1.0)));
+        assert_eq!(scale("t/us"), Ok(("us".to_string(), 1e-6)));
+        assert_eq!(scale("time in ms"), Ok(("ms".to_string(), 1e-3)));
+        assert_eq!(scale("t_sample"), Ok(("s".to_string(), 1.0)));
+        assert!(scale("t [kg]").is_err());
     }
 
     fn error_of(text: &str, column: Option<&str>) -> IdentifyError {
@@ -1087,7 +1301,8 @@ mod tests {
             assert!(text.contains(needle), "missing {needle} in\n{text}");
         }
         assert!(text.contains(&number(id.zeta)));
-        assert_eq!(text.lines().count(), id.n_peaks + 9);
+        assert!(text.contains("verdict: viscous"), "{text}");
+        assert_eq!(text.lines().count(), id.n_peaks + 10);
     }
 
     #[test]

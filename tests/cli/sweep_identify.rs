@@ -538,3 +538,97 @@ fn the_example_measurement_matches_the_bolt_model() {
         "model ω_n",
     );
 }
+
+/// `decay_csv` with its time column scaled by `per_second` and headed `header`.
+fn decay_csv_headed(header: &str, per_second: f64) -> String {
+    let csv = decay_csv(0.02, 2.0 * std::f64::consts::PI * 5.0, 12.0, 200, 0.0);
+    let mut out = format!("{header},x\n");
+    for line in csv.lines().skip(1) {
+        let (t, x) = line.split_once(',').unwrap_or_default();
+        let t: f64 = t.parse().unwrap_or(f64::NAN);
+        out.push_str(&format!("{},{x}\n", t * per_second));
+    }
+    out
+}
+
+#[test]
+fn a_time_column_headed_t_ms_is_read_in_milliseconds_not_as_209_s() {
+    let dir = temp_dir("time_units");
+    let seconds = dir.join("s.csv");
+    write(&seconds, &decay_csv_headed("t", 1.0));
+    let reference = number(&identify_json(&seconds, &[])["period"]);
+    let omega_d = 2.0 * std::f64::consts::PI * 5.0 * (1.0f64 - 0.02 * 0.02).sqrt();
+    assert_relative(
+        reference,
+        2.0 * std::f64::consts::PI / omega_d,
+        1e-3,
+        "period",
+    );
+    for (header, per_second, unit) in [
+        ("t_ms", 1e3, "ms"),
+        ("time [ms]", 1e3, "ms"),
+        ("t (s)", 1.0, "s"),
+        ("t (us)", 1e6, "us"),
+        ("t/ms", 1e3, "ms"),
+    ] {
+        let path = dir.join("headed.csv");
+        write(&path, &decay_csv_headed(header, per_second));
+        let json = identify_json(&path, &[]);
+        assert_relative(number(&json["period"]), reference, 1e-9, header);
+        assert_eq!(json["time_unit"], unit, "{header}");
+    }
+    let path = dir.join("bad_unit.csv");
+    write(&path, &decay_csv_headed("t [m]", 1.0));
+    let path_text = path.display().to_string();
+    let (status, _, stderr) = run(&["identify", &path_text]);
+    assert_eq!(status, 1);
+    assert!(stderr.contains("'m' is not a time unit"), "{stderr}");
+}
+
+#[test]
+fn the_bolt_decay_is_viscous_and_the_dry_friction_decay_is_coulomb_with_f_over_k() {
+    let bolt = run_json(&["identify", "examples/data/bolt_decay.csv", "--json"]);
+    assert_eq!(bolt["verdict"], "viscous");
+    assert!(bolt["drop_per_cycle"].is_null() && bolt["friction_per_stiffness"].is_null());
+    // examples/data/coulomb_decay.csv: examples/coulomb.vib with mu = 0.01,
+    // time in ms. Friction force over stiffness: F/k = μ m g / k.
+    let model = example_model("coulomb.vib", &["mu=0.01"]);
+    let f_over_k =
+        param(&model, "mu") * param(&model, "m") * param(&model, "g") / param(&model, "k");
+    let dry = run_json(&["identify", "examples/data/coulomb_decay.csv", "--json"]);
+    assert_eq!(dry["verdict"], "coulomb");
+    assert_eq!(dry["time_unit"], "ms");
+    assert_relative(
+        number(&dry["friction_per_stiffness"]),
+        f_over_k,
+        1e-3,
+        "F/k",
+    );
+    assert_relative(number(&dry["drop_per_cycle"]), 4.0 * f_over_k, 1e-3, "drop");
+    let omega = (param(&model, "k") / param(&model, "m")).sqrt();
+    assert_relative(number(&dry["omega_n"]), omega, 1e-3, "ω_n");
+    let (status, text, _) = run(&["identify", "examples/data/coulomb_decay.csv"]);
+    assert_eq!(status, 0);
+    assert!(text.contains("verdict: Coulomb friction"), "{text}");
+    assert!(text.contains("F/k = drop/4 = 0.000981"), "{text}");
+    assert!(
+        !text.contains("damping ratio ζ ="),
+        "ζ presented on a Coulomb record: {text}"
+    );
+    // Too little decay to tell a line from an exponential.
+    let dir = temp_dir("unclear");
+    let path = dir.join("slow.csv");
+    write(&path, &decay_csv(0.0005, 10.0, 6.0, 100, 0.0));
+    assert_eq!(identify_json(&path, &[])["verdict"], "unclear");
+}
+
+#[test]
+fn a_semicolon_separated_csv_is_told_so() {
+    let dir = temp_dir("semicolon");
+    let path = dir.join("excel.csv");
+    write(&path, "t;x\n0;1,5\n0,1;1,2\n");
+    let path_text = path.display().to_string();
+    let (status, _, stderr) = run(&["identify", &path_text]);
+    assert_eq!(status, 1);
+    assert!(stderr.contains("the file looks ';'-separated"), "{stderr}");
+}
