@@ -7,6 +7,7 @@
 
 pub mod driver;
 pub mod equilibria;
+pub mod forced;
 pub mod format;
 pub mod free_response;
 pub mod identify;

@@ -54,9 +54,22 @@ pub fn linearize(store: &mut Store, energies: &Energies) -> Linearization {
             q
         })
         .collect();
-    let mut residual = Vec::with_capacity(n);
-    for (i, c) in coordinates.iter().enumerate() {
+    // A moving support (`let y = Y*sin(w*t)` in V or D) puts t into the
+    // gradients: those terms are forcing (spec §3.6), not statics.
+    let mut potential_gradients = Vec::with_capacity(n);
+    let mut dissipation_gradients = Vec::with_capacity(n);
+    for c in &coordinates {
         let dv = store.diff(effective, c[0]);
+        let (dv, dropped_v) = without_time_terms(store, dv);
+        let dd = store.diff(energies.dissipation, c[1]);
+        let (dd, dropped_d) = without_time_terms(store, dd);
+        time_forces_dropped |= dropped_v | dropped_d;
+        potential_gradients.push(dv);
+        dissipation_gradients.push(dd);
+    }
+    let mut residual = Vec::with_capacity(n);
+    for (i, _) in coordinates.iter().enumerate() {
+        let dv = potential_gradients[i];
         let q_rest = store.at_rest(forces[i]);
         let g = store.sub(dv, q_rest);
         let g = store.at_rest(g);
@@ -67,8 +80,8 @@ pub fn linearize(store: &mut Store, energies: &Energies) -> Linearization {
     let mut damping = Vec::with_capacity(n * n);
     for i in 0..n {
         let dt_i = store.diff(energies.kinetic, coordinates[i][1]);
-        let dd_i = store.diff(energies.dissipation, coordinates[i][1]);
-        let dv_i = store.diff(effective, coordinates[i][0]);
+        let dd_i = dissipation_gradients[i];
+        let dv_i = potential_gradients[i];
         for c in &coordinates {
             let m = store.diff(dt_i, c[1]);
             let m = store.at_rest(m);

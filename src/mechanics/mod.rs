@@ -4,6 +4,7 @@
 
 pub mod contacts;
 pub mod derive;
+pub mod forcing;
 pub mod lagrange;
 pub mod linearize;
 pub mod system;
