@@ -70,6 +70,8 @@ pub struct Analysis {
     pub equilibria: Vec<Equilibrium>,
     /// The closed-form free response (one coordinate with `init`).
     pub free_response: Option<FreeResponse>,
+    /// The steady state of a driven model (spec §3.6).
+    pub steady_state: Option<super::forced::SteadyState>,
     /// What the reader should know: forces left out, a search cut short, …
     /// (in the text report; spec §4.1 has no key for it).
     #[serde(skip)]
@@ -251,6 +253,8 @@ pub fn analyze_derived(
         equilibria.push(e);
     }
     let free = free_response_of(model, &equilibria[..found]);
+    let steady_state =
+        super::forced::analyze_steady_state(model, derived, &equilibria[..found], &mut notes);
     Ok(Analysis {
         model: model.title.clone(),
         coordinates: model
@@ -269,6 +273,7 @@ pub fn analyze_derived(
         equations: derived.equation_texts(),
         equilibria,
         free_response: free,
+        steady_state,
         notes,
     })
 }

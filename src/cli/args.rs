@@ -130,6 +130,13 @@ pub fn parse_sweep(text: &str) -> Result<SweepSpec, String> {
     })
 }
 
+/// `--omega START:STOP:STEP` value parser (rad/s unless a unit is written).
+pub fn parse_omega(text: &str) -> Result<SweepSpec, String> {
+    let mut spec = parse_sweep(&format!("omega={text}"))?;
+    spec.text = text.to_string();
+    Ok(spec)
+}
+
 /// A finite number > 0 (tolerances, steps, times).
 pub fn parse_positive(text: &str) -> Result<f64, String> {
     match split_number(text.trim()) {

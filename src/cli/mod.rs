@@ -14,6 +14,7 @@ pub mod args;
 mod check;
 mod eom;
 mod export;
+mod frf;
 mod identify;
 mod simulate;
 mod sweep;
@@ -29,6 +30,7 @@ pub use args::{Point, SweepSpec};
 pub use check::run_check;
 pub use eom::run_eom;
 pub use export::{run_completions, run_export};
+pub use frf::run_frf;
 pub use identify::run_identify;
 pub use simulate::run_simulate;
 pub use sweep::run_sweep;
@@ -72,6 +74,8 @@ pub enum Command {
     Export(ExportArgs),
     /// A completion script for bash, zsh, fish, elvish or powershell.
     Completions(CompletionsArgs),
+    /// Frequency response: amplitude and phase lag, resonance peaks, Bode plot.
+    Frf(FrfArgs),
 }
 
 /// `vib check FILE`
@@ -180,6 +184,32 @@ pub struct SweepArgs {
     #[arg(long)]
     pub json: bool,
     /// Plot the natural frequencies against the parameter into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+/// `vib frf FILE (--param NAME=START:STOP:STEP | --input NAME --omega START:STOP:STEP)`
+#[derive(Debug, Clone, clap::Args)]
+pub struct FrfArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// Sweep the model's own harmonic forcing in its frequency parameter.
+    #[arg(long, value_name = "NAME=START:STOP:STEP", value_parser = args::parse_sweep,
+          conflicts_with_all = ["input", "omega"], required_unless_present = "input")]
+    pub param: Option<SweepSpec>,
+    /// A unit harmonic generalized force on this coordinate (the receptance).
+    #[arg(long, value_name = "NAME", requires = "omega")]
+    pub input: Option<String>,
+    /// The driving frequencies of `--input`, in rad/s.
+    #[arg(long, value_name = "START:STOP:STEP", value_parser = args::parse_omega, requires = "input")]
+    pub omega: Option<SweepSpec>,
+    /// Report only this coordinate.
+    #[arg(long, value_name = "NAME")]
+    pub output: Option<String>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw a Bode diagram into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
 }
@@ -437,6 +467,7 @@ fn dispatch(cli: &Cli) -> Result<CommandOutput, CliError> {
         Command::Sweep(args) => on_model(&load(&args.file)?, |m| run_sweep(m, args)),
         Command::Export(args) => on_model(&load(&args.file)?, |m| run_export(m, args)),
         Command::Completions(args) => Ok(run_completions(args)),
+        Command::Frf(args) => on_model(&load(&args.file)?, |m| run_frf(m, args)),
         Command::Identify(args) => {
             let data = read_text(&args.data)?;
             let model = match &args.model {

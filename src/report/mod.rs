@@ -1,6 +1,8 @@
 //! Reports: the text and JSON of each command, and SVG plots.
+pub mod bode;
 pub mod csv;
 pub mod envelope;
 pub mod export;
+pub mod frf;
 pub mod svg;
 pub mod text;

@@ -479,6 +479,9 @@ pub fn analysis(analysis: &Analysis, model: &Model) -> String {
             );
         }
     }
+    if let Some(state) = &analysis.steady_state {
+        super::frf::steady_state_text(&mut out, state, model);
+    }
     for note in &analysis.notes {
         let _ = writeln!(out, "\nnote: {note}");
     }

@@ -1,0 +1,136 @@
+//! `vib frf` (spec §3.6, §4): the frequency response of the linearisation
+//! at the first stable equilibrium, to the model's own harmonic forcing
+//! swept in its frequency parameter (`--param`) or to a unit harmonic force
+//! on one coordinate (`--input` with `--omega`); as a table or the JSON of
+//! §4.1, and optionally a Bode diagram.
+
+use super::args::SweepSpec;
+use super::{CliError, CommandOutput, FrfArgs, ModelInput, OutputFile};
+use crate::analysis::forced::{Drive, SweepFailure, frequency_sweep};
+use crate::mechanics::derive;
+use crate::model::{Model, resolve_unit_text};
+use crate::units;
+
+/// `'NAME' is not a coordinate of this model; did you mean 'x'?`
+fn coordinate_index(model: &Model, option: &str, name: &str) -> Result<usize, CliError> {
+    model
+        .coords
+        .iter()
+        .position(|c| c.name == name)
+        .ok_or_else(|| {
+            let hint =
+                crate::diagnostics::suggest(name, model.coords.iter().map(|c| c.name.as_str()))
+                    .map(|s| format!("; did you mean '{s}'?"))
+                    .unwrap_or_default();
+            CliError::Usage(format!(
+                "{option}: '{name}' is not a coordinate of this model{hint}"
+            ))
+        })
+}
+
+/// The sweep's values in SI: a value without a unit is in `unit` (the
+/// declared unit of the parameter), a written unit must have `dimension`.
+fn values_in_si(
+    spec: &SweepSpec,
+    option: &str,
+    default_scale: f64,
+    dimension: units::Dimension,
+) -> Result<Vec<f64>, CliError> {
+    let scale = match &spec.unit {
+        None => default_scale,
+        Some(unit) => {
+            let resolved = resolve_unit_text(unit)
+                .map_err(|e| CliError::Usage(format!("{option} {}: {e}", spec.text)))?;
+            if resolved.dimension != dimension {
+                return Err(CliError::Usage(format!(
+                    "{option} {}: '{unit}' is {}, expected {}",
+                    spec.text,
+                    units::describe(resolved.dimension),
+                    units::describe(dimension)
+                )));
+            }
+            resolved.scale
+        }
+    };
+    Ok(spec.values().into_iter().map(|v| v * scale).collect())
+}
+
+/// Runs `vib frf` on a checked model.
+pub fn run_frf(input: &ModelInput, args: &FrfArgs) -> Result<CommandOutput, CliError> {
+    let model = &input.model;
+    if let Some(path) = &args.plot
+        && path.extension().and_then(|e| e.to_str()) != Some("svg")
+    {
+        return Err(CliError::Usage(format!(
+            "--plot: '{}' does not end in .svg",
+            path.display()
+        )));
+    }
+    let output = args
+        .output
+        .as_deref()
+        .map(|name| coordinate_index(model, "--output", name))
+        .transpose()?;
+    let (drive, values) = match (&args.param, &args.input, &args.omega) {
+        (Some(spec), None, None) => {
+            let Some(p) = model.params.iter().position(|p| p.name == spec.name) else {
+                let hint = crate::diagnostics::suggest(
+                    &spec.name,
+                    model.params.iter().map(|p| p.name.as_str()),
+                )
+                .map(|s| format!("; did you mean '{s}'?"))
+                .unwrap_or_default();
+                return Err(CliError::Usage(format!(
+                    "--param: '{}' is not a parameter of this model{hint}",
+                    spec.name
+                )));
+            };
+            let parameter = &model.params[p];
+            let values = values_in_si(spec, "--param", parameter.unit_scale, parameter.dimension)?;
+            (Drive::Parameter(p), values)
+        }
+        (None, Some(name), Some(spec)) => {
+            let j = coordinate_index(model, "--input", name)?;
+            let per_second = resolve_unit_text("1/s")
+                .map_err(CliError::Failed)?
+                .dimension;
+            (
+                Drive::Input(j),
+                values_in_si(spec, "--omega", 1.0, per_second)?,
+            )
+        }
+        _ => {
+            return Err(CliError::Usage(
+                "give either --param NAME=START:STOP:STEP or --input NAME --omega START:STOP:STEP"
+                    .to_string(),
+            ));
+        }
+    };
+    let sweep = crate::syntax::with_large_stack(|| {
+        let mut derived = derive(model).map_err(|e| SweepFailure::Analyze(e.to_string()))?;
+        frequency_sweep(model, &mut derived, &drive, &values, output)
+    })
+    .map_err(|e| match e {
+        SweepFailure::Usage(message) => CliError::Usage(message),
+        other => CliError::Failed(format!("{}: {other}", input.file_name)),
+    })?;
+    let mut out = if args.json {
+        let text = serde_json::to_string_pretty(&sweep)
+            .map_err(|e| CliError::Failed(format!("cannot write JSON: {e}")))?;
+        CommandOutput::text(format!("{text}\n"))
+    } else {
+        CommandOutput::text(crate::report::frf::sweep_text(&sweep, model))
+    };
+    for note in &sweep.notes {
+        out.stderr.push_str(&format!("note: {note}\n"));
+    }
+    if let Some(path) = &args.plot {
+        let svg = crate::report::bode::bode_plot(&sweep, model)
+            .map_err(|e| CliError::Failed(format!("cannot draw the plot: {e}")))?;
+        out.files.push(OutputFile {
+            path: path.clone(),
+            contents: svg.into_bytes(),
+        });
+    }
+    Ok(out)
+}

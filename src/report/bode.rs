@@ -1,0 +1,305 @@
+//! The Bode diagram of `vib frf --plot`: |X| on a logarithmic axis above the
+//! phase lag in degrees, one curve per output coordinate, ω in rad/s with a
+//! Hz axis on top, peaks and antiresonances marked, and the legend in a
+//! strip above the panels so that it never covers a curve.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::analysis::forced::FrequencySweep;
+use crate::analysis::format_number;
+use crate::model::Model;
+use crate::report::svg::PlotError;
+
+/// Width and height of the diagram in pixels.
+const SIZE: (u32, u32) = (900, 720);
+
+/// Height of the strip holding the title and the legend.
+const HEADER: u32 = 60;
+
+/// Lowest decade shown below the largest amplitude: the zeros of an
+/// undamped antiresonance would otherwise stretch the axis without end.
+const DECADES: f64 = 8.0;
+
+/// Curve colours (Tableau 10, as the line plots).
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+fn colour(index: usize) -> RGBColor {
+    COLOURS[index % COLOURS.len()]
+}
+
+/// One output's curves.
+struct Curve {
+    name: String,
+    amplitude: Vec<(f64, f64)>,
+    lag: Vec<Vec<(f64, f64)>>,
+}
+
+fn curves(sweep: &FrequencySweep) -> Vec<Curve> {
+    sweep
+        .outputs
+        .iter()
+        .map(|name| {
+            let mut amplitude = Vec::new();
+            let mut lag: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+            for row in &sweep.rows {
+                let a = row.amplitude.get(name).and_then(|v| v.as_f64());
+                let p = row.phase_lag.get(name).and_then(|v| v.as_f64());
+                if let Some(a) = a.filter(|a| a.is_finite() && *a > 0.0) {
+                    amplitude.push((row.omega, a));
+                }
+                if let Some(p) = p.filter(|p| p.is_finite()) {
+                    let degrees = p.to_degrees();
+                    let segment = lag.last_mut().filter(|s| {
+                        s.last()
+                            .is_none_or(|&(_, previous)| (degrees - previous).abs() <= 180.0)
+                    });
+                    match segment {
+                        Some(s) => s.push((row.omega, degrees)),
+                        None => lag.push(vec![(row.omega, degrees)]),
+                    }
+                }
+            }
+            Curve {
+                name: name.clone(),
+                amplitude,
+                lag,
+            }
+        })
+        .collect()
+}
+
+/// Draws the Bode diagram of a sweep and returns the SVG document.
+pub fn bode_plot(sweep: &FrequencySweep, model: &Model) -> Result<String, PlotError> {
+    let curves = curves(sweep);
+    let omegas: Vec<f64> = sweep
+        .rows
+        .iter()
+        .map(|r| r.omega)
+        .filter(|w| w.is_finite())
+        .collect();
+    let (Some(&first), Some(&last)) = (omegas.first(), omegas.last()) else {
+        return Err(PlotError::NoFinitePoint);
+    };
+    let (mut lo, mut hi) = (first.min(last), first.max(last));
+    if hi <= lo {
+        lo -= 0.5 * lo.abs().max(1.0);
+        hi += 0.5 * hi.abs().max(1.0);
+    }
+    let largest = curves
+        .iter()
+        .flat_map(|c| c.amplitude.iter().map(|p| p.1))
+        .fold(0.0f64, f64::max);
+    if !(largest > 0.0 && largest.is_finite()) {
+        return Err(PlotError::NoFinitePoint);
+    }
+    let smallest = curves
+        .iter()
+        .flat_map(|c| c.amplitude.iter().map(|p| p.1))
+        .fold(largest, f64::min)
+        .max(largest * 10f64.powf(-DECADES));
+    let (y_lo, y_hi) = if smallest < largest {
+        (smallest / 1.5, largest * 1.5)
+    } else {
+        (largest / 10.0, largest * 10.0)
+    };
+    let max_lag = curves
+        .iter()
+        .flat_map(|c| c.lag.iter().flatten().map(|p| p.1))
+        .fold(0.0f64, f64::max);
+    let lag_top = if max_lag <= 180.0 { 195.0 } else { 375.0 };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        draw(
+            &root,
+            sweep,
+            model,
+            &curves,
+            (lo, hi),
+            (y_lo, y_hi),
+            lag_top,
+        )
+        .map_err(|e| PlotError::Drawing(e.to_string()))?;
+        root.present()
+            .map_err(|e| PlotError::Drawing(e.to_string()))?;
+    }
+    Ok(svg)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw(
+    root: &DrawingArea<SVGBackend<'_>, Shift>,
+    sweep: &FrequencySweep,
+    model: &Model,
+    curves: &[Curve],
+    (lo, hi): (f64, f64),
+    (y_lo, y_hi): (f64, f64),
+    lag_top: f64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    root.fill(&WHITE)?;
+    let (header, body) = root.split_vertically(HEADER);
+    let title = match (&sweep.input, &sweep.parameter) {
+        (Some(input), _) => format!("Frequency response to a unit force on {input}"),
+        (None, Some(p)) => format!("Frequency response, {p} swept"),
+        _ => "Frequency response".to_string(),
+    };
+    let title = match &model.title {
+        Some(t) => format!("{t}: {title}"),
+        None => title,
+    };
+    header.draw(&Text::new(title, (20, 8), ("sans-serif", 20).into_font()))?;
+    let mut x = 20;
+    for (i, c) in curves.iter().enumerate() {
+        header.draw(&Rectangle::new([(x, 40), (x + 22, 46)], colour(i).filled()))?;
+        let label = format!("|{}|, lag {}", c.name, c.name);
+        header.draw(&Text::new(
+            label.clone(),
+            (x + 28, 35),
+            ("sans-serif", 15).into_font(),
+        ))?;
+        x += 40 + 8 * label.chars().count() as i32;
+    }
+    header.draw(&Text::new(
+        "● peak   ▲ antiresonance".to_string(),
+        (x.max(560), 35),
+        ("sans-serif", 15).into_font(),
+    ))?;
+    let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 * 57 / 100);
+    let x_axis = match &sweep.parameter {
+        Some(p) => format!("{p} = ω [rad/s]"),
+        None => "ω [rad/s]".to_string(),
+    };
+    let unit = |name: &str| {
+        model
+            .coords
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.si_unit.clone())
+            .unwrap_or_default()
+    };
+    let amplitude_label = if sweep.input.is_some() {
+        "|X| per unit force (log)".to_string()
+    } else {
+        let units: Vec<String> = sweep.outputs.iter().map(|o| unit(o)).collect();
+        match units.first() {
+            Some(u) if !u.is_empty() && units.iter().all(|v| v == u) => format!("|X| [{u}] (log)"),
+            _ => "|X| (log)".to_string(),
+        }
+    };
+    let mut amplitude = ChartBuilder::on(&top)
+        .margin_left(15)
+        .margin_right(25)
+        .margin_top(5)
+        .x_label_area_size(0)
+        .top_x_label_area_size(40)
+        .y_label_area_size(80)
+        .build_cartesian_2d(lo..hi, (y_lo..y_hi).log_scale())?
+        .set_secondary_coord(
+            (lo / std::f64::consts::TAU)..(hi / std::f64::consts::TAU),
+            (y_lo..y_hi).log_scale(),
+        );
+    amplitude
+        .configure_mesh()
+        .y_desc(amplitude_label)
+        .x_labels(10)
+        .y_labels(8)
+        .y_label_formatter(&|v| format_number(*v))
+        .x_label_formatter(&|_| String::new())
+        .max_light_lines(0)
+        .bold_line_style(BLACK.mix(0.12))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()?;
+    amplitude
+        .configure_secondary_axes()
+        .x_desc("f [Hz]")
+        .x_labels(10)
+        .x_label_formatter(&|v| format_number(*v))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()?;
+    for (i, c) in curves.iter().enumerate() {
+        let clamp = |(w, a): (f64, f64)| (w, a.clamp(y_lo, y_hi));
+        amplitude.draw_series(LineSeries::new(
+            c.amplitude.iter().copied().map(clamp),
+            colour(i).stroke_width(2),
+        ))?;
+    }
+    let mut labelled: Vec<f64> = Vec::new();
+    for p in &sweep.peaks {
+        let i = curves.iter().position(|c| c.name == p.output).unwrap_or(0);
+        // An undamped peak is infinite: marked at the top of the curves.
+        let a = p.amplitude.clamp(y_lo * 1.5, y_hi / 1.5);
+        amplitude.draw_series(std::iter::once(Circle::new(
+            (p.omega, a),
+            5,
+            colour(i).filled(),
+        )))?;
+        // Peaks of several outputs at one frequency share one label.
+        if labelled
+            .iter()
+            .any(|w| (w - p.omega).abs() < 0.02 * (hi - lo))
+        {
+            continue;
+        }
+        labelled.push(p.omega);
+        let a = sweep
+            .peaks
+            .iter()
+            .filter(|q| (q.omega - p.omega).abs() < 0.02 * (hi - lo))
+            .map(|q| q.amplitude.clamp(y_lo * 1.5, y_hi / 1.5))
+            .fold(a, f64::max);
+        amplitude.draw_series(std::iter::once(Text::new(
+            format!("{} rad/s", format_number(p.omega)),
+            (p.omega + 0.012 * (hi - lo), a),
+            ("sans-serif", 13).into_font(),
+        )))?;
+    }
+    for m in &sweep.antiresonances {
+        let i = curves.iter().position(|c| c.name == m.output).unwrap_or(0);
+        let a = m.amplitude.clamp(y_lo * 1.5, y_hi / 1.5);
+        amplitude.draw_series(std::iter::once(TriangleMarker::new(
+            (m.omega, a),
+            6,
+            colour(i).filled(),
+        )))?;
+    }
+    let mut phase = ChartBuilder::on(&bottom)
+        .margin_left(15)
+        .margin_right(25)
+        .margin_top(10)
+        .margin_bottom(5)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(lo..hi, 0.0..lag_top)?;
+    phase
+        .configure_mesh()
+        .x_desc(x_axis)
+        .y_desc("phase lag [deg]")
+        .x_labels(10)
+        .y_labels(if lag_top > 195.0 { 9 } else { 5 })
+        .x_label_formatter(&|v| format_number(*v))
+        .y_label_formatter(&|v| format_number(*v))
+        .max_light_lines(0)
+        .bold_line_style(BLACK.mix(0.12))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()?;
+    for (i, c) in curves.iter().enumerate() {
+        for segment in &c.lag {
+            phase.draw_series(LineSeries::new(
+                segment.iter().copied(),
+                colour(i).stroke_width(2),
+            ))?;
+        }
+    }
+    Ok(())
+}

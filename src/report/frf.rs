@@ -1,0 +1,241 @@
+//! The text of a driven model's steady state in `vib analyze` and of
+//! `vib frf`: per-frequency amplitudes and phase lags, the magnification,
+//! the particular and total responses, the sweep table, resonance peaks
+//! with half-power bandwidth, and antiresonances.
+
+use std::fmt::Write;
+
+use crate::analysis::forced::{FrequencySweep, SteadyState};
+use crate::analysis::format_number;
+use crate::model::Model;
+use serde_json::Value;
+
+fn unit_suffix(unit: &str) -> String {
+    if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    }
+}
+
+fn value_of(map: &serde_json::Map<String, Value>, name: &str) -> f64 {
+    map.get(name).and_then(Value::as_f64).unwrap_or(f64::NAN)
+}
+
+/// `Ω = 15 rad/s (2.3873 Hz)`
+fn frequency(omega: f64) -> String {
+    format!(
+        "{} rad/s ({} Hz)",
+        format_number(omega),
+        format_number(omega / std::f64::consts::TAU)
+    )
+}
+
+/// A phase in radians with degrees beside it.
+fn angle(radians: f64) -> String {
+    format!(
+        "{} rad ({}°)",
+        format_number(radians),
+        format_number(radians.to_degrees())
+    )
+}
+
+/// The steady-state section of the analysis report.
+pub fn steady_state_text(out: &mut String, state: &SteadyState, model: &Model) {
+    let _ = writeln!(
+        out,
+        "\nsteady-state response to the harmonic forcing (linearised about equilibrium {}):",
+        state.equilibrium + 1
+    );
+    for (k, row) in state.frequencies.iter().enumerate() {
+        let _ = writeln!(out, "  Ω = {}:", frequency(row.omega));
+        for c in &model.coords {
+            let _ = write!(
+                out,
+                "    {}: amplitude {}{}, phase lag {}",
+                c.name,
+                format_number(value_of(&row.amplitude, &c.name)),
+                unit_suffix(&c.si_unit),
+                angle(value_of(&row.phase_lag, &c.name))
+            );
+            if let Some(m) = state.magnification.as_ref().and_then(|m| m.get(k)) {
+                let _ = write!(out, ", magnification |X|·k/|F| = {}", format_number(*m));
+            }
+            let _ = writeln!(out);
+        }
+    }
+    let _ = writeln!(out, "  particular solution:");
+    for c in &model.coords {
+        if let Some(Value::String(e)) = state.expressions.get(&c.name) {
+            let _ = writeln!(out, "    {}(t) = {e}", c.name);
+        }
+    }
+    if let (Some(total), Some(c)) = (&state.total, model.coords.first()) {
+        let _ = writeln!(
+            out,
+            "  total response from init (free part from the initial state less the steady state's, plus the steady state):"
+        );
+        let _ = writeln!(out, "    {}(t) = {total}", c.name);
+    }
+}
+
+/// The unit of a force on a coordinate of unit `unit` (energy over it).
+fn force_unit(unit: &str) -> &'static str {
+    match unit {
+        "m" => "N",
+        "rad" => "N*m",
+        "" => "",
+        _ => "J/unit",
+    }
+}
+
+/// The unit of an output's amplitude, by its name.
+type UnitOf<'a> = Box<dyn Fn(&str) -> String + 'a>;
+
+/// The text of `vib frf`.
+pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
+    let mut out = String::new();
+    if let Some(title) = &model.title {
+        let _ = writeln!(out, "{title}");
+    }
+    let unit_of = |name: &str| {
+        model
+            .coords
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.si_unit.clone())
+            .unwrap_or_default()
+    };
+    let (drive, axis, amplitude_unit): (String, String, UnitOf) =
+        match (&sweep.input, &sweep.parameter) {
+            (Some(input), _) => {
+                let per = force_unit(&unit_of(input));
+                (
+                    format!("a unit harmonic force on {input} (receptance)"),
+                    "ω [rad/s]".to_string(),
+                    Box::new(move |name: &str| {
+                        let u = unit_of(name);
+                        match (u.as_str(), per) {
+                            ("", "") => String::new(),
+                            (u, "") => u.to_string(),
+                            ("", p) => format!("1/{p}"),
+                            (u, p) if p.contains('*') => format!("{u}/({p})"),
+                            (u, p) => format!("{u}/{p}"),
+                        }
+                    }),
+                )
+            }
+            (None, Some(p)) => {
+                let unit = model
+                    .params
+                    .iter()
+                    .find(|q| q.name == *p)
+                    .and_then(|q| crate::units::si_name(q.dimension))
+                    .unwrap_or("");
+                (
+                    format!("the model's harmonic forcing, {p} swept"),
+                    if unit.is_empty() {
+                        p.clone()
+                    } else {
+                        format!("{p} [{unit}]")
+                    },
+                    Box::new(unit_of),
+                )
+            }
+            (None, None) => (String::new(), "ω".to_string(), Box::new(unit_of)),
+        };
+    let point = sweep
+        .equilibrium
+        .iter()
+        .map(|(name, v)| format!("{name} = {}", format_number(v.as_f64().unwrap_or(f64::NAN))))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let _ = writeln!(
+        out,
+        "frequency response to {drive}, linearised about equilibrium {} ({point})",
+        sweep.equilibrium_index + 1
+    );
+    let mut header = format!("{axis:>14}");
+    for name in &sweep.outputs {
+        let unit = amplitude_unit(name);
+        let amplitude = if unit.is_empty() {
+            format!("|{name}|")
+        } else {
+            format!("|{name}| [{unit}]")
+        };
+        let _ = write!(
+            header,
+            "  {amplitude:>16}  {:>14}",
+            format!("lag {name} [deg]")
+        );
+    }
+    let _ = writeln!(out, "\n{header}");
+    for row in &sweep.rows {
+        let mut line = format!("{:>14}", format_number(row.omega));
+        for name in &sweep.outputs {
+            let a = value_of(&row.amplitude, name);
+            let lag = value_of(&row.phase_lag, name);
+            let a = if a.is_nan() {
+                "inf".to_string()
+            } else {
+                format_number(a)
+            };
+            let _ = write!(line, "  {a:>16}  {:>14}", format_number(lag.to_degrees()));
+        }
+        let _ = writeln!(out, "{line}");
+    }
+    let omega_name = if sweep.parameter.is_some() {
+        axis.split(' ').next().unwrap_or("ω").to_string()
+    } else {
+        "ω".to_string()
+    };
+    let _ = writeln!(out, "\nresonance peaks:");
+    if sweep.peaks.is_empty() {
+        let _ = writeln!(out, "  none in the swept range");
+    }
+    for p in &sweep.peaks {
+        let unit = amplitude_unit(&p.output);
+        let band = match (p.bandwidth, p.zeta) {
+            (Some(b), Some(z)) => format!(
+                ", half-power bandwidth Δω = {} rad/s, ζ ≈ Δω/(2ω) = {}",
+                format_number(b),
+                format_number(z)
+            ),
+            _ => ", half-power bandwidth not within the swept range".to_string(),
+        };
+        let _ = writeln!(
+            out,
+            "  {}: {omega_name} = {}, |{}| = {}{}{band}",
+            p.output,
+            if sweep.parameter.is_some() {
+                format_number(p.omega)
+            } else {
+                frequency(p.omega)
+            },
+            p.output,
+            format_number(p.amplitude),
+            unit_suffix(&unit)
+        );
+    }
+    let _ = writeln!(out, "\nantiresonances:");
+    if sweep.antiresonances.is_empty() {
+        let _ = writeln!(out, "  none in the swept range");
+    }
+    for a in &sweep.antiresonances {
+        let unit = amplitude_unit(&a.output);
+        let _ = writeln!(
+            out,
+            "  {}: {omega_name} = {}, |{}| = {}{}",
+            a.output,
+            if sweep.parameter.is_some() {
+                format_number(a.omega)
+            } else {
+                frequency(a.omega)
+            },
+            a.output,
+            format_number(a.amplitude),
+            unit_suffix(&unit)
+        );
+    }
+    out
+}
