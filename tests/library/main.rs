@@ -11,5 +11,6 @@ mod bad_inputs;
 mod contacts;
 mod course_examples;
 mod derivation;
+mod forced;
 mod model;
 mod symbolic_derive;
