@@ -359,7 +359,7 @@ pub struct Peak {
     pub output: String,
     /// Frequency of the maximum, refined between samples.
     pub omega: f64,
-    /// |X| there.
+    /// |X| there (infinite, `null` in JSON, for an undamped resonance).
     pub amplitude: f64,
     /// Half-power bandwidth Δω (null where |X| does not fall to peak/√2
     /// on both sides within the sweep).
@@ -764,6 +764,7 @@ pub fn frequency_sweep(
     let mut system =
         DynamicStiffness::from_rows(&e.mass_matrix, &e.damping_matrix, &e.stiffness_matrix)
             .ok_or_else(|| SweepFailure::Analyze("the linearisation is not finite".to_string()))?;
+    let undamped = e.damping_matrix.iter().flatten().all(|&c| c == 0.0);
     let mut notes = Vec::new();
     let mut parameter_drive = match drive {
         Drive::Input(_) => None,
@@ -812,7 +813,16 @@ pub fn frequency_sweep(
             let mut y = vec![Complex64::new(0.0, 0.0); n];
             respond(value, &mut y).map(|_| y[j].norm())
         };
-        let (p, a) = peaks_of(&names[j], values, column, &mut exact);
+        let (mut p, a) = peaks_of(&names[j], values, column, &mut exact);
+        if undamped {
+            // Without damping a resonance is unbounded and has no width.
+            for peak in &mut p {
+                peak.amplitude = f64::INFINITY;
+                peak.bandwidth = Some(0.0);
+                peak.zeta = Some(0.0);
+                peak.half_power = Some((peak.omega, peak.omega));
+            }
+        }
         peaks.extend(p);
         antiresonances.extend(a);
     }

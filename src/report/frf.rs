@@ -89,6 +89,16 @@ fn force_unit(unit: &str) -> &'static str {
     }
 }
 
+/// The SI unit of a swept parameter: a frequency in rad/s (Hz where it
+/// was declared in Hz, whose SI value is the same number).
+fn parameter_axis_unit(p: &crate::model::Param) -> String {
+    let per_second = crate::model::resolve_unit_text("1/s").map(|u| u.dimension);
+    if per_second.is_ok_and(|d| d == p.dimension) {
+        return if p.unit.contains("Hz") { "Hz" } else { "rad/s" }.to_string();
+    }
+    crate::units::si_name(p.dimension).unwrap_or("").to_string()
+}
+
 /// The unit of an output's amplitude, by its name.
 type UnitOf<'a> = Box<dyn Fn(&str) -> String + 'a>;
 
@@ -130,8 +140,8 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
                     .params
                     .iter()
                     .find(|q| q.name == *p)
-                    .and_then(|q| crate::units::si_name(q.dimension))
-                    .unwrap_or("");
+                    .map(parameter_axis_unit)
+                    .unwrap_or_default();
                 (
                     format!("the model's harmonic forcing, {p} swept"),
                     if unit.is_empty() {
@@ -203,18 +213,25 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
             ),
             _ => ", half-power bandwidth not within the swept range".to_string(),
         };
+        let height = if p.amplitude.is_finite() {
+            format!(
+                "|{}| = {}{}",
+                p.output,
+                format_number(p.amplitude),
+                unit_suffix(&unit)
+            )
+        } else {
+            format!("|{}| unbounded (no damping)", p.output)
+        };
         let _ = writeln!(
             out,
-            "  {}: {omega_name} = {}, |{}| = {}{}{band}",
+            "  {}: {omega_name} = {}, {height}{band}",
             p.output,
             if sweep.parameter.is_some() {
                 format_number(p.omega)
             } else {
                 frequency(p.omega)
             },
-            p.output,
-            format_number(p.amplitude),
-            unit_suffix(&unit)
         );
     }
     let _ = writeln!(out, "\nantiresonances:");

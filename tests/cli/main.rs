@@ -19,5 +19,6 @@ mod common;
 mod check;
 mod export_cli;
 mod export_run;
+mod frf;
 mod simulate;
 mod sweep_identify;

@@ -684,13 +684,14 @@ fn double_pendulum_frequencies_and_equilibria() {
 
 // ---------------------------------------------------------------- JSON
 
-const TOP_KEYS: [&str; 6] = [
+const TOP_KEYS: [&str; 7] = [
     "model",
     "coordinates",
     "parameters",
     "equations",
     "equilibria",
     "free_response",
+    "steady_state",
 ];
 const EQUILIBRIUM_KEYS: [&str; 8] = [
     "point",

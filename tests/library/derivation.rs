@@ -496,7 +496,105 @@ fn cases() -> Vec<Case> {
             accelerations: ode_1_9,
             energies: None,
         },
+        Case {
+            file: "forced_oscillator.vib",
+            overrides: &[],
+            scale: (0.5, 5.0),
+            accelerations: forced_oscillator,
+            energies: None,
+        },
+        Case {
+            file: "base_excitation.vib",
+            overrides: &[],
+            scale: (0.5, 5.0),
+            accelerations: base_excitation,
+            energies: None,
+        },
+        Case {
+            file: "unbalance.vib",
+            overrides: &[],
+            scale: (0.5, 5.0),
+            accelerations: unbalance,
+            energies: None,
+        },
+        Case {
+            file: "tuned_absorber.vib",
+            overrides: &[],
+            scale: (0.5, 5.0),
+            accelerations: tuned_absorber,
+            energies: None,
+        },
+        Case {
+            file: "shear_building.vib",
+            overrides: &[],
+            scale: (0.05, 0.5),
+            accelerations: shear_building,
+            energies: None,
+        },
     ]
+}
+
+// The forced examples at t = 0 (the rhs is evaluated there).
+fn forced_oscillator(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, c, k, f0) = (
+        value(model, "m"),
+        value(model, "c"),
+        value(model, "k"),
+        value(model, "F0"),
+    );
+    vec![(f0 - c * s[1] - k * s[0]) / m]
+}
+
+fn base_excitation(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, c, k) = (value(model, "m"), value(model, "c"), value(model, "k"));
+    // y(0) = 0, y'(0) = Y ω: the damper pulls with c (x' − y').
+    let y_rate = value(model, "Y") * value(model, "w");
+    vec![(-c * (s[1] - y_rate) - k * s[0]) / m]
+}
+
+fn unbalance(model: &Model, s: &[f64]) -> Vec<f64> {
+    // m0 e ω² sin(0) = 0 at t = 0.
+    let (m, c, k) = (value(model, "M"), value(model, "c"), value(model, "k"));
+    vec![(-c * s[1] - k * s[0]) / m]
+}
+
+fn tuned_absorber(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m1, k1, m2, k2, f0) = (
+        value(model, "m1"),
+        value(model, "k1"),
+        value(model, "m2"),
+        value(model, "k2"),
+        value(model, "F0"),
+    );
+    let (x1, x2) = (s[0], s[1]);
+    vec![(f0 - k1 * x1 + k2 * (x2 - x1)) / m1, -k2 * (x2 - x1) / m2]
+}
+
+fn shear_building(model: &Model, s: &[f64]) -> Vec<f64> {
+    // F0 sin(0) = 0 on the top floor at t = 0.
+    let (m, k, c) = (value(model, "m"), value(model, "k"), value(model, "c"));
+    let (x, v) = (&s[..3], &s[3..]);
+    let storey = |i: usize| -> (f64, f64) {
+        // Drift and drift rate of storey i (storey 0 is against the ground).
+        if i == 0 {
+            (x[0], v[0])
+        } else {
+            (x[i] - x[i - 1], v[i] - v[i - 1])
+        }
+    };
+    (0..3)
+        .map(|i| {
+            let (d, r) = storey(i);
+            let below = -(k * d + c * r);
+            let above = if i < 2 {
+                let (d, r) = storey(i + 1);
+                k * d + c * r
+            } else {
+                0.0
+            };
+            (below + above) / m
+        })
+        .collect()
 }
 
 fn assert_close(actual: &[f64], expected: &[f64], what: &str) {

@@ -14,3 +14,4 @@ mod analyze;
 mod eom;
 mod errors;
 mod export;
+mod frf;
