@@ -65,6 +65,34 @@ fn base_excitation_follows_the_transmissibility() {
 }
 
 #[test]
+fn a_support_moving_inside_the_energies_drives_like_its_forces() {
+    // The example's support as a force, and the same support inside V and D.
+    let energies = "param m = 1 kg\nparam k = 400 N/m\nparam c = 4 N*s/m\nparam Y = 5 mm\n\
+                    param w = 25 rad/s\nlet y = Y*sin(w*t)\ncoord x m in [-1, 1]\n\
+                    kinetic 1/2*m*x'^2\npotential 1/2*k*(x - y)^2\n\
+                    dissipation 1/2*c*(x' - y')^2\n";
+    let inside = check_source(energies, &[]).expect("valid");
+    let outside = example_model("base_excitation.vib", &[]);
+    let omegas = range(1.0, 80.0, 158);
+    let a = sweep(&inside, parameter(&inside, "w"), &omegas, None);
+    let b = sweep(&outside, parameter(&outside, "w"), &omegas, None);
+    for i in 0..omegas.len() {
+        let (xa, xb) = (amplitude(&a, i, "x"), amplitude(&b, i, "x"));
+        assert!((xa - xb).abs() <= 1e-13 * xb, "ω = {}", omegas[i]);
+        assert!((lag(&a, i, "x") - lag(&b, i, "x")).abs() < 1e-12);
+    }
+    let state = analyze(&inside, &[])
+        .expect("analyzable")
+        .steady_state
+        .expect("driven");
+    let expected = analyze(&outside, &[])
+        .expect("analyzable")
+        .steady_state
+        .expect("driven");
+    assert_eq!(state.expressions, expected.expressions);
+}
+
+#[test]
 fn rotating_unbalance_grows_with_the_square_of_the_speed() {
     let model = example_model("unbalance.vib", &[]);
     let (big_m, m0, e, k, c) = (
