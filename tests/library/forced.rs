@@ -76,9 +76,9 @@ fn a_support_moving_inside_the_energies_drives_like_its_forces() {
     let omegas = range(1.0, 80.0, 158);
     let a = sweep(&inside, parameter(&inside, "w"), &omegas, None);
     let b = sweep(&outside, parameter(&outside, "w"), &omegas, None);
-    for i in 0..omegas.len() {
+    for (i, w) in omegas.iter().enumerate() {
         let (xa, xb) = (amplitude(&a, i, "x"), amplitude(&b, i, "x"));
-        assert!((xa - xb).abs() <= 1e-13 * xb, "ω = {}", omegas[i]);
+        assert!((xa - xb).abs() <= 1e-13 * xb, "ω = {w}");
         assert!((lag(&a, i, "x") - lag(&b, i, "x")).abs() < 1e-12);
     }
     let state = analyze(&inside, &[])
