@@ -385,3 +385,85 @@ pub(crate) fn rerun_command(plan: &Plan, language: &str) -> String {
         format!("vib export {} --lang {language}", plan.source_name)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn exported(source: &str, language: Language) -> String {
+        let model = crate::model::check_source(source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+        export(&model, "test.vib", language).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    #[test]
+    fn small_powers_are_products_and_shared_terms_are_computed_once() {
+        let source = "param k = 2\ncoord x\ncoord y\n\
+                      kinetic x'^2/2 + y'^2/2\n\
+                      potential k*x^4/4 + (x - y)^2 + sin(x - y) + cos(x - y) + x^7 + sqrt(1 + y^2)\n";
+        let c = exported(source, Language::C);
+        assert!(!c.contains("pow(x, 4"), "{c}");
+        assert!(c.contains("x*x*x"), "{c}");
+        assert!(
+            c.contains("pow(x, 6.0)") || c.contains("pow(x, 7.0)"),
+            "{c}"
+        );
+        // sin and cos of x - y: one local each, x - y once.
+        let rhs =
+            &c[c.find("int vib_rhs").unwrap_or(0)..c.find("void vib_energy").unwrap_or(c.len())];
+        assert_eq!(rhs.matches("sin(").count(), 1, "{rhs}");
+        assert_eq!(rhs.matches("cos(").count(), 1, "{rhs}");
+        assert_eq!(rhs.matches("x - y").count(), 1, "{rhs}");
+        assert!(rhs.contains("sqrt("), "{rhs}");
+    }
+
+    #[test]
+    fn time_in_the_energies_adds_a_time_argument() {
+        let source = "param w = 3 1/s\nparam A = 0.1 m\nparam k = 2 N/m\nparam m = 1 kg\ncoord x m\n\
+                      let Y = A*sin(w*t)\nkinetic m*x'^2/2\npotential k*(x - Y)^2/2\n";
+        let c = exported(source, Language::C);
+        assert!(c.contains("double *T, double *V, double t)"), "{c}");
+        assert!(c.contains("no equilibria are given"), "{c}");
+        let python = exported(source, Language::Python);
+        assert!(
+            python.contains("def energy(state, p=PARAMS, t=0.0):"),
+            "{python}"
+        );
+        let rust = exported(source, Language::Rust);
+        assert!(
+            rust.contains("pub fn energy(state: &[f64], p: &Params, t: f64)"),
+            "{rust}"
+        );
+    }
+
+    #[test]
+    fn friction_exports_the_plain_sign_with_its_caveat() {
+        let source = "param m = 1 kg\nparam k = 100 N/m\nparam F = 1 N\ncoord x m\n\
+                      kinetic m*x'^2/2\npotential k*x^2/2\nforce x = -F*sign(x')\n";
+        for language in [Language::C, Language::Python, Language::Rust] {
+            let text = exported(source, language);
+            assert!(text.contains("copysign"), "{text}");
+            assert!(text.contains("stick-slip needs"), "{text}");
+        }
+        let without = exported("coord x\nkinetic x'^2/2\npotential x^2/2\n", Language::C);
+        assert!(
+            !without.contains("vib_sign"),
+            "an unused helper would warn: {without}"
+        );
+    }
+
+    #[test]
+    fn derived_constants_follow_the_parameters() {
+        let source = "param m = 2 kg\nparam k = 8 N/m\nlet c = 2*sqrt(k*m)/10\ncoord x m\n\
+                      kinetic m*x'^2/2\npotential k*x^2/2\ndissipation c*x'^2/2\n";
+        let python = exported(source, Language::Python);
+        assert!(python.contains("c = "), "{python}");
+        assert!(
+            python.contains("math.sqrt(k*m)") || python.contains("math.sqrt(m*k)"),
+            "{python}"
+        );
+        assert!(
+            !python.contains("\"c\":"),
+            "a derived constant is no parameter: {python}"
+        );
+    }
+}

@@ -208,52 +208,55 @@ fn si_unit(dimension: crate::units::Dimension) -> String {
 pub fn plan(model: &Model, source_name: &str) -> Result<Plan, ExportError> {
     let mut derived = derive(model).map_err(|e| ExportError(e.message))?;
     let n = model.coords.len();
-    // Equilibria and their M, C, K at the default parameter values.
-    let mut lin = Linearized::new(&mut derived).map_err(|e| ExportError(e.message))?;
-    let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
-    let search = {
-        let cell = std::cell::RefCell::new(&mut lin);
-        let mut residual = |q: &[f64], out: &mut [f64]| cell.borrow_mut().residual(q, out);
-        let mut jacobian = |q: &[f64], out: &mut [f64]| cell.borrow_mut().jacobian(q, out);
-        find_equilibria(&ranges, &mut residual, &mut jacobian, DEFAULT_BUDGET)
-    };
+    // Equilibria and their M, C, K at the default parameter values; a model
+    // whose equilibrium conditions cannot be formed is exported without them.
     let mut equilibrium_notes = Vec::new();
-    if search.truncated {
-        equilibrium_notes.push(
-            "the equilibrium search reached its budget: there may be equilibria it did not find"
-                .to_string(),
-        );
-    }
-    if search.not_isolated {
-        equilibrium_notes.push(
-            "the equilibria are not isolated (a coordinate has no restoring force): one point is given"
-                .to_string(),
-        );
-    }
-    if lin.time_forces_dropped {
-        equilibrium_notes.push(
-            "forces that depend on t are left out of the equilibria and of M, C, K".to_string(),
-        );
-    }
-    let equilibria = search
-        .points
-        .iter()
-        .map(|point| {
-            let (m, c, k) = lin.matrices(point);
-            let rows = |a: &nalgebra::DMatrix<f64>| -> Vec<f64> {
-                (0..n)
-                    .flat_map(|i| (0..n).map(move |j| (i, j)))
-                    .map(|(i, j)| a[(i, j)] + 0.0)
-                    .collect()
+    let mut equilibria = Vec::new();
+    match Linearized::new(&mut derived) {
+        Ok(mut lin) => {
+            let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
+            let search = {
+                let cell = std::cell::RefCell::new(&mut lin);
+                let mut residual = |q: &[f64], out: &mut [f64]| cell.borrow_mut().residual(q, out);
+                let mut jacobian = |q: &[f64], out: &mut [f64]| cell.borrow_mut().jacobian(q, out);
+                find_equilibria(&ranges, &mut residual, &mut jacobian, DEFAULT_BUDGET)
             };
-            EquilibriumEntry {
-                point: point.iter().map(|x| x + 0.0).collect(),
-                mass: rows(&m),
-                damping: rows(&c),
-                stiffness: rows(&k),
+            if search.truncated {
+                equilibrium_notes.push(
+                    "the equilibrium search reached its budget: there may be equilibria it did not find"
+                        .to_string(),
+                );
             }
-        })
-        .collect();
+            if search.not_isolated {
+                equilibrium_notes.push(
+                    "the equilibria are not isolated (a coordinate has no restoring force): one point is given"
+                        .to_string(),
+                );
+            }
+            if lin.time_forces_dropped {
+                equilibrium_notes.push(
+                    "forces that depend on t are left out of the equilibria and of M, C, K"
+                        .to_string(),
+                );
+            }
+            for point in &search.points {
+                let (m, c, k) = lin.matrices(point);
+                let rows = |a: &nalgebra::DMatrix<f64>| -> Vec<f64> {
+                    (0..n)
+                        .flat_map(|i| (0..n).map(move |j| (i, j)))
+                        .map(|(i, j)| a[(i, j)] + 0.0)
+                        .collect()
+                };
+                equilibria.push(EquilibriumEntry {
+                    point: point.iter().map(|x| x + 0.0).collect(),
+                    mass: rows(&m),
+                    damping: rows(&c),
+                    stiffness: rows(&k),
+                });
+            }
+        }
+        Err(e) => equilibrium_notes.push(format!("no equilibria are given: {}", e.message)),
+    }
     let equations = derived.equation_texts();
     let mut store = derived.store;
     let mass: Vec<Id> = derived
