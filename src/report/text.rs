@@ -8,6 +8,7 @@ use crate::mechanics::Derived;
 use crate::mechanics::linearize::energy_method;
 use crate::model::Model;
 use crate::symbolic::{Id, Syntax};
+use crate::units::Dimension;
 use serde_json::{Value, json};
 use std::fmt::Write;
 
@@ -217,6 +218,50 @@ fn unit_suffix(unit: &str) -> String {
     }
 }
 
+/// A value in the unit it was declared with (`49.2 g`), the SI value beside
+/// it where the number differs (`49.2 g (0.0492 kg)`); a value without a
+/// unit, or with a dimensionless one, as a plain number.
+fn declared_quantity(si_value: f64, unit: &str, scale: f64, dimension: Dimension) -> String {
+    let si_unit = if dimension.is_dimensionless() {
+        String::new()
+    } else {
+        crate::units::describe(dimension)
+    };
+    if unit.is_empty() {
+        return format!("{}{}", format_number(si_value), unit_suffix(&si_unit));
+    }
+    let written = if scale != 0.0 && scale.is_finite() {
+        si_value / scale
+    } else {
+        si_value
+    };
+    let declared = format!("{} {unit}", format_number(written));
+    if format_number(written) == format_number(si_value) {
+        declared
+    } else {
+        format!(
+            "{declared} ({}{})",
+            format_number(si_value),
+            unit_suffix(&si_unit)
+        )
+    }
+}
+
+/// A position in its coordinate's unit as declared (`x = 5 mm`, `θ = 180 deg`).
+fn position_text(coord: &crate::model::Coord, si_value: f64) -> String {
+    let scale = if coord.unit_scale != 0.0 && coord.unit_scale.is_finite() {
+        coord.unit_scale
+    } else {
+        1.0
+    };
+    format!(
+        "{} = {}{}",
+        coord.name,
+        format_number(si_value / scale),
+        unit_suffix(&coord.unit)
+    )
+}
+
 fn equilibrium_text(
     out: &mut String,
     analysis: &Analysis,
@@ -228,14 +273,7 @@ fn equilibrium_text(
         .coords
         .iter()
         .zip(&e.values)
-        .map(|(c, v)| {
-            format!(
-                "{} = {}{}",
-                c.name,
-                format_number(*v),
-                unit_suffix(&c.si_unit)
-            )
-        })
+        .map(|(c, v)| position_text(c, *v))
         .collect::<Vec<_>>()
         .join(", ");
     let kind = if e.requested {
@@ -358,10 +396,15 @@ pub fn analysis(analysis: &Analysis, model: &Model) -> String {
         .coords
         .iter()
         .map(|c| {
-            if c.si_unit.is_empty() {
+            let unit = if c.unit.is_empty() {
+                &c.si_unit
+            } else {
+                &c.unit
+            };
+            if unit.is_empty() {
                 c.name.clone()
             } else {
-                format!("{} [{}]", c.name, c.si_unit)
+                format!("{} [{unit}]", c.name)
             }
         })
         .collect::<Vec<_>>()
@@ -372,25 +415,37 @@ pub fn analysis(analysis: &Analysis, model: &Model) -> String {
             .params
             .iter()
             .map(|p| {
-                let unit = crate::units::si_name(p.dimension)
-                    .map(str::to_string)
-                    .unwrap_or_else(|| {
-                        if p.dimension.is_dimensionless() {
-                            String::new()
-                        } else {
-                            p.dimension.to_string()
-                        }
-                    });
                 format!(
-                    "{} = {}{}",
+                    "{} = {}",
                     p.name,
-                    format_number(p.value),
-                    unit_suffix(&unit)
+                    declared_quantity(p.value, &p.unit, p.unit_scale, p.dimension)
                 )
             })
             .collect::<Vec<_>>()
             .join(", ");
         let _ = writeln!(out, "parameters: {params}");
+    }
+    let constants = model
+        .lets
+        .iter()
+        .filter_map(|l| {
+            let value = l.value.filter(|_| l.constant)?;
+            // J and N*m are one unit; a derived constant of this dimension is
+            // more often a torque or a torsional stiffness than an energy.
+            let unit = if l.dimension == Dimension::ENERGY {
+                "N*m"
+            } else {
+                l.unit.as_str()
+            };
+            Some(format!(
+                "{} = {}",
+                l.name,
+                declared_quantity(value, unit, 1.0, l.dimension)
+            ))
+        })
+        .collect::<Vec<_>>();
+    if !constants.is_empty() {
+        let _ = writeln!(out, "derived constants: {}", constants.join(", "));
     }
     let _ = writeln!(out, "\nequations of motion:");
     for e in &analysis.equations {

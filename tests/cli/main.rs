@@ -21,4 +21,5 @@ mod export_cli;
 mod export_run;
 mod frf;
 mod simulate;
+mod student;
 mod sweep_identify;
