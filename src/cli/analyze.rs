@@ -53,7 +53,7 @@ pub fn run_analyze(input: &ModelInput, args: &AnalyzeArgs) -> Result<CommandOutp
         .iter()
         .map(|p| point_to_si(model, p))
         .collect::<Result<Vec<_>, _>>()?;
-    let analysis = crate::syntax::with_large_stack(|| analyze(model, &points))
+    let analysis = analyze(model, &points)
         .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
     let mut output = if args.json {
         let text = serde_json::to_string_pretty(&analysis)

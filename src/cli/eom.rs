@@ -12,35 +12,38 @@ pub fn run_eom(input: &ModelInput, args: &EomArgs) -> Result<CommandOutput, CliE
     let model = &input.model;
     let steps = args.steps;
     let format = args.format;
-    let result = crate::syntax::with_large_stack(move || -> Result<String, String> {
-        let mut derived = derive(model).map_err(|e| e.to_string())?;
-        Ok(match format {
-            EomFormat::Json => {
-                let mut value = text::equations_json(model, &mut derived);
-                if steps && let Some(object) = value.as_object_mut() {
-                    object.insert(
-                        "steps".to_string(),
-                        serde_json::Value::String(text::steps(model, &mut derived, Syntax::Text)),
-                    );
-                }
-                let s = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
-                format!("{s}\n")
-            }
-            EomFormat::Text | EomFormat::Latex => {
-                let syntax = if format == EomFormat::Latex {
-                    Syntax::Latex
-                } else {
-                    Syntax::Text
-                };
-                if steps {
-                    text::steps(model, &mut derived, syntax)
-                } else {
-                    text::equations(&derived, syntax)
-                }
-            }
-        })
-    });
+    let result = render(model, steps, format);
     result
         .map(CommandOutput::text)
         .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))
+}
+
+/// The equations (or the derivation) of `model` in `format`.
+fn render(model: &crate::model::Model, steps: bool, format: EomFormat) -> Result<String, String> {
+    let mut derived = derive(model).map_err(|e| e.to_string())?;
+    Ok(match format {
+        EomFormat::Json => {
+            let mut value = text::equations_json(model, &mut derived);
+            if steps && let Some(object) = value.as_object_mut() {
+                object.insert(
+                    "steps".to_string(),
+                    serde_json::Value::String(text::steps(model, &mut derived, Syntax::Text)),
+                );
+            }
+            let s = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
+            format!("{s}\n")
+        }
+        EomFormat::Text | EomFormat::Latex => {
+            let syntax = if format == EomFormat::Latex {
+                Syntax::Latex
+            } else {
+                Syntax::Text
+            };
+            if steps {
+                text::steps(model, &mut derived, syntax)
+            } else {
+                text::equations(&derived, syntax)
+            }
+        }
+    })
 }

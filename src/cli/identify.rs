@@ -75,8 +75,8 @@ fn first_stable(equilibria: &[Equilibrium]) -> Option<&Equilibrium> {
 
 fn compare_with(input: &ModelInput) -> Result<Comparison, CliError> {
     let model = &input.model;
-    let analysis = crate::syntax::with_large_stack(|| analyze(model, &[]))
-        .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
+    let analysis =
+        analyze(model, &[]).map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
     let Some(equilibrium) = first_stable(&analysis.equilibria) else {
         return Err(CliError::Failed(format!(
             "{}: the model has no stable equilibrium to compare the measurement with",

@@ -402,10 +402,14 @@ impl CliError {
 }
 
 /// Runs vib with the process's arguments and returns the exit status.
+/// The whole command runs on the binary's one large-stack thread
+/// ([`crate::stack`]), so nothing under it starts another for deep input.
 pub fn main() -> i32 {
-    let stdout = std::io::stdout();
-    let stderr = std::io::stderr();
-    run_with_args(std::env::args_os(), &mut stdout.lock(), &mut stderr.lock())
+    crate::stack::with_large_stack(|| {
+        let stdout = std::io::stdout();
+        let stderr = std::io::stderr();
+        run_with_args(std::env::args_os(), &mut stdout.lock(), &mut stderr.lock())
+    })
 }
 
 /// Runs vib with the given arguments (the first is the program name).

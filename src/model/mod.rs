@@ -39,15 +39,56 @@ pub fn check_source(source: &str, overrides: &[Override]) -> Result<Model, Vec<D
 }
 
 /// Like [`check_source`], with model and usage errors kept apart.
-/// Runs on a thread with a large stack ([`crate::syntax::with_large_stack`]).
+/// Deep input runs on a large stack ([`crate::stack::for_depth`]).
 pub fn check_source_detailed(source: &str, overrides: &[Override]) -> Result<Model, CheckError> {
-    crate::syntax::with_large_stack(|| check_here(source, overrides))
+    let scanned = crate::syntax::scan(source);
+    crate::stack::for_depth(scanned.depth, || check_scanned(source, &scanned, overrides))
 }
 
-fn check_here(source: &str, overrides: &[Override]) -> Result<Model, CheckError> {
-    let file = crate::syntax::parse_here(source).map_err(CheckError::Model)?;
+fn check_scanned(
+    source: &str,
+    scanned: &crate::syntax::Scanned,
+    overrides: &[Override],
+) -> Result<Model, CheckError> {
+    let file = crate::syntax::parse_scanned(source, scanned).map_err(CheckError::Model)?;
     let (mut model, deferred) = checker::check_file(source, &file).map_err(CheckError::Model)?;
     apply_overrides(&mut model, overrides).map_err(CheckError::Usage)?;
     checker::finalize(&mut model, &deferred).map_err(CheckError::Model)?;
     Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A potential nested `parens` parentheses deep with `powers` chained powers.
+    fn nested_model(parens: usize, powers: usize) -> String {
+        let mut expr = "x".to_string();
+        for _ in 0..powers {
+            expr.push_str("^1");
+        }
+        for _ in 0..parens {
+            expr = format!("k*({expr}+x)/k");
+        }
+        format!(
+            "param m = 1 kg\nparam k = 1 N/m\ncoord x m\nkinetic 1/2*m*x'^2\npotential k*{expr}*x\n"
+        )
+    }
+
+    /// The margin under [`crate::stack::SHALLOW_DEPTH`]: input four times as
+    /// deep checks without the large-stack thread on 2 MiB, a test thread's
+    /// stack, in the build under test (a debug build needs about 30 KiB a
+    /// level; 64 levels is its limit on 2 MiB).
+    #[test]
+    fn shallow_depth_has_a_fourfold_margin_on_a_test_threads_stack() {
+        let depth = 4 * crate::stack::SHALLOW_DEPTH;
+        let source = nested_model(depth / 2, depth / 2);
+        let scanned = crate::syntax::scan(&source);
+        assert!(scanned.depth >= depth, "{}", scanned.depth);
+        let checked = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || check_scanned(&source, &scanned, &[]).map(|m| m.coords.len()))
+            .map(|handle| handle.join());
+        assert!(matches!(checked, Ok(Ok(Ok(1)))), "{checked:?}");
+    }
 }

@@ -1,8 +1,7 @@
-//! Source text → AST. The only module that uses pest. The source is first
-//! scanned (nesting depth, statement boundaries), then each statement is
-//! parsed on its own, so every statement's first syntax error is reported.
-//! A statement is first offered to the hand-written reader of `fast.rs`; what
-//! it gives up on is parsed by pest, which words the syntax errors.
+//! Source text → AST. The only module that uses pest, the one parser. The
+//! source is first scanned (nesting depth, statement boundaries), then each
+//! statement is parsed on its own with the rule its first word names, so
+//! every statement's first syntax error is reported.
 
 use pest::Parser as _;
 use pest::iterators::{Pair, Pairs};
@@ -34,7 +33,7 @@ pub const KEYWORDS: [&str; 10] = [
     "in",
 ];
 /// Words that start a statement: all of [`KEYWORDS`] but `in`.
-pub(super) const STATEMENT_KEYWORDS: &[&str] = KEYWORDS.split_at(9).0;
+const STATEMENT_KEYWORDS: &[&str] = KEYWORDS.split_at(9).0;
 /// Keywords after which the next word is a name being declared, not a new
 /// statement (`let param = 1` is a reserved-word error, not two statements).
 const DECLARING_KEYWORDS: [&str; 4] = ["param", "let", "coord", "force"];
@@ -47,62 +46,57 @@ fn is_ident_continue(c: char) -> bool {
     c.is_alphanumeric() || c == '_'
 }
 
-/// Stack for parsing and checking: pest and the AST walkers recurse once per
-/// nesting level, and an unoptimised build needs tens of kilobytes a level.
-pub const LARGE_STACK: usize = 256 << 20;
-
-/// Runs `task` on a thread with a [`LARGE_STACK`] (falling back to the
-/// current thread if one cannot be started). Recursion over user input is
-/// bounded by the nesting limits; this makes the bound safe in debug builds
-/// and on small caller stacks.
-pub fn with_large_stack<T: Send>(task: impl FnOnce() -> T + Send) -> T {
-    let cell = std::sync::Mutex::new(Some(task));
-    let result = std::thread::scope(|scope| {
-        let spawned = std::thread::Builder::new()
-            .name("vib-front-end".into())
-            .stack_size(LARGE_STACK)
-            .spawn_scoped(scope, || {
-                let task = cell.lock().ok().and_then(|mut guard| guard.take());
-                task.map(|f| f())
-            });
-        match spawned.map(|handle| handle.join()) {
-            Ok(Ok(result)) => result,
-            Ok(Err(panic)) => std::panic::resume_unwind(panic),
-            Err(_) => None,
-        }
-    });
-    match result {
-        Some(result) => result,
-        // The thread could not start: run here.
-        None => match cell.into_inner() {
-            Ok(Some(task)) => task(),
-            _ => std::process::abort(),
-        },
-    }
+/// A source cut into statements, each with its nesting checked: what
+/// [`parse_scanned`] parses, and how deep it goes.
+pub(crate) struct Scanned {
+    /// Byte ranges of the statements with content, and each one's nesting
+    /// error (deeper than [`MAX_NESTING`]).
+    chunks: Vec<(usize, usize, Option<Diagnostic>)>,
+    /// Nested parentheses plus chained powers of the deepest statement: a
+    /// bound on the recursion that parsing and checking need
+    /// ([`crate::stack::for_depth`]).
+    pub depth: usize,
 }
 
-/// Parses a whole file. Errors: one per statement that fails, in order.
-pub fn parse(source: &str) -> Result<File, Vec<Diagnostic>> {
-    with_large_stack(|| parse_here(source))
-}
-
-/// [`parse`] on the current thread's stack.
-pub(crate) fn parse_here(source: &str) -> Result<File, Vec<Diagnostic>> {
-    let ranges = split_statements(source);
-    let mut statements = Vec::with_capacity(ranges.len());
-    let mut errors = Vec::new();
-    for (start, end) in ranges {
+/// Cuts `source` into statements and measures their nesting (one byte scan
+/// of each).
+pub(crate) fn scan(source: &str) -> Scanned {
+    let mut chunks = Vec::new();
+    let mut depth = 0;
+    for (start, end) in split_statements(source) {
         let Some(chunk) = source.get(start..end) else {
             continue;
         };
         if !has_content(chunk) {
             continue;
         }
-        if let Some(error) = check_nesting(chunk, start) {
-            errors.push(error);
+        let nesting = measure_nesting(chunk, start);
+        depth = depth.max(nesting.as_ref().map_or(0, |&d| d));
+        chunks.push((start, end, nesting.err()));
+    }
+    Scanned { chunks, depth }
+}
+
+/// Parses a whole file. Errors: one per statement that fails, in order.
+/// Deep input runs on a large stack ([`crate::stack::for_depth`]).
+pub fn parse(source: &str) -> Result<File, Vec<Diagnostic>> {
+    let scanned = scan(source);
+    crate::stack::for_depth(scanned.depth, || parse_scanned(source, &scanned))
+}
+
+/// Parses the statements of a [`scan`] on the current thread's stack.
+pub(crate) fn parse_scanned(source: &str, scanned: &Scanned) -> Result<File, Vec<Diagnostic>> {
+    let mut statements = Vec::with_capacity(scanned.chunks.len());
+    let mut errors = Vec::new();
+    for (start, end, nesting_error) in &scanned.chunks {
+        if let Some(error) = nesting_error {
+            errors.push(error.clone());
             continue;
         }
-        match parse_statement(chunk, start, end == source.len()) {
+        let Some(chunk) = source.get(*start..*end) else {
+            continue;
+        };
+        match parse_statement(chunk, *start, *end == source.len()) {
             Ok(statement) => statements.push(statement),
             Err(error) => errors.push(error),
         }
@@ -116,7 +110,7 @@ pub(crate) fn parse_here(source: &str) -> Result<File, Vec<Diagnostic>> {
 
 /// Parses a unit written on the command line (`mm`, `N*s/m`).
 pub fn parse_unit(text: &str) -> Result<Unit, String> {
-    if check_nesting(text, 0).is_some() {
+    if measure_nesting(text, 0).is_err() {
         return Err("the unit is nested too deeply".to_string());
     }
     let mut pairs = VibParser::parse(Rule::unit_only, text)
@@ -145,7 +139,7 @@ fn has_content(chunk: &str) -> bool {
 /// Byte ranges of the statements: the text is cut before every statement
 /// keyword outside comments and strings (white space and comments between
 /// statements stay with the previous one).
-pub(super) fn split_statements(source: &str) -> Vec<(usize, usize)> {
+fn split_statements(source: &str) -> Vec<(usize, usize)> {
     let mut cuts = vec![0];
     let mut chars = source.char_indices().peekable();
     let mut in_comment = false;
@@ -205,9 +199,13 @@ pub(super) fn split_statements(source: &str) -> Vec<(usize, usize)> {
     ranges
 }
 
-/// Rejects nesting deeper than [`MAX_NESTING`] before pest recurses into it.
-fn check_nesting(chunk: &str, offset: usize) -> Option<Diagnostic> {
+/// The nesting of a statement: its deepest `(`/`[` plus its `^` count (a
+/// power chain nests without parentheses). An error when the parentheses
+/// nest deeper than [`MAX_NESTING`], before pest recurses into them.
+fn measure_nesting(chunk: &str, offset: usize) -> Result<usize, Diagnostic> {
     let mut depth = 0usize;
+    let mut deepest = 0usize;
+    let mut powers = 0usize;
     let mut in_comment = false;
     let mut in_string = false;
     // Bytes, not characters: every byte looked at is ASCII, and in UTF-8 an
@@ -224,43 +222,31 @@ fn check_nesting(chunk: &str, offset: usize) -> Option<Diagnostic> {
         match byte {
             b'#' => in_comment = true,
             b'"' => in_string = true,
+            b'^' => powers += 1,
             b'(' | b'[' => {
                 depth += 1;
+                deepest = deepest.max(depth);
                 if depth > MAX_NESTING {
                     let start = offset + index;
-                    return Some(
-                        Diagnostic::error(
-                            format!("parentheses nested more than {MAX_NESTING} deep"),
-                            Span {
-                                start,
-                                end: start + 1,
-                            },
-                        )
-                        .with_hint("split the expression with `let`"),
-                    );
+                    return Err(Diagnostic::error(
+                        format!("parentheses nested more than {MAX_NESTING} deep"),
+                        Span {
+                            start,
+                            end: start + 1,
+                        },
+                    )
+                    .with_hint("split the expression with `let`"));
                 }
             }
             b')' | b']' => depth = depth.saturating_sub(1),
             _ => {}
         }
     }
-    None
+    Ok(deepest.saturating_add(powers))
 }
 
+/// Parses one statement with pest and words its syntax error.
 fn parse_statement(chunk: &str, offset: usize, at_file_end: bool) -> Result<Statement, Diagnostic> {
-    if let Some(statement) = super::fast::parse_statement(chunk, offset) {
-        return Ok(statement);
-    }
-    parse_statement_with_pest(chunk, offset, at_file_end)
-}
-
-/// The grammar of record: parses a statement with pest (and words its
-/// syntax errors).
-pub(super) fn parse_statement_with_pest(
-    chunk: &str,
-    offset: usize,
-    at_file_end: bool,
-) -> Result<Statement, Diagnostic> {
     let pairs = VibParser::parse(statement_rule(chunk), chunk)
         .map_err(|e| syntax_error(&e, chunk, offset, at_file_end))?;
     for pair in pairs {
@@ -719,7 +705,7 @@ fn build_quantity(pair: Pair<Rule>, offset: usize) -> Result<Quantity, Diagnosti
 }
 
 /// Exact decimal literal from its text (`49.2e-3` → digits 492, exponent -4).
-pub(crate) fn build_number(text: &str) -> NumberLit {
+fn build_number(text: &str) -> NumberLit {
     let (mantissa, exponent_text) = match text.find(['e', 'E']) {
         Some(i) => (&text[..i], &text[i + 1..]),
         None => (text, ""),
@@ -991,7 +977,7 @@ fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnos
 }
 
 /// `expr` under an odd number of minus signs starting at `start`.
-pub(super) fn negate(expr: Expr, negations: usize, start: usize) -> Expr {
+fn negate(expr: Expr, negations: usize, start: usize) -> Expr {
     if negations % 2 == 1 {
         let span = Span {
             start: start.min(expr.span.start),

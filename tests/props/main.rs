@@ -1,5 +1,5 @@
-//! Property tests (proptest) of the front end, of the symbolic core and of
-//! the Coulomb contacts.
+//! Property tests (proptest) of the front end (whole files, statements), of
+//! the symbolic core and of the Coulomb contacts.
 //!
 //! Each module keeps the seeds of past failures beside its source, as
 //! `tests/props/MODULE.proptest-regressions` (see [`config`]); commit them.
@@ -7,6 +7,7 @@
 
 mod contacts;
 mod frontend;
+mod statements;
 mod symbolic;
 
 use proptest::test_runner::{Config, FileFailurePersistence};
