@@ -265,6 +265,9 @@ pub(crate) fn literal(x: f64, nan: &str, infinity: &str) -> String {
     }
 }
 
+/// Equations longer than this (in all) are left out of the header.
+const MAX_HEADER_EQUATIONS: usize = 2_000;
+
 /// The header lines shared by every language (without comment markers).
 pub(crate) fn header(plan: &Plan, idents: &Idents, language: &str, command: &str) -> Vec<String> {
     let mut lines = Vec::new();
@@ -282,9 +285,17 @@ pub(crate) fn header(plan: &Plan, idents: &Idents, language: &str, command: &str
         "Generated: re-run `{command}` after changing the model."
     ));
     lines.push(String::new());
-    lines.push("Equations of motion (Lagrange):".to_string());
-    for e in &plan.equations {
-        lines.push(format!("    {e}"));
+    let total: usize = plan.equations.iter().map(|e| e.len()).sum();
+    if total <= MAX_HEADER_EQUATIONS {
+        lines.push("Equations of motion (Lagrange):".to_string());
+        for e in &plan.equations {
+            lines.push(format!("    {e}"));
+        }
+    } else {
+        lines.push(format!(
+            "The {} equations of motion are too long for this header ({total} characters): `vib eom` prints them.",
+            plan.equations.len()
+        ));
     }
     lines.push(String::new());
     let n = plan.n();
