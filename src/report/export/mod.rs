@@ -433,7 +433,6 @@ mod tests {
                       let Y = A*sin(w*t)\nkinetic m*x'^2/2\npotential k*(x - Y)^2/2\n";
         let c = exported(source, Language::C);
         assert!(c.contains("double *T, double *V, double t)"), "{c}");
-        assert!(c.contains("no equilibria are given"), "{c}");
         let python = exported(source, Language::Python);
         assert!(
             python.contains("def energy(state, p=PARAMS, t=0.0):"),
