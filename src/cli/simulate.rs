@@ -83,9 +83,39 @@ fn run_into<W: Write + Send>(
     Ok((run, points, out))
 }
 
+/// A plot name must end in `.svg`: vib writes SVG only, and an SVG in a
+/// file named `.png` opens as a broken image.
+fn check_svg_name(option: &str, path: &std::path::Path) -> Result<(), CliError> {
+    let is_svg = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    if is_svg {
+        Ok(())
+    } else {
+        Err(CliError::Usage(format!(
+            "{option} {}: vib draws SVG only; give a file name ending in .svg \
+             (convert it afterwards, e.g. `rsvg-convert -o plot.png plot.svg`)",
+            path.display()
+        )))
+    }
+}
+
 /// Runs `vib simulate` on a checked model.
 pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOutput, CliError> {
     let model = &input.model;
+    if let Some(path) = &args.plot {
+        check_svg_name("--plot", path)?;
+    }
+    let fixed_step = !matches!(args.method, CliMethod::Rk45);
+    if let (true, Some(dt), Some(every)) = (fixed_step, args.dt, args.every)
+        && !crate::numeric::simulate::divides(dt, every)
+    {
+        return Err(CliError::Usage(format!(
+            "--every {every} is not a whole multiple of --dt {dt}: a fixed-step method writes a \
+             row every k steps; choose --dt = --every/k, or leave --dt out and vib picks one"
+        )));
+    }
     let linear_about = if args.linear {
         Some(match &args.at {
             Some(p) => point_to_si(model, p)?,
@@ -131,6 +161,11 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
             (run, points)
         }
     };
+    if model.init.is_none() {
+        output.stderr.push_str(
+            "note: the model has no `init`: the simulation starts at rest at the origin\n",
+        );
+    }
     for note in &run.notes {
         output.stderr.push_str(&format!("note: using {note}\n"));
     }

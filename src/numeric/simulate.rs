@@ -85,6 +85,26 @@ pub enum SimulateError {
     Numeric(#[from] NumericError),
 }
 
+/// The largest step not above `dt` that divides `every` exactly (a whole
+/// number of steps per row); `dt` itself without `--every`.
+pub fn divide_every(dt: f64, every: Option<f64>) -> f64 {
+    match every {
+        Some(every) if every.is_finite() && every > 0.0 && dt > 0.0 => {
+            let steps = (every / dt * (1.0 - 1e-12)).ceil().max(1.0);
+            every / steps
+        }
+        _ => dt,
+    }
+}
+
+/// True when `every` is a whole multiple (at least 1) of `dt`, within the
+/// fixed-step integrators' tolerance.
+pub fn divides(dt: f64, every: f64) -> bool {
+    let multiple = every / dt;
+    let whole = multiple.round();
+    whole >= 1.0 && (multiple - whole).abs() <= 1e-9 * multiple
+}
+
 /// The slowest and fastest stable ω_n at the equilibrium nearest `start`.
 fn mode_range(
     model: &Model,
@@ -138,29 +158,53 @@ pub fn simulate(
             Some((slow, _)) => {
                 let t = 10.0 * std::f64::consts::TAU / slow;
                 notes.push(format!(
-                    "--t-end {} (ten periods of the slowest mode, ω_n = {} rad/s)",
+                    "--t-end {} s (ten periods of the slowest oscillating mode at the equilibrium \
+                     nearest the initial state, ω_n = {} rad/s)",
                     crate::analysis::format_number(t),
                     crate::analysis::format_number(slow)
                 ));
                 t
             }
             None => {
-                notes.push("--t-end 10 (no stable mode to take ten periods of)".to_string());
+                notes.push(
+                    "--t-end 10 s (no oscillating mode at the equilibrium nearest the initial \
+                     state to take ten periods of)"
+                        .to_string(),
+                );
                 10.0
             }
         },
     };
     let dt = match (settings.dt, settings.method.is_fixed_step()) {
         (None, true) => {
-            let dt = default_fixed_step(modes.map(|m| m.1), t_end);
-            notes.push(format!(
-                "--dt {} ({})",
-                crate::analysis::format_number(dt),
-                if modes.is_some() {
-                    "1/100 of the fastest mode's period"
-                } else {
-                    "t_end/10000"
+            let first = default_fixed_step(modes.map(|m| m.1), t_end);
+            let dt = divide_every(first, settings.every);
+            let why = match modes {
+                Some((_, fast))
+                    if first >= std::f64::consts::TAU / fast / 100.0 * (1.0 - 1e-12) =>
+                {
+                    format!(
+                        "1/100 of the shortest period, {} s, of the modes at the equilibrium \
+                         nearest the initial state",
+                        crate::analysis::format_number(std::f64::consts::TAU / fast)
+                    )
                 }
+                Some(_) => {
+                    "1/100 of --t-end, shorter than 1/100 of the shortest period".to_string()
+                }
+                None => "1/10000 of --t-end: no oscillating mode to take it from".to_string(),
+            };
+            let shortened = match settings.every {
+                Some(every) if dt < first => format!(
+                    ", shortened to divide --every {} into {} steps",
+                    crate::analysis::format_number(every),
+                    (every / dt).round()
+                ),
+                _ => String::new(),
+            };
+            notes.push(format!(
+                "--dt {} s ({why}{shortened})",
+                crate::analysis::format_number(dt)
             ));
             Some(dt)
         }

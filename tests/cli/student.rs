@@ -69,3 +69,138 @@ fn a_degree_coordinate_shows_its_equilibria_in_degrees() {
     assert!(text.contains(": θ = 180 deg\n"), "{text}");
     assert!(text.contains(": θ = -180 deg\n"), "{text}");
 }
+
+/// The bolt's period 2π/√(k/m) from its parameters (examples/bolt.vib).
+fn bolt_period() -> f64 {
+    let model = crate::common::example_model("bolt.vib", &[]);
+    let (k, m) = (
+        crate::common::value(&model, "k"),
+        crate::common::value(&model, "m"),
+    );
+    std::f64::consts::TAU / (k / m).sqrt()
+}
+
+#[test]
+fn simulate_without_init_says_on_stderr_that_it_starts_at_rest() {
+    let file = scratch_file(
+        "rest",
+        "no_init.vib",
+        "param m = 1 kg\nparam k = 100 N/m\ncoord x m\nkinetic 1/2*m*x'^2\npotential 1/2*k*x^2\n",
+    );
+    let (csv, stderr, status) = run(&["simulate", &file.display().to_string(), "--t-end", "0.1"]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(
+        stderr.contains("no `init`: the simulation starts at rest at the origin"),
+        "{stderr}"
+    );
+    assert!(
+        csv.lines()
+            .nth(1)
+            .is_some_and(|row| row.starts_with("0,0,0")),
+        "{csv}"
+    );
+    let (_, stderr, _) = run(&["simulate", &path_of("bolt.vib"), "--t-end", "0.01"]);
+    assert!(!stderr.contains("starts at rest"), "{stderr}");
+}
+
+#[test]
+fn euler_with_every_0_1_and_no_dt_picks_a_step_that_divides_it_and_says_why() {
+    let (csv, stderr, status) = run(&[
+        "simulate",
+        &path_of("bolt.vib"),
+        "--method",
+        "euler",
+        "--every",
+        "0.1",
+        "--t-end",
+        "0.3",
+    ]);
+    assert_eq!(status, 0, "{stderr}");
+    let period = bolt_period();
+    let steps = (0.1 / (period / 100.0)).ceil();
+    let dt = 0.1 / steps;
+    let note = format!(
+        "--dt {} s (1/100 of the shortest period, {} s, of the modes at the equilibrium nearest the initial state, shortened to divide --every 0.1 into {steps} steps)",
+        vib::analysis::format_number(dt),
+        vib::analysis::format_number(period)
+    );
+    assert!(stderr.contains(&note), "expected\n{note}\nin\n{stderr}");
+    let times: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next())
+        .collect();
+    assert_eq!(times, ["0", "0.1", "0.2", "0.3"]);
+}
+
+#[test]
+fn an_explicit_dt_that_does_not_divide_every_is_a_usage_error() {
+    let (_, stderr, status) = run(&[
+        "simulate",
+        &path_of("bolt.vib"),
+        "--method",
+        "rk4",
+        "--every",
+        "0.1",
+        "--dt",
+        "0.03",
+    ]);
+    assert_eq!(status, 2, "{stderr}");
+    assert!(
+        stderr.contains("--every 0.1 is not a whole multiple of --dt 0.03"),
+        "{stderr}"
+    );
+    let (_, stderr, status) = run(&[
+        "simulate",
+        &path_of("bolt.vib"),
+        "--method",
+        "rk4",
+        "--every",
+        "0.1",
+        "--dt",
+        "0.025",
+        "--t-end",
+        "0.2",
+    ]);
+    assert_eq!(status, 0, "{stderr}");
+}
+
+#[test]
+fn the_default_t_end_is_ten_periods_and_stderr_says_so() {
+    let (csv, stderr, status) = run(&["simulate", &path_of("bolt.vib")]);
+    assert_eq!(status, 0, "{stderr}");
+    let t_end = 10.0 * bolt_period();
+    assert!(
+        stderr.contains(&format!(
+            "--t-end {} s (ten periods of the slowest oscillating mode",
+            vib::analysis::format_number(t_end)
+        )),
+        "{stderr}"
+    );
+    let last: f64 = csv
+        .lines()
+        .last()
+        .and_then(|l| l.split(',').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or(f64::NAN);
+    assert!((last - t_end).abs() < 1e-9 * t_end, "{last} vs {t_end}");
+}
+
+#[test]
+fn plot_into_a_png_name_is_a_usage_error_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-png", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let png = dir.join("p01.png");
+    let png_text = png.display().to_string();
+    let (_, stderr, status) = run(&[
+        "simulate",
+        &path_of("bolt.vib"),
+        "--t-end",
+        "0.01",
+        "--plot",
+        &png_text,
+    ]);
+    assert_eq!(status, 2, "{stderr}");
+    assert!(stderr.contains("vib draws SVG only"), "{stderr}");
+    assert!(!png.exists());
+}
