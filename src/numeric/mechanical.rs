@@ -333,8 +333,12 @@ impl<'s> MechanicalOde<'s> {
             let k = self.stuck[j];
             self.multipliers[k] = sigma;
             self.peaks[k] = self.peaks[k].max(sigma.abs());
+        }
+        // Only once every multiplier is in: a coordinate held by a stuck
+        // contact of its own gets exactly zero (its velocity stays what the
+        // stick set it to); the constraint already makes it zero to rounding.
+        for &k in &self.stuck {
             if let Some(i) = self.contacts[k].single_coordinate() {
-                // Held exactly: its velocity stays what the stick set it to.
                 self.acceleration[i] = 0.0;
             }
         }
@@ -497,6 +501,29 @@ mod tests {
         // ẇ = a1 = (M⁻¹(f0 + σ g))_1: M⁻¹ = [[3,−1],[−1,2]]/5.
         assert!((r[0] - (3.0 - 2.0) / 5.0).abs() < 1e-15);
         assert!((w[0] - (-1.5 / 5.0)).abs() < 1e-15);
+        Ok(())
+    }
+
+    #[test]
+    fn two_stuck_contacts_sharing_a_coordinate_hold_both() -> Result<(), NumericError> {
+        // A block on the ground (contact x1') under a block (contact
+        // x1' − x2'): f = [−1, 1] + σ_g [−2, 0] + σ_j [−2, 2], M = diag(1, 0.5).
+        // Both stuck: a = 0 with σ_j = −1/2 (top block) and σ_g = 0.
+        let mut system = ConstantMass::new(
+            &[1.0, 0.0, 0.0, 0.5],
+            &[&[1.0, 0.0], &[1.0, -1.0]],
+            |_q, s, f| {
+                f[0] = -1.0 - 2.0 * s[0] - 2.0 * s[1];
+                f[1] = 1.0 + 2.0 * s[1];
+            },
+        );
+        let mut ode = MechanicalOde::new(&mut system)?;
+        let mut dy = [0.0; 4];
+        ode.rhs(0.0, &[0.0; 4], &mut dy)?;
+        assert_eq!(dy[2], 0.0);
+        assert!(dy[3].abs() < 1e-15, "{dy:?}");
+        assert!(ode.multipliers()[0].abs() < 1e-15);
+        assert!((ode.multipliers()[1] + 0.5).abs() < 1e-15);
         Ok(())
     }
 
