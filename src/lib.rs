@@ -44,6 +44,7 @@ pub mod mechanics;
 pub mod model;
 pub mod numeric;
 pub mod report;
+pub mod span;
 pub mod stack;
 pub mod symbolic;
 pub mod syntax;

@@ -12,6 +12,7 @@ pub mod format;
 pub mod free_response;
 pub mod identify;
 pub mod modes;
+pub mod simulation;
 pub mod stability;
 pub mod sweep;
 

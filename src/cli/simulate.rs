@@ -11,8 +11,8 @@ use super::analyze::point_to_si;
 use super::{
     CliError, CommandOutput, Method as CliMethod, ModelInput, OutputFile, SimulateArgs, StagedFile,
 };
+use crate::analysis::simulation::{RowSink, Settings, simulate};
 use crate::numeric::Method;
-use crate::numeric::simulate::{RowSink, Settings, simulate};
 use crate::report::csv::CsvWriter;
 use crate::report::envelope::Envelope;
 use crate::report::svg::{LinePlot, Series, line_plot};
@@ -55,7 +55,7 @@ impl<W: Write> RowSink for Rows<W> {
 }
 
 /// A finished run: its notes, the plot's points per coordinate, the writer.
-type Finished<W> = (crate::numeric::simulate::Run, Vec<Vec<(f64, f64)>>, W);
+type Finished<W> = (crate::analysis::simulation::Run, Vec<Vec<(f64, f64)>>, W);
 
 /// Runs the simulation into `out`; returns the run's notes, the plot's
 /// points per coordinate and the writer.

@@ -4,7 +4,7 @@
 
 use codespan_reporting::files::{Files, SimpleFile};
 
-use crate::model::Span;
+use crate::span::Span;
 
 /// Whether a diagnostic is about the model or about how vib was called.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]

@@ -3,14 +3,7 @@
 
 use crate::units::Dimension;
 
-/// A byte range in the source file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct Span {
-    /// First byte.
-    pub start: usize,
-    /// One past the last byte.
-    pub end: usize,
-}
+pub use crate::span::Span;
 
 /// An exact number from the source. `exact` is `Some(num, den)` (den > 0,
 /// reduced) when the literal fits 64-bit integers, else `None`; `value` is

@@ -16,7 +16,10 @@ mod friction;
 mod mechanical;
 mod roots;
 mod rows;
-pub mod simulate;
+// The simulation of a model moved above the integrators
+// (`crate::analysis::simulation`); this name stays while branches rebase.
+#[doc(hidden)]
+pub use crate::analysis::simulation as simulate;
 
 pub use crate::mechanics::contacts::Contact;
 pub use error::NumericError;

@@ -2,7 +2,7 @@
 //! numbers are exact decimal digits, every node carries its byte span.
 //! Sums and products are flat lists so that a 200 000-term line is shallow.
 
-use crate::model::Span;
+use crate::span::Span;
 
 /// A whole file: its statements in source order.
 #[derive(Debug, Clone, PartialEq)]

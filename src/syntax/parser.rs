@@ -8,7 +8,7 @@ use pest::iterators::{Pair, Pairs};
 
 use super::ast::*;
 use crate::diagnostics::Diagnostic;
-use crate::model::Span;
+use crate::span::Span;
 
 /// Deepest nesting of `(`/`[` accepted before pest runs.
 pub const MAX_NESTING: usize = 200;

@@ -7,9 +7,9 @@
 use crate::common::{example_model, value};
 
 use std::f64::consts::PI;
+use vib::analysis::simulation::{CollectedRows, Run, Settings, simulate};
 use vib::model::Model;
 use vib::numeric::Method;
-use vib::numeric::simulate::{CollectedRows, Run, Settings, simulate};
 
 /// The rows and the report of a run.
 struct Trajectory {

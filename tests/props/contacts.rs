@@ -5,8 +5,8 @@
 //! with a friction joint between them and friction on the ground.
 
 use proptest::prelude::*;
+use vib::analysis::simulation::{CollectedRows, Settings, simulate};
 use vib::numeric::Method;
-use vib::numeric::simulate::{CollectedRows, Settings, simulate};
 
 /// Two masses, a wall spring, a coupling spring, a joint and ground friction.
 fn source(m: [f64; 2], springs: [f64; 2], joint: f64, ground: f64, x: [f64; 2]) -> String {

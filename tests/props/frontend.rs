@@ -3,7 +3,8 @@
 //! (spans aside).
 
 use proptest::prelude::*;
-use vib::model::{Span, check_source};
+use vib::model::check_source;
+use vib::span::Span;
 use vib::syntax::ast::*;
 use vib::syntax::{parse, print_file};
 

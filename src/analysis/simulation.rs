@@ -4,14 +4,14 @@
 //! (t, coordinates, velocities, T, V, T + V), handed to a [`RowSink`] as
 //! they are produced so that a run of any length holds one row at a time.
 
-use super::{
-    ContactHistory, Method, NumericError, Options, default_fixed_step, integrate_contacts,
-    integrate_mechanical,
-};
-use crate::analysis::driver::{Linearized, analyze_derived};
+use super::driver::{Linearized, analyze_derived};
 use crate::mechanics::system::LinearSystem;
 use crate::mechanics::{CompiledSystem, derive};
 use crate::model::Model;
+use crate::numeric::{
+    ContactHistory, Method, NumericError, Options, default_fixed_step, integrate_contacts,
+    integrate_mechanical,
+};
 
 /// What the user asked for.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,7 +67,7 @@ pub struct Run {
     /// Defaults that were chosen, for the user's information.
     pub notes: Vec<String>,
     /// Steps, rejections, evaluations, switches.
-    pub stats: super::Stats,
+    pub stats: crate::numeric::Stats,
     /// Each Coulomb contact's relative velocity (`x1' - x2'`) and what it did.
     pub contacts: Vec<(String, ContactHistory)>,
     /// The `sign(·)` terms that are no contacts (integrated as plain functions).
@@ -248,7 +248,7 @@ pub fn simulate(
                 stats
             } else {
                 // Without friction the compiled system's own solve is the fast path.
-                super::integrate(&mut system, 0.0, &start, &options, &mut record)?
+                crate::numeric::integrate(&mut system, 0.0, &start, &options, &mut record)?
             }
         }
         Some(point) => {
