@@ -246,7 +246,7 @@ fn draw(
         // Peaks of several outputs at one frequency share one label.
         if labelled
             .iter()
-            .any(|w| (w - p.omega).abs() < 0.02 * (hi - lo))
+            .any(|w| (w - p.omega).abs() < 0.04 * (hi - lo))
         {
             continue;
         }
@@ -254,7 +254,7 @@ fn draw(
         let a = sweep
             .peaks
             .iter()
-            .filter(|q| (q.omega - p.omega).abs() < 0.02 * (hi - lo))
+            .filter(|q| (q.omega - p.omega).abs() < 0.04 * (hi - lo))
             .map(|q| q.amplitude.clamp(y_lo * 1.5, y_hi / 1.5))
             .fold(a, f64::max);
         amplitude.draw_series(std::iter::once(Text::new(

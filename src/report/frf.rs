@@ -194,7 +194,7 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
         }
         let _ = writeln!(out, "{line}");
     }
-    let omega_name = if sweep.parameter.is_some() {
+    let omega_name = if sweep.parameter.is_some() && !axis.ends_with("[rad/s]") {
         axis.split(' ').next().unwrap_or("ω").to_string()
     } else {
         "ω".to_string()
@@ -227,7 +227,7 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
             out,
             "  {}: {omega_name} = {}, {height}{band}",
             p.output,
-            if sweep.parameter.is_some() {
+            if sweep.parameter.is_some() && !axis.ends_with("[rad/s]") {
                 format_number(p.omega)
             } else {
                 frequency(p.omega)
@@ -244,7 +244,7 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
             out,
             "  {}: {omega_name} = {}, |{}| = {}{}",
             a.output,
-            if sweep.parameter.is_some() {
+            if sweep.parameter.is_some() && !axis.ends_with("[rad/s]") {
                 format_number(a.omega)
             } else {
                 frequency(a.omega)
