@@ -199,10 +199,23 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
             "coordinates (SI)".to_string()
         };
         let plot = LinePlot {
-            title: model
-                .title
-                .clone()
-                .unwrap_or_else(|| input.file_name.clone()),
+            title: {
+                let name = model
+                    .title
+                    .clone()
+                    .unwrap_or_else(|| input.file_name.clone());
+                match &settings.linear_about {
+                    Some(point) => {
+                        let names: Vec<String> =
+                            model.coords.iter().map(|c| c.name.clone()).collect();
+                        format!(
+                            "{name}, linearised about {}",
+                            crate::analysis::driver::describe_point(&names, point)
+                        )
+                    }
+                    None => name,
+                }
+            },
             x_label: "t [s]".to_string(),
             y_label,
             series,

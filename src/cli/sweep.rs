@@ -295,9 +295,9 @@ fn plot_of(result: &Sweep) -> LinePlot {
         })
         .collect();
     LinePlot {
-        title: format!("ω_n of the first mode against {}", result.parameter),
+        title: format!("ωn of the first mode against {}", result.parameter),
         x_label: parameter_heading(result),
-        y_label: "ω_n [rad/s]".to_string(),
+        y_label: "ωn [rad/s]".to_string(),
         series,
     }
 }

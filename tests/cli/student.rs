@@ -204,3 +204,62 @@ fn plot_into_a_png_name_is_a_usage_error_and_writes_nothing() {
     assert!(stderr.contains("vib draws SVG only"), "{stderr}");
     assert!(!png.exists());
 }
+
+#[test]
+fn the_linear_plot_title_says_linearised_about_the_point() {
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-linear-title", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let svg = dir.join("linear.svg");
+    let svg_text = svg.display().to_string();
+    let (_, stderr, status) = run(&[
+        "simulate",
+        &path_of("pendulum_nonlinear.vib"),
+        "--linear",
+        "--t-end",
+        "1",
+        "--plot",
+        &svg_text,
+    ]);
+    assert_eq!(status, 0, "{stderr}");
+    let text = std::fs::read_to_string(&svg).unwrap_or_default();
+    assert!(
+        text.contains("linearised about θ = 0"),
+        "title without 'linearised about'"
+    );
+    let nonlinear = dir.join("nonlinear.svg");
+    let nonlinear_text = nonlinear.display().to_string();
+    let (_, _, status) = run(&[
+        "simulate",
+        &path_of("pendulum_nonlinear.vib"),
+        "--t-end",
+        "1",
+        "--plot",
+        &nonlinear_text,
+    ]);
+    assert_eq!(status, 0);
+    assert!(
+        !std::fs::read_to_string(&nonlinear)
+            .unwrap_or_default()
+            .contains("linearised")
+    );
+}
+
+#[test]
+fn the_sweep_plot_draws_omega_n_without_a_literal_underscore() {
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-sweep-label", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let svg = dir.join("sweep.svg");
+    let svg_text = svg.display().to_string();
+    let (_, stderr, status) = run(&[
+        "sweep",
+        &path_of("wing_pod.vib"),
+        "--param",
+        "m=10:1000:110",
+        "--plot",
+        &svg_text,
+    ]);
+    assert_eq!(status, 0, "{stderr}");
+    let text = std::fs::read_to_string(&svg).unwrap_or_default();
+    assert!(text.contains("ωn"), "no ωn in the plot");
+    assert!(!text.contains("ω_n"), "a literal ω_n in the plot");
+}
