@@ -30,6 +30,8 @@ pub struct Settings {
     pub every: Option<f64>,
     /// Simulate the linearised model about this point (SI), if set.
     pub linear_about: Option<Vec<f64>>,
+    /// How the compiled equations are evaluated (machine code by default).
+    pub backend: crate::symbolic::Backend,
 }
 
 /// Receives the rows of a simulation while it runs.
@@ -141,8 +143,8 @@ pub fn simulate(
 ) -> Result<Run, SimulateError> {
     let mut derived = derive(model).map_err(|e| SimulateError::Model(e.to_string()))?;
     let n = model.coords.len();
-    let mut system =
-        CompiledSystem::new(&derived, model).map_err(|e| SimulateError::Model(e.to_string()))?;
+    let mut system = CompiledSystem::with_backend(&derived, model, settings.backend)
+        .map_err(|e| SimulateError::Model(e.to_string()))?;
     let start = system.initial_state();
     let mut notes = Vec::new();
     let needs_modes =

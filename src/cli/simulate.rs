@@ -16,6 +16,7 @@ use crate::numeric::Method;
 use crate::report::csv::CsvWriter;
 use crate::report::envelope::Envelope;
 use crate::report::svg::{LinePlot, Series, line_plot};
+use crate::symbolic::Backend;
 
 /// Where the rows go while the run lasts: the CSV writer and the plot's
 /// envelopes; the first write error is kept and reported after the run.
@@ -101,6 +102,16 @@ fn check_svg_name(option: &str, path: &std::path::Path) -> Result<(), CliError> 
     }
 }
 
+/// `VIB_BACKEND=interpreter` evaluates the equations with the tape
+/// interpreter instead of machine code (the reference, for tests and
+/// for checking a suspected code-generation fault).
+fn backend_from_environment() -> Backend {
+    match std::env::var("VIB_BACKEND") {
+        Ok(value) if value == "interpreter" => Backend::Interpreter,
+        _ => Backend::Native,
+    }
+}
+
 /// Runs `vib simulate` on a checked model.
 pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOutput, CliError> {
     let model = &input.model;
@@ -140,6 +151,7 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
         t_end: args.t_end,
         every: args.every,
         linear_about,
+        backend: backend_from_environment(),
     };
     let mut output = CommandOutput::default();
     let plot = args.plot.is_some();

@@ -21,36 +21,27 @@ use super::contacts::{Contact, find_contacts, substitute_contacts};
 use super::derive::{Derived, MechanicsError};
 use crate::model::Model;
 use crate::numeric::{MechanicalSystem, NumericError, OdeSystem, check_state_length};
-use crate::symbolic::{SymId, Tape};
+use crate::symbolic::{Backend, Evaluator, SymId, Tape};
 
 /// A model compiled for numeric integration.
 #[derive(Debug, Clone)]
 pub struct CompiledSystem {
     n: usize,
-    mass: Tape,
-    force: Tape,
+    mass: Evaluator,
+    force: Evaluator,
     /// M and f in one tape, so shared subterms (q_i − q_j, sin, cos) are computed once per step.
-    combined: Tape,
+    combined: Evaluator,
     /// One coordinate with a constant positive mass: q'' = f/M compiled as one
     /// expression (m and l cancel symbolically in m*g*l*sin(θ)/(m*l^2)).
-    direct: Option<Tape>,
-    direct_scratch: Vec<f64>,
-    energy: Tape,
+    direct: Option<Evaluator>,
+    energy: Evaluator,
     /// ∂f/∂σ_k of each contact k, n entries per contact.
-    contact_force: Tape,
-    contact_force_scratch: Vec<f64>,
+    contact_force: Evaluator,
     contacts: Vec<Contact>,
     /// Sign terms that are not contacts, in words.
     contact_notes: Vec<String>,
     inputs: Vec<f64>,
-    mass_scratch: Vec<f64>,
-    force_scratch: Vec<f64>,
-    combined_scratch: Vec<f64>,
     combined_values: Vec<f64>,
-    energy_scratch: Vec<f64>,
-    mass_values: Vec<f64>,
-    force_values: Vec<f64>,
-    factor: Vec<f64>,
     names: Vec<String>,
     initial: Vec<f64>,
 }
@@ -64,8 +55,18 @@ fn compile_error(e: crate::symbolic::UnboundSymbol) -> MechanicsError {
 impl CompiledSystem {
     /// Compiles the mass-matrix form, the forces (with the sign of each
     /// contact's relative velocity made an input, for the contact driver),
-    /// the contacts' forces per unit sign and the energies.
+    /// the contacts' forces per unit sign and the energies, evaluated as
+    /// machine code where the host allows.
     pub fn new(derived: &Derived, model: &Model) -> Result<CompiledSystem, MechanicsError> {
+        CompiledSystem::with_backend(derived, model, Backend::Native)
+    }
+
+    /// As [`CompiledSystem::new`], with the tapes evaluated by `backend`.
+    pub fn with_backend(
+        derived: &Derived,
+        model: &Model,
+        backend: Backend,
+    ) -> Result<CompiledSystem, MechanicsError> {
         let mut store = derived.store.clone();
         let n = derived.coordinates.len();
         let t = store.time();
@@ -132,27 +133,19 @@ impl CompiledSystem {
                 initial[n + i] = v.velocity;
             }
         }
+        let evaluator = |tape: Tape| Evaluator::new(tape, backend);
         Ok(CompiledSystem {
             n,
-            mass_scratch: mass.scratch(),
-            force_scratch: force.scratch(),
-            combined_scratch: combined.scratch(),
             combined_values: vec![0.0; n * n + n],
-            combined,
-            direct_scratch: direct.as_ref().map(Tape::scratch).unwrap_or_default(),
-            direct,
-            energy_scratch: energy.scratch(),
-            mass,
-            force,
-            energy,
-            contact_force_scratch: contact_force.scratch(),
-            contact_force,
+            combined: evaluator(combined),
+            direct: direct.map(evaluator),
+            mass: evaluator(mass),
+            force: evaluator(force),
+            energy: evaluator(energy),
+            contact_force: evaluator(contact_force),
             inputs: vec![0.0; 2 * n + 1 + found.contacts.len()],
             contacts: found.contacts,
             contact_notes: found.notes,
-            mass_values: vec![0.0; n * n],
-            force_values: vec![0.0; n],
-            factor: vec![0.0; n * n],
             names: model.coords.iter().map(|c| c.name.clone()).collect(),
             initial,
         })
@@ -212,12 +205,20 @@ impl CompiledSystem {
         let (q, v) = state.split_at(n);
         self.load(t, q, v, None);
         let mut out = [0.0; 2];
-        self.energy
-            .eval(&self.inputs, &mut self.energy_scratch, &mut out);
+        self.energy.eval(&self.inputs, &mut out);
         (out[0], out[1])
     }
 
-    /// Solves M a = f in place (Cholesky on the preallocated factor).
+    /// True when the right-hand side runs as machine code (after a first evaluation).
+    pub fn is_native(&self) -> bool {
+        match &self.direct {
+            Some(direct) => direct.is_native(),
+            None => self.combined.is_native(),
+        }
+    }
+
+    /// Solves M a = f with M factored in place (Cholesky, L in the lower
+    /// triangle of the tape's own output) and f solved into `out`.
     fn accelerations(
         &mut self,
         t: f64,
@@ -225,41 +226,31 @@ impl CompiledSystem {
         out: &mut [f64],
     ) -> Result<(), NumericError> {
         let n = self.n;
-        if let Some(direct) = &self.direct {
-            direct.eval(&self.inputs, &mut self.direct_scratch, out);
+        if let Some(direct) = &mut self.direct {
+            direct.eval(&self.inputs, out);
             return Ok(());
         }
-        self.combined.eval(
-            &self.inputs,
-            &mut self.combined_scratch,
-            &mut self.combined_values,
-        );
+        self.combined.eval(&self.inputs, &mut self.combined_values);
+        let (l, force) = self.combined_values.split_at_mut(n * n);
+        let singular = || NumericError::SingularMassMatrix {
+            t,
+            state: state.to_vec(),
+        };
         if n == 1 {
-            let m = self.combined_values[0];
+            let m = l[0];
             if m <= 0.0 || !m.is_finite() {
-                return Err(NumericError::SingularMassMatrix {
-                    t,
-                    state: state.to_vec(),
-                });
+                return Err(singular());
             }
-            out[0] = self.combined_values[1] / m;
+            out[0] = force[0] / m;
             return Ok(());
         }
-        let (mass, force) = self.combined_values.split_at(n * n);
-        self.mass_values.copy_from_slice(mass);
-        self.force_values.copy_from_slice(force);
-        let l = &mut self.factor;
-        l.copy_from_slice(&self.mass_values);
         for j in 0..n {
             let mut d = l[j * n + j];
             for k in 0..j {
                 d -= l[j * n + k] * l[j * n + k];
             }
             if d <= 1e-300 || !d.is_finite() {
-                return Err(NumericError::SingularMassMatrix {
-                    t,
-                    state: state.to_vec(),
-                });
+                return Err(singular());
             }
             let d = d.sqrt();
             l[j * n + j] = d;
@@ -272,7 +263,7 @@ impl CompiledSystem {
             }
         }
         for i in 0..n {
-            let mut s = self.force_values[i];
+            let mut s = force[i];
             for k in 0..i {
                 s -= l[i * n + k] * out[k];
             }
@@ -318,7 +309,7 @@ impl MechanicalSystem for CompiledSystem {
         m: &mut [f64],
     ) -> Result<(), NumericError> {
         self.load(t, q, v, None);
-        self.mass.eval(&self.inputs, &mut self.mass_scratch, m);
+        self.mass.eval(&self.inputs, m);
         Ok(())
     }
 
@@ -331,7 +322,7 @@ impl MechanicalSystem for CompiledSystem {
         f: &mut [f64],
     ) -> Result<(), NumericError> {
         self.load(t, q, v, Some(signs));
-        self.force.eval(&self.inputs, &mut self.force_scratch, f);
+        self.force.eval(&self.inputs, f);
         Ok(())
     }
 
@@ -346,7 +337,7 @@ impl MechanicalSystem for CompiledSystem {
         v: &[f64],
         g: &mut [f64],
     ) -> Result<(), NumericError> {
-        if g.len() != self.contact_force.outputs() {
+        if g.len() != self.contact_force.tape().outputs() {
             return Err(NumericError::InvalidOptions(format!(
                 "{} contact force entries for {} contacts",
                 g.len(),
@@ -354,8 +345,7 @@ impl MechanicalSystem for CompiledSystem {
             )));
         }
         self.load(t, q, v, None);
-        self.contact_force
-            .eval(&self.inputs, &mut self.contact_force_scratch, g);
+        self.contact_force.eval(&self.inputs, g);
         Ok(())
     }
 }

@@ -8,7 +8,7 @@ use super::number::Num;
 use super::store::{Fun, FxMap, Id, Node, Store, SymId, SymKind};
 
 #[derive(Debug, Clone, Copy)]
-enum Op {
+pub(super) enum Op {
     Const(f64),
     Input(u32),
     Add2(u32, u32),
@@ -271,6 +271,23 @@ impl Tape {
                 self.ops[second] = Op::Written;
             }
         }
+    }
+
+    /// The instructions, for the native code generator.
+    pub(super) fn ops(&self) -> &[Op] {
+        &self.ops
+    }
+
+    /// The registers summed or multiplied by an `AddN`/`MulN`; empty when out of range.
+    pub(super) fn operand_slice(&self, start: u32, len: u32) -> &[u32] {
+        self.operands
+            .get(start as usize..(start as usize).saturating_add(len as usize))
+            .unwrap_or(&[])
+    }
+
+    /// The register of each output.
+    pub(super) fn output_registers(&self) -> &[u32] {
+        &self.outputs
     }
 
     /// Number of instructions.

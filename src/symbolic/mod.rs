@@ -6,6 +6,7 @@
 
 mod calculus;
 mod compile;
+mod native;
 mod number;
 mod parse;
 mod print;
@@ -14,6 +15,7 @@ mod store;
 
 pub use calculus::EXPANSION_LIMIT;
 pub use compile::{Tape, UnboundSymbol};
+pub use native::{Backend, Evaluator, NativeError, NativeTape};
 pub use number::Num;
 pub use parse::ParseError;
 pub use print::{Syntax, format_float, latex_decorated, latex_name};

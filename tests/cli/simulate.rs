@@ -2,6 +2,10 @@
 //! closed forms of the course against rk45, Euler against its recursion,
 //! RK4's order, the nonlinear pendulum of Example 1.10.4, Coulomb friction,
 //! Verlet's energy, and the file options (`--output`, `--plot`, atomicity).
+//!
+//! Every run goes twice, with machine code (the default) and with
+//! `VIB_BACKEND=interpreter`: the two must agree (same status, CSV values
+//! within 1e-12 relative), so each test here holds for both.
 
 use crate::common::{example, vib};
 
@@ -9,13 +13,51 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::process::Output;
 
-fn run(file: &str, args: &[&str]) -> Output {
+fn run_with(backend: &str, file: &str, args: &[&str]) -> Output {
     vib()
+        .env("VIB_BACKEND", backend)
         .arg("simulate")
         .arg(example(file))
         .args(args)
         .output()
         .unwrap_or_else(|error| panic!("cannot run vib: {error}"))
+}
+
+/// Two CSV texts with the same cells, numbers within 1e-12 relative.
+fn same_csv(native: &str, interpreted: &str) -> bool {
+    let cells = |text: &str| -> Vec<String> {
+        text.lines()
+            .flat_map(|line| line.split(',').map(str::to_string).collect::<Vec<_>>())
+            .collect()
+    };
+    let (a, b) = (cells(native), cells(interpreted));
+    a.len() == b.len()
+        && a.iter().zip(&b).all(|(p, q)| {
+            p == q
+                || match (p.parse::<f64>(), q.parse::<f64>()) {
+                    (Ok(x), Ok(y)) => (x - y).abs() <= 1e-12 * x.abs().max(y.abs()),
+                    _ => false,
+                }
+        })
+}
+
+fn run(file: &str, args: &[&str]) -> Output {
+    let native = run_with("native", file, args);
+    let interpreted = run_with("interpreter", file, args);
+    assert_eq!(
+        native.status.code(),
+        interpreted.status.code(),
+        "{file} {args:?}: the backends disagree on success"
+    );
+    let (a, b) = (
+        String::from_utf8_lossy(&native.stdout),
+        String::from_utf8_lossy(&interpreted.stdout),
+    );
+    assert!(
+        same_csv(&a, &b),
+        "{file} {args:?}: machine code and interpreter print different CSVs"
+    );
+    native
 }
 
 /// A successful run's CSV on stdout.

@@ -1,12 +1,19 @@
 //! Property tests (proptest) of the front end (whole files, statements), of
-//! the symbolic core and of the Coulomb contacts.
+//! the symbolic core, of the Coulomb contacts and of the machine code
+//! against the tape interpreter.
 //!
 //! Each module keeps the seeds of past failures beside its source, as
 //! `tests/props/MODULE.proptest-regressions` (see [`config`]); commit them.
 //! Where other tests go: see `tests/cli/main.rs`.
 
+#[path = "../common/mod.rs"]
+mod common;
+#[path = "../../benches/models/mod.rs"]
+mod models;
+
 mod contacts;
 mod frontend;
+mod native;
 mod statements;
 mod symbolic;
 

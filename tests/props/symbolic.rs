@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use vib::symbolic::{Fun, FxMap, Id, Store, SymId};
 
 #[derive(Debug, Clone)]
-enum Ast {
+pub(crate) enum Ast {
     Int(i64),
     Half,
     A,
@@ -21,7 +21,7 @@ enum Ast {
     Call(u8, Box<Ast>),
 }
 
-fn ast() -> impl Strategy<Value = Ast> {
+pub(crate) fn ast() -> impl Strategy<Value = Ast> {
     let leaf = prop_oneof![
         (-3i64..4).prop_map(Ast::Int),
         Just(Ast::Half),
@@ -42,15 +42,15 @@ fn ast() -> impl Strategy<Value = Ast> {
     })
 }
 
-struct Fixture {
-    store: Store,
-    a: SymId,
-    b: SymId,
-    x: SymId,
-    v: SymId,
+pub(crate) struct Fixture {
+    pub(crate) store: Store,
+    pub(crate) a: SymId,
+    pub(crate) b: SymId,
+    pub(crate) x: SymId,
+    pub(crate) v: SymId,
 }
 
-fn fixture() -> Fixture {
+pub(crate) fn fixture() -> Fixture {
     let mut store = Store::new();
     let a = store.constant("a", 1.3);
     let b = store.constant("b_2", -0.7);
@@ -58,7 +58,7 @@ fn fixture() -> Fixture {
     Fixture { store, a, b, x, v }
 }
 
-fn build(f: &mut Fixture, e: &Ast) -> Id {
+pub(crate) fn build(f: &mut Fixture, e: &Ast) -> Id {
     let s = &mut f.store;
     match e {
         Ast::Int(n) => s.int(*n),
