@@ -66,20 +66,51 @@ impl<W: Write> CsvWriter<W> {
 }
 
 /// Appends `value` as Rust's `{}` prints it (with −0 printed as `0`).
+///
+/// ryu and Rust both print the shortest digits that read back exactly, but
+/// when two such digit strings are equally near (the value lies exactly
+/// halfway) ryu takes the even one and Rust the one further from zero. A tie
+/// needs a value whose exact decimal expansion is short, which
+/// [`has_short_expansion`] detects; those few go through Rust's formatter.
 pub fn push_shortest(numbers: &mut ryu::Buffer, value: f64, line: &mut Vec<u8>) {
     let value = if value == 0.0 { 0.0 } else { value };
-    let text = numbers.format(value).as_bytes();
-    if !value.is_finite() {
-        // ryu spells these `NaN`, `inf`, `-inf`, as Rust does.
-        line.extend_from_slice(text);
+    if !value.is_finite() || has_short_expansion(value) {
+        // Writing into a Vec cannot fail.
+        let _ = write!(line, "{value}");
         return;
     }
+    let text = numbers.format_finite(value).as_bytes();
     if !text.contains(&b'e') {
         // `1.0` → `1`; every other plain form is Rust's already.
         line.extend_from_slice(text.strip_suffix(&b".0"[..]).unwrap_or(text));
         return;
     }
     push_plain(text, line);
+}
+
+/// True when the exact value m·2^e (m odd) has fewer than about 38
+/// significant decimal digits: m·2^e or m·5^(−e) below 2^127. A tie between
+/// two shortest 17-digit forms needs an exact expansion of at most 18 digits.
+fn has_short_expansion(value: f64) -> bool {
+    let bits = value.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let fraction = bits & ((1u64 << 52) - 1);
+    let (mantissa, exponent) = if biased == 0 {
+        (fraction, -1074)
+    } else {
+        (fraction | (1u64 << 52), biased - 1075)
+    };
+    if mantissa == 0 {
+        return true;
+    }
+    let zeros = mantissa.trailing_zeros();
+    let (mantissa, exponent) = (mantissa >> zeros, exponent + zeros as i32);
+    let mantissa_bits = f64::from(64 - mantissa.leading_zeros());
+    if exponent >= 0 {
+        mantissa_bits + f64::from(exponent) < 127.0
+    } else {
+        mantissa_bits + f64::from(-exponent) * (std::f64::consts::LOG2_10 - 1.0) < 127.0 // log2 5
+    }
 }
 
 /// Lays out ryu's exponent form (`1.5e-7`, `1e21`) in plain digits.
@@ -268,6 +299,8 @@ mod tests {
             f64::INFINITY,
             f64::NEG_INFINITY,
             0.30000000000000004,
+            // Exactly halfway between two 16-digit forms: ryu alone prints …62.
+            -685329995306461.0 / 8.0,
         ] {
             assert_eq!(shortest(value), rust_display(value), "{value:e}");
         }
@@ -312,6 +345,13 @@ mod tests {
         #[test]
         fn any_decimal_scale_reads_as_rust_prints_it(m in -1e6f64..1e6, e in -320i32..300) {
             let value = m * 10f64.powi(e);
+            prop_assert_eq!(shortest(value), rust_display(value));
+        }
+
+        #[test]
+        fn halfway_values_read_as_rust_prints_them(m in any::<i64>(), k in 0i32..12) {
+            // Few fraction bits: exact expansions short enough for ties.
+            let value = m as f64 / f64::from(1u32 << k);
             prop_assert_eq!(shortest(value), rust_display(value));
         }
 

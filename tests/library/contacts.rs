@@ -39,6 +39,7 @@ fn run(model: &Model, t_end: f64, every: f64) -> Trajectory {
         t_end: Some(t_end),
         every: Some(every),
         linear_about: None,
+        backend: vib::symbolic::Backend::Native,
     };
     simulated(model, &settings)
 }
@@ -406,6 +407,7 @@ fn brake_holds_against_the_load_without_slipping_or_small_steps() {
         t_end: Some(100.0),
         every: None,
         linear_about: None,
+        backend: vib::symbolic::Backend::Native,
     };
     let trajectory = simulated(&model, &settings);
     assert!(trajectory.rows.iter().all(|r| r[1] == 0.02 && r[2] == 0.0));

@@ -44,6 +44,7 @@ proptest! {
             t_end: Some(3.0),
             every: None,
             linear_about: None,
+            backend: vib::symbolic::Backend::Native,
         };
         let mut rows = CollectedRows::default();
         let run = vib::syntax::with_large_stack(|| simulate(&model, &settings, &mut rows));
