@@ -63,7 +63,7 @@ fn bench_in_process(c: &mut Criterion) {
     let modes = &analysis.equilibria[0].modes;
     assert_eq!(modes.len(), 10, "ten modes");
     assert!(
-        modes.iter().all(|m| m.omega_sq > 0.0),
+        modes.iter().all(|m| m.omega_sq.is_some_and(|w| w > 0.0)),
         "all modes oscillate"
     );
     let mut group = c.benchmark_group("analyze_in_process");

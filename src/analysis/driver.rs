@@ -2,13 +2,17 @@
 //! linearisation about each, modes, damping, stability and its condition,
 //! and the free response — as the data behind `vib analyze` and its JSON.
 
+use super::free_response::{ModalProblem, modal_free_response};
+use super::modes::{ModalBasis, Parts, modal_analysis};
+use super::stability::{StateEigen, state_eigen, stiffness_positive_definite};
 use super::{
     AnalysisError, ComplexValue, DEFAULT_BUDGET, FreeResponse, Mode, Stability, classify_stability,
-    find_equilibria, free_response, modes, state_eigenvalues,
+    find_equilibria, free_response,
 };
+use crate::mechanics::linearize::TimeTerms;
 use crate::mechanics::{Derived, MechanicsError, derive};
 use crate::model::Model;
-use crate::symbolic::{FxMap, Id, Num, SymId, Tape};
+use crate::symbolic::{Fun, FxMap, Id, Num, SymId, Tape};
 use nalgebra::DMatrix;
 use serde::Serialize;
 use serde_json::{Map, Value};
@@ -33,14 +37,31 @@ pub struct Equilibrium {
     pub damping_matrix: Vec<Vec<f64>>,
     /// K.
     pub stiffness_matrix: Vec<Vec<f64>>,
+    /// The non-classical parts present (§3.2).
+    pub parts: Parts,
     /// Eigenvalues of the state matrix, sorted.
     pub eigenvalues: Vec<ComplexValue>,
     /// The stability label.
     pub stability: Stability,
-    /// `K > 0` in the parameters (one coordinate, parameter-free position).
+    /// `K > 0` (one coordinate) or Sylvester's criterion (2–3 conservative
+    /// coordinates) in the parameters, at a parameter-free position.
     pub stability_condition: Option<String>,
-    /// The undamped modes, ascending.
+    /// Which modes `modes` are; `None` where M is singular.
+    pub modal_basis: Option<ModalBasis>,
+    /// The normal modes ascending in ω², or the complex modes by |λ|.
     pub modes: Vec<Mode>,
+    /// Real eigenvalues ≠ 0: non-oscillating motions (text: time constants).
+    #[serde(skip)]
+    pub real_motions: Vec<f64>,
+    /// Coordinates along which M is singular here (empty when it is not).
+    #[serde(skip)]
+    pub singular_coordinates: Vec<String>,
+    /// Stable although K is not positive definite: the gyroscopic terms hold it.
+    #[serde(skip)]
+    pub gyroscopic_stabilisation: bool,
+    /// The state eigenvalues and eigenvectors.
+    #[serde(skip)]
+    pub eigen: Option<StateEigen>,
     /// With damping: the condition for asymptotic stability (`c > 0`).
     #[serde(skip)]
     pub damping_condition: Option<String>,
@@ -64,18 +85,21 @@ pub struct Analysis {
     pub coordinates: Vec<CoordinateInfo>,
     /// Parameter values in SI, in declaration order.
     pub parameters: Map<String, Value>,
+    /// Values of the derived constants (`let` without coordinates), SI.
+    pub constants: Map<String, Value>,
     /// The equations of motion, `LHS = 0`.
     pub equations: Vec<String>,
     /// Each equilibrium (then each `--at` point).
     pub equilibria: Vec<Equilibrium>,
-    /// The closed-form free response (one coordinate with `init`).
+    /// The closed-form free response from `init`.
     pub free_response: Option<FreeResponse>,
     /// The steady state of a driven model (spec §3.6).
     pub steady_state: Option<super::forced::SteadyState>,
-    /// What the reader should know: forces left out, a search cut short, …
-    /// (in the text report; spec §4.1 has no key for it).
-    #[serde(skip)]
+    /// What the reader should know: terms left out, a search cut short, …
     pub notes: Vec<String>,
+    /// Why there is no free response although the model has `init`.
+    #[serde(skip)]
+    pub no_free_response: Option<String>,
 }
 
 /// Why a model could not be analysed.
@@ -100,8 +124,10 @@ pub struct Linearized {
     pub stiffness: Vec<Id>,
     /// C(q) symbolically.
     pub damping: Vec<Id>,
-    /// True when time-dependent force terms were left out.
-    pub time_forces_dropped: bool,
+    /// The time-dependent terms left out.
+    pub time_terms: TimeTerms,
+    /// Per coordinate: Coulomb friction in its equation.
+    pub friction: Vec<bool>,
 }
 
 impl Linearized {
@@ -126,7 +152,8 @@ impl Linearized {
             matrices,
             stiffness: lin.stiffness,
             damping: lin.damping,
-            time_forces_dropped: lin.time_forces_dropped,
+            time_terms: lin.time_terms,
+            friction: lin.friction,
         })
     }
 
@@ -197,6 +224,61 @@ pub fn analyze(model: &Model, extra_points: &[Vec<f64>]) -> Result<Analysis, Ana
     analyze_derived(model, &mut derived, extra_points)
 }
 
+/// The statements whose time-dependent terms were left out, as the report names them.
+fn time_statements(model: &Model, terms: &TimeTerms) -> Vec<String> {
+    let mut names = Vec::new();
+    if terms.kinetic {
+        names.push("`kinetic`".to_string());
+    }
+    if terms.potential {
+        names.push("`potential`".to_string());
+    }
+    if terms.dissipation {
+        names.push("`dissipation`".to_string());
+    }
+    for (coordinate, _) in terms.forces.iter().enumerate().filter(|(_, f)| **f) {
+        if let Some(c) = model.coords.get(coordinate) {
+            names.push(format!("`force {}`", c.name));
+        }
+    }
+    names
+}
+
+/// The notes on what the linearisation leaves out (time terms, friction).
+fn linearisation_notes(model: &Model, lin: &Linearized) -> Vec<String> {
+    let mut notes = Vec::new();
+    if lin.time_terms.any() {
+        notes.push(format!(
+            "the terms of {} that depend on t are left out of the equilibria and the linearisation",
+            time_statements(model, &lin.time_terms).join(", ")
+        ));
+    }
+    if lin.time_terms.parametric {
+        notes.push(
+            "some time-dependent terms multiply the coordinates (parametric excitation): that is no harmonic forcing, and the linearisation leaves it out"
+                .to_string(),
+        );
+    }
+    notes
+}
+
+/// Checks that every coordinate's velocity appears in the kinetic energy
+/// (else it has no inertia anywhere: an error, not a singular point).
+fn check_inertia(model: &Model, derived: &Derived) -> Result<(), AnalyzeError> {
+    for (i, c) in derived.coordinates.iter().enumerate() {
+        if !derived.store.depends_on(derived.energies.kinetic, c[1]) {
+            return Err(AnalyzeError::Numeric(AnalysisError::NoInertia {
+                coordinate: model
+                    .coords
+                    .get(i)
+                    .map(|c| c.name.clone())
+                    .unwrap_or_default(),
+            }));
+        }
+    }
+    Ok(())
+}
+
 /// Like [`analyze`], for an already derived model.
 pub fn analyze_derived(
     model: &Model,
@@ -204,14 +286,9 @@ pub fn analyze_derived(
     extra_points: &[Vec<f64>],
 ) -> Result<Analysis, AnalyzeError> {
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
+    check_inertia(model, derived)?;
     let mut lin = Linearized::new(derived)?;
-    let mut notes = Vec::new();
-    if lin.time_forces_dropped {
-        notes.push(
-            "forces that depend on t are left out of the equilibria and the linearisation"
-                .to_string(),
-        );
-    }
+    let mut notes = linearisation_notes(model, &lin);
     let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
     let search = {
         let cell = std::cell::RefCell::new(&mut lin);
@@ -227,7 +304,7 @@ pub fn analyze_derived(
     }
     if search.not_isolated {
         notes.push(
-            "the equilibria are not isolated (a coordinate has no restoring force): one point is reported".to_string(),
+            "the equilibria are not isolated (a coordinate has no restoring force): one point is reported, its stability undetermined".to_string(),
         );
     }
     let mut equilibria = Vec::new();
@@ -236,6 +313,7 @@ pub fn analyze_derived(
         if search.not_isolated {
             e.stability = Stability::Undetermined;
             e.stability_condition = None;
+            e.gyroscopic_stabilisation = false;
         }
         equilibria.push(e);
     }
@@ -252,9 +330,39 @@ pub fn analyze_derived(
         }
         equilibria.push(e);
     }
-    let free = free_response_of(model, &equilibria[..found]);
-    let steady_state =
-        super::forced::analyze_steady_state(model, derived, &equilibria[..found], &mut notes);
+    for (index, e) in equilibria.iter().enumerate() {
+        let label = if e.requested { "point" } else { "equilibrium" };
+        if !e.singular_coordinates.is_empty() {
+            notes.push(format!(
+                "the mass matrix is singular at {label} {} ({}): the coordinates are singular there along {}, so its stability is undetermined",
+                index + 1,
+                describe_point(&names, &e.values),
+                e.singular_coordinates.join(", ")
+            ));
+        }
+        if e.gyroscopic_stabilisation {
+            notes.push(format!(
+                "{label} {} is stable by gyroscopic stabilisation: its stiffness matrix is not positive definite, the gyroscopic terms keep the motion bounded",
+                index + 1
+            ));
+        }
+    }
+    notes.extend(friction_notes(model, derived, &lin, &equilibria[..found]));
+    let (free, no_free_response) = free_response_of(model, &equilibria[..found]);
+    let mut forced_notes = Vec::new();
+    let steady_state = super::forced::analyze_steady_state(
+        model,
+        derived,
+        &equilibria[..found],
+        &mut forced_notes,
+    );
+    if forced_notes
+        .iter()
+        .any(|n| n.contains("parametric excitation"))
+    {
+        notes.retain(|n| !n.contains("parametric excitation"));
+    }
+    notes.extend(forced_notes);
     Ok(Analysis {
         model: model.title.clone(),
         coordinates: model
@@ -270,12 +378,83 @@ pub fn analyze_derived(
             .iter()
             .map(|p| (p.name.clone(), number(p.value)))
             .collect(),
+        constants: model
+            .lets
+            .iter()
+            .filter(|l| l.constant)
+            .filter_map(|l| l.value.map(|v| (l.name.clone(), number(v))))
+            .collect(),
         equations: derived.equation_texts(),
         equilibria,
         free_response: free,
         steady_state,
         notes,
+        no_free_response,
     })
+}
+
+/// The friction note (§3.2): for one coordinate with its effect from the
+/// friction force F at rest, 4F/K per cycle and the stop band F/K.
+fn friction_notes(
+    model: &Model,
+    derived: &Derived,
+    lin: &Linearized,
+    equilibria: &[Equilibrium],
+) -> Vec<String> {
+    if !lin.friction.iter().any(|&f| f) {
+        return Vec::new();
+    }
+    let general = "the linearisation leaves out the Coulomb friction (`sign` terms)".to_string();
+    if model.coords.len() != 1 {
+        return vec![format!("{general}; the simulation includes it")];
+    }
+    let coordinate = &model.coords[0];
+    let Some(e) = equilibria.first() else {
+        return vec![general];
+    };
+    let (Some(force), Some(k)) = (
+        friction_force(derived, e.values[0]),
+        e.stiffness_matrix.first().and_then(|r| r.first()).copied(),
+    ) else {
+        return vec![general];
+    };
+    if k.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+        || force.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+    {
+        return vec![general];
+    }
+    let unit = if coordinate.si_unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", coordinate.si_unit)
+    };
+    vec![format!(
+        "{general}: with the friction force F = {} at rest the amplitude falls by 4F/K = {}{unit} per cycle, and the motion ends within |{} - {}| <= F/K = {}{unit}",
+        super::format_number(force),
+        super::format_number(4.0 * force / k),
+        coordinate.name,
+        super::format_number(e.values[0]),
+        super::format_number(force / k),
+    )]
+}
+
+/// F, the coefficient of `sign(q')` in the one equation at rest, at q.
+fn friction_force(derived: &Derived, q: f64) -> Option<f64> {
+    let mut store = derived.store.clone();
+    let [position, velocity, _] = *derived.coordinates.first()?;
+    let equation = derived.derivations.first()?.equation;
+    let sigma = store.constant("sign(v)", 0.0);
+    let v = store.sym(velocity);
+    let sign = store.call(Fun::Sign, v);
+    let sigma_node = store.sym(sigma);
+    let replaced = store.replace(equation, sign, sigma_node);
+    let coefficient = store.diff(replaced, sigma);
+    let coefficient = store.at_rest(coefficient);
+    let coefficient = store.simplify(coefficient);
+    let tape = Tape::compile(&store, &[coefficient], &[position]).ok()?;
+    let mut out = [0.0];
+    tape.eval(&[q], &mut tape.scratch(), &mut out);
+    out[0].is_finite().then(|| out[0].abs())
 }
 
 /// `x = 0, θ = 3.1416`
@@ -294,6 +473,44 @@ fn number(x: f64) -> Value {
         .unwrap_or(Value::Null)
 }
 
+/// The coordinates with a non-zero component in the null space of `m`.
+fn singular_directions(m: &DMatrix<f64>, names: &[String]) -> Vec<String> {
+    let Some(svd) = nalgebra::linalg::SVD::try_new(
+        super::symmetric_part(m),
+        false,
+        true,
+        f64::EPSILON,
+        super::MAX_EIGEN_ITERATIONS,
+    ) else {
+        return names.to_vec();
+    };
+    let Some(v_t) = svd.v_t.as_ref() else {
+        return names.to_vec();
+    };
+    let largest = svd.singular_values.max();
+    let mut involved = vec![false; names.len()];
+    for (row, &sigma) in svd.singular_values.iter().enumerate() {
+        if sigma <= 1e-12 * largest {
+            for (j, flag) in involved.iter_mut().enumerate() {
+                if v_t[(row, j)].abs() > 1e-6 {
+                    *flag = true;
+                }
+            }
+        }
+    }
+    let found: Vec<String> = names
+        .iter()
+        .zip(&involved)
+        .filter(|(_, f)| **f)
+        .map(|(n, _)| n.clone())
+        .collect();
+    if found.is_empty() {
+        names.to_vec()
+    } else {
+        found
+    }
+}
+
 fn linearize_at(
     model: &Model,
     derived: &mut Derived,
@@ -302,15 +519,7 @@ fn linearize_at(
     names: &[String],
 ) -> Result<Equilibrium, AnalyzeError> {
     let (m, c, k) = lin.matrices(point);
-    let mode_list = modes(&m, &c, &k, names)?;
-    let eigenvalues = state_eigenvalues(&m, &c, &k)?;
-    let stability = classify_stability(&eigenvalues, &k);
-    let (stability_condition, damping_condition) = if names.len() == 1 {
-        conditions(model, derived, lin, point[0])
-    } else {
-        (None, None)
-    };
-    Ok(Equilibrium {
+    let mut e = Equilibrium {
         point: names
             .iter()
             .zip(point)
@@ -319,15 +528,112 @@ fn linearize_at(
         mass_matrix: rows(&m),
         damping_matrix: rows(&c),
         stiffness_matrix: rows(&k),
-        eigenvalues: eigenvalues.into_iter().map(ComplexValue::from).collect(),
-        stability,
-        stability_condition,
-        modes: mode_list,
-        damping_condition,
+        parts: Parts::default(),
+        eigenvalues: Vec::new(),
+        stability: Stability::Undetermined,
+        stability_condition: None,
+        modal_basis: None,
+        modes: Vec::new(),
+        real_motions: Vec::new(),
+        singular_coordinates: Vec::new(),
+        gyroscopic_stabilisation: false,
+        eigen: None,
+        damping_condition: None,
         values: point.to_vec(),
         not_an_equilibrium: false,
         requested: false,
-    })
+    };
+    let eigen = match state_eigen(&m, &c, &k) {
+        Ok(eigen) => eigen,
+        Err(AnalysisError::SingularMass { .. } | AnalysisError::NoInertia { .. }) => {
+            e.singular_coordinates = singular_directions(&m, names);
+            return Ok(e);
+        }
+        Err(other) => return Err(other.into()),
+    };
+    let (basis, parts, mode_list) = match modal_analysis(&m, &c, &k, names, &eigen) {
+        Ok(found) => found,
+        Err(AnalysisError::SingularMass { .. } | AnalysisError::NoInertia { .. }) => {
+            e.singular_coordinates = singular_directions(&m, names);
+            return Ok(e);
+        }
+        Err(other) => return Err(other.into()),
+    };
+    e.stability = classify_stability(&eigen.values, eigen.defective_imaginary);
+    e.gyroscopic_stabilisation = parts.gyroscopic
+        && matches!(
+            e.stability,
+            Stability::Stable | Stability::AsymptoticallyStable
+        )
+        && !stiffness_positive_definite(&k);
+    e.real_motions = eigen
+        .values
+        .iter()
+        .filter(|v| v.im == 0.0 && v.re != 0.0)
+        .map(|v| v.re)
+        .collect();
+    e.eigenvalues = eigen
+        .values
+        .iter()
+        .copied()
+        .map(ComplexValue::from)
+        .collect();
+    e.parts = parts;
+    e.modal_basis = Some(basis);
+    e.modes = mode_list;
+    e.eigen = Some(eigen);
+    let (stability_condition, damping_condition) = match names.len() {
+        1 => conditions(model, derived, lin, point[0]),
+        2 | 3 => (sylvester_condition(model, derived, lin, point), None),
+        _ => (None, None),
+    };
+    e.stability_condition = stability_condition;
+    e.damping_condition = damping_condition;
+    Ok(e)
+}
+
+/// The substitution of each coordinate by its exact position, if every one is exact.
+fn exact_point(model: &Model, derived: &mut Derived, point: &[f64]) -> Option<FxMap<SymId, Id>> {
+    let mut map = FxMap::default();
+    for (i, &q) in point.iter().enumerate() {
+        let angle = model.coords.get(i).is_some_and(|c| c.angle);
+        let position = exact_position(&mut derived.store, q, angle)?;
+        map.insert(derived.coordinates.get(i)?[0], position);
+    }
+    Some(map)
+}
+
+/// `e > 0` simplified, or `true`/`false` when no parameter is left in it.
+fn positive(store: &mut crate::symbolic::Store, e: Id) -> String {
+    let e = store.simplify(e);
+    if store.free_symbols(e).is_empty()
+        || store
+            .free_symbols(e)
+            .iter()
+            .all(|&s| matches!(store.symbol(s).kind, crate::symbolic::SymKind::Pi))
+    {
+        let value = Tape::compile(store, &[e], &[]).ok().map(|tape| {
+            let mut out = [0.0];
+            tape.eval(&[], &mut tape.scratch(), &mut out);
+            out[0]
+        });
+        return if value.is_some_and(|v| v > 0.0) {
+            "true"
+        } else {
+            "false"
+        }
+        .to_string();
+    }
+    let collected = store.text(e);
+    let factors = store.factor_common(e);
+    let product = store.mul(&factors);
+    let factored = store.text(product);
+    let shorter = if factored.chars().count() < collected.chars().count() {
+        factored
+    } else {
+        collected
+    };
+    format!("{shorter} > 0")
 }
 
 /// `K > 0` and `C > 0` with the equilibrium's exact position substituted.
@@ -337,45 +643,191 @@ fn conditions(
     lin: &Linearized,
     q: f64,
 ) -> (Option<String>, Option<String>) {
-    let store = &mut derived.store;
-    let angle = model.coords.first().is_some_and(|c| c.angle);
-    let Some(position) = exact_position(store, q, angle) else {
+    let Some(map) = exact_point(model, derived, &[q]) else {
         return (None, None);
     };
-    let coordinate = derived.coordinates[0][0];
-    let mut map = FxMap::default();
-    map.insert(coordinate, position);
-    let mut inequality = |e: Id| -> Option<String> {
-        let e = store.substitute(e, &map);
-        let e = store.simplify(e);
-        if store.as_num(e).is_some_and(Num::is_zero) {
-            return None;
-        }
-        Some(format!("{} > 0", store.text(e)))
+    let store = &mut derived.store;
+    let k = store.substitute(lin.stiffness[0], &map);
+    let k = positive(store, k);
+    let c = store.substitute(lin.damping[0], &map);
+    let c = store.simplify(c);
+    let c = if store.as_num(c).is_some_and(Num::is_zero) {
+        None
+    } else {
+        Some(positive(store, c))
     };
-    let k = inequality(lin.stiffness[0]);
-    let c = inequality(lin.damping[0]);
-    (k.or_else(|| Some("0 > 0".to_string())), c)
+    (Some(k), c)
 }
 
-fn free_response_of(model: &Model, equilibria: &[Equilibrium]) -> Option<FreeResponse> {
-    if model.coords.len() != 1 {
-        return None;
+/// Sylvester's criterion on the symbolic K for a conservative model of 2 or
+/// 3 coordinates: every leading principal minor positive, joined by `and`.
+fn sylvester_condition(
+    model: &Model,
+    derived: &mut Derived,
+    lin: &Linearized,
+    point: &[f64],
+) -> Option<String> {
+    let n = point.len();
+    let map = exact_point(model, derived, point)?;
+    let store = &mut derived.store;
+    let mut k = Vec::with_capacity(n * n);
+    for &entry in &lin.stiffness {
+        let e = store.substitute(entry, &map);
+        k.push(store.simplify(e));
     }
-    let init = model.init.as_ref()?.first()?;
-    let (index, e) = equilibria.iter().enumerate().min_by(|a, b| {
-        let da = (a.1.values[0] - init.position).abs();
-        let db = (b.1.values[0] - init.position).abs();
-        da.total_cmp(&db)
-    })?;
-    let m = e.mass_matrix[0][0];
-    let c = e.damping_matrix[0][0];
-    let k = e.stiffness_matrix[0][0];
-    let q_star = e.values[0];
-    let mut response = free_response(m, c, k, init.position - q_star, init.velocity)?;
+    for &entry in &lin.damping {
+        let e = store.substitute(entry, &map);
+        let e = store.simplify(e);
+        if !store.as_num(e).is_some_and(Num::is_zero) {
+            return None;
+        }
+    }
+    for i in 0..n {
+        for j in (i + 1)..n {
+            let difference = store.sub(k[i * n + j], k[j * n + i]);
+            let difference = store.simplify(difference);
+            let difference = store.expand(difference);
+            let difference = store.simplify(difference);
+            if !store.as_num(difference).is_some_and(Num::is_zero) {
+                return None;
+            }
+        }
+    }
+    let at = |i: usize, j: usize| k[i * n + j];
+    let mut minors = vec![at(0, 0)];
+    let first = store.mul2(at(0, 0), at(1, 1));
+    let second = store.mul2(at(0, 1), at(1, 0));
+    minors.push(store.sub(first, second));
+    if n == 3 {
+        let cofactor = |store: &mut crate::symbolic::Store, a: Id, b: Id, c: Id, d: Id| {
+            let left = store.mul2(a, b);
+            let right = store.mul2(c, d);
+            store.sub(left, right)
+        };
+        let c0 = cofactor(store, at(1, 1), at(2, 2), at(1, 2), at(2, 1));
+        let c1 = cofactor(store, at(1, 0), at(2, 2), at(1, 2), at(2, 0));
+        let c2 = cofactor(store, at(1, 0), at(2, 1), at(1, 1), at(2, 0));
+        let t0 = store.mul2(at(0, 0), c0);
+        let t1 = store.mul2(at(0, 1), c1);
+        let t2 = store.mul2(at(0, 2), c2);
+        let minus_t1 = store.neg(t1);
+        minors.push(store.add(&[t0, minus_t1, t2]));
+    }
+    let parts: Vec<String> = minors
+        .into_iter()
+        .map(|minor| {
+            let expanded = store.expand(minor);
+            positive(store, expanded)
+        })
+        .collect();
+    if parts.iter().any(|p| p == "false") {
+        return Some("false".to_string());
+    }
+    let open: Vec<String> = parts.into_iter().filter(|p| p != "true").collect();
+    if open.is_empty() {
+        Some("true".to_string())
+    } else {
+        Some(open.join(" and "))
+    }
+}
+
+/// The free response from `init` about the equilibrium nearest it, or why
+/// there is none.
+fn free_response_of(
+    model: &Model,
+    equilibria: &[Equilibrium],
+) -> (Option<FreeResponse>, Option<String>) {
+    let Some(init) = model.init.as_ref() else {
+        return (None, None);
+    };
+    let n = model.coords.len();
+    let start: Vec<f64> = (0..n)
+        .map(|i| init.get(i).map_or(0.0, |s| s.position))
+        .collect();
+    let rates: Vec<f64> = (0..n)
+        .map(|i| init.get(i).map_or(0.0, |s| s.velocity))
+        .collect();
+    let Some((index, e)) = equilibria.iter().enumerate().min_by(|a, b| {
+        let distance = |e: &Equilibrium| {
+            e.values
+                .iter()
+                .zip(&start)
+                .map(|(q, x)| (q - x).powi(2))
+                .sum::<f64>()
+        };
+        distance(a.1).total_cmp(&distance(b.1))
+    }) else {
+        return (
+            None,
+            Some("there is no equilibrium to linearise about".to_string()),
+        );
+    };
+    if !matches!(
+        e.stability,
+        Stability::Stable | Stability::AsymptoticallyStable
+    ) {
+        return (
+            None,
+            Some(format!(
+                "the equilibrium nearest the initial state (equilibrium {}) is {}",
+                index + 1,
+                e.stability.label().replace('_', " ")
+            )),
+        );
+    }
+    let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
+    let displacement: Vec<f64> = start.iter().zip(&e.values).map(|(x, q)| x - q).collect();
+    let response = if n == 1 {
+        free_response(
+            e.mass_matrix[0][0],
+            e.damping_matrix[0][0],
+            e.stiffness_matrix[0][0],
+            displacement[0],
+            rates[0],
+        )
+    } else {
+        let to_matrix = |rows: &[Vec<f64>]| DMatrix::from_fn(n, n, |i, j| rows[i][j]);
+        let (m, c, k) = (
+            to_matrix(&e.mass_matrix),
+            to_matrix(&e.damping_matrix),
+            to_matrix(&e.stiffness_matrix),
+        );
+        match (&e.eigen, e.modal_basis) {
+            (Some(eigen), Some(basis)) => modal_free_response(
+                &ModalProblem {
+                    matrices: (&m, &c, &k),
+                    basis,
+                    modes: &e.modes,
+                    eigen,
+                    names: &names,
+                },
+                &displacement,
+                &rates,
+            ),
+            _ => None,
+        }
+    };
+    let Some(mut response) = response else {
+        return (
+            None,
+            Some("the linearisation's modes do not give a closed form here".to_string()),
+        );
+    };
     response.equilibrium = index;
-    if q_star != 0.0 {
-        response.expression = format!("{} + {}", super::format_number(q_star), response.expression);
+    if n == 1 {
+        response.expressions = vec![(names[0].clone(), response.expression.clone())];
     }
-    Some(response)
+    for ((_, expression), &q_star) in response.expressions.iter_mut().zip(&e.values) {
+        if q_star != 0.0 {
+            *expression = format!(
+                "{} + {}",
+                super::free_response::format_number(q_star),
+                expression
+            );
+        }
+    }
+    if let Some((_, first)) = response.expressions.first() {
+        response.expression = first.clone();
+    }
+    (Some(response), None)
 }

@@ -4,7 +4,57 @@
 
 use serde::Serialize;
 
-use super::format::format_number;
+use std::f64::consts::PI;
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+use serde::{Serializer, ser::SerializeMap};
+
+use super::modes::{ModalBasis, Mode};
+use super::stability::StateEigen;
+
+/// Significant digits of the numbers in printed expressions (§3.5).
+const EXPRESSION_DIGITS: usize = 6;
+
+/// Formats `x` with 6 significant digits, trailing zeros trimmed, plain
+/// decimals for magnitudes in [1e-4, 1e6), scientific notation outside.
+pub fn format_number(x: f64) -> String {
+    if !x.is_finite() {
+        return super::format::format_number(x);
+    }
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    let scientific = format!("{:.*e}", EXPRESSION_DIGITS - 1, x);
+    let rounded: f64 = scientific.parse().unwrap_or(x);
+    let exponent = scientific
+        .split_once('e')
+        .and_then(|(_, e)| e.parse::<i32>().ok())
+        .unwrap_or(0);
+    if (-4..=5).contains(&exponent) {
+        let text = format!("{rounded}");
+        if text == "-0" { "0".to_string() } else { text }
+    } else {
+        let (mantissa, _) = scientific.split_once('e').unwrap_or((&scientific, ""));
+        let mantissa = if mantissa.contains('.') {
+            mantissa.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            mantissa
+        };
+        format!("{mantissa}e{exponent}")
+    }
+}
+
+fn serialize_expressions<S: Serializer>(
+    expressions: &[(String, String)],
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    let mut map = serializer.serialize_map(Some(expressions.len()))?;
+    for (name, value) in expressions {
+        map.serialize_entry(name, value)?;
+    }
+    map.end()
+}
 
 /// `ζ ≤ this` is treated as undamped (as for modes).
 const UNDAMPED_TOLERANCE: f64 = 1e-12;
@@ -23,6 +73,8 @@ pub enum ResponseForm {
     CriticallyDamped,
     /// `e^(−ζω_n t)(a1 e^(−ω_n√(ζ²−1) t) + a2 e^(ω_n√(ζ²−1) t))`.
     Overdamped,
+    /// Several coordinates: a sum over the modes (modal superposition).
+    Modal,
 }
 
 /// A closed-form free response. Serializes with the keys of spec §4.1 in
@@ -43,8 +95,12 @@ pub struct FreeResponse {
     pub a1: Option<f64>,
     /// `a2` of the critically damped and overdamped forms.
     pub a2: Option<f64>,
-    /// `x(t)` with numbers, e.g. `0.01*exp(-1.1179*t)*sin(132.04*t + 1.5623)`.
+    /// `x(t)` with numbers, e.g. `0.0100004*exp(-1.11789*t)*sin(132.037*t + 1.56233)`;
+    /// for several coordinates the first coordinate's.
     pub expression: String,
+    /// One expression per coordinate, in coordinate order.
+    #[serde(serialize_with = "serialize_expressions")]
+    pub expressions: Vec<(String, String)>,
     /// Natural frequency ω_n = √(k/m) (rad/s).
     #[serde(skip)]
     pub omega_n: f64,
@@ -82,6 +138,7 @@ pub fn free_response(m: f64, c: f64, k: f64, x0: f64, v0: f64) -> Option<FreeRes
         a1: None,
         a2: None,
         expression: String::new(),
+        expressions: Vec::new(),
         omega_n,
         zeta,
         omega_d: None,
@@ -147,6 +204,8 @@ impl FreeResponse {
                 let (fast, slow) = self.overdamped_rates();
                 a1 * (-fast * t).exp() + a2 * (-slow * t).exp()
             }
+            // The modal sum is evaluated from its terms, not from one closed form.
+            ResponseForm::Modal => f64::NAN,
         }
     }
 
@@ -209,8 +268,187 @@ impl FreeResponse {
                     Some((text, _)) => format!("{decay}*({text})"),
                 }
             }
+            ResponseForm::Modal => self.expression.clone(),
         }
     }
+
+    /// This closed form with every coefficient times `factor` (one mode's
+    /// share of one coordinate).
+    fn scaled(&self, factor: f64) -> FreeResponse {
+        let mut copy = self.clone();
+        copy.amplitude = self.amplitude.map(|a| a * factor);
+        copy.a1 = self.a1.map(|a| a * factor);
+        copy.a2 = self.a2.map(|a| a * factor);
+        copy.expression = copy.build_expression();
+        copy
+    }
+}
+
+/// Joins terms with ` + ` / ` - ` (a term's own leading `-` becomes the
+/// operator); `0` terms are left out, an empty sum is `0`.
+fn join_terms(terms: &[String]) -> String {
+    let mut text = String::new();
+    for term in terms.iter().filter(|t| t.as_str() != "0") {
+        let (negative, body) = match term.strip_prefix('-') {
+            Some(rest) => (true, rest),
+            None => (false, term.as_str()),
+        };
+        if text.is_empty() {
+            text = term.clone();
+        } else {
+            text.push_str(if negative { " - " } else { " + " });
+            text.push_str(body);
+        }
+    }
+    if text.is_empty() {
+        "0".to_string()
+    } else {
+        text
+    }
+}
+
+/// An angle in (−π, π].
+fn wrap_phase(angle: f64) -> f64 {
+    let wrapped = (angle + PI).rem_euclid(2.0 * PI) - PI;
+    if wrapped <= -PI {
+        wrapped + 2.0 * PI
+    } else {
+        wrapped
+    }
+}
+
+/// The linearisation a several-coordinate free response is built from.
+pub struct ModalProblem<'a> {
+    /// M, C, K at the equilibrium.
+    pub matrices: (&'a DMatrix<f64>, &'a DMatrix<f64>, &'a DMatrix<f64>),
+    /// Which modes describe it.
+    pub basis: ModalBasis,
+    /// The modes (normal modes for the normal basis).
+    pub modes: &'a [Mode],
+    /// The state eigenvalues and eigenvectors.
+    pub eigen: &'a StateEigen,
+    /// Coordinate names.
+    pub names: &'a [String],
+}
+
+/// The free response of several coordinates from the displacement `x0`
+/// (from the equilibrium) and velocity `v0` by modal superposition (§3.5):
+/// for a classical system each normal mode's own closed form, otherwise
+/// Σ c_k v_k e^(λ_k t) over the state eigenvectors, written as damped sines
+/// and exponentials. `None` where a mode does not oscillate or the
+/// eigenvectors do not span the state space.
+pub fn modal_free_response(problem: &ModalProblem, x0: &[f64], v0: &[f64]) -> Option<FreeResponse> {
+    let n = problem.names.len();
+    if x0.len() != n || v0.len() != n || !x0.iter().chain(v0).all(|v| v.is_finite()) {
+        return None;
+    }
+    let per_coordinate: Vec<Vec<String>> = match problem.basis {
+        ModalBasis::Normal => normal_terms(problem, x0, v0)?,
+        ModalBasis::Complex => complex_terms(problem, x0, v0)?,
+    };
+    let expressions: Vec<(String, String)> = problem
+        .names
+        .iter()
+        .zip(&per_coordinate)
+        .map(|(name, terms)| (name.clone(), join_terms(terms)))
+        .collect();
+    Some(FreeResponse {
+        equilibrium: 0,
+        form: ResponseForm::Modal,
+        amplitude: None,
+        phase: None,
+        a1: None,
+        a2: None,
+        expression: expressions.first().map(|e| e.1.clone()).unwrap_or_default(),
+        expressions,
+        omega_n: 0.0,
+        zeta: 0.0,
+        omega_d: None,
+        v_max: None,
+        a_max: None,
+    })
+}
+
+/// Each normal mode's closed form η_k(t) times its shape: x = Σ φ_k η_k.
+fn normal_terms(problem: &ModalProblem, x0: &[f64], v0: &[f64]) -> Option<Vec<Vec<String>>> {
+    let n = problem.names.len();
+    let (mass, _, _) = problem.matrices;
+    let x = DVector::from_column_slice(x0);
+    let v = DVector::from_column_slice(v0);
+    let mut terms = vec![Vec::new(); n];
+    for mode in problem.modes {
+        let phi = DVector::from_iterator(n, mode.shape.iter().map(|(_, value)| *value));
+        let modal_mass = phi.dot(&(mass * &phi));
+        let eta0 = phi.dot(&(mass * &x)) / modal_mass;
+        let eta_rate0 = phi.dot(&(mass * &v)) / modal_mass;
+        if eta0 == 0.0 && eta_rate0 == 0.0 {
+            continue;
+        }
+        let omega = mode.omega_n.filter(|&w| w > 0.0)?;
+        let zeta = mode.zeta.unwrap_or(0.0).max(0.0);
+        let response = free_response(1.0, 2.0 * zeta * omega, omega * omega, eta0, eta_rate0)?;
+        for (j, slot) in terms.iter_mut().enumerate() {
+            if phi[j] != 0.0 {
+                slot.push(response.scaled(phi[j]).expression);
+            }
+        }
+    }
+    Some(terms)
+}
+
+/// Σ c_k v_k e^(λ_k t) with c solving V c = [x0, v0]; a conjugate pair is
+/// one damped sine, a real eigenvalue one exponential.
+fn complex_terms(problem: &ModalProblem, x0: &[f64], v0: &[f64]) -> Option<Vec<Vec<String>>> {
+    let n = problem.names.len();
+    let eigen = problem.eigen;
+    let size = eigen.vectors.nrows();
+    if size != 2 * n || eigen.values.len() != size {
+        return None;
+    }
+    let start = DVector::from_iterator(
+        size,
+        x0.iter().chain(v0).map(|&value| Complex64::new(value, 0.0)),
+    );
+    let coefficients = eigen.vectors.clone().lu().solve(&start)?;
+    let back = &eigen.vectors * &coefficients;
+    let scale = start.camax().max(f64::MIN_POSITIVE);
+    if (back - &start).camax() > 1e-8 * scale || coefficients.iter().any(|c| !c.re.is_finite()) {
+        return None;
+    }
+    let mut order: Vec<usize> = (0..size).filter(|&k| eigen.values[k].im >= 0.0).collect();
+    order.sort_by(|&a, &b| eigen.values[a].norm().total_cmp(&eigen.values[b].norm()));
+    let mut terms = vec![Vec::new(); n];
+    for k in order {
+        let lambda = eigen.values[k];
+        for (j, slot) in terms.iter_mut().enumerate() {
+            let share = coefficients[k] * eigen.vectors[(j, k)];
+            let text = if lambda.im > 0.0 {
+                let amplitude = 2.0 * share.norm();
+                if format_number(amplitude) == "0" || amplitude <= 1e-12 * scale {
+                    continue;
+                }
+                let phase = wrap_phase(share.arg() + PI / 2.0);
+                let oscillation = format!("sin({})", linear_phase(lambda.im, phase));
+                if lambda.re == 0.0 {
+                    format!("{}{oscillation}", factor(amplitude))
+                } else {
+                    format!(
+                        "{}exp({})*{oscillation}",
+                        factor(amplitude),
+                        rate_times_t(lambda.re)
+                    )
+                }
+            } else {
+                let amount = share.re;
+                if format_number(amount) == "0" || amount.abs() <= 1e-12 * scale {
+                    continue;
+                }
+                format!("{}exp({})", factor(amount), rate_times_t(lambda.re))
+            };
+            slot.push(text);
+        }
+    }
+    Some(terms)
 }
 
 /// `"A*"`, or `""` / `"-"` when A prints as ±1.
@@ -297,6 +535,7 @@ mod tests {
             ResponseForm::Undamped | ResponseForm::Underdamped => (-zeta * omega_n * t).exp(),
             ResponseForm::CriticallyDamped => (1.0 + omega_n * t) * (-omega_n * t).exp(),
             ResponseForm::Overdamped => (-omega_n / (zeta + (zeta * zeta - 1.0).sqrt()) * t).exp(),
+            ResponseForm::Modal => unreachable!("one coordinate has a closed form"),
         };
         let step = 1e-3 / omega_n.max(c / m);
         let derivative =
@@ -338,7 +577,7 @@ mod tests {
         assert_eq!(
             response.expression,
             format!(
-                "0.01*exp(-{})*sin({}*t + {})",
+                "0.0100004*exp(-{})*sin({}*t + {})",
                 format_number(c / (2.0 * m)) + "*t",
                 format_number(omega_d),
                 format_number(phase)
@@ -347,7 +586,7 @@ mod tests {
         assert!(
             response
                 .expression
-                .starts_with("0.01*exp(-1.1179*t)*sin(132.0")
+                .starts_with("0.0100004*exp(-1.11789*t)*sin(132.037*t + 1.56233)")
         );
         check_solves_ode(&response, m, c, k, x0, 0.0, &[0.001, 0.013, 0.1, 0.5]);
     }
@@ -368,7 +607,7 @@ mod tests {
         assert_eq!(response.phase, Some(0.0));
         assert_eq!(
             response.expression,
-            "0.0048991*exp(-28.149*t)*sin(122.47*t)"
+            "0.00489914*exp(-28.1487*t)*sin(122.47*t)"
         );
         check_solves_ode(&response, m, c, k, 0.0, 0.6, &[0.002, 0.02, 0.05]);
         // Undamped: peak acceleration ω_n² A = ω_n v0 = 75.398 m/s² (course: 75.396).
@@ -384,7 +623,7 @@ mod tests {
         assert_eq!(response.form, ResponseForm::Undamped);
         assert_eq!(response.amplitude, Some(x0));
         assert_eq!(response.phase, Some(PI / 2.0));
-        assert_eq!(response.expression, "0.01*sin(132.04*t + 1.5708)");
+        assert_eq!(response.expression, "0.01*sin(132.042*t + 1.5708)");
         check_solves_ode(&response, m, 0.0, k, x0, 0.0, &[0.003, 0.5, 3.0]);
     }
 

@@ -77,8 +77,8 @@ impl DampingClass {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
     /// Eigenvalue ω² of `K φ = ω² M φ` (1/s²); values within 1e-12 of the
-    /// largest |ω²| are exactly 0.
-    pub omega_sq: f64,
+    /// largest |ω²| are exactly 0. `None` for a complex mode.
+    pub omega_sq: Option<f64>,
     /// Natural frequency √ω² (rad/s); `None` where ω² < 0.
     pub omega_n: Option<f64>,
     /// ω_n / 2π (Hz).
@@ -91,9 +91,168 @@ pub struct Mode {
     pub omega_d: Option<f64>,
     /// The damping class; `None` where ζ is `None`.
     pub damping: Option<DampingClass>,
-    /// Mode shape, largest |component| = +1, in coordinate order.
+    /// Mode shape, largest |component| = +1, in coordinate order (for a
+    /// complex mode the magnitudes).
     #[serde(serialize_with = "serialize_shape")]
     pub shape: Vec<(String, f64)>,
+    /// For a complex mode the phase of each component (rad, in (−π, π]);
+    /// `None` (null) for a normal mode.
+    #[serde(serialize_with = "serialize_phase")]
+    pub phase: Option<Vec<(String, f64)>>,
+}
+
+/// Which modes a linearisation is described by (§3.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModalBasis {
+    /// The undamped normal modes (a classical system).
+    Normal,
+    /// The complex modes of the state matrix.
+    Complex,
+}
+
+/// The parts of a linearisation that make it non-classical (§3.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Parts {
+    /// C has a skew-symmetric part G = (C − Cᵀ)/2.
+    pub gyroscopic: bool,
+    /// K has a skew-symmetric part N = (K − Kᵀ)/2.
+    pub circulatory: bool,
+    /// The symmetric damping is not diagonalised by the undamped modes.
+    pub non_proportional_damping: bool,
+}
+
+impl Parts {
+    /// True when none is present: the normal modes describe the system.
+    pub fn classical(&self) -> bool {
+        !self.gyroscopic && !self.circulatory && !self.non_proportional_damping
+    }
+
+    /// The names of the parts present, as the report prints them.
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut names = Vec::new();
+        if self.gyroscopic {
+            names.push("gyroscopic");
+        }
+        if self.circulatory {
+            names.push("circulatory");
+        }
+        if self.non_proportional_damping {
+            names.push("non-proportional damping");
+        }
+        names
+    }
+}
+
+/// Relative size below which a skew part or an off-diagonal modal damping
+/// entry is rounding (§3.3: 1e-9).
+const CLASSICAL_TOLERANCE: f64 = 1e-9;
+
+/// True when `matrix` differs from its transpose by more than 1e-9 of its size.
+fn has_skew_part(matrix: &DMatrix<f64>) -> bool {
+    let skew = (matrix - matrix.transpose()).amax() * 0.5;
+    skew > CLASSICAL_TOLERANCE * matrix.amax()
+}
+
+fn serialize_phase<S: Serializer>(
+    phase: &Option<Vec<(String, f64)>>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    match phase {
+        Some(values) => serialize_shape(values, serializer),
+        None => serializer.serialize_none(),
+    }
+}
+
+/// The modes of a linearisation with its basis and parts (§3.3): the normal
+/// modes where the system is classical, else the complex modes of the
+/// state matrix from `eigen` (one per conjugate pair, sorted by |λ|).
+pub fn modal_analysis(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    names: &[String],
+    eigen: &super::stability::StateEigen,
+) -> Result<(ModalBasis, Parts, Vec<Mode>), AnalysisError> {
+    let (normal, diagonal) = normal_modes(m, c, k, names)?;
+    let gyroscopic = has_skew_part(c);
+    let circulatory = has_skew_part(k);
+    let symmetric_damping = symmetric_part(c);
+    let parts = Parts {
+        gyroscopic,
+        circulatory,
+        non_proportional_damping: symmetric_damping.amax() > 0.0 && !diagonal,
+    };
+    if parts.classical() {
+        return Ok((ModalBasis::Normal, parts, normal));
+    }
+    Ok((ModalBasis::Complex, parts, complex_modes(eigen, names)))
+}
+
+/// One mode per eigenvalue with Im λ > 0, sorted by |λ| (MATLAB's `damp`).
+pub fn complex_modes(eigen: &super::stability::StateEigen, names: &[String]) -> Vec<Mode> {
+    let n = names.len();
+    let mut chosen: Vec<usize> = (0..eigen.values.len())
+        .filter(|&i| eigen.values[i].im > 0.0)
+        .collect();
+    chosen.sort_by(|&a, &b| {
+        eigen.values[a]
+            .norm()
+            .total_cmp(&eigen.values[b].norm())
+            .then(eigen.values[a].re.total_cmp(&eigen.values[b].re))
+    });
+    chosen
+        .into_iter()
+        .map(|index| {
+            let lambda = eigen.values[index];
+            let omega_n = lambda.norm();
+            // −0 (an undamped pair) prints as 0.
+            let zeta = -lambda.re / omega_n + 0.0;
+            let top: Vec<num_complex::Complex64> =
+                (0..n).map(|i| eigen.vectors[(i, index)]).collect();
+            let largest = top.iter().fold(0.0_f64, |acc, z| acc.max(z.norm()));
+            let reference = top
+                .iter()
+                .copied()
+                .find(|z| z.norm() >= (1.0 - SHAPE_TIE_TOLERANCE) * largest)
+                .filter(|z| z.norm() > 0.0)
+                .unwrap_or(num_complex::Complex64::new(1.0, 0.0));
+            let scaled: Vec<num_complex::Complex64> = top.iter().map(|z| z / reference).collect();
+            let magnitude = |z: &num_complex::Complex64| {
+                let r = z.norm();
+                if r <= SHAPE_ZERO_TOLERANCE { 0.0 } else { r }
+            };
+            let phase = |z: &num_complex::Complex64| {
+                if z.norm() <= SHAPE_ZERO_TOLERANCE {
+                    return 0.0;
+                }
+                let a = z.arg();
+                let a = if a.abs() <= 1e-12 { 0.0 } else { a };
+                if a <= -PI + 1e-12 { PI } else { a }
+            };
+            Mode {
+                omega_sq: None,
+                omega_n: Some(omega_n),
+                f_n: Some(omega_n / (2.0 * PI)),
+                period: Some(2.0 * PI / omega_n),
+                zeta: Some(zeta),
+                omega_d: Some(lambda.im.abs()),
+                damping: Some(DampingClass::from_zeta(zeta)),
+                shape: names
+                    .iter()
+                    .zip(&scaled)
+                    .map(|(name, z)| (name.clone(), magnitude(z)))
+                    .collect(),
+                phase: Some(
+                    names
+                        .iter()
+                        .zip(&scaled)
+                        .map(|(name, z)| (name.clone(), phase(z)))
+                        .collect(),
+                ),
+            }
+        })
+        .collect()
 }
 
 /// Writes the shape as a JSON object in coordinate order.
@@ -121,12 +280,25 @@ pub fn modes(
     k: &DMatrix<f64>,
     names: &[String],
 ) -> Result<Vec<Mode>, AnalysisError> {
+    Ok(normal_modes(m, c, k, names)?.0)
+}
+
+/// The undamped modes (as [`modes`]) and whether they diagonalise the
+/// symmetric part of C (Φᵀ C Φ diagonal within 1e-9 relative). Within a
+/// repeated ω² (equal within 1e-9 relative) the basis is the one that
+/// diagonalises C there, so ζ does not depend on an arbitrary choice.
+pub fn normal_modes(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    names: &[String],
+) -> Result<(Vec<Mode>, bool), AnalysisError> {
     let n = names.len();
     check_matrix("mass", m, n)?;
     check_matrix("damping", c, n)?;
     check_matrix("stiffness", k, n)?;
     if n == 0 {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), true));
     }
     let mass = symmetric_part(m);
     let damping = symmetric_part(c);
@@ -154,23 +326,58 @@ pub fn modes(
         .iter()
         .fold(0.0_f64, |acc, value| acc.max(value.abs()));
     let upper = lower.transpose();
-
-    let mut result = Vec::with_capacity(n);
-    for index in order {
-        let raw = eigenvalues[index];
-        let omega_sq = if raw.abs() <= ZERO_EIGENVALUE_TOLERANCE * largest {
+    let snapped = |raw: f64| {
+        if raw.abs() <= ZERO_EIGENVALUE_TOLERANCE * largest {
             0.0
         } else {
             raw
-        };
+        }
+    };
+    // M-normalised vectors φ = L⁻ᵀ y in ascending order of ω².
+    let mut values = Vec::with_capacity(n);
+    let mut vectors = DMatrix::<f64>::zeros(n, n);
+    for (column, &index) in order.iter().enumerate() {
+        values.push(snapped(eigenvalues[index]));
         let reduced_vector: DVector<f64> = eigenvectors.column(index).into_owned();
-        // φ = L⁻ᵀ y solves K φ = ω² M φ.
         let phi = upper
             .solve_upper_triangular(&reduced_vector)
             .ok_or(AnalysisError::EigenSolverFailed)?;
+        vectors.set_column(column, &phi);
+    }
+    // Inside each group of equal ω², rotate to the eigenvectors of Φᵀ C Φ.
+    let mut start = 0;
+    while start < n {
+        let mut end = start + 1;
+        while end < n
+            && (values[end] - values[start]).abs()
+                <= CLASSICAL_TOLERANCE * largest.max(f64::MIN_POSITIVE)
+        {
+            end += 1;
+        }
+        if end - start > 1 {
+            let group = vectors.columns(start, end - start).into_owned();
+            let block = symmetric_part(&(group.transpose() * &damping * &group));
+            if block.amax() > 0.0 {
+                let (_, rotation) = jacobi_eigen(block).ok_or(AnalysisError::EigenSolverFailed)?;
+                let rotated = &group * rotation;
+                vectors.columns_mut(start, end - start).copy_from(&rotated);
+            }
+        }
+        start = end;
+    }
+    let modal_damping = vectors.transpose() * &damping * &vectors;
+    let diagonal_size = (0..n).fold(0.0_f64, |acc, i| acc.max(modal_damping[(i, i)].abs()));
+    let off_diagonal = (0..n)
+        .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
+        .fold(0.0_f64, |acc, (i, j)| acc.max(modal_damping[(i, j)].abs()));
+    let diagonalises =
+        off_diagonal <= CLASSICAL_TOLERANCE * diagonal_size.max(modal_damping.amax());
+    let mut result = Vec::with_capacity(n);
+    for (column, &omega_sq) in values.iter().enumerate() {
+        let phi: DVector<f64> = vectors.column(column).into_owned();
         result.push(mode_from_vector(omega_sq, &phi, &mass, &damping, names));
     }
-    Ok(result)
+    Ok((result, diagonalises))
 }
 
 /// Sweeps of the cyclic Jacobi method; it converges quadratically, so a
@@ -257,7 +464,7 @@ fn mode_from_vector(
         _ => None,
     };
     Mode {
-        omega_sq,
+        omega_sq: Some(omega_sq),
         omega_n,
         f_n: omega_n.map(|omega| omega / (2.0 * PI)),
         period: positive_omega.map(|omega| 2.0 * PI / omega),
@@ -265,6 +472,7 @@ fn mode_from_vector(
         omega_d,
         damping: zeta.map(DampingClass::from_zeta),
         shape: normalised_shape(phi, names),
+        phase: None,
     }
 }
 
@@ -318,7 +526,7 @@ mod tests {
         let mode = &found[0];
         let omega_n = (k / m).sqrt();
         let zeta = c / (2.0 * (k * m).sqrt());
-        assert!(close(mode.omega_sq, k / m, 1e-14));
+        assert!(close(mode.omega_sq.unwrap(), k / m, 1e-14));
         assert!(close(mode.omega_n.unwrap(), omega_n, 1e-14));
         assert!(close(mode.f_n.unwrap(), omega_n / (2.0 * PI), 1e-14));
         assert!(close(mode.period.unwrap(), 2.0 * PI / omega_n, 1e-14));
@@ -344,8 +552,8 @@ mod tests {
         let c = DMatrix::from_row_slice(2, 2, &[0.2, 0.0, 0.0, 0.2]);
         let stiffness = DMatrix::from_row_slice(2, 2, &[2.0 * k, -k, -k, 2.0 * k]);
         let found = modes(&m, &c, &stiffness, &names(&["x1", "x2"])).unwrap();
-        assert!(close(found[0].omega_sq, k, 1e-13));
-        assert!(close(found[1].omega_sq, 3.0 * k, 1e-13));
+        assert!(close(found[0].omega_sq.unwrap(), k, 1e-13));
+        assert!(close(found[1].omega_sq.unwrap(), 3.0 * k, 1e-13));
         assert!(
             (found[0].shape[0].1 - 1.0).abs() < 1e-12 && (found[0].shape[1].1 - 1.0).abs() < 1e-12
         );
@@ -366,7 +574,7 @@ mod tests {
         let c = DMatrix::zeros(2, 2);
         let k = DMatrix::from_row_slice(2, 2, &[-9.0, 0.0, 0.0, 0.0]);
         let found = modes(&m, &c, &k, &names(&["a", "b"])).unwrap();
-        assert_eq!(found[0].omega_sq, -9.0);
+        assert_eq!(found[0].omega_sq, Some(-9.0));
         assert_eq!(found[0].omega_n, None);
         assert_eq!(found[0].f_n, None);
         assert_eq!(found[0].zeta, None);
@@ -375,7 +583,7 @@ mod tests {
             found[0].shape,
             vec![("a".to_string(), 1.0), ("b".to_string(), 0.0)]
         );
-        assert_eq!(found[1].omega_sq, 0.0);
+        assert_eq!(found[1].omega_sq, Some(0.0));
         assert_eq!(found[1].omega_n, Some(0.0));
         assert_eq!(found[1].period, None);
         assert_eq!(found[1].zeta, None);
@@ -477,10 +685,57 @@ mod tests {
             let scale = k.abs().max().max(1.0) * m.abs().max().max(1.0) * 10.0;
             for mode in &found {
                 let phi = DVector::from_iterator(n, mode.shape.iter().map(|(_, value)| *value));
-                let residual = &k * &phi - &m * &phi * mode.omega_sq;
+                let residual = &k * &phi - &m * &phi * mode.omega_sq.unwrap();
                 prop_assert!(residual.amax() <= 1e-12 * scale, "residual {}", residual.amax());
                 prop_assert!((phi.amax() - 1.0).abs() < 1e-12);
                 prop_assert!(phi.iter().any(|value| *value == 1.0));
+            }
+        }
+
+        /// For random M (symmetric positive definite), C and K the eigenvalues
+        /// are roots of det(M λ² + C λ + K), and each mode's ω_n, ζ give
+        /// back one eigenvalue with Im λ > 0 (complex basis) or, for a
+        /// classical system, ω_n² is an ω² of K φ = ω² M φ.
+        #[test]
+        fn modes_reproduce_the_eigenvalues(
+            n in 1usize..5,
+            mass_entries in proptest::collection::vec(-2.0f64..2.0, 16),
+            damping_entries in proptest::collection::vec(-1.0f64..1.0, 16),
+            stiffness_entries in proptest::collection::vec(-3.0f64..3.0, 16),
+        ) {
+            let a = DMatrix::from_fn(n, n, |i, j| mass_entries[i * 4 + j]);
+            let m = &a * a.transpose() + DMatrix::identity(n, n) * 0.5;
+            let c = DMatrix::from_fn(n, n, |i, j| damping_entries[i * 4 + j]);
+            let k = DMatrix::from_fn(n, n, |i, j| stiffness_entries[i * 4 + j]);
+            let labels: Vec<String> = (0..n).map(|i| format!("q{i}")).collect();
+            let eigen = crate::analysis::stability::state_eigen(&m, &c, &k).unwrap();
+            let (basis, _, found) = modal_analysis(&m, &c, &k, &labels, &eigen).unwrap();
+            let to_complex = |x: &DMatrix<f64>| x.map(|v| num_complex::Complex64::new(v, 0.0));
+            for lambda in &eigen.values {
+                let q = to_complex(&m) * (lambda * lambda) + to_complex(&c) * *lambda + to_complex(&k);
+                let smallest = q.singular_values().min();
+                let size = m.amax() * lambda.norm_sqr() + c.amax() * lambda.norm() + k.amax();
+                prop_assert!(smallest <= 1e-8 * size, "λ = {}: σ_min = {}", lambda, smallest);
+            }
+            // One coordinate is always classical; several random ones never are.
+            prop_assert_eq!(basis == ModalBasis::Normal, n == 1);
+            if basis == ModalBasis::Complex {
+                let pairs = eigen.values.iter().filter(|v| v.im > 0.0).count();
+                prop_assert_eq!(found.len(), pairs);
+            }
+            for mode in &found {
+                let (Some(omega), Some(zeta)) = (mode.omega_n, mode.zeta) else {
+                    continue;
+                };
+                if omega == 0.0 || zeta.abs() >= 1.0 {
+                    continue;
+                }
+                let lambda = num_complex::Complex64::new(-zeta * omega, omega * (1.0 - zeta * zeta).max(0.0).sqrt());
+                prop_assert!(
+                    eigen.values.iter().any(|v| (v - lambda).norm() <= 1e-9 * omega.max(1e-12)),
+                    "mode ω_n = {}, ζ = {} is no eigenvalue", omega, zeta
+                );
+                prop_assert!((mode.omega_d.unwrap() - lambda.im).abs() <= 1e-9 * omega);
             }
         }
     }

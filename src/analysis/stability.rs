@@ -3,15 +3,15 @@
 
 use std::cmp::Ordering;
 
-use nalgebra::{DMatrix, Schur};
+use nalgebra::DMatrix;
 use num_complex::Complex64;
 use serde::Serialize;
 
 use super::modes::{MASS_DIAGONAL_TOLERANCE, MASS_PIVOT_TOLERANCE};
 use super::{AnalysisError, MAX_EIGEN_ITERATIONS, check_matrix, cholesky_lower, symmetric_part};
 
-/// Parts of λ at most this times max|λ| are rounding noise and set to 0.
-const SNAP_TOLERANCE: f64 = 1e-12;
+/// Parts of λ at most this times max|λ| are rounding noise and set to 0 (§3.3).
+const SNAP_TOLERANCE: f64 = 1e-9;
 /// The stability tolerance of spec §3.3, relative to max|λ|.
 const STABILITY_TOLERANCE: f64 = 1e-9;
 
@@ -84,10 +84,24 @@ impl From<Complex64> for ComplexValue {
     }
 }
 
-/// The 2n eigenvalues of `[[0, I], [−M⁻¹K, −M⁻¹C]]`, sorted by real part
-/// ascending, then imaginary part descending (a conjugate pair lists +im
-/// first). Parts at most 1e-12·max|λ| are set to 0 and conjugate pairs are
-/// made exactly conjugate. One coordinate uses the closed-form roots of
+/// The eigenvalues and eigenvectors of the state matrix of one
+/// linearisation, tidied (§3.3): parts at most 1e-9·max|λ| are 0, conjugate
+/// pairs are exact conjugates (with conjugate vectors), eigenvalues the
+/// null space of K makes zero are exactly 0, sorted by real part ascending
+/// then imaginary part descending.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateEigen {
+    /// The 2n eigenvalues.
+    pub values: Vec<Complex64>,
+    /// Column `k`: the state eigenvector `[φ, λφ]` of `values[k]`, unit norm.
+    pub vectors: DMatrix<Complex64>,
+    /// True when an eigenvalue on the imaginary axis (not 0) is repeated
+    /// without a full set of eigenvectors (its motion grows like t).
+    pub defective_imaginary: bool,
+}
+
+/// The 2n eigenvalues of `[[0, I], [−M⁻¹K, −M⁻¹C]]`, tidied as in
+/// [`state_eigen`]. One coordinate uses the closed-form roots of
 /// `m λ² + c λ + k`. A singular or non-positive-definite `M` is
 /// [`AnalysisError::SingularMass`] with the first failing coordinate.
 pub fn state_eigenvalues(
@@ -95,12 +109,25 @@ pub fn state_eigenvalues(
     c: &DMatrix<f64>,
     k: &DMatrix<f64>,
 ) -> Result<Vec<Complex64>, AnalysisError> {
+    Ok(state_eigen(m, c, k)?.values)
+}
+
+/// The eigenvalues and eigenvectors of the state matrix (see [`StateEigen`]).
+pub fn state_eigen(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Result<StateEigen, AnalysisError> {
     let n = m.nrows();
     check_matrix("mass", m, n)?;
     check_matrix("damping", c, n)?;
     check_matrix("stiffness", k, n)?;
     if n == 0 {
-        return Ok(Vec::new());
+        return Ok(StateEigen {
+            values: Vec::new(),
+            vectors: DMatrix::zeros(0, 0),
+            defective_imaginary: false,
+        });
     }
     let lower = cholesky_lower(
         &symmetric_part(m),
@@ -108,15 +135,33 @@ pub fn state_eigenvalues(
         MASS_PIVOT_TOLERANCE,
     )
     .map_err(|index| AnalysisError::SingularMass { index })?;
-    if n == 1 {
-        let roots = quadratic_roots(m[(0, 0)], c[(0, 0)], k[(0, 0)]).to_vec();
-        Ok(tidy_eigenvalues(roots, false))
+    let (raw, vectors, state) = if n == 1 {
+        let roots = quadratic_roots(m[(0, 0)], c[(0, 0)], k[(0, 0)]);
+        let vectors = DMatrix::from_fn(2, 2, |i, j| {
+            let v = if i == 0 {
+                Complex64::new(1.0, 0.0)
+            } else {
+                roots[j]
+            };
+            v / (1.0 + roots[j].norm_sqr()).sqrt()
+        });
+        let state = DMatrix::from_row_slice(
+            2,
+            2,
+            &[0.0, 1.0, -k[(0, 0)] / m[(0, 0)], -c[(0, 0)] / m[(0, 0)]],
+        );
+        (roots.to_vec(), vectors, state)
     } else {
-        Ok(tidy_eigenvalues(
-            state_matrix_eigenvalues(&lower, c, k)?,
-            true,
-        ))
-    }
+        state_matrix_eigen(&lower, c, k)?
+    };
+    let stiffness_nullity = nullity_of_real(k);
+    let (values, vectors) = tidy_eigen(raw, vectors, stiffness_nullity);
+    let defective_imaginary = defective_on_imaginary_axis(&values, &state);
+    Ok(StateEigen {
+        values,
+        vectors,
+        defective_imaginary,
+    })
 }
 
 /// Roots of `m λ² + c λ + k` (m > 0), without cancellation.
@@ -138,13 +183,32 @@ fn quadratic_roots(m: f64, c: f64, k: f64) -> [Complex64; 2] {
     [Complex64::new(q / m, 0.0), Complex64::new(k / q, 0.0)]
 }
 
-/// Eigenvalues of the state matrix by a real Schur decomposition. Time is
-/// rescaled by a typical frequency first so that the blocks are balanced.
-fn state_matrix_eigenvalues(
+/// The number of singular values of `k` at most 1e-10 times the largest
+/// (all of them for a zero matrix).
+fn nullity_of_real(k: &DMatrix<f64>) -> usize {
+    let Some(svd) =
+        nalgebra::linalg::SVD::try_new(k.clone(), false, false, f64::EPSILON, MAX_EIGEN_ITERATIONS)
+    else {
+        return 0;
+    };
+    let largest = svd.singular_values.max();
+    svd.singular_values
+        .iter()
+        .filter(|&&s| s <= 1e-10 * largest)
+        .count()
+}
+
+/// Eigenvalues, eigenvectors (columns) and the state matrix they belong to.
+type RawEigen = (Vec<Complex64>, DMatrix<Complex64>, DMatrix<f64>);
+
+/// Eigenvalues and state eigenvectors of the state matrix by faer's general
+/// eigensolver, with the unscaled state matrix. Time is rescaled by a
+/// typical frequency first so that the blocks are balanced.
+fn state_matrix_eigen(
     lower: &DMatrix<f64>,
     c: &DMatrix<f64>,
     k: &DMatrix<f64>,
-) -> Result<Vec<Complex64>, AnalysisError> {
+) -> Result<RawEigen, AnalysisError> {
     let n = lower.nrows();
     let mass_inverse_k = cholesky_solve(lower, k)?;
     let mass_inverse_c = cholesky_solve(lower, c)?;
@@ -156,24 +220,36 @@ fn state_matrix_eigenvalues(
     } else {
         1.0
     };
+    let mut scaled = DMatrix::<f64>::zeros(2 * n, 2 * n);
     let mut state = DMatrix::<f64>::zeros(2 * n, 2 * n);
     for i in 0..n {
+        scaled[(i, n + i)] = 1.0;
         state[(i, n + i)] = 1.0;
         for j in 0..n {
-            state[(n + i, j)] = -mass_inverse_k[(i, j)] / (rate * rate);
-            state[(n + i, n + j)] = -mass_inverse_c[(i, j)] / rate;
+            scaled[(n + i, j)] = -mass_inverse_k[(i, j)] / (rate * rate);
+            scaled[(n + i, n + j)] = -mass_inverse_c[(i, j)] / rate;
+            state[(n + i, j)] = -mass_inverse_k[(i, j)];
+            state[(n + i, n + j)] = -mass_inverse_c[(i, j)];
         }
     }
-    if state.iter().any(|value| !value.is_finite()) {
+    if scaled.iter().any(|value| !value.is_finite()) {
         return Err(AnalysisError::EigenSolverFailed);
     }
-    let schur = Schur::try_new(state, f64::EPSILON, MAX_EIGEN_ITERATIONS)
-        .ok_or(AnalysisError::EigenSolverFailed)?;
-    Ok(schur
-        .complex_eigenvalues()
-        .iter()
-        .map(|value| value * rate)
-        .collect())
+    let system = crate::numeric::eigen::eigensystem(&scaled)
+        .map_err(|_| AnalysisError::EigenSolverFailed)?;
+    let values = system.values.iter().map(|value| value * rate).collect();
+    // A scaled eigenvector is [φ, (λ/rate) φ]: the velocity half times rate.
+    let mut vectors = system.vectors;
+    for mut column in vectors.column_iter_mut() {
+        for i in n..2 * n {
+            column[i] *= rate;
+        }
+        let norm = column.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            column /= Complex64::new(norm, 0.0);
+        }
+    }
+    Ok((values, vectors, state))
 }
 
 /// `M⁻¹ B` from the Cholesky factor `L` of `M`.
@@ -187,63 +263,147 @@ fn cholesky_solve(lower: &DMatrix<f64>, rhs: &DMatrix<f64>) -> Result<DMatrix<f6
         .ok_or(AnalysisError::EigenSolverFailed)
 }
 
-/// Snaps tiny imaginary parts to 0 (and tiny real parts of complex values,
-/// or of every value when `snap_real`, for a Schur result whose accuracy is
-/// relative to max|λ|), makes conjugate pairs exact and sorts.
-fn tidy_eigenvalues(raw: Vec<Complex64>, snap_real: bool) -> Vec<Complex64> {
+/// |λ| at most this times max|λ| is the exact zero that a null space of K
+/// gives (a double zero computes as ±√ε·scale).
+const NULL_SPACE_ZERO: f64 = 1e-6;
+/// Eigenvalues within this times max|λ| are one repeated eigenvalue.
+const CLUSTER_TOLERANCE: f64 = 1e-6;
+/// A singular value of `A − λI` at most this times max|A| counts as zero.
+const RANK_TOLERANCE: f64 = 1e-7;
+
+/// Snaps tiny parts of complex values to 0 (and eigenvalues to exactly 0
+/// where K has a null space), makes conjugate pairs exact and sorts,
+/// carrying the vectors.
+fn tidy_eigen(
+    raw: Vec<Complex64>,
+    vectors: DMatrix<Complex64>,
+    stiffness_nullity: usize,
+) -> (Vec<Complex64>, DMatrix<Complex64>) {
     let largest = raw.iter().fold(0.0_f64, |acc, value| acc.max(value.norm()));
     let tolerance = SNAP_TOLERANCE * largest;
     let snap = |part: f64| if part.abs() <= tolerance { 0.0 } else { part };
+    // Complex values: parts below the tolerance are rounding. A real value
+    // is 0 only where the null space of K makes it so: the smallest
+    // 2·nullity values below 1e-6·max|λ| (a double zero computes as
+    // ±√ε·scale); a real eigenvalue that is merely small stays.
+    let mut by_size: Vec<usize> = (0..raw.len()).collect();
+    by_size.sort_by(|&a, &b| raw[a].norm().total_cmp(&raw[b].norm()));
+    let zeroed: Vec<usize> = by_size
+        .into_iter()
+        .take(2 * stiffness_nullity)
+        .filter(|&i| raw[i].norm() <= NULL_SPACE_ZERO * largest)
+        .collect();
     let snapped: Vec<Complex64> = raw
         .iter()
-        .map(|value| {
+        .enumerate()
+        .map(|(i, value)| {
+            if zeroed.contains(&i) {
+                return Complex64::new(0.0, 0.0);
+            }
             let im = snap(value.im);
-            let re = if snap_real || im != 0.0 {
-                snap(value.re)
-            } else {
-                value.re
-            };
+            let re = if im == 0.0 { value.re } else { snap(value.re) };
             Complex64::new(re, im)
         })
         .collect();
-    let mut upper: Vec<Complex64> = snapped
-        .iter()
-        .copied()
-        .filter(|value| value.im > 0.0)
+    let column = |k: usize| vectors.column(k).into_owned();
+    let mut upper: Vec<usize> = (0..snapped.len())
+        .filter(|&i| snapped[i].im > 0.0)
         .collect();
-    let mut lower: Vec<Complex64> = snapped
-        .iter()
-        .copied()
-        .filter(|value| value.im < 0.0)
+    let mut lower: Vec<usize> = (0..snapped.len())
+        .filter(|&i| snapped[i].im < 0.0)
         .collect();
-    let mut result: Vec<Complex64> = snapped
-        .iter()
-        .copied()
-        .filter(|value| value.im == 0.0)
+    let mut result: Vec<(Complex64, nalgebra::DVector<Complex64>)> = (0..snapped.len())
+        .filter(|&i| snapped[i].im == 0.0)
+        .map(|i| (snapped[i], real_vector(column(i))))
         .collect();
-    upper.sort_by(eigenvalue_order);
-    // Pair each +im value with the nearest conjugate of a −im value.
-    for value in upper {
+    upper.sort_by(|&a, &b| eigenvalue_order(&snapped[a], &snapped[b]));
+    for index in upper {
+        let value = snapped[index];
         let partner = lower
             .iter()
             .enumerate()
-            .map(|(index, other)| (index, (other.conj() - value).norm()))
+            .map(|(position, &other)| (position, (snapped[other].conj() - value).norm()))
             .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(index, _)| index);
+            .map(|(position, _)| position);
         match partner {
-            Some(index) => {
-                let other = lower.swap_remove(index);
+            Some(position) => {
+                let other = snapped[lower.swap_remove(position)];
                 let re = 0.5 * (value.re + other.re);
                 let im = 0.5 * (value.im - other.im);
-                result.push(Complex64::new(re, im));
-                result.push(Complex64::new(re, -im));
+                let v = column(index);
+                result.push((Complex64::new(re, im), v.clone()));
+                result.push((Complex64::new(re, -im), v.map(|z| z.conj())));
             }
-            None => result.push(value),
+            None => result.push((value, column(index))),
         }
     }
-    result.extend(lower);
-    result.sort_by(eigenvalue_order);
-    result
+    for index in lower {
+        result.push((snapped[index], column(index)));
+    }
+    result.sort_by(|a, b| eigenvalue_order(&a.0, &b.0));
+    let size = result.len();
+    let values = result.iter().map(|(value, _)| *value).collect();
+    let vectors = DMatrix::from_fn(size, size, |i, j| result[j].1[i]);
+    (values, vectors)
+}
+
+/// A real eigenvalue's eigenvector as a real vector: rotated so that its
+/// largest component is real, imaginary parts (rounding) dropped, unit norm.
+fn real_vector(v: nalgebra::DVector<Complex64>) -> nalgebra::DVector<Complex64> {
+    let Some(reference) = v
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .filter(|z| z.norm() > 0.0)
+    else {
+        return v;
+    };
+    let rotation = reference.conj() / reference.norm();
+    let rotated = v.map(|z| Complex64::new((z * rotation).re, 0.0));
+    let norm = rotated.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+    rotated / Complex64::new(norm, 0.0)
+}
+
+/// True when some non-zero eigenvalue on the imaginary axis is repeated
+/// (within 1e-6·max|λ|) with fewer independent eigenvectors than its
+/// multiplicity: the nullity of `A − λI` is below the cluster's size.
+fn defective_on_imaginary_axis(values: &[Complex64], state: &DMatrix<f64>) -> bool {
+    let largest = values
+        .iter()
+        .fold(0.0_f64, |acc, value| acc.max(value.norm()));
+    let scale = state.amax().max(largest);
+    values
+        .iter()
+        .filter(|value| value.re == 0.0 && value.im > 0.0)
+        .any(|&value| {
+            let cluster = values
+                .iter()
+                .filter(|other| (**other - value).norm() <= CLUSTER_TOLERANCE * largest)
+                .count();
+            if cluster < 2 {
+                return false;
+            }
+            let size = state.nrows();
+            let shifted = DMatrix::from_fn(size, size, |i, j| {
+                let entry = Complex64::new(state[(i, j)], 0.0);
+                if i == j { entry - value } else { entry }
+            });
+            let Some(svd) = nalgebra::linalg::SVD::try_new(
+                shifted,
+                false,
+                false,
+                f64::EPSILON,
+                MAX_EIGEN_ITERATIONS,
+            ) else {
+                return true;
+            };
+            let nullity = svd
+                .singular_values
+                .iter()
+                .filter(|&&s| s <= RANK_TOLERANCE * scale)
+                .count();
+            nullity < cluster
+        })
 }
 
 /// Real part ascending, then imaginary part descending.
@@ -251,11 +411,11 @@ fn eigenvalue_order(a: &Complex64, b: &Complex64) -> Ordering {
     a.re.total_cmp(&b.re).then(b.im.total_cmp(&a.im))
 }
 
-/// The stability label of spec §3.3: the first row of the table that
-/// applies, with a tolerance of 1e-9·max|λ| (all λ zero, none given, or a
-/// non-finite λ: `undetermined`). "K positive definite" is a Cholesky test of
-/// the symmetric part of `k` with the same relative tolerance.
-pub fn classify_stability(eigenvalues: &[Complex64], k: &DMatrix<f64>) -> Stability {
+/// The stability label of spec §3.3 from the eigenvalues alone: the first
+/// row of the table that applies, with a tolerance of 1e-9·max|λ| (all λ
+/// zero, none given, or a non-finite λ: `undetermined`).
+/// `defective_imaginary` is [`StateEigen::defective_imaginary`].
+pub fn classify_stability(eigenvalues: &[Complex64], defective_imaginary: bool) -> Stability {
     if eigenvalues
         .iter()
         .any(|value| !value.re.is_finite() || !value.im.is_finite())
@@ -280,20 +440,18 @@ pub fn classify_stability(eigenvalues: &[Complex64], k: &DMatrix<f64>) -> Stabil
         .any(|value| value.re > tolerance && !is_real(value))
     {
         Stability::UnstableFlutter
-    } else if eigenvalues.iter().any(|value| value.norm() <= tolerance) {
+    } else if eigenvalues.iter().any(|value| value.norm() <= tolerance) || defective_imaginary {
         Stability::Undetermined
     } else if eigenvalues.iter().all(|value| value.re < -tolerance) {
         Stability::AsymptoticallyStable
-    } else if stiffness_positive_definite(k) {
-        Stability::Stable
     } else {
-        Stability::Undetermined
+        Stability::Stable
     }
 }
 
 /// Whether the symmetric part of `k` is positive definite within the
 /// stability tolerance.
-fn stiffness_positive_definite(k: &DMatrix<f64>) -> bool {
+pub fn stiffness_positive_definite(k: &DMatrix<f64>) -> bool {
     k.is_square()
         && k.nrows() > 0
         && k.iter().all(|value| value.is_finite())
@@ -311,7 +469,7 @@ mod tests {
 
     fn stability_1d(m: f64, c: f64, k: f64) -> Stability {
         let eigenvalues = state_eigenvalues(&one(m), &one(c), &one(k)).unwrap();
-        classify_stability(&eigenvalues, &one(k))
+        classify_stability(&eigenvalues, false)
     }
 
     #[test]
@@ -374,7 +532,7 @@ mod tests {
         assert_eq!(eigenvalues[2].re, 0.0);
         assert!(eigenvalues[2].im > 0.0 && eigenvalues[3] == eigenvalues[2].conj());
         // One undamped mode, K positive definite: stable, not asymptotically.
-        assert_eq!(classify_stability(&eigenvalues, &k), Stability::Stable);
+        assert_eq!(classify_stability(&eigenvalues, false), Stability::Stable);
     }
 
     #[test]
@@ -386,7 +544,7 @@ mod tests {
         let k = DMatrix::from_row_slice(2, 2, &[2.0, 1.5, -1.5, 2.0]);
         let eigenvalues = state_eigenvalues(&m, &c, &k).unwrap();
         assert_eq!(
-            classify_stability(&eigenvalues, &k),
+            classify_stability(&eigenvalues, false),
             Stability::UnstableFlutter
         );
         for value in &eigenvalues {

@@ -246,7 +246,8 @@ impl Derived {
     /// The symbolic equilibrium conditions and linearised matrices.
     pub fn linearize(&mut self) -> Linearization {
         let energies = self.energies.clone();
-        linearize(&mut self.store, &energies)
+        let residuals: Vec<Id> = self.derivations.iter().map(|d| d.equation).collect();
+        linearize(&mut self.store, &energies, &residuals)
     }
 
     /// A readable form of an energy for reports (collected like the equations).

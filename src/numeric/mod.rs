@@ -10,6 +10,7 @@
 //! every accepted step (the last one ends at `t_end` exactly).
 
 mod dopri;
+pub mod eigen;
 mod error;
 mod fixed;
 mod friction;

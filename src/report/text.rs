@@ -3,7 +3,8 @@
 //! glance. Numbers use one fixed format so output never flickers.
 
 use crate::analysis::driver::{Analysis, Equilibrium};
-use crate::analysis::{ResponseForm, Stability, format_number};
+use crate::analysis::modes::ModalBasis;
+use crate::analysis::{FreeResponse, ResponseForm, format_number};
 use crate::mechanics::Derived;
 use crate::mechanics::linearize::energy_method;
 use crate::model::Model;
@@ -318,6 +319,24 @@ fn equilibrium_text(
             );
         }
     }
+    let parts = e.parts.names();
+    if !parts.is_empty() {
+        let _ = writeln!(out, "  parts: {}", parts.join(", "));
+    }
+    if !e.singular_coordinates.is_empty() {
+        let _ = writeln!(
+            out,
+            "  M is singular here (along {}): no modes",
+            e.singular_coordinates.join(", ")
+        );
+    }
+    let complex_basis = e.modal_basis == Some(ModalBasis::Complex);
+    if complex_basis {
+        let _ = writeln!(
+            out,
+            "  modes: complex modes of the state matrix (ω_n = |λ|, ζ = -Re λ/|λ|, ω_d = |Im λ|)"
+        );
+    }
     for (i, mode) in e.modes.iter().enumerate() {
         match mode.omega_n {
             Some(w) if w > 0.0 => {
@@ -345,17 +364,39 @@ fn equilibrium_text(
                     out,
                     "  mode {}: ω² = {}: no oscillation (the stiffness is not positive along this mode)",
                     i + 1,
-                    format_number(mode.omega_sq)
+                    mode.omega_sq.map(format_number).unwrap_or_default()
                 );
             }
         }
-        let shape = mode
-            .shape
-            .iter()
-            .map(|(n, v)| format!("{n} = {}", format_number(*v)))
-            .collect::<Vec<_>>()
-            .join(", ");
+        let shape = match &mode.phase {
+            Some(phase) => mode
+                .shape
+                .iter()
+                .zip(phase)
+                .map(|((n, v), (_, p))| {
+                    format!("{n} = {} at {} rad", format_number(*v), format_number(*p))
+                })
+                .collect::<Vec<_>>()
+                .join(", "),
+            None => mode
+                .shape
+                .iter()
+                .map(|(n, v)| format!("{n} = {}", format_number(*v)))
+                .collect::<Vec<_>>()
+                .join(", "),
+        };
         let _ = writeln!(out, "          shape: {shape}");
+    }
+    if complex_basis {
+        for &rate in &e.real_motions {
+            let kind = if rate < 0.0 { "decays" } else { "grows" };
+            let _ = writeln!(
+                out,
+                "  non-oscillating motion: λ = {} 1/s, {kind} with time constant {} s",
+                format_number(rate),
+                format_number(1.0 / rate.abs())
+            );
+        }
     }
     let eig = e
         .eigenvalues
@@ -363,25 +404,27 @@ fn equilibrium_text(
         .map(|z| complex(z.re, z.im))
         .collect::<Vec<_>>()
         .join(", ");
-    let _ = writeln!(out, "  eigenvalues: {eig}");
+    if !e.eigenvalues.is_empty() {
+        let _ = writeln!(out, "  eigenvalues: {eig}");
+    }
     let _ = writeln!(out, "  stability: {}", e.stability.describe());
-    let constant_condition = e
-        .stability_condition
-        .as_deref()
-        .and_then(|c| c.split(" > ").next())
-        .is_some_and(|lhs| lhs.parse::<f64>().is_ok());
-    if constant_condition {
-        let cond = e.stability_condition.as_deref().unwrap_or_default();
-        let _ = writeln!(
-            out,
-            "  condition: {cond} (the stiffness here does not depend on the parameters)"
-        );
-    } else if let Some(cond) = &e.stability_condition {
-        let also = match &e.damping_condition {
-            Some(c) => format!("; asymptotically stable when also {c}"),
-            None => String::new(),
-        };
-        let _ = writeln!(out, "  condition: stable when {cond}{also}");
+    match e.stability_condition.as_deref() {
+        Some(cond @ ("true" | "false")) => {
+            let _ = writeln!(
+                out,
+                "  condition: {cond} (the stiffness here does not depend on the parameters)"
+            );
+        }
+        Some(cond) => {
+            let also = match &e.damping_condition {
+                Some(c) if c != "true" && c != "false" => {
+                    format!("; asymptotically stable when also {c}")
+                }
+                _ => String::new(),
+            };
+            let _ = writeln!(out, "  condition: stable when {cond}{also}");
+        }
+        None => {}
     }
     let _ = analysis;
 }
@@ -459,80 +502,9 @@ pub fn analysis(analysis: &Analysis, model: &Model) -> String {
         equilibrium_text(&mut out, analysis, model, i, e);
     }
     if let Some(fr) = &analysis.free_response {
-        let q = &model.coords[0];
-        let init = model
-            .init
-            .as_ref()
-            .and_then(|v| v.first().copied())
-            .unwrap_or_default();
-        let _ = writeln!(
-            out,
-            "\nfree response from {} = {}{}, {}' = {}{} (linearised about equilibrium {}):",
-            q.name,
-            format_number(init.position),
-            unit_suffix(&q.si_unit),
-            q.name,
-            format_number(init.velocity),
-            if q.si_unit.is_empty() {
-                String::new()
-            } else {
-                format!(" {}/s", q.si_unit)
-            },
-            fr.equilibrium + 1
-        );
-        let _ = writeln!(out, "  {}(t) = {}", q.name, fr.expression);
-        let form = match fr.form {
-            ResponseForm::Undamped => "undamped: A sin(ω_n t + φ)",
-            ResponseForm::Underdamped => "underdamped: A e^(−ζω_n t) sin(ω_d t + φ)",
-            ResponseForm::CriticallyDamped => "critically damped: (a1 + a2 t) e^(−ω_n t)",
-            ResponseForm::Overdamped => {
-                "overdamped: e^(−ζω_n t)(a1 e^(−ω_n√(ζ²−1) t) + a2 e^(ω_n√(ζ²−1) t))"
-            }
-        };
-        let _ = writeln!(out, "  form: {form}");
-        if let (Some(a), Some(p)) = (fr.amplitude, fr.phase) {
-            let _ = writeln!(
-                out,
-                "  amplitude A = {}{}, phase φ = {} rad",
-                format_number(a),
-                unit_suffix(&q.si_unit),
-                format_number(p)
-            );
-        }
-        if let (Some(a1), Some(a2)) = (fr.a1, fr.a2) {
-            let _ = writeln!(
-                out,
-                "  a1 = {}, a2 = {}",
-                format_number(a1),
-                format_number(a2)
-            );
-        }
-        if let (Some(v), Some(a)) = (fr.v_max, fr.a_max) {
-            let u = if q.si_unit.is_empty() {
-                String::new()
-            } else {
-                q.si_unit.clone()
-            };
-            let _ = writeln!(
-                out,
-                "  v_max = ω_n A = {} {u}/s, a_max = ω_n² A = {} {u}/s^2",
-                format_number(v),
-                format_number(a)
-            );
-        }
-    } else if model.coords.len() == 1 && model.init.is_some() {
-        let stable = analysis.equilibria.iter().any(|e| {
-            matches!(
-                e.stability,
-                Stability::Stable | Stability::AsymptoticallyStable
-            )
-        });
-        if !stable {
-            let _ = writeln!(
-                out,
-                "\nno free response: the equilibrium nearest the initial state is not stable"
-            );
-        }
+        free_response_text(&mut out, fr, model);
+    } else if let Some(reason) = &analysis.no_free_response {
+        let _ = writeln!(out, "\nno free response: {reason}");
     }
     if let Some(state) = &analysis.steady_state {
         super::frf::steady_state_text(&mut out, state, model);
@@ -563,4 +535,78 @@ pub fn contact_report(contacts: &[(String, crate::numeric::ContactHistory)]) -> 
             )
         })
         .collect()
+}
+
+fn free_response_text(out: &mut String, fr: &FreeResponse, model: &Model) {
+    let init = model.init.clone().unwrap_or_default();
+    let state = model
+        .coords
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let start = init.get(i).copied().unwrap_or_default();
+            format!(
+                "{} = {}{}, {}' = {}{}",
+                q.name,
+                format_number(start.position),
+                unit_suffix(&q.si_unit),
+                q.name,
+                format_number(start.velocity),
+                if q.si_unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}/s", q.si_unit)
+                }
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let _ = writeln!(
+        out,
+        "\nfree response from {state} (linearised about equilibrium {}):",
+        fr.equilibrium + 1
+    );
+    for (name, expression) in &fr.expressions {
+        let _ = writeln!(out, "  {name}(t) = {expression}");
+    }
+    let form = match fr.form {
+        ResponseForm::Undamped => "undamped: A sin(ω_n t + φ)",
+        ResponseForm::Underdamped => "underdamped: A e^(−ζω_n t) sin(ω_d t + φ)",
+        ResponseForm::CriticallyDamped => "critically damped: (a1 + a2 t) e^(−ω_n t)",
+        ResponseForm::Overdamped => {
+            "overdamped: e^(−ζω_n t)(a1 e^(−ω_n√(ζ²−1) t) + a2 e^(ω_n√(ζ²−1) t))"
+        }
+        ResponseForm::Modal => "modal: the sum over the modes (modal superposition)",
+    };
+    let _ = writeln!(out, "  form: {form}");
+    let unit = model
+        .coords
+        .first()
+        .map(|q| q.si_unit.clone())
+        .unwrap_or_default();
+    if let (Some(a), Some(p)) = (fr.amplitude, fr.phase) {
+        let _ = writeln!(
+            out,
+            "  amplitude A = {}{}, phase φ = {} rad",
+            format_number(a),
+            unit_suffix(&unit),
+            format_number(p)
+        );
+    }
+    if let (Some(a1), Some(a2)) = (fr.a1, fr.a2) {
+        let _ = writeln!(
+            out,
+            "  a1 = {}, a2 = {}",
+            format_number(a1),
+            format_number(a2)
+        );
+    }
+    if let (Some(v), Some(a)) = (fr.v_max, fr.a_max) {
+        let _ = writeln!(
+            out,
+            "  v_max = ω_n A = {} {unit}/s, a_max = ω_n² A = {} {unit}/s^2",
+            format_number(v),
+            format_number(a)
+        );
+    }
 }

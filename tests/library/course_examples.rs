@@ -166,7 +166,7 @@ fn leg_free_response_example_1_3_2() {
     assert_abs(some(free.phase, "φ"), 0.0, 1e-12, "φ = 0");
     assert_abs(free.zeta * free.omega_n, 28.15, 0.01, "ζω_n ≈ 28.15");
     assert!(
-        free.expression.contains("exp(-28.149*t)") && free.expression.contains("sin(122.47*t"),
+        free.expression.contains("exp(-28.1487*t)") && free.expression.contains("sin(122.47*t"),
         "expression {}",
         free.expression
     );
@@ -611,7 +611,7 @@ fn two_mass_chain_modes_against_the_2x2_eigenproblem() {
     );
     assert_eq!(eq.modes.len(), 2);
     for (mode, omega_sq) in eq.modes.iter().zip(roots) {
-        assert_rel(mode.omega_sq, omega_sq, 1e-12, "ω²");
+        assert_rel(some(mode.omega_sq, "ω²"), omega_sq, 1e-12, "ω²");
         assert_rel(some(mode.omega_n, "ω_n"), omega_sq.sqrt(), 1e-12, "ω_n");
         // First row of (K − ω² M) φ = 0: φ2/φ1 = (k1 + k2 − ω² m1)/k2.
         let ratio = (k1 + k2 - omega_sq * m1) / k2;
@@ -626,11 +626,17 @@ fn two_mass_chain_modes_against_the_2x2_eigenproblem() {
         assert_eq!(some(mode.zeta, "ζ"), 0.0);
     }
     assert_eq!(eq.stability.label(), "stable");
-    assert!(
-        eq.stability_condition.is_none(),
-        "null for several coordinates"
+    // Sylvester's criterion on K = [[k1 + k2, -k2], [-k2, k2 + k3]].
+    assert_eq!(
+        eq.stability_condition.as_deref(),
+        Some("k1 + k2 > 0 and k1*k2 + k1*k3 + k2*k3 > 0")
     );
-    assert!(analysis.free_response.is_none(), "two coordinates: none");
+    let free = analysis
+        .free_response
+        .as_ref()
+        .unwrap_or_else(|| panic!("two coordinates: modal superposition"));
+    assert_eq!(free.form, ResponseForm::Modal);
+    assert_eq!(free.expressions.len(), 2);
 }
 
 #[test]
@@ -674,7 +680,7 @@ fn double_pendulum_frequencies_and_equilibria() {
     let roots = quadratic_roots(a * d - b * b, -(p * d + q * a), p * q);
     assert_eq!(origin.modes.len(), 2);
     for (mode, omega_sq) in origin.modes.iter().zip(roots) {
-        assert_rel(mode.omega_sq, omega_sq, 1e-12, "ω²");
+        assert_rel(some(mode.omega_sq, "ω²"), omega_sq, 1e-12, "ω²");
         assert_rel(some(mode.omega_n, "ω_n"), omega_sq.sqrt(), 1e-12, "ω_n");
     }
     // Unit masses and lengths: ω² = (2 ∓ √2) g.
@@ -684,29 +690,33 @@ fn double_pendulum_frequencies_and_equilibria() {
 
 // ---------------------------------------------------------------- JSON
 
-const TOP_KEYS: [&str; 7] = [
+const TOP_KEYS: [&str; 9] = [
     "model",
     "coordinates",
     "parameters",
+    "constants",
     "equations",
     "equilibria",
     "free_response",
     "steady_state",
+    "notes",
 ];
-const EQUILIBRIUM_KEYS: [&str; 8] = [
+const EQUILIBRIUM_KEYS: [&str; 10] = [
     "point",
     "mass_matrix",
     "damping_matrix",
     "stiffness_matrix",
+    "parts",
     "eigenvalues",
     "stability",
     "stability_condition",
+    "modal_basis",
     "modes",
 ];
-const MODE_KEYS: [&str; 8] = [
-    "omega_sq", "omega_n", "f_n", "period", "zeta", "omega_d", "damping", "shape",
+const MODE_KEYS: [&str; 9] = [
+    "omega_sq", "omega_n", "f_n", "period", "zeta", "omega_d", "damping", "shape", "phase",
 ];
-const FREE_KEYS: [&str; 7] = [
+const FREE_KEYS: [&str; 8] = [
     "equilibrium",
     "form",
     "amplitude",
@@ -714,6 +724,7 @@ const FREE_KEYS: [&str; 7] = [
     "a1",
     "a2",
     "expression",
+    "expressions",
 ];
 
 fn keys(value: &Value) -> Vec<String> {
@@ -787,9 +798,27 @@ fn analyze_json_values_match_spec_4_1_sample() {
     assert_eq!(free["equilibrium"], 0);
     assert_eq!(free["form"], "underdamped");
     assert!(free["a1"].is_null() && free["a2"].is_null());
+    // Spec §4.1's sample, digit for digit (6 significant digits, §3.5).
     assert_eq!(
         free["expression"],
-        "0.01*exp(-1.1179*t)*sin(132.04*t + 1.5623)"
+        "0.0100004*exp(-1.11789*t)*sin(132.037*t + 1.56233)"
+    );
+    assert_eq!(
+        free["expressions"],
+        serde_json::json!({"x": "0.0100004*exp(-1.11789*t)*sin(132.037*t + 1.56233)"})
+    );
+    assert_eq!(
+        json["constants"]["c_cr"]
+            .as_f64()
+            .map(|v| (v * 1e3).round()),
+        Some(12993.0)
+    );
+    assert!(json["steady_state"].is_null());
+    assert_eq!(json["notes"], serde_json::json!([]));
+    assert_eq!(eq["modal_basis"], "normal");
+    assert_eq!(
+        eq["parts"],
+        serde_json::json!({"gyroscopic": false, "circulatory": false, "non_proportional_damping": false})
     );
     // A model without init: free_response is null.
     let json = json_of("wing_pod.vib");

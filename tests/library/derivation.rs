@@ -296,6 +296,102 @@ fn ode_1_9(_: &Model, s: &[f64]) -> Vec<f64> {
     vec![-(s[1] + 2.0 * s[0]) / 3.0]
 }
 
+/// Newton in a frame turning at W: Coriolis 2W×v and centrifugal W² r.
+fn rotating_frame(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k, w) = (value(model, "m"), value(model, "k"), value(model, "W"));
+    let (x, y, vx, vy) = (s[0], s[1], s[2], s[3]);
+    vec![
+        -k * x / m + 2.0 * w * vy + w * w * x,
+        -k * y / m - 2.0 * w * vx + w * w * y,
+    ]
+}
+
+/// A a'' + C Ω b' = m g l sin a, A b'' − C Ω a' = m g l sin b.
+fn sleeping_top(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (a_moment, c_moment, m, g, l, spin) = (
+        value(model, "A"),
+        value(model, "C"),
+        value(model, "m"),
+        value(model, "g"),
+        value(model, "l"),
+        value(model, "Ω"),
+    );
+    let (a, b, va, vb) = (s[0], s[1], s[2], s[3]);
+    vec![
+        (m * g * l * a.sin() - c_moment * spin * vb) / a_moment,
+        (m * g * l * b.sin() + c_moment * spin * va) / a_moment,
+    ]
+}
+
+/// Rotating frame with a stationary damper on the absolute velocity
+/// (v − W×r in these coordinates) and a rotating one on the relative one.
+fn jeffcott_rotor(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k, c, ci, w) = (
+        value(model, "m"),
+        value(model, "k"),
+        value(model, "c"),
+        value(model, "ci"),
+        value(model, "W"),
+    );
+    let (x, y, vx, vy) = (s[0], s[1], s[2], s[3]);
+    vec![
+        (-k * x - c * (vx - w * y) - ci * vx) / m + 2.0 * w * vy + w * w * x,
+        (-k * y - c * (vy + w * x) - ci * vy) / m - 2.0 * w * vx + w * w * y,
+    ]
+}
+
+/// M(δ) [a'', b''] = f with M = m l² [[3, cos δ], [cos δ, 1]], δ = a − b.
+fn ziegler(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, l, k, p) = (
+        value(model, "m"),
+        value(model, "l"),
+        value(model, "k"),
+        value(model, "P"),
+    );
+    let (a, b, va, vb) = (s[0], s[1], s[2], s[3]);
+    let delta = a - b;
+    let inertia = m * l * l;
+    let f1 = -inertia * vb * vb * delta.sin() - k * a + k * (b - a) + p * l * delta.sin();
+    let f2 = inertia * va * va * delta.sin() - k * (b - a);
+    let (m11, m12, m22) = (3.0 * inertia, inertia * delta.cos(), inertia);
+    let det = m11 * m22 - m12 * m12;
+    vec![(m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det]
+}
+
+fn quarter_car(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (ms, mu, ks, kt, cs) = (
+        value(model, "ms"),
+        value(model, "mu"),
+        value(model, "ks"),
+        value(model, "kt"),
+        value(model, "cs"),
+    );
+    let (zs, zu, vs, vu) = (s[0], s[1], s[2], s[3]);
+    let suspension = ks * (zs - zu) + cs * (vs - vu);
+    vec![-suspension / ms, (suspension - kt * zu) / mu]
+}
+
+fn equal_frequencies(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k, c) = (value(model, "m"), value(model, "k"), value(model, "c"));
+    vec![(-k * s[0] - c * s[2]) / m, -k * s[1] / m]
+}
+
+fn free_chain(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m1, m2, k) = (value(model, "m1"), value(model, "m2"), value(model, "k"));
+    let stretch = s[1] - s[0];
+    vec![k * stretch / m1, -k * stretch / m2]
+}
+
+/// θ'' = sin θ cos θ φ'² − (g/l) sin θ, φ'' = −2 cot θ θ' φ'.
+fn spherical_pendulum(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (g, l) = (value(model, "g"), value(model, "l"));
+    let (theta, vt, vp) = (s[0], s[2], s[3]);
+    vec![
+        theta.sin() * theta.cos() * vp * vp - g / l * theta.sin(),
+        -2.0 * theta.cos() / theta.sin() * vt * vp,
+    ]
+}
+
 fn cases() -> Vec<Case> {
     let metres = (0.1, 2.0);
     let angles = (3.0, 3.0);
@@ -529,6 +625,62 @@ fn cases() -> Vec<Case> {
             overrides: &[],
             scale: (0.05, 0.5),
             accelerations: shear_building,
+            energies: None,
+        },
+        Case {
+            file: "rotating_frame.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: rotating_frame,
+            energies: None,
+        },
+        Case {
+            file: "sleeping_top.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: sleeping_top,
+            energies: None,
+        },
+        Case {
+            file: "jeffcott_rotor.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: jeffcott_rotor,
+            energies: None,
+        },
+        Case {
+            file: "ziegler.vib",
+            overrides: &["P=1.7"],
+            scale: angles,
+            accelerations: ziegler,
+            energies: None,
+        },
+        Case {
+            file: "quarter_car.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: quarter_car,
+            energies: None,
+        },
+        Case {
+            file: "equal_frequencies.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: equal_frequencies,
+            energies: None,
+        },
+        Case {
+            file: "free_chain.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: free_chain,
+            energies: None,
+        },
+        Case {
+            file: "spherical_pendulum.vib",
+            overrides: &[],
+            scale: (1.0, 3.0),
+            accelerations: spherical_pendulum,
             energies: None,
         },
     ]

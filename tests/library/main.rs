@@ -1,7 +1,8 @@
 //! The library API without the binary: the checked model, the course's
 //! numbers through `check_source` + `analyze`, the derived equations against
 //! hand derivations, the symbolic Lagrange equations, Coulomb contacts
-//! against closed forms, and malformed input.
+//! against closed forms, gyroscopic, circulatory and non-proportionally
+//! damped linearisations against closed forms, and malformed input.
 //! Where other tests go: see `tests/cli/main.rs`.
 
 #[path = "../common/mod.rs"]
@@ -12,5 +13,6 @@ mod contacts;
 mod course_examples;
 mod derivation;
 mod forced;
+mod linear_systems;
 mod model;
 mod symbolic_derive;

@@ -126,7 +126,7 @@ fn printed_expressions_are_found() {
         printed_expressions(&text),
         [
             "x'' + 2.2358*x' + 17435*x = 0",
-            "0.01*exp(-1.1179*t)*sin(132.04*t + 1.5623)"
+            "0.0100004*exp(-1.11789*t)*sin(132.037*t + 1.56233)"
         ]
     );
 }

@@ -233,9 +233,9 @@ pub fn plan(model: &Model, source_name: &str) -> Result<Plan, ExportError> {
                         .to_string(),
                 );
             }
-            if lin.time_forces_dropped {
+            if lin.time_terms.any() {
                 equilibrium_notes.push(
-                    "forces that depend on t are left out of the equilibria and of M, C, K"
+                    "terms that depend on t are left out of the equilibria and of M, C, K"
                         .to_string(),
                 );
             }
