@@ -492,6 +492,7 @@ fn simulate_linear_integrates_the_gyroscopic_linearisation() {
         t_end: Some(20.0),
         every: Some(0.5),
         linear_about: Some(vec![0.0, 0.0]),
+        backend: vib::symbolic::Backend::Native,
     };
     let mut run = CollectedRows::default();
     simulate(&model, &settings, &mut run).expect("simulates");
