@@ -516,6 +516,13 @@ fn cases() -> Vec<Case> {
             energies: Some(double_pendulum_energy),
         },
         Case {
+            file: "units_as_declared.vib",
+            overrides: &[],
+            scale: (0.02, 0.5),
+            accelerations: units_as_declared,
+            energies: Some(units_as_declared_energy),
+        },
+        Case {
             file: "two_mass_chain.vib",
             overrides: &["k3=70"],
             scale: metres,
@@ -747,6 +754,25 @@ fn shear_building(model: &Model, s: &[f64]) -> Vec<f64> {
             (below + above) / m
         })
         .collect()
+}
+
+/// A bar in tension k = E·A/l pulling the mass towards d, and a torsion
+/// spring kt on the angle x/l: m x'' = −k (x − d) − kt x / l².
+fn units_as_declared(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (e, a, l) = (value(model, "E"), value(model, "A"), value(model, "l"));
+    let (kt, m, d) = (value(model, "kt"), value(model, "m"), value(model, "d"));
+    let k = e * a / l;
+    vec![-(k * (s[0] - d) + kt * s[0] / (l * l)) / m]
+}
+
+fn units_as_declared_energy(model: &Model, s: &[f64]) -> (f64, f64) {
+    let (e, a, l) = (value(model, "E"), value(model, "A"), value(model, "l"));
+    let (kt, m, d) = (value(model, "kt"), value(model, "m"), value(model, "d"));
+    let k = e * a / l;
+    (
+        0.5 * m * s[1] * s[1],
+        0.5 * k * (s[0] - d).powi(2) + 0.5 * kt * (s[0] / l).powi(2),
+    )
 }
 
 fn assert_close(actual: &[f64], expected: &[f64], what: &str) {
