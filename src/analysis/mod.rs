@@ -25,6 +25,11 @@ pub use stability::{ComplexValue, Stability, classify_stability, state_eigenvalu
 
 use nalgebra::DMatrix;
 
+/// Shared by the modes and the stability test: a mass diagonal at most this times the largest one counts as zero.
+pub(crate) const MASS_DIAGONAL_TOLERANCE: f64 = 1e-14;
+/// A Cholesky pivot of `M` at most this times its diagonal counts as zero.
+pub(crate) const MASS_PIVOT_TOLERANCE: f64 = 1e-12;
+
 /// Why a numeric analysis could not be carried out.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AnalysisError {

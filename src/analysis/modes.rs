@@ -8,7 +8,10 @@ use std::f64::consts::PI;
 use nalgebra::{DMatrix, DVector};
 use serde::{Serialize, Serializer, ser::SerializeMap};
 
-use super::{AnalysisError, check_matrix, cholesky_lower, symmetric_part};
+use super::{
+    AnalysisError, MASS_DIAGONAL_TOLERANCE, MASS_PIVOT_TOLERANCE, check_matrix, cholesky_lower,
+    symmetric_part,
+};
 
 /// `|ω²| ≤ this × max|ω²|` is treated as exactly 0 (a rigid-body mode).
 const ZERO_EIGENVALUE_TOLERANCE: f64 = 1e-12;
@@ -16,10 +19,6 @@ const ZERO_EIGENVALUE_TOLERANCE: f64 = 1e-12;
 const UNDAMPED_TOLERANCE: f64 = 1e-12;
 /// `|ζ − 1| ≤ this` is critically damped.
 const CRITICAL_TOLERANCE: f64 = 1e-9;
-/// A mass diagonal at most this times the largest one counts as zero.
-pub(crate) const MASS_DIAGONAL_TOLERANCE: f64 = 1e-14;
-/// A Cholesky pivot of `M` at most this times its diagonal counts as zero.
-pub(crate) const MASS_PIVOT_TOLERANCE: f64 = 1e-12;
 /// Mode-shape components within this fraction of the largest are ties; the
 /// first of them is the one made +1 (so `[1, -1]` does not flip with rounding).
 const SHAPE_TIE_TOLERANCE: f64 = 1e-9;

@@ -7,8 +7,8 @@ use nalgebra::DMatrix;
 use num_complex::Complex64;
 use serde::Serialize;
 
-use super::modes::{MASS_DIAGONAL_TOLERANCE, MASS_PIVOT_TOLERANCE};
 use super::{AnalysisError, MAX_EIGEN_ITERATIONS, check_matrix, cholesky_lower, symmetric_part};
+use super::{MASS_DIAGONAL_TOLERANCE, MASS_PIVOT_TOLERANCE};
 
 /// Parts of λ at most this times max|λ| are rounding noise and set to 0 (§3.3).
 const SNAP_TOLERANCE: f64 = 1e-9;

@@ -120,7 +120,7 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
     }
     let fixed_step = !matches!(args.method, CliMethod::Rk45);
     if let (true, Some(dt), Some(every)) = (fixed_step, args.dt, args.every)
-        && !crate::numeric::simulate::divides(dt, every)
+        && !crate::analysis::simulation::divides(dt, every)
     {
         return Err(CliError::Usage(format!(
             "--every {every} is not a whole multiple of --dt {dt}: a fixed-step method writes a \

@@ -15,43 +15,7 @@ use crate::symbolic::{Fun, FxMap, Id, Node, Store, SymId, SymKind};
 /// Two offsets or coefficient ratios closer than this (relative) are equal.
 const SAME: f64 = 1e-12;
 
-/// A contact's relative velocity w = direction·q' + offset (SI).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Contact {
-    /// The coefficient of each velocity (one per coordinate, constant).
-    pub direction: Vec<f64>,
-    /// The constant part of the relative velocity (e.g. −v0 for a belt).
-    pub offset: f64,
-    /// The relative velocity as printed (`x1' - x2'`), for reports.
-    pub label: String,
-}
-
-impl Contact {
-    /// The relative velocity w at the velocities `v`.
-    pub fn velocity(&self, v: &[f64]) -> f64 {
-        self.direction
-            .iter()
-            .zip(v)
-            .map(|(c, v)| c * v)
-            .sum::<f64>()
-            + self.offset
-    }
-
-    /// The coordinate this contact moves alone (`direction` = α·e_i), if any:
-    /// such a contact holds q_i' exactly at −offset/α while stuck.
-    pub fn single_coordinate(&self) -> Option<usize> {
-        let mut found = None;
-        for (i, &c) in self.direction.iter().enumerate() {
-            if c != 0.0 {
-                if found.is_some() {
-                    return None;
-                }
-                found = Some(i);
-            }
-        }
-        found
-    }
-}
+pub use crate::numeric::Contact;
 
 /// One `sign(·)` node of the forces that belongs to a contact.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -9,6 +9,7 @@
 //! `t_end`, and finally at `t_end` exactly. Without `every`, a row follows
 //! every accepted step (the last one ends at `t_end` exactly).
 
+mod contact;
 mod dopri;
 pub mod eigen;
 mod error;
@@ -17,12 +18,7 @@ mod friction;
 mod mechanical;
 mod roots;
 mod rows;
-// The simulation of a model moved above the integrators
-// (`crate::analysis::simulation`); this name stays while branches rebase.
-#[doc(hidden)]
-pub use crate::analysis::simulation as simulate;
-
-pub use crate::mechanics::contacts::Contact;
+pub use contact::Contact;
 pub use error::NumericError;
 pub use friction::{ContactHistory, integrate_contacts, integrate_mechanical};
 pub use mechanical::MechanicalOde;

@@ -481,7 +481,7 @@ fn sylvester_condition_for_two_conservative_coordinates() {
 
 #[test]
 fn simulate_linear_integrates_the_gyroscopic_linearisation() {
-    use vib::numeric::simulate::{CollectedRows, Settings, simulate};
+    use vib::analysis::simulation::{CollectedRows, Settings, simulate};
     // Above √(k/m) = 5 rad/s: K is negative definite, the motion bounded.
     let model = example_model("rotating_frame.vib", &["W=8"]);
     let settings = Settings {
