@@ -49,7 +49,9 @@ struct Converter<'m> {
     coordinates: Vec<[SymId; 3]>,
 }
 
-fn function(f: Func) -> Option<Fun> {
+/// The store's function for a model function (`sqrt` is a power there).
+/// Shared with the exporters, which lower let-definitions the same way.
+pub(crate) fn function(f: Func) -> Option<Fun> {
     Some(match f {
         Func::Sin => Fun::Sin,
         Func::Cos => Fun::Cos,

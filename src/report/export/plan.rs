@@ -7,8 +7,8 @@
 use crate::analysis::driver::Linearized;
 use crate::analysis::{DEFAULT_BUDGET, find_equilibria};
 use crate::mechanics::derive;
-use crate::model::{BinOp, Expr, ExprKind, Func, Model};
-use crate::symbolic::{Fun, Id, Num, Store, SymId};
+use crate::model::{BinOp, Expr, ExprKind, Model};
+use crate::symbolic::{Id, Num, Store, SymId};
 use crate::units::describe;
 
 /// Why a model cannot be exported.
@@ -122,25 +122,6 @@ impl Plan {
 /// Nesting deeper than this in a derived constant's definition is refused.
 const MAX_DEPTH: usize = 2_000;
 
-fn function(f: Func) -> Option<Fun> {
-    Some(match f {
-        Func::Sin => Fun::Sin,
-        Func::Cos => Fun::Cos,
-        Func::Tan => Fun::Tan,
-        Func::Asin => Fun::Asin,
-        Func::Acos => Fun::Acos,
-        Func::Atan => Fun::Atan,
-        Func::Sinh => Fun::Sinh,
-        Func::Cosh => Fun::Cosh,
-        Func::Tanh => Fun::Tanh,
-        Func::Exp => Fun::Exp,
-        Func::Ln => Fun::Ln,
-        Func::Abs => Fun::Abs,
-        Func::Sign => Fun::Sign,
-        Func::Sqrt => return None,
-    })
-}
-
 /// A derived constant's definition in the store, over the symbols of the
 /// parameters and of the earlier constants.
 fn constant_definition(
@@ -182,7 +163,7 @@ fn constant_definition(
         }
         ExprKind::Call(f, a) => {
             let a = constant_definition(store, a, params, lets, d)?;
-            match function(*f) {
+            match crate::mechanics::derive::function(*f) {
                 Some(f) => store.call(f, a),
                 None => store.sqrt(a),
             }
