@@ -3,13 +3,13 @@
 //! constant values). The contract types live in [`types`] and are
 //! re-exported here.
 
-mod checker;
+mod check;
 mod eval;
 mod overrides;
 pub mod types;
 
 pub use crate::syntax::KEYWORDS;
-pub use checker::{FUNCTIONS, MAX_EXPR_DEPTH};
+pub use check::{FUNCTIONS, MAX_EXPR_DEPTH};
 pub use eval::{apply_func, eval_constant, sign};
 pub use overrides::{
     Override, apply_overrides, override_value, parse_override, resolve_unit_text, split_number,
@@ -51,9 +51,9 @@ fn check_scanned(
     overrides: &[Override],
 ) -> Result<Model, CheckError> {
     let file = crate::syntax::parse_scanned(source, scanned).map_err(CheckError::Model)?;
-    let (mut model, deferred) = checker::check_file(source, &file).map_err(CheckError::Model)?;
+    let (mut model, deferred) = check::check_file(source, &file).map_err(CheckError::Model)?;
     apply_overrides(&mut model, overrides).map_err(CheckError::Usage)?;
-    checker::finalize(&mut model, &deferred).map_err(CheckError::Model)?;
+    check::finalize(&mut model, &deferred).map_err(CheckError::Model)?;
     Ok(model)
 }
 

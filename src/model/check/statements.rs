@@ -1,0 +1,492 @@
+//! One method per statement kind: declarations, energies, forces, initial
+//! values, and the checks on the model's structure once all are read.
+
+use super::deps::Deps;
+use super::finalize::DeferredValue;
+use super::literal::{not_finite, to_number};
+use super::{Checker, LetInfo, Symbol, placeholder};
+use crate::diagnostics::Diagnostic;
+use crate::model::types::*;
+use crate::syntax::ast;
+use crate::units::{self, Dimension, describe, describe_long};
+
+impl<'a> Checker<'a> {
+    pub(super) fn statement(&mut self, statement: &'a ast::Statement) {
+        match &statement.kind {
+            ast::StatementKind::Model { title } => {
+                if let Some(first) = self.title_span {
+                    let hint = format!("the first title is at {}", self.at(first));
+                    self.error(
+                        Diagnostic::error("the model has a second title", statement.span)
+                            .with_hint(hint),
+                    );
+                } else {
+                    self.title_span = Some(statement.span);
+                    self.model.title = Some(title.clone());
+                }
+            }
+            ast::StatementKind::Param {
+                name,
+                negative,
+                number,
+                number_span,
+                unit,
+            } => self.param(name, *negative, number, *number_span, unit.as_ref()),
+            ast::StatementKind::Let { name, expr } => self.let_statement(name, expr),
+            ast::StatementKind::Coord { name, unit, range } => {
+                self.coord(name, unit.as_ref(), range.as_ref())
+            }
+            ast::StatementKind::Kinetic(expr) => self.energy_term(expr, EnergyKind::Kinetic),
+            ast::StatementKind::Potential(expr) => self.energy_term(expr, EnergyKind::Potential),
+            ast::StatementKind::Dissipation(expr) => {
+                self.energy_term(expr, EnergyKind::Dissipation)
+            }
+            ast::StatementKind::Force { coord, expr } => self.force(coord, expr),
+            ast::StatementKind::Init(items) => self.init(items),
+        }
+    }
+
+    pub(super) fn resolve_unit(&mut self, unit: &ast::Unit) -> Option<units::ResolvedUnit> {
+        match units::resolve(unit) {
+            Ok(resolved) => Some(resolved),
+            Err(errors) => {
+                self.errors.extend(errors);
+                None
+            }
+        }
+    }
+
+    pub(super) fn param(
+        &mut self,
+        name: &'a ast::Name,
+        negative: bool,
+        number: &ast::NumberLit,
+        number_span: Span,
+        unit: Option<&ast::Unit>,
+    ) {
+        let usable = self.declare(name);
+        let value = match to_number(number) {
+            Some(n) => Some(if negative { -n.value } else { n.value }),
+            None => {
+                self.error(not_finite(number_span));
+                None
+            }
+        };
+        let resolved = match unit {
+            Some(unit) => self.resolve_unit(unit),
+            None => Some(units::ResolvedUnit {
+                dimension: Dimension::NONE,
+                scale: 1.0,
+                angle: false,
+            }),
+        };
+        if !usable {
+            return;
+        }
+        let index = self.model.params.len();
+        let (dimension, scale) = match &resolved {
+            Some(r) => (Some(r.dimension), r.scale),
+            None => (None, 1.0),
+        };
+        self.model.params.push(Param {
+            name: name.text.clone(),
+            value: value.unwrap_or(0.0) * scale,
+            dimension: dimension.unwrap_or(Dimension::NONE),
+            unit: unit
+                .and_then(|u| self.source.get(u.span.start..u.span.end))
+                .unwrap_or("")
+                .to_string(),
+            unit_scale: scale,
+            span: name.span,
+        });
+        self.param_dims.push(dimension);
+        self.scope.insert(&name.text, Symbol::Param(index));
+    }
+
+    pub(super) fn let_statement(&mut self, name: &'a ast::Name, expr: &ast::Expr) {
+        let usable = self.declare(name);
+        let lowered = self.lower_top(expr, Some(name));
+        if !usable {
+            return;
+        }
+        let index = self.model.lets.len();
+        let (expr, dim, deps) = match lowered {
+            Some(l) => (l.expr, l.dim, l.deps),
+            None => (placeholder(name.span), None, Deps::default()),
+        };
+        self.model.lets.push(Let {
+            name: name.text.clone(),
+            expr,
+            constant: deps.is_constant(),
+            value: None,
+            dimension: dim.unwrap_or(Dimension::NONE),
+            unit: dim
+                .filter(|d| !d.is_dimensionless())
+                .map(describe)
+                .unwrap_or_default(),
+            span: name.span,
+        });
+        self.lets.push(LetInfo { deps, dim });
+        self.scope.insert(&name.text, Symbol::Let(index));
+    }
+
+    pub(super) fn coord(
+        &mut self,
+        name: &'a ast::Name,
+        unit: Option<&ast::Unit>,
+        range: Option<&(ast::Quantity, ast::Quantity)>,
+    ) {
+        self.coord_declared = true;
+        let usable = self.declare(name);
+        let resolved = match unit {
+            Some(unit) => self.resolve_unit(unit),
+            None => Some(units::ResolvedUnit {
+                dimension: Dimension::NONE,
+                scale: 1.0,
+                angle: false,
+            }),
+        };
+        let dim_known = resolved.is_some();
+        let resolved = resolved.unwrap_or(units::ResolvedUnit {
+            dimension: Dimension::NONE,
+            scale: 1.0,
+            angle: false,
+        });
+        let index = self.model.coords.len();
+        let default_range = if resolved.angle {
+            (-std::f64::consts::PI, std::f64::consts::PI)
+        } else {
+            (-10.0, 10.0)
+        };
+        if let Some((lo, hi)) = range {
+            let lo = self.quantity(lo, resolved.dimension, resolved.scale, "a range bound");
+            let hi = self.quantity(hi, resolved.dimension, resolved.scale, "a range bound");
+            if let (Some(lo), Some(hi)) = (lo, hi) {
+                self.deferred.ranges.push((index, lo, hi));
+            }
+        }
+        if !usable {
+            return;
+        }
+        let si_unit = if resolved.angle {
+            "rad".to_string()
+        } else if resolved.dimension.is_dimensionless() {
+            String::new()
+        } else {
+            describe(resolved.dimension)
+        };
+        self.model.coords.push(Coord {
+            name: name.text.clone(),
+            unit: unit
+                .and_then(|u| self.source.get(u.span.start..u.span.end))
+                .unwrap_or("")
+                .to_string(),
+            si_unit,
+            dimension: resolved.dimension,
+            angle: resolved.angle,
+            unit_scale: resolved.scale,
+            range: default_range,
+            span: name.span,
+        });
+        self.coord_scales.push(resolved.scale);
+        self.coord_dim_known.push(dim_known);
+        self.scope.insert(&name.text, Symbol::Coord(index));
+    }
+
+    /// A constant quantity meant to have dimension `target`. Without a unit,
+    /// a dimensionless expression is in the default unit (`default_scale`).
+    pub(super) fn quantity(
+        &mut self,
+        quantity: &ast::Quantity,
+        target: Dimension,
+        default_scale: f64,
+        what: &str,
+    ) -> Option<DeferredValue> {
+        let lowered = self.lower_top(&quantity.expr, None)?;
+        if !lowered.deps.is_constant() {
+            self.error(
+                Diagnostic::error(format!("{what} must be a constant"), quantity.expr.span)
+                    .with_hint("it may use numbers, parameters and constant lets"),
+            );
+            return None;
+        }
+        let dim = lowered.dim?;
+        let (dimension, scale) = match &quantity.unit {
+            Some(unit) => {
+                let resolved = self.resolve_unit(unit)?;
+                (dim * resolved.dimension, resolved.scale)
+            }
+            None if dim.is_dimensionless() => (target, default_scale),
+            None => (dim, 1.0),
+        };
+        if dimension != target && self.dimensional {
+            self.error(
+                Diagnostic::error(
+                    format!(
+                        "{what} must be {} but this is {}",
+                        describe(target),
+                        describe(dimension)
+                    ),
+                    quantity.span,
+                )
+                .with_hint(format!(
+                    "the coordinate is {}, the value is {}",
+                    describe_long(target),
+                    describe_long(dimension)
+                )),
+            );
+            return None;
+        }
+        Some(DeferredValue {
+            expr: lowered.expr,
+            scale,
+            span: quantity.span,
+        })
+    }
+
+    pub(super) fn energy_term(&mut self, expr: &ast::Expr, kind: EnergyKind) {
+        let first_error = self.errors.len();
+        let Some(lowered) = self.lower_top(expr, None) else {
+            if kind == EnergyKind::Kinetic {
+                self.kinetic_failed = true;
+            }
+            return;
+        };
+        if kind == EnergyKind::Potential
+            && let Some(span) = lowered.deps.velocity_span
+        {
+            // The root mistake: said first, and the unit complaint that
+            // follows from it (a power, not an energy) is left out.
+            let hint = if lowered.dim == Some(Dimension::POWER) {
+                "this is a power (W), like a damper's ½c·x'^2: write it as `dissipation`"
+            } else {
+                "velocity-dependent energy belongs in a kinetic term"
+            };
+            self.errors.insert(
+                first_error,
+                Diagnostic::error("a potential term cannot depend on a velocity", span)
+                    .with_hint(hint),
+            );
+            self.model.potential.push(Term { expr: lowered.expr });
+            return;
+        }
+        let (expected, word) = match kind {
+            EnergyKind::Kinetic => (Dimension::ENERGY, "a kinetic term must be an energy (J)"),
+            EnergyKind::Potential => (Dimension::ENERGY, "a potential term must be an energy (J)"),
+            EnergyKind::Dissipation => (Dimension::POWER, "a dissipation term must be a power (W)"),
+        };
+        if let Some(dim) = lowered.dim
+            && dim != expected
+            && self.dimensional
+        {
+            let hint = energy_hint(kind, dim);
+            let mut diagnostic = Diagnostic::error(
+                format!("{word} but this is {}", describe_long(dim)),
+                expr.span,
+            );
+            if let Some(hint) = hint {
+                diagnostic = diagnostic.with_hint(hint);
+            }
+            self.error(diagnostic);
+        }
+        let term = Term { expr: lowered.expr };
+        match kind {
+            EnergyKind::Kinetic => {
+                self.kinetic_velocities
+                    .extend(lowered.deps.velocities.iter());
+                self.model.kinetic.push(term);
+            }
+            EnergyKind::Potential => self.model.potential.push(term),
+            EnergyKind::Dissipation => self.model.dissipation.push(term),
+        }
+    }
+
+    pub(super) fn force(&mut self, coord: &ast::Name, expr: &ast::Expr) {
+        let target = match self.scope.get(coord.text.as_str()) {
+            Some(Symbol::Coord(i)) => Some(*i),
+            Some(_) => {
+                self.error(
+                    Diagnostic::error(format!("'{}' is not a coordinate", coord.text), coord.span)
+                        .with_hint("a force acts on a coordinate declared with `coord`"),
+                );
+                None
+            }
+            None => {
+                let diagnostic = self.unknown_coordinate(coord);
+                self.error(diagnostic);
+                None
+            }
+        };
+        let lowered = self.lower_top(expr, None);
+        let (Some(index), Some(lowered)) = (target, lowered) else {
+            return;
+        };
+        let coord_dim = self
+            .model
+            .coords
+            .get(index)
+            .map_or(Dimension::NONE, |c| c.dimension);
+        let expected = Dimension::ENERGY / coord_dim;
+        if let Some(dim) = lowered.dim
+            && dim != expected
+            && self.dimensional
+        {
+            let expected_name = if coord_dim.is_dimensionless() {
+                "N*m".to_string()
+            } else {
+                describe(expected)
+            };
+            self.error(
+                Diagnostic::error(
+                    format!(
+                        "a force on '{}' must be {expected_name} (energy over {}) but this is {}",
+                        coord.text,
+                        if coord_dim.is_dimensionless() {
+                            "rad".to_string()
+                        } else {
+                            describe(coord_dim)
+                        },
+                        describe_long(dim)
+                    ),
+                    expr.span,
+                )
+                .with_hint(format!(
+                    "the left side is {expected_name}, the right side is {}",
+                    describe(dim)
+                )),
+            );
+        }
+        self.model.forces.push(Force {
+            coord: index,
+            expr: lowered.expr,
+        });
+    }
+
+    pub(super) fn init(&mut self, items: &[ast::InitItem]) {
+        if self.model.init.is_none() {
+            self.model.init = Some(Vec::new());
+        }
+        for item in items {
+            let index = match self.scope.get(item.name.text.as_str()) {
+                Some(Symbol::Coord(i)) => Some(*i),
+                Some(_) => {
+                    self.error(
+                        Diagnostic::error(
+                            format!("'{}' is not a coordinate", item.name.text),
+                            item.name.span,
+                        )
+                        .with_hint("initial values are given for coordinates"),
+                    );
+                    None
+                }
+                None => {
+                    let diagnostic = self.unknown_coordinate(&item.name);
+                    self.error(diagnostic);
+                    None
+                }
+            };
+            let Some(index) = index else {
+                // Still check the value for errors of its own.
+                let _ = self.lower_top(&item.value.expr, None);
+                continue;
+            };
+            if let Some(first) = self.init_seen.get(&(index, item.velocity)).copied() {
+                let what = if item.velocity {
+                    "velocity"
+                } else {
+                    "position"
+                };
+                let hint = format!("first given at {}", self.at(first));
+                self.error(
+                    Diagnostic::error(
+                        format!("the initial {what} of '{}' is given twice", item.name.text),
+                        item.name.span,
+                    )
+                    .with_hint(hint),
+                );
+                continue;
+            }
+            self.init_seen
+                .insert((index, item.velocity), item.name.span);
+            let (dim, scale) = match (self.model.coords.get(index), self.coord_scales.get(index)) {
+                (Some(c), Some(s)) => (c.dimension, *s),
+                _ => (Dimension::NONE, 1.0),
+            };
+            let (target, what) = if item.velocity {
+                (dim / Dimension::TIME, "an initial velocity")
+            } else {
+                (dim, "an initial position")
+            };
+            let unitless_radians = !item.velocity
+                && item.value.unit.is_none()
+                && self
+                    .model
+                    .coords
+                    .get(index)
+                    .is_some_and(|c| c.angle && scale == 1.0);
+            if let Some(value) = self.quantity(&item.value, target, scale, what) {
+                if unitless_radians {
+                    self.deferred.unitless_angles.push((index, value.span));
+                }
+                self.deferred.init.push((index, item.velocity, value));
+            }
+        }
+    }
+
+    pub(super) fn finish_structure(&mut self) {
+        let origin = Span { start: 0, end: 0 };
+        if self.model.coords.is_empty() && !self.coord_declared {
+            self.error(
+                Diagnostic::error("the model has no coordinate", origin)
+                    .with_hint("declare one, e.g. `coord x m`"),
+            );
+        }
+        if self.model.kinetic.is_empty() && !self.kinetic_failed {
+            self.error(
+                Diagnostic::error("the model has no kinetic term", origin)
+                    .with_hint("add the kinetic energy, e.g. `kinetic 1/2*m*x'^2`"),
+            );
+        }
+        if !self.model.kinetic.is_empty() && !self.kinetic_failed {
+            let missing: Vec<(String, Span)> = self
+                .model
+                .coords
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !self.kinetic_velocities.contains(i))
+                .map(|(_, c)| (c.name.clone(), c.span))
+                .collect();
+            for (name, span) in missing {
+                self.error(
+                    Diagnostic::error(
+                        format!("coordinate '{name}' has no inertia: its velocity {name}' appears in no kinetic term"),
+                        span,
+                    )
+                    .with_hint(format!("add a kinetic term in {name}', e.g. `kinetic 1/2*m*{name}'^2`")),
+                );
+            }
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum EnergyKind {
+    Kinetic,
+    Potential,
+    Dissipation,
+}
+
+pub(super) fn energy_hint(kind: EnergyKind, dim: Dimension) -> Option<String> {
+    let expected = match kind {
+        EnergyKind::Dissipation => Dimension::POWER,
+        _ => Dimension::ENERGY,
+    };
+    let missing = expected / dim;
+    if missing.is_dimensionless() {
+        return None;
+    }
+    Some(format!(
+        "it is missing a factor of {} (check the units of the parameters)",
+        describe(missing)
+    ))
+}
