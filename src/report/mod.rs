@@ -4,5 +4,6 @@ pub mod csv;
 pub mod envelope;
 pub mod export;
 pub mod frf;
+pub mod identify;
 pub mod svg;
 pub mod text;
