@@ -6,8 +6,8 @@ use super::free_response::{ModalProblem, modal_free_response};
 use super::modes::{ModalBasis, Parts, modal_analysis};
 use super::stability::{StateEigen, state_eigen, stiffness_positive_definite};
 use super::{
-    AnalysisError, ComplexValue, DEFAULT_BUDGET, FreeResponse, Mode, Stability, classify_stability,
-    find_equilibria, free_response,
+    AnalysisError, ComplexValue, DEFAULT_BUDGET, EquilibriumSearch, FreeResponse, Mode, Stability,
+    classify_stability, find_equilibria, free_response,
 };
 use crate::mechanics::linearize::TimeTerms;
 use crate::mechanics::{Derived, MechanicsError, derive};
@@ -157,6 +157,16 @@ impl Linearized {
         })
     }
 
+    /// Every equilibrium within the coordinates' ranges, by the budgeted
+    /// search (the one search behind `analyze`, `sweep` and `export`).
+    pub fn search_equilibria(&mut self, model: &Model) -> EquilibriumSearch {
+        let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
+        let cell = std::cell::RefCell::new(self);
+        let mut residual = |q: &[f64], out: &mut [f64]| cell.borrow_mut().residual(q, out);
+        let mut jacobian = |q: &[f64], out: &mut [f64]| cell.borrow_mut().jacobian(q, out);
+        find_equilibria(&ranges, &mut residual, &mut jacobian, DEFAULT_BUDGET)
+    }
+
     /// g(q).
     pub fn residual(&mut self, q: &[f64], out: &mut [f64]) -> bool {
         self.residual.eval(q, &mut self.scratch[0], out);
@@ -279,6 +289,25 @@ fn check_inertia(model: &Model, derived: &Derived) -> Result<(), AnalyzeError> {
     Ok(())
 }
 
+/// What a search leaves unsaid, as notes: its budget reached, equilibria
+/// that are not isolated.
+pub fn search_notes(search: &EquilibriumSearch) -> Vec<String> {
+    let mut notes = Vec::new();
+    if search.truncated {
+        notes.push(
+            "the equilibrium search reached its budget: there may be equilibria it did not find"
+                .to_string(),
+        );
+    }
+    if search.not_isolated {
+        notes.push(
+            "the equilibria are not isolated (a coordinate has no restoring force): one point is reported"
+                .to_string(),
+        );
+    }
+    notes
+}
+
 /// Like [`analyze`], for an already derived model.
 pub fn analyze_derived(
     model: &Model,
@@ -289,24 +318,14 @@ pub fn analyze_derived(
     check_inertia(model, derived)?;
     let mut lin = Linearized::new(derived)?;
     let mut notes = linearisation_notes(model, &lin);
-    let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
-    let search = {
-        let cell = std::cell::RefCell::new(&mut lin);
-        let mut residual = |q: &[f64], out: &mut [f64]| cell.borrow_mut().residual(q, out);
-        let mut jacobian = |q: &[f64], out: &mut [f64]| cell.borrow_mut().jacobian(q, out);
-        find_equilibria(&ranges, &mut residual, &mut jacobian, DEFAULT_BUDGET)
-    };
-    if search.truncated {
-        notes.push(
-            "the equilibrium search reached its budget: there may be equilibria it did not find"
-                .to_string(),
-        );
-    }
-    if search.not_isolated {
-        notes.push(
-            "the equilibria are not isolated (a coordinate has no restoring force): one point is reported, its stability undetermined".to_string(),
-        );
-    }
+    let search = lin.search_equilibria(model);
+    notes.extend(search_notes(&search).into_iter().map(|note| {
+        if search.not_isolated && note.starts_with("the equilibria are not isolated") {
+            format!("{note}, its stability undetermined")
+        } else {
+            note
+        }
+    }));
     let mut equilibria = Vec::new();
     for point in &search.points {
         let mut e = linearize_at(model, derived, &mut lin, point, &names)?;

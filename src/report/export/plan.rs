@@ -5,7 +5,7 @@
 //! equilibrium found at the default parameter values.
 
 use crate::analysis::driver::Linearized;
-use crate::analysis::{DEFAULT_BUDGET, find_equilibria};
+use crate::analysis::driver::search_notes;
 use crate::mechanics::derive;
 use crate::model::{BinOp, Expr, ExprKind, Model};
 use crate::symbolic::{Id, Num, Store, SymId};
@@ -195,25 +195,8 @@ pub fn plan(model: &Model, source_name: &str) -> Result<Plan, ExportError> {
     let mut equilibria = Vec::new();
     match Linearized::new(&mut derived) {
         Ok(mut lin) => {
-            let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
-            let search = {
-                let cell = std::cell::RefCell::new(&mut lin);
-                let mut residual = |q: &[f64], out: &mut [f64]| cell.borrow_mut().residual(q, out);
-                let mut jacobian = |q: &[f64], out: &mut [f64]| cell.borrow_mut().jacobian(q, out);
-                find_equilibria(&ranges, &mut residual, &mut jacobian, DEFAULT_BUDGET)
-            };
-            if search.truncated {
-                equilibrium_notes.push(
-                    "the equilibrium search reached its budget: there may be equilibria it did not find"
-                        .to_string(),
-                );
-            }
-            if search.not_isolated {
-                equilibrium_notes.push(
-                    "the equilibria are not isolated (a coordinate has no restoring force): one point is given"
-                        .to_string(),
-                );
-            }
+            let search = lin.search_equilibria(model);
+            equilibrium_notes.extend(search_notes(&search));
             if lin.time_terms.any() {
                 equilibrium_notes.push(
                     "terms that depend on t are left out of the equilibria and of M, C, K"
