@@ -14,9 +14,8 @@ pub fn run_export(input: &ModelInput, args: &ExportArgs) -> Result<CommandOutput
         ExportLanguage::Python => Language::Python,
         ExportLanguage::Rust => Language::Rust,
     };
-    let source =
-        crate::syntax::with_large_stack(|| export(&input.model, &input.file_name, language))
-            .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
+    let source = export(&input.model, &input.file_name, language)
+        .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
     Ok(match &args.output {
         Some(path) => CommandOutput {
             files: vec![OutputFile {

@@ -106,18 +106,15 @@ pub fn run_frf(input: &ModelInput, args: &FrfArgs) -> Result<CommandOutput, CliE
             ));
         }
     };
-    let sweep = crate::syntax::with_large_stack(|| {
-        let mut derived = derive(model).map_err(|e| SweepFailure::Analyze(e.to_string()))?;
-        frequency_sweep(model, &mut derived, &drive, &values, output)
-    })
-    .map_err(|e| match e {
-        SweepFailure::Usage(message) => CliError::Usage(message),
-        other => CliError::Failed(format!("{}: {other}", input.file_name)),
-    })?;
+    let sweep = derive(model)
+        .map_err(|e| SweepFailure::Analyze(e.to_string()))
+        .and_then(|mut derived| frequency_sweep(model, &mut derived, &drive, &values, output))
+        .map_err(|e| match e {
+            SweepFailure::Usage(message) => CliError::Usage(message),
+            other => CliError::Failed(format!("{}: {other}", input.file_name)),
+        })?;
     let mut out = if args.json {
-        let text = serde_json::to_string_pretty(&sweep)
-            .map_err(|e| CliError::Failed(format!("cannot write JSON: {e}")))?;
-        CommandOutput::text(format!("{text}\n"))
+        CommandOutput::text(crate::report::frf::sweep_json(&sweep))
     } else {
         CommandOutput::text(crate::report::frf::sweep_text(&sweep, model))
     };
@@ -132,5 +129,8 @@ pub fn run_frf(input: &ModelInput, args: &FrfArgs) -> Result<CommandOutput, CliE
             contents: svg.into_bytes(),
         });
     }
+    // The rows are freed with the process: dropping 10⁴ rows one map at a
+    // time costs a tenth of the run.
+    std::mem::forget(sweep);
     Ok(out)
 }

@@ -7,6 +7,7 @@ use std::fmt::Write;
 
 use crate::analysis::forced::{FrequencySweep, SteadyState};
 use crate::analysis::format_number;
+use crate::fxhash::FxMap;
 use crate::model::Model;
 use serde_json::Value;
 
@@ -180,19 +181,22 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
         );
     }
     let _ = writeln!(out, "\n{header}");
+    out.reserve(sweep.rows.len() * (15 + sweep.outputs.len() * 34));
     for row in &sweep.rows {
-        let mut line = format!("{:>14}", format_number(row.omega));
+        push_number(&mut out, row.omega, 14);
         for name in &sweep.outputs {
             let a = value_of(&row.amplitude, name);
             let lag = value_of(&row.phase_lag, name);
-            let a = if a.is_nan() {
-                "inf".to_string()
+            out.push_str("  ");
+            if a.is_nan() {
+                push_padded(&mut out, "inf", 16);
             } else {
-                format_number(a)
-            };
-            let _ = write!(line, "  {a:>16}  {:>14}", format_number(lag.to_degrees()));
+                push_number(&mut out, a, 16);
+            }
+            out.push_str("  ");
+            push_number(&mut out, lag.to_degrees(), 14);
         }
-        let _ = writeln!(out, "{line}");
+        out.push('\n');
     }
     let omega_name = if sweep.parameter.is_some() && !axis.ends_with("[rad/s]") {
         axis.split(' ').next().unwrap_or("ω").to_string()
@@ -255,4 +259,330 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
         );
     }
     out
+}
+
+/// `text` right-aligned in `width` columns (as `{:>width$}` does).
+fn push_padded(out: &mut String, text: &str, width: usize) {
+    for _ in text.chars().count()..width {
+        out.push(' ');
+    }
+    out.push_str(text);
+}
+
+/// A fixed buffer for one formatted number (no allocation).
+struct NumberBuffer {
+    bytes: [u8; 48],
+    len: usize,
+}
+
+impl NumberBuffer {
+    fn new() -> NumberBuffer {
+        NumberBuffer {
+            bytes: [0; 48],
+            len: 0,
+        }
+    }
+
+    fn push(&mut self, bytes: &[u8]) {
+        let end = self.len + bytes.len();
+        if let Some(slot) = self.bytes.get_mut(self.len..end) {
+            slot.copy_from_slice(bytes);
+            self.len = end;
+        }
+    }
+
+    fn zeros(&mut self, count: usize) {
+        for _ in 0..count {
+            self.push(b"0");
+        }
+    }
+
+    fn text(&self) -> &str {
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
+    }
+}
+
+impl Write for NumberBuffer {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        let before = self.len;
+        self.push(s.as_bytes());
+        if self.len == before + s.len() {
+            Ok(())
+        } else {
+            Err(std::fmt::Error)
+        }
+    }
+}
+
+/// [`format_number`] of `x` right-aligned in `width` columns, written
+/// without allocating (the table of `vib frf` prints tens of thousands).
+fn push_number(out: &mut String, x: f64, width: usize) {
+    let mut scientific = NumberBuffer::new();
+    let written = x.is_finite() && x != 0.0 && write!(scientific, "{x:.4e}").is_ok();
+    let parts = scientific
+        .text()
+        .split_once('e')
+        .filter(|_| written)
+        .and_then(|(mantissa, exponent)| Some((mantissa, exponent.parse::<i32>().ok()?)));
+    let Some((mantissa, exponent)) = parts else {
+        push_padded(out, &format_number(x), width);
+        return;
+    };
+    let mantissa = mantissa.as_bytes();
+    let (negative, unsigned) = match mantissa.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, mantissa),
+    };
+    let mut body = NumberBuffer::new();
+    if negative {
+        body.push(b"-");
+    }
+    let plain = (-4..=5).contains(&exponent);
+    if plain {
+        // The significant digits (the mantissa less its point), then the point.
+        let mut digits = [0u8; 24];
+        let mut count = 0;
+        for &d in unsigned.iter().filter(|d| d.is_ascii_digit()) {
+            if let Some(slot) = digits.get_mut(count) {
+                *slot = d;
+                count += 1;
+            }
+        }
+        let digits = &digits[..count];
+        match usize::try_from(exponent + 1) {
+            Ok(point) if point >= digits.len() => {
+                body.push(digits);
+                body.zeros(point - digits.len());
+            }
+            Ok(point) if point > 0 => {
+                let (whole, fraction) = digits.split_at(point);
+                body.push(whole);
+                body.push(b".");
+                body.push(fraction);
+            }
+            _ => {
+                body.push(b"0.");
+                body.zeros(usize::try_from(-exponent - 1).unwrap_or(0));
+                body.push(digits);
+            }
+        }
+    } else {
+        body.push(unsigned);
+    }
+    if body.bytes[..body.len].contains(&b'.') {
+        while body.len > 0 && body.bytes[body.len - 1] == b'0' {
+            body.len -= 1;
+        }
+        if body.len > 0 && body.bytes[body.len - 1] == b'.' {
+            body.len -= 1;
+        }
+    }
+    if !plain {
+        let _ = write!(body, "e{exponent}");
+    }
+    push_padded(out, body.text(), width);
+}
+
+/// The JSON of `vib frf --json` (spec §4.1), with its final newline: the
+/// bytes of `serde_json::to_string_pretty` of the sweep, written straight
+/// into one buffer (no `Value` tree per row; keys escaped once).
+pub fn sweep_json(sweep: &FrequencySweep) -> String {
+    let scalar = |v: &Value| !matches!(v, Value::Array(_) | Value::Object(_));
+    let all_scalar = sweep.equilibrium.values().all(scalar)
+        && sweep
+            .rows
+            .iter()
+            .all(|r| r.amplitude.values().all(scalar) && r.phase_lag.values().all(scalar));
+    if !all_scalar {
+        // Not a shape written below: serde's own layout.
+        return serde_json::to_string_pretty(sweep)
+            .map(|text| text + "\n")
+            .unwrap_or_default();
+    }
+    let per_row = 80 + sweep.outputs.len() * 2 * 40;
+    let mut out = JsonWriter {
+        bytes: Vec::with_capacity(1024 + sweep.rows.len() * per_row),
+        keys: FxMap::default(),
+    };
+    out.raw("{\n  \"equilibrium\": ");
+    out.scalar_map(&sweep.equilibrium, 2);
+    out.raw(",\n  \"input\": ");
+    out.optional_string(sweep.input.as_deref());
+    out.raw(",\n  \"parameter\": ");
+    out.optional_string(sweep.parameter.as_deref());
+    out.raw(",\n  \"rows\": ");
+    out.array(&sweep.rows, |out, row| {
+        out.raw("{\n      \"omega\": ");
+        out.number(row.omega);
+        out.raw(",\n      \"amplitude\": ");
+        out.scalar_map(&row.amplitude, 6);
+        out.raw(",\n      \"phase_lag\": ");
+        out.scalar_map(&row.phase_lag, 6);
+        out.raw("\n    }");
+    });
+    out.raw(",\n  \"peaks\": ");
+    out.array(&sweep.peaks, |out, peak| {
+        out.extremum(&peak.output, peak.omega, peak.amplitude);
+        out.raw(",\n      \"bandwidth\": ");
+        out.optional_number(peak.bandwidth);
+        out.raw(",\n      \"zeta\": ");
+        out.optional_number(peak.zeta);
+        out.raw("\n    }");
+    });
+    out.raw(",\n  \"antiresonances\": ");
+    out.array(&sweep.antiresonances, |out, a| {
+        out.extremum(&a.output, a.omega, a.amplitude);
+        out.raw("\n    }");
+    });
+    out.raw("\n}\n");
+    String::from_utf8(out.bytes).unwrap_or_default()
+}
+
+/// A pretty-printed JSON document in the making (serde_json's layout:
+/// two-space indents, `"key": value`, `[]` and `{}` when empty).
+struct JsonWriter {
+    bytes: Vec<u8>,
+    /// Each map key as a JSON string, escaped on first use.
+    keys: FxMap<String, String>,
+}
+
+impl JsonWriter {
+    fn raw(&mut self, text: &str) {
+        self.bytes.extend_from_slice(text.as_bytes());
+    }
+
+    fn indent(&mut self, depth: usize) {
+        self.bytes.resize(self.bytes.len() + depth, b' ');
+    }
+
+    /// A number as serde_json writes an `f64` (`null` when not finite).
+    fn number(&mut self, x: f64) {
+        if serde_json::to_writer(&mut self.bytes, &x).is_err() {
+            self.raw("null");
+        }
+    }
+
+    /// The opening of a peak or antiresonance object: output, omega, amplitude.
+    fn extremum(&mut self, output: &str, omega: f64, amplitude: f64) {
+        self.raw("{\n      \"output\": ");
+        self.string(output);
+        self.raw(",\n      \"omega\": ");
+        self.number(omega);
+        self.raw(",\n      \"amplitude\": ");
+        self.number(amplitude);
+    }
+
+    fn optional_number(&mut self, x: Option<f64>) {
+        match x {
+            Some(x) => self.number(x),
+            None => self.raw("null"),
+        }
+    }
+
+    fn string(&mut self, text: &str) {
+        if serde_json::to_writer(&mut self.bytes, text).is_err() {
+            self.raw("null");
+        }
+    }
+
+    fn optional_string(&mut self, text: Option<&str>) {
+        match text {
+            Some(text) => self.string(text),
+            None => self.raw("null"),
+        }
+    }
+
+    /// A map of scalars whose entries sit at `depth` spaces less two.
+    fn scalar_map(&mut self, map: &serde_json::Map<String, Value>, depth: usize) {
+        if map.is_empty() {
+            self.raw("{}");
+            return;
+        }
+        self.raw("{");
+        for (k, (key, value)) in map.iter().enumerate() {
+            self.raw(if k == 0 { "\n" } else { ",\n" });
+            self.indent(depth + 2);
+            if let Some(quoted) = self.keys.get(key) {
+                self.bytes.extend_from_slice(quoted.as_bytes());
+            } else {
+                let quoted = serde_json::to_string(key).unwrap_or_default();
+                self.bytes.extend_from_slice(quoted.as_bytes());
+                self.keys.insert(key.clone(), quoted);
+            }
+            self.raw(": ");
+            if serde_json::to_writer(&mut self.bytes, value).is_err() {
+                self.raw("null");
+            }
+        }
+        self.raw("\n");
+        self.indent(depth);
+        self.raw("}");
+    }
+
+    /// A top-level array field's items (each at four spaces, written by `item`).
+    fn array<T>(&mut self, items: &[T], mut item: impl FnMut(&mut Self, &T)) {
+        if items.is_empty() {
+            self.raw("[]");
+            return;
+        }
+        self.raw("[");
+        for (k, x) in items.iter().enumerate() {
+            self.raw(if k == 0 { "\n    " } else { ",\n    " });
+            item(self, x);
+        }
+        self.raw("\n  ]");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn pushed(x: f64, width: usize) -> String {
+        let mut out = String::new();
+        push_number(&mut out, x, width);
+        out
+    }
+
+    #[test]
+    fn push_number_is_format_number_padded() {
+        let cases = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.0,
+            132.0415,
+            999999.7,
+            99999.95,
+            1e-4,
+            9.99995e-5,
+            1.5e-7,
+            -2.5e21,
+            1e6,
+            123456.0,
+            0.1,
+            0.68774,
+            0.00012345,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            5e-324,
+        ];
+        for x in cases {
+            assert_eq!(pushed(x, 14), format!("{:>14}", format_number(x)), "{x}");
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn push_number_matches_format_number(bits in any::<u64>(), scale in -12i32..12, m in -1e6f64..1e6) {
+            let x = f64::from_bits(bits);
+            prop_assert_eq!(pushed(x, 16), format!("{:>16}", format_number(x)));
+            let y = m * 10f64.powi(scale);
+            prop_assert_eq!(pushed(y, 0), format_number(y));
+        }
+    }
 }
