@@ -18,25 +18,48 @@
 //! - [`numeric`] integrates (Euler, RK4, Dormand–Prince, Verlet, stick–slip
 //!   friction); [`report`] prints text, JSON and SVG; [`cli`] is the command.
 //!
+//! The library API is the crate root: check a model, derive its equations,
+//! analyse it, and integrate the compiled system with any integrator. The
+//! stage modules stay public for finer work (the symbolic core, the
+//! integrators' options); `cli` is the command itself. The README's library
+//! example is this one (a test keeps the two equal):
+//!
 //! ```
+//! use vib::{CompiledSystem, Method, OdeSystem, Options, analyze, check_source, derive, integrate};
+//!
 //! let source = "param m = 49.2 g\nparam k = 857.8 N/m\ncoord x m\n\
-//!               kinetic 1/2*m*x'^2\npotential 1/2*k*x^2\n";
-//! let model = vib::model::check_source(source, &[]).expect("a valid model");
+//!               kinetic 1/2*m*x'^2\npotential 1/2*k*x^2\ninit x = 5 mm\n";
+//! // Parse, resolve names, check dimensions; values in SI.
+//! let model = match check_source(source, &[]) {
+//!     Ok(model) => model,
+//!     Err(errors) => panic!("{}", vib::render_diagnostics("model.vib", source, &errors)),
+//! };
 //! assert_eq!(model.params[0].value, 0.0492);
-//! let derived = vib::mechanics::derive(&model).expect("derivable");
+//! // Lagrange's equations.
+//! let derived = derive(&model).expect("derivable");
 //! assert_eq!(derived.equation_texts(), ["m*x'' + k*x = 0"]);
-//! let analysis = vib::analysis::analyze(&model, &[]).expect("analysable");
+//! // Equilibria, modes, damping, stability.
+//! let analysis = analyze(&model, &[]).expect("analysable");
 //! let omega_n = analysis.equilibria[0].modes[0].omega_n.expect("oscillates");
 //! assert!((omega_n - (857.8f64 / 0.0492).sqrt()).abs() < 1e-9);
+//! // The compiled system: state [q.., q'..], rhs(t, &state, &mut rate).
+//! let mut system = CompiledSystem::new(&derived, &model).expect("compilable");
+//! let start = system.initial_state();
+//! let mut options = Options::new(1.0);
+//! options.method = Method::Rk45;
+//! let mut last = start.clone();
+//! integrate(&mut system, 0.0, &start, &options, &mut |_t, y| last = y.to_vec())
+//!     .expect("integrates");
+//! let (kinetic, potential) = system.energy(1.0, &last);
+//! let (_, potential_at_start) = system.energy(0.0, &start);
+//! assert!((kinetic + potential - potential_at_start).abs() < 1e-6 * potential_at_start);
+//! assert_eq!(system.dim(), 2);
 //! ```
-//!
-//! Any integrator can run the compiled system: [`mechanics::CompiledSystem`]
-//! implements [`numeric::OdeSystem`] (`rhs(t, &state, &mut rate)` with the
-//! state `[q.., q'..]`) and gives `energy(t, &state)` and `initial_state()`.
 
 #![warn(missing_docs)]
 
 pub mod analysis;
+#[doc(hidden)]
 pub mod cli;
 pub mod diagnostics;
 mod fxhash;
@@ -45,7 +68,14 @@ pub mod model;
 pub mod numeric;
 pub mod report;
 pub mod span;
+#[doc(hidden)]
 pub mod stack;
 pub mod symbolic;
 pub mod syntax;
 pub mod units;
+
+pub use analysis::{Analysis, AnalyzeError, Equilibrium, Mode, Stability, analyze};
+pub use diagnostics::{Diagnostic, render as render_diagnostics};
+pub use mechanics::{CompiledSystem, Derived, MechanicsError, derive};
+pub use model::{Model, Override, check_source};
+pub use numeric::{Method, NumericError, OdeSystem, Options, Stats, integrate};

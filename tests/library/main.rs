@@ -15,4 +15,5 @@ mod derivation;
 mod forced;
 mod linear_systems;
 mod model;
+mod readme_example;
 mod symbolic_derive;
