@@ -66,6 +66,7 @@ mod fxhash;
 pub mod mechanics;
 pub mod model;
 pub mod numeric;
+pub mod rational;
 pub mod report;
 pub mod span;
 #[doc(hidden)]

@@ -162,7 +162,10 @@ fn analyze_at(
         Ok(model) => model,
         Err(CheckError::Model(diagnostics)) => return Err(SweepError::Model { at, diagnostics }),
         Err(CheckError::Usage(message)) => {
-            return Err(SweepError::Usage(usage_message(parameter, &message)));
+            return Err(SweepError::Usage(usage_message(
+                parameter,
+                &message.to_string(),
+            )));
         }
     };
     let si = model
@@ -230,7 +233,10 @@ pub fn sweep(
     let model = match check_source_detailed(source, &probe) {
         Ok(model) => model,
         Err(CheckError::Usage(message)) => {
-            return Err(SweepError::Usage(usage_message(parameter, &message)));
+            return Err(SweepError::Usage(usage_message(
+                parameter,
+                &message.to_string(),
+            )));
         }
         Err(CheckError::Model(diagnostics)) => {
             return Err(SweepError::Model {

@@ -5,7 +5,7 @@ use crate::model::{Override, parse_override, split_number};
 
 /// `--set` value parser.
 pub fn parse_set(text: &str) -> Result<Override, String> {
-    parse_override(text)
+    parse_override(text).map_err(|e| e.to_string())
 }
 
 /// A point `NAME=VALUE[UNIT],...` given with `--at`.
@@ -24,7 +24,7 @@ pub fn parse_point(text: &str) -> Result<Point, String> {
         if part.is_empty() {
             continue;
         }
-        values.push(parse_override(part)?);
+        values.push(parse_override(part).map_err(|e| e.to_string())?);
     }
     if values.is_empty() {
         return Err(format!("'{text}' is not NAME=VALUE,..."));
@@ -100,7 +100,8 @@ pub fn parse_sweep(text: &str) -> Result<SweepSpec, String> {
     let mut unit: Option<String> = None;
     let mut numbers = [0.0f64; 3];
     for (slot, part) in numbers.iter_mut().zip([start, stop, step]) {
-        let over = parse_override(&format!("{}={}", name.trim(), part.trim()))?;
+        let over = parse_override(&format!("{}={}", name.trim(), part.trim()))
+            .map_err(|e| e.to_string())?;
         *slot = over.value;
         if let Some(u) = over.unit {
             if unit.as_ref().is_some_and(|seen| *seen != u) {

@@ -122,17 +122,25 @@ pub struct AnalyzeArgs {
     pub at: Vec<Point>,
 }
 
-/// Integration method of `simulate`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Method {
-    /// Dormand–Prince 5(4) with error control.
-    Rk45,
-    /// Classical Runge–Kutta, fixed step.
-    Rk4,
-    /// Explicit Euler, fixed step.
-    Euler,
-    /// Velocity Verlet, fixed step.
-    Verlet,
+/// Integration method of `simulate`: the one enum is [`crate::numeric::Method`];
+/// `numeric` knows nothing of clap, so its command-line face (names, help,
+/// order) is this `ValueEnum` implementation.
+pub use crate::numeric::Method;
+
+impl ValueEnum for Method {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[Method::Rk45, Method::Rk4, Method::Euler, Method::Verlet]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        let (name, help) = match self {
+            Method::Rk45 => ("rk45", "Dormand–Prince 5(4) with error control"),
+            Method::Rk4 => ("rk4", "Classical Runge–Kutta, fixed step"),
+            Method::Euler => ("euler", "Explicit Euler, fixed step"),
+            Method::Verlet => ("verlet", "Velocity Verlet, fixed step"),
+        };
+        Some(clap::builder::PossibleValue::new(name).help(help))
+    }
 }
 
 /// `vib simulate FILE [OPTIONS]`
@@ -548,7 +556,10 @@ pub fn load_model(path: &Path, overrides: &[Override]) -> Result<ModelInput, Cli
         Err(CheckError::Model(diagnostics)) => {
             Err(CliError::Model(render(&file_name, &source, &diagnostics)))
         }
-        Err(CheckError::Usage(message)) => Err(CliError::Usage(message)),
+        Err(CheckError::Usage(error)) => Err(CliError::Usage(match error.value_text() {
+            Some(text) => format!("--set {text}: {error}"),
+            None => error.to_string(),
+        })),
     }
 }
 

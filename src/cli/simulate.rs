@@ -8,11 +8,8 @@
 use std::io::{BufWriter, Write};
 
 use super::analyze::point_to_si;
-use super::{
-    CliError, CommandOutput, Method as CliMethod, ModelInput, OutputFile, SimulateArgs, StagedFile,
-};
+use super::{CliError, CommandOutput, ModelInput, OutputFile, SimulateArgs, StagedFile};
 use crate::analysis::simulation::{RowSink, Settings, simulate};
-use crate::numeric::Method;
 use crate::report::csv::CsvWriter;
 use crate::report::envelope::Envelope;
 use crate::report::svg::{LinePlot, Series, line_plot};
@@ -118,7 +115,7 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
     if let Some(path) = &args.plot {
         check_svg_name("--plot", path)?;
     }
-    let fixed_step = !matches!(args.method, CliMethod::Rk45);
+    let fixed_step = args.method.is_fixed_step();
     if let (true, Some(dt), Some(every)) = (fixed_step, args.dt, args.every)
         && !crate::analysis::simulation::divides(dt, every)
     {
@@ -139,12 +136,7 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
         None
     };
     let settings = Settings {
-        method: match args.method {
-            CliMethod::Rk45 => Method::Rk45,
-            CliMethod::Rk4 => Method::Rk4,
-            CliMethod::Euler => Method::Euler,
-            CliMethod::Verlet => Method::Verlet,
-        },
+        method: args.method,
         dt: args.dt,
         rtol: args.rtol,
         atol: args.atol,

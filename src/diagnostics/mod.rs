@@ -19,6 +19,16 @@ pub enum DiagnosticKind {
     Warning,
 }
 
+/// A second place a diagnostic points at, as data: "first declared" at
+/// the span of the first declaration. Rendered as `MESSAGE at LINE:COL`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Label {
+    /// Where.
+    pub span: Span,
+    /// What is there, without the location (`first declared`).
+    pub message: String,
+}
+
 /// One error, located in the source.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Diagnostic {
@@ -28,6 +38,8 @@ pub struct Diagnostic {
     pub span: Span,
     /// A suggestion, if one helps.
     pub hint: Option<String>,
+    /// Other places that explain the error ("first declared here").
+    pub labels: Vec<Label>,
     /// Model or usage error.
     pub kind: DiagnosticKind,
 }
@@ -39,6 +51,7 @@ impl Diagnostic {
             message: message.into(),
             span,
             hint: None,
+            labels: Vec::new(),
             kind: DiagnosticKind::Model,
         }
     }
@@ -57,6 +70,7 @@ impl Diagnostic {
             message: message.into(),
             span: Span::default(),
             hint: None,
+            labels: Vec::new(),
             kind: DiagnosticKind::Usage,
         }
     }
@@ -65,6 +79,30 @@ impl Diagnostic {
     pub fn with_hint(mut self, hint: impl Into<String>) -> Diagnostic {
         self.hint = Some(hint.into());
         self
+    }
+
+    /// The same diagnostic pointing also at `span` (`first declared`).
+    pub fn with_label(mut self, span: Span, message: impl Into<String>) -> Diagnostic {
+        self.labels.push(Label {
+            span,
+            message: message.into(),
+        });
+        self
+    }
+
+    /// The hint line as rendered for `source`: the labels as `MESSAGE at
+    /// LINE:COL`, then the hint, joined by `; `.
+    pub fn hint_text(&self, source: &str) -> Option<String> {
+        let mut parts: Vec<String> = self
+            .labels
+            .iter()
+            .map(|label| {
+                let (line, col) = line_col(source, label.span.start);
+                format!("{} at {line}:{col}", label.message)
+            })
+            .collect();
+        parts.extend(self.hint.clone());
+        (!parts.is_empty()).then(|| parts.join("; "))
     }
 
     /// True for a usage error.
@@ -150,7 +188,7 @@ fn render_one(file_name: &str, source: &str, diagnostic: &Diagnostic) -> String 
         .map(|c| if c == '\t' { "    " } else { " " })
         .collect();
     out.push_str(&format!("{pad} | {lead}{}\n", "^".repeat(width)));
-    if let Some(hint) = &diagnostic.hint {
+    if let Some(hint) = diagnostic.hint_text(source) {
         out.push_str(&format!("{pad} = hint: {hint}\n"));
     }
     out
@@ -203,9 +241,11 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
     table[at(a.len(), b.len())]
 }
 
-/// The candidate nearest to `word` when it is near enough (a third of the
-/// word's length, at least one edit; case differences count half); ties go
-/// to the earlier candidate.
+/// The crate's one did-you-mean (names, functions, units, `--set` names,
+/// CSV columns): the candidate nearest to `word` when it is near enough (a
+/// third of the word's length, at least one edit; a candidate differing
+/// only in case is nearest); ties go to the earlier candidate. Words over
+/// 64 characters are not compared, which bounds the cost on hostile input.
 pub fn suggest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
     let length = word.chars().count();
     if length > 64 {

@@ -80,7 +80,7 @@ impl Converter<'_> {
         let d = depth + 1;
         Ok(match &e.kind {
             ExprKind::Number(n) => match n.exact {
-                Some((p, q)) => s.rational(p, q),
+                Some(r) => s.rational(r.num(), r.den()),
                 None => s.num(Num::Float(n.value)),
             },
             ExprKind::Param(i) => s.sym(self.param(*i)?),

@@ -12,7 +12,8 @@ pub use crate::syntax::KEYWORDS;
 pub use check::{FUNCTIONS, MAX_EXPR_DEPTH};
 pub use eval::{apply_func, eval_constant, sign};
 pub use overrides::{
-    Override, apply_overrides, override_value, parse_override, resolve_unit_text, split_number,
+    Override, OverrideError, apply_overrides, override_value, parse_override, resolve_unit_text,
+    split_number,
 };
 pub use types::*;
 
@@ -23,8 +24,9 @@ use crate::diagnostics::Diagnostic;
 pub enum CheckError {
     /// Errors in the model file (exit status 1), each located.
     Model(Vec<Diagnostic>),
-    /// A usage error such as an override of an unknown parameter (exit status 2).
-    Usage(String),
+    /// An override that cannot be applied, such as one of an unknown
+    /// parameter (a usage error, exit status 2).
+    Usage(OverrideError),
 }
 
 /// Parses and checks `source`, applies `overrides`, and computes the
@@ -34,7 +36,7 @@ pub enum CheckError {
 pub fn check_source(source: &str, overrides: &[Override]) -> Result<Model, Vec<Diagnostic>> {
     check_source_detailed(source, overrides).map_err(|error| match error {
         CheckError::Model(diagnostics) => diagnostics,
-        CheckError::Usage(message) => vec![Diagnostic::usage(message)],
+        CheckError::Usage(error) => vec![Diagnostic::usage(error.to_string())],
     })
 }
 

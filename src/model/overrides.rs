@@ -1,11 +1,83 @@
-//! `--set NAME=VALUE[UNIT]`: parsing and applying parameter overrides.
+//! Parameter overrides `NAME=VALUE[UNIT]` (the CLI's `--set`, `--at`,
+//! `--param`): parsing and applying them. Errors are an [`OverrideError`]
+//! whose messages name no command-line flag: the caller prefixes its own.
 
 use super::types::Model;
 use crate::diagnostics::suggest;
 use crate::syntax::parse_unit;
-use crate::units::{self, describe};
+use crate::units::{Unit, describe};
 
-/// One `--set NAME=VALUE[UNIT]` (also used for `--at` points).
+/// Why an override cannot be parsed or applied. The messages name no flag;
+/// [`OverrideError::value_text`] is the override as written when the error
+/// is about its value, for a caller's `--set d=5 mm: …` prefix.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OverrideError {
+    /// The text is not `NAME=VALUE[UNIT]`.
+    #[error("'{0}' is not NAME=VALUE[UNIT]")]
+    NotAssignment(String),
+    /// The name is not a name.
+    #[error("'{name}' is not a name in '{text}'")]
+    BadName {
+        /// The name as written.
+        name: String,
+        /// The whole override.
+        text: String,
+    },
+    /// The value is not a number with an optional unit.
+    #[error("'{value}' is not a number with an optional unit in '{text}'")]
+    BadNumber {
+        /// The value as written.
+        value: String,
+        /// The whole override.
+        text: String,
+    },
+    /// The unit is not known (the messages of its problems, with hints).
+    #[error("{0}")]
+    BadUnit(String),
+    /// No parameter has the name; `detail` says what it is instead and
+    /// gives a did-you-mean or the list of parameters.
+    #[error("'{name}' is not a parameter of this model{detail}")]
+    UnknownParameter {
+        /// The name.
+        name: String,
+        /// ` (it is a coordinate); did you mean 'k'?` and the like.
+        detail: String,
+    },
+    /// The unit's dimension is not the parameter's.
+    #[error("'{param}' is {declared} but '{unit}' is {found}")]
+    WrongDimension {
+        /// The override as written.
+        text: String,
+        /// The parameter.
+        param: String,
+        /// The parameter's dimension and declared unit (`kg (g)`).
+        declared: String,
+        /// The unit written in the override.
+        unit: String,
+        /// The dimension of that unit.
+        found: String,
+    },
+    /// The value is not finite once converted to SI.
+    #[error("the value is not finite in SI")]
+    NotFinite {
+        /// The override as written.
+        text: String,
+    },
+}
+
+impl OverrideError {
+    /// The override as written when the error is about its value.
+    pub fn value_text(&self) -> Option<&str> {
+        match self {
+            OverrideError::WrongDimension { text, .. } | OverrideError::NotFinite { text } => {
+                Some(text)
+            }
+            _ => None,
+        }
+    }
+}
+
+/// One override `NAME=VALUE[UNIT]` (`--set`, also used for `--at` points).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
     /// The parameter's name.
@@ -56,9 +128,9 @@ pub fn split_number(text: &str) -> Option<(f64, &str)> {
 
 /// Parses and resolves a unit written on the command line (`mm`, `N*s/m`);
 /// the error joins the messages of the unit's problems.
-pub fn resolve_unit_text(unit: &str) -> Result<units::ResolvedUnit, String> {
+pub fn resolve_unit_text(unit: &str) -> Result<Unit, String> {
     let parsed = parse_unit(unit)?;
-    units::resolve(&parsed).map_err(|errors| {
+    super::check::unit::resolve(&parsed).map_err(|errors| {
         errors
             .into_iter()
             .map(|d| d.message)
@@ -68,35 +140,42 @@ pub fn resolve_unit_text(unit: &str) -> Result<units::ResolvedUnit, String> {
 }
 
 /// Checks that a unit text is a known unit; the error has a did-you-mean.
-fn check_unit(unit: &str) -> Result<(), String> {
-    let parsed = parse_unit(unit)?;
-    units::resolve(&parsed).map(|_| ()).map_err(|errors| {
-        errors
-            .into_iter()
-            .map(|d| match d.hint {
-                Some(hint) => format!("{} ({hint})", d.message),
-                None => d.message,
-            })
-            .collect::<Vec<_>>()
-            .join("; ")
-    })
+fn check_unit(unit: &str) -> Result<(), OverrideError> {
+    let parsed = parse_unit(unit).map_err(OverrideError::BadUnit)?;
+    super::check::unit::resolve(&parsed)
+        .map(|_| ())
+        .map_err(|errors| {
+            errors
+                .into_iter()
+                .map(|d| match d.hint {
+                    Some(hint) => format!("{} ({hint})", d.message),
+                    None => d.message,
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        })
+        .map_err(OverrideError::BadUnit)
 }
 
 /// Parses `NAME=VALUE[UNIT]` (`k=5`, `d=5 mm`, `m=10kg`). The unit must be
 /// a known unit; whether it suits the parameter is checked when applied.
-pub fn parse_override(text: &str) -> Result<Override, String> {
+pub fn parse_override(text: &str) -> Result<Override, OverrideError> {
     let Some((name, value_text)) = text.split_once('=') else {
-        return Err(format!("'{text}' is not NAME=VALUE[UNIT]"));
+        return Err(OverrideError::NotAssignment(text.to_string()));
     };
     let name = name.trim();
     if name.is_empty() || !name.chars().all(|c| c.is_alphanumeric() || c == '_') {
-        return Err(format!("'{name}' is not a name in '{text}'"));
+        return Err(OverrideError::BadName {
+            name: name.to_string(),
+            text: text.to_string(),
+        });
     }
     let value_text = value_text.trim();
     let Some((value, rest)) = split_number(value_text) else {
-        return Err(format!(
-            "'{value_text}' is not a number with an optional unit in '{text}'"
-        ));
+        return Err(OverrideError::BadNumber {
+            value: value_text.to_string(),
+            text: text.to_string(),
+        });
     };
     let rest = rest.trim();
     let unit = if rest.is_empty() {
@@ -113,58 +192,62 @@ pub fn parse_override(text: &str) -> Result<Override, String> {
     })
 }
 
-/// The SI value an override gives parameter `index`, or a usage error.
-pub fn override_value(model: &Model, over: &Override) -> Result<(usize, f64), String> {
+/// The SI value an override gives parameter `index`, or why it cannot.
+pub fn override_value(model: &Model, over: &Override) -> Result<(usize, f64), OverrideError> {
+    let unknown = |detail: String| OverrideError::UnknownParameter {
+        name: over.name.clone(),
+        detail,
+    };
     let Some(index) = model.params.iter().position(|p| p.name == over.name) else {
-        let mut message = format!("'{}' is not a parameter of this model", over.name);
+        let mut detail = String::new();
         if model.lets.iter().any(|l| l.name == over.name) {
-            message.push_str(" (it is a let: set the parameters it is made of)");
+            detail.push_str(" (it is a let: set the parameters it is made of)");
         } else if model.coords.iter().any(|c| c.name == over.name) {
-            message.push_str(" (it is a coordinate)");
+            detail.push_str(" (it is a coordinate)");
         }
         let names = model.params.iter().map(|p| p.name.as_str());
         if let Some(better) = suggest(&over.name, names) {
-            message.push_str(&format!("; did you mean '{better}'?"));
+            detail.push_str(&format!("; did you mean '{better}'?"));
         } else if !model.params.is_empty() {
             let all: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
-            message.push_str(&format!("; the parameters are {}", all.join(", ")));
+            detail.push_str(&format!("; the parameters are {}", all.join(", ")));
         }
-        return Err(message);
+        return Err(unknown(detail));
     };
     let Some(param) = model.params.get(index) else {
-        return Err(format!("'{}' is not a parameter of this model", over.name));
+        return Err(unknown(String::new()));
     };
     let si = match &over.unit {
         None => over.value * param.unit_scale,
         Some(unit) => {
-            let resolved = resolve_unit_text(unit)?;
+            let resolved = resolve_unit_text(unit).map_err(OverrideError::BadUnit)?;
             if resolved.dimension != param.dimension {
                 let declared = if param.unit.is_empty() {
                     "dimensionless".to_string()
                 } else {
                     format!("{} ({})", describe(param.dimension), param.unit)
                 };
-                return Err(format!(
-                    "--set {}: '{}' is {declared} but '{unit}' is {}",
-                    over.text,
-                    param.name,
-                    describe(resolved.dimension)
-                ));
+                return Err(OverrideError::WrongDimension {
+                    text: over.text.clone(),
+                    param: param.name.clone(),
+                    declared,
+                    unit: unit.clone(),
+                    found: describe(resolved.dimension),
+                });
             }
             over.value * resolved.scale
         }
     };
     if !si.is_finite() {
-        return Err(format!(
-            "--set {}: the value is not finite in SI",
-            over.text
-        ));
+        return Err(OverrideError::NotFinite {
+            text: over.text.clone(),
+        });
     }
     Ok((index, si))
 }
 
 /// Applies overrides in order (a later one for the same name wins).
-pub fn apply_overrides(model: &mut Model, overrides: &[Override]) -> Result<(), String> {
+pub fn apply_overrides(model: &mut Model, overrides: &[Override]) -> Result<(), OverrideError> {
     for over in overrides {
         let (index, value) = override_value(model, over)?;
         if let Some(param) = model.params.get_mut(index) {
@@ -195,6 +278,6 @@ mod tests {
         assert_eq!(exp.map(|o| o.value), Some(6.9e9));
         assert!(parse_override("k").is_err());
         assert!(parse_override("k=abc").is_err());
-        assert!(parse_override("k=5 Nm").is_err_and(|e| e.contains("N*m")));
+        assert!(parse_override("k=5 Nm").is_err_and(|e| e.to_string().contains("N*m")));
     }
 }

@@ -1,19 +1,19 @@
 //! The checked model: the output of name resolution and dimension checking.
 //! Every value is in SI. Expressions are resolved: identifiers are indices.
 
+use crate::rational::Ratio;
 use crate::units::Dimension;
 
 pub use crate::span::Span;
 
-/// An exact number from the source. `exact` is `Some(num, den)` (den > 0,
-/// reduced) when the literal fits 64-bit integers, else `None`; `value` is
-/// always the nearest finite f64.
+/// A number from the source. `exact` is its exact rational when the literal
+/// fits 64-bit integers, else `None`; `value` is always the nearest finite f64.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Number {
     /// Nearest f64.
     pub value: f64,
     /// Exact rational when it fits i64/i64.
-    pub exact: Option<(i64, i64)>,
+    pub exact: Option<Ratio>,
 }
 
 /// A built-in function.

@@ -14,26 +14,6 @@ pub enum Num {
     Float(f64),
 }
 
-fn gcd64(mut a: u64, mut b: u64) -> u64 {
-    while b != 0 {
-        let r = a % b;
-        a = b;
-        b = r;
-    }
-    a
-}
-
-fn gcd(mut a: i128, mut b: i128) -> i128 {
-    a = a.abs();
-    b = b.abs();
-    while b != 0 {
-        let r = a % b;
-        a = b;
-        b = r;
-    }
-    a
-}
-
 // Named like the operator traits on purpose; they return plain `Num`
 // (exact or float), never fail, and read as arithmetic at the call sites.
 #[allow(clippy::should_implement_trait)]
@@ -55,38 +35,14 @@ impl Num {
         Self::from_i128(num as i128, den as i128)
     }
 
+    /// Reduced by [`crate::rational::reduce`] (the crate's one exact-rational
+    /// implementation); a float when the reduced form does not fit `i64`.
     fn from_i128(num: i128, den: i128) -> Option<Num> {
-        if den == 0 {
-            return None;
-        }
-        // The common case: small integers, reduced with 64-bit arithmetic.
-        if den == 1
-            && let Ok(n) = i64::try_from(num)
-        {
-            return Some(Num::Rat(n, 1));
-        }
-        if let (Ok(n), Ok(d)) = (i64::try_from(num), i64::try_from(den))
-            && n != i64::MIN
-            && d != i64::MIN
-        {
-            let g = gcd64(n.unsigned_abs(), d.unsigned_abs()).max(1) as i64;
-            let (n, d) = (n / g, d / g);
-            return Some(if d < 0 {
-                Num::Rat(-n, -d)
-            } else {
-                Num::Rat(n, d)
-            });
-        }
-        let g = gcd(num, den).max(1);
-        let (mut n, mut d) = (num / g, den / g);
-        if d < 0 {
-            n = -n;
-            d = -d;
-        }
-        match (i64::try_from(n), i64::try_from(d)) {
-            (Ok(n), Ok(d)) => Some(Num::Rat(n, d)),
-            _ => Some(Num::Float(n as f64 / d as f64)),
-        }
+        let (n, d) = crate::rational::reduce(num, den)?;
+        Some(match (i64::try_from(n), i64::try_from(d)) {
+            (Ok(n), Ok(d)) => Num::Rat(n, d),
+            _ => Num::Float(n as f64 / d as f64),
+        })
     }
 
     /// A float, turned exact when it is an integer of moderate size.

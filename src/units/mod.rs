@@ -1,12 +1,13 @@
 //! Physical dimensions and the unit table of spec §1: SI exponent vectors,
-//! unit names with SI prefixes, conversion of written units to SI, and
-//! readable SI names (`N/m`, `J`) for diagnostics.
+//! unit names with SI prefixes and their factors to SI ([`lookup`]), hints
+//! for unknown names, and readable SI names (`N/m`, `J`) for diagnostics.
+//! Written unit syntax (`N*s/m`) is resolved by the checker
+//! (`model::check::unit`), which calls [`lookup`] per name.
 
 use std::fmt;
 use std::ops::{Div, Mul};
 
-use crate::diagnostics::{Diagnostic, suggest};
-use crate::syntax::ast;
+use crate::diagnostics::suggest;
 
 /// A dimension as exponents of the SI base units metre, kilogram, second.
 /// Radians are dimensionless.
@@ -197,15 +198,44 @@ pub fn describe_long(dimension: Dimension) -> String {
     }
 }
 
-/// One unit name: its dimension, its factor to SI, and whether it is an angle.
+/// A unit in SI terms: one name of the table (`mm`, `deg`) or a written
+/// product of them resolved by the checker (`N*s/m`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct UnitInfo {
+pub struct Unit {
     /// Dimension (angles are dimensionless).
     pub dimension: Dimension,
     /// Factor to SI (`mm` → 1e-3, `deg` → π/180).
     pub scale: f64,
-    /// True for `rad`, `deg` and their prefixed forms.
+    /// True for one angle unit (`rad`, `deg` and their prefixed forms), not
+    /// a product or a power of one.
     pub angle: bool,
+}
+
+impl Unit {
+    /// The unit of a pure number (`1`, or no unit written).
+    pub const NONE: Unit = Unit {
+        dimension: Dimension::NONE,
+        scale: 1.0,
+        angle: false,
+    };
+
+    /// `self^power` (saturating exponents); a power keeps no angle.
+    pub fn powi(self, power: i32) -> Unit {
+        Unit {
+            dimension: self.dimension.powi(power),
+            scale: self.scale.powi(power),
+            angle: false,
+        }
+    }
+
+    /// The product of two units (no angle).
+    pub fn times(self, other: Unit) -> Unit {
+        Unit {
+            dimension: self.dimension * other.dimension,
+            scale: self.scale * other.scale,
+            angle: false,
+        }
+    }
 }
 
 /// The base names of spec §1 with the prefixes that make sense for each.
@@ -242,17 +272,13 @@ fn prefix_scale(prefix: char) -> Option<f64> {
 }
 
 /// Looks up one unit name (`mm`, `kN`, `GPa`, `deg`, `1`).
-pub fn lookup(name: &str) -> Option<UnitInfo> {
+pub fn lookup(name: &str) -> Option<Unit> {
     if name == "1" {
-        return Some(UnitInfo {
-            dimension: Dimension::NONE,
-            scale: 1.0,
-            angle: false,
-        });
+        return Some(Unit::NONE);
     }
     for (base, dimension, scale, angle, prefixes) in BASE_UNITS {
         if name == base {
-            return Some(UnitInfo {
+            return Some(Unit {
                 dimension,
                 scale,
                 angle,
@@ -263,7 +289,7 @@ pub fn lookup(name: &str) -> Option<UnitInfo> {
             if let (Some(p), None) = (chars.next(), chars.next()) {
                 let allowed = prefixes.contains(p) || (p == 'μ' && prefixes.contains('µ'));
                 if allowed && let Some(factor) = prefix_scale(p) {
-                    return Some(UnitInfo {
+                    return Some(Unit {
                         dimension,
                         scale: scale * factor,
                         angle,
@@ -388,113 +414,9 @@ pub fn suggest_unit(name: &str) -> Option<String> {
     suggest(name, names.iter().map(String::as_str))
 }
 
-/// A written unit resolved to SI.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ResolvedUnit {
-    /// Dimension.
-    pub dimension: Dimension,
-    /// Factor to SI.
-    pub scale: f64,
-    /// True when the unit is one angle unit (`rad`, `deg`), not a product.
-    pub angle: bool,
-}
-
-/// Resolves a parsed unit; errors are located at the offending name.
-pub fn resolve(unit: &ast::Unit) -> Result<ResolvedUnit, Vec<Diagnostic>> {
-    let mut dimension = Dimension::NONE;
-    let mut scale = 1.0f64;
-    let mut errors = Vec::new();
-    let single_angle = unit.factors.len() == 1;
-    let mut angle = false;
-    for factor in &unit.factors {
-        let Some(info) = lookup(&factor.name) else {
-            let mut diagnostic =
-                Diagnostic::error(format!("unknown unit '{}'", factor.name), factor.span);
-            if let Some(hint) = unknown_unit_hint(&factor.name) {
-                diagnostic = diagnostic.with_hint(hint);
-            }
-            errors.push(diagnostic);
-            continue;
-        };
-        let Some(power) = i32::try_from(factor.power).ok().filter(|p| p.abs() <= 12) else {
-            errors.push(Diagnostic::error(
-                "this unit's power is too large",
-                factor.span,
-            ));
-            continue;
-        };
-        let power = if factor.divide { -power } else { power };
-        angle = single_angle && info.angle && power == 1;
-        dimension = dimension * info.dimension.powi(power);
-        scale *= info.scale.powi(power);
-    }
-    if errors.is_empty() {
-        Ok(ResolvedUnit {
-            dimension,
-            scale,
-            angle,
-        })
-    } else {
-        Err(errors)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::syntax::parse_unit;
-
-    fn si(text: &str) -> (f64, Dimension) {
-        let unit = parse_unit(text).unwrap_or_else(|e| panic!("{text}: {e}"));
-        let resolved = resolve(&unit).unwrap_or_else(|e| panic!("{text}: {e:?}"));
-        (resolved.scale, resolved.dimension)
-    }
-
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() <= 1e-12 * b.abs().max(1e-300)
-    }
-
-    #[test]
-    fn grams_and_lengths_convert_to_si() {
-        let (scale, dim) = si("g");
-        assert!(close(49.2 * scale, 0.0492));
-        assert_eq!(dim, Dimension::MASS);
-        let (scale, dim) = si("cm");
-        assert!(close(0.5 * scale, 0.005));
-        assert_eq!(dim, Dimension::LENGTH);
-        assert!(close(si("mm").0 * 10.0, 0.01));
-        assert!(close(si("km").0, 1000.0));
-        assert!(close(si("µm").0, 1e-6));
-        assert!(close(si("mg").0, 1e-6));
-    }
-
-    #[test]
-    fn derived_units_have_their_dimensions() {
-        assert_eq!(si("N/m").1, Dimension::new(0, 1, -2));
-        assert_eq!(si("N*s/m").1, Dimension::new(0, 1, -1));
-        assert_eq!(si("kg*m^2").1, Dimension::new(2, 1, 0));
-        assert_eq!(si("m/s^2").1, Dimension::new(1, 0, -2));
-        assert_eq!(si("1/s").1, Dimension::new(0, 0, -1));
-        assert_eq!(si("m^4").1, Dimension::new(4, 0, 0));
-        let (scale, dim) = si("GPa");
-        assert!(close(80.0 * scale, 80e9));
-        assert_eq!(dim, Dimension::new(-1, 1, -2));
-        let (scale, dim) = si("Hz");
-        assert!(close(20.0 * scale, 20.0));
-        assert_eq!(dim, Dimension::new(0, 0, -1));
-        assert!(close(si("kN").0, 1e3));
-        assert!(close(si("MPa").0, 1e6));
-        assert!(close(si("kHz").0, 1e3));
-        assert!(close(si("ms").0, 1e-3));
-    }
-
-    #[test]
-    fn degrees_are_dimensionless_radians() {
-        let (scale, dim) = si("deg");
-        assert!(close(30.0 * scale, std::f64::consts::PI / 6.0));
-        assert!(dim.is_dimensionless());
-        assert!(si("rad").1.is_dimensionless());
-    }
 
     #[test]
     fn nonsense_units_are_rejected_with_a_product_suggestion() {

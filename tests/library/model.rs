@@ -171,7 +171,7 @@ fn numbers_are_exact_rationals() {
         .lets
         .iter()
         .map(|l| match &l.expr.kind {
-            ExprKind::Number(n) => n.exact,
+            ExprKind::Number(n) => n.exact.map(|r| (r.num(), r.den())),
             _ => None,
         })
         .collect();
@@ -271,7 +271,7 @@ fn overrides_use_the_declared_unit_and_refresh_lets() {
 fn bad_overrides_are_usage_errors() {
     let source = example_source("damped_bolt.vib");
     let usage = |o: Override| match check_source_detailed(&source, &[o]) {
-        Err(CheckError::Usage(message)) => message,
+        Err(CheckError::Usage(error)) => error.to_string(),
         other => panic!("expected a usage error, got {other:?}"),
     };
     assert!(usage(set("kk=1")).contains("did you mean 'k'?"));

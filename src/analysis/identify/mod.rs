@@ -35,10 +35,6 @@ const VERDICT_RATIO: f64 = 4.0;
 /// an exponential from a straight line.
 const MIN_VERDICT_FALL: f64 = 0.15;
 
-/// Names longer than this are not compared for a did-you-mean hint, which
-/// keeps the edit-distance cost bounded on hostile input.
-const MAX_SUGGESTION_NAME_CHARS: usize = 64;
-
 /// A refusal to identify, located in the CSV where possible.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{}", locate(*.line, .column.as_deref(), .message))]

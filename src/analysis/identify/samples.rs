@@ -1,7 +1,7 @@
 //! Reading a free-decay CSV: the time column in its declared unit, the
 //! signal column chosen by name (with a did-you-mean), every value checked.
 
-use super::{IdentifyError, MAX_SUGGESTION_NAME_CHARS};
+use super::IdentifyError;
 
 /// The two columns that matter, parsed and checked; time in seconds.
 pub(super) struct Samples {
@@ -223,7 +223,8 @@ fn select_column(header: &[String], column: Option<&str>) -> Result<usize, Ident
                 .map(|h| format!("'{}'", shorten(h)))
                 .collect::<Vec<_>>()
                 .join(", ");
-            let hint = suggest(name, header.get(1..).unwrap_or(&[]))
+            let columns = header.get(1..).unwrap_or(&[]).iter().map(String::as_str);
+            let hint = crate::diagnostics::suggest(name, columns)
                 .map(|s| format!("; did you mean '{s}'?"))
                 .unwrap_or_default();
             Err(IdentifyError::new(
@@ -238,39 +239,4 @@ fn select_column(header: &[String], column: Option<&str>) -> Result<usize, Ident
             "the header names this column more than once",
         )),
     }
-}
-
-/// The candidate closest to `name` by edit distance, if close enough.
-fn suggest<'a>(name: &str, candidates: &'a [String]) -> Option<&'a str> {
-    if name.chars().count() > MAX_SUGGESTION_NAME_CHARS {
-        return None;
-    }
-    let limit = (name.chars().count() / 3).max(2);
-    candidates
-        .iter()
-        .filter(|c| c.chars().count() <= MAX_SUGGESTION_NAME_CHARS)
-        .map(|c| (edit_distance(&name.to_lowercase(), &c.to_lowercase()), c))
-        .filter(|(d, _)| *d <= limit)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, c)| c.as_str())
-}
-
-/// Levenshtein distance over characters.
-pub(super) fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut previous: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut current = Vec::with_capacity(b.len() + 1);
-        current.push(i + 1);
-        for (j, cb) in b.iter().enumerate() {
-            let substitution = previous
-                .get(j)
-                .map_or(usize::MAX, |d| d + usize::from(ca != *cb));
-            let deletion = previous.get(j + 1).map_or(usize::MAX, |d| d + 1);
-            let insertion = current.last().map_or(usize::MAX, |d| d + 1);
-            current.push(substitution.min(deletion).min(insertion));
-        }
-        previous = current;
-    }
-    previous.last().copied().unwrap_or(0)
 }

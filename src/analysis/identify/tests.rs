@@ -1,6 +1,6 @@
 //! Tests of free-decay identification against synthetic decays.
 
-use super::samples::{edit_distance, time_unit_of};
+use super::samples::time_unit_of;
 use super::*;
 use std::f64::consts::PI;
 use std::fmt::Write;
@@ -280,14 +280,6 @@ fn unknown_column_lists_the_columns_and_suggests() {
     assert!(!error.message.contains("did you mean"), "{error}");
     let error = error_of("t,x\n0,1\n", Some("t"));
     assert!(error.message.contains("time column"), "{error}");
-}
-
-#[test]
-fn edit_distance_matches_hand_counts() {
-    assert_eq!(edit_distance("kitten", "sitting"), 3);
-    assert_eq!(edit_distance("", "abc"), 3);
-    assert_eq!(edit_distance("θ1", "θ2"), 1);
-    assert_eq!(edit_distance("same", "same"), 0);
 }
 
 #[test]

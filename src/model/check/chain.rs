@@ -2,9 +2,9 @@
 //! (same value) when long, so that trees stay shallow.
 
 use super::deps::Deps;
-use super::rational::{Ratio, exact_binary};
 use super::{Lowered, join, placeholder};
 use crate::model::types::*;
+use crate::rational::Ratio;
 use crate::units::Dimension;
 
 /// Sums and products longer than this become balanced trees.
@@ -108,5 +108,16 @@ pub(super) fn flip(op: BinOp) -> BinOp {
         BinOp::Mul => BinOp::Div,
         BinOp::Div => BinOp::Mul,
         BinOp::Pow => BinOp::Pow,
+    }
+}
+
+/// The exact value of `a op b`, when it fits.
+pub(super) fn exact_binary(op: BinOp, a: Ratio, b: Ratio) -> Option<Ratio> {
+    match op {
+        BinOp::Add => a.checked_add(b),
+        BinOp::Sub => a.checked_sub(b),
+        BinOp::Mul => a.checked_mul(b),
+        BinOp::Div => a.checked_div(b),
+        BinOp::Pow => a.checked_pow(b),
     }
 }

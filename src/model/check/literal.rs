@@ -1,9 +1,9 @@
 //! Number literals: the nearest `f64` (correctly rounded) and the exact
-//! rational of a decimal literal.
+//! rational of a decimal literal ([`Ratio::from_decimal`]).
 
-use super::rational::gcd;
 use crate::diagnostics::Diagnostic;
 use crate::model::types::{Number, Span};
+use crate::rational::Ratio;
 use crate::syntax::ast;
 
 /// Exact powers of ten as `f64` (10^22 is the largest one).
@@ -43,23 +43,8 @@ pub(crate) fn to_number(literal: &ast::NumberLit) -> Option<Number> {
     }
     Some(Number {
         value,
-        exact: exact_rational(literal),
+        exact: Ratio::from_decimal(&literal.digits, literal.exponent),
     })
-}
-
-pub(super) fn exact_rational(literal: &ast::NumberLit) -> Option<(i64, i64)> {
-    if literal.digits.len() > 30 || literal.exponent.abs() > 30 {
-        return None;
-    }
-    let digits: i128 = literal.digits.parse().ok()?;
-    let power = 10i128.checked_pow(u32::try_from(literal.exponent.abs()).ok()?)?;
-    let (num, den) = if literal.exponent >= 0 {
-        (digits.checked_mul(power)?, 1)
-    } else {
-        (digits, power)
-    };
-    let g = gcd(num, den).max(1);
-    Some((i64::try_from(num / g).ok()?, i64::try_from(den / g).ok()?))
 }
 
 pub(super) fn not_finite(span: Span) -> Diagnostic {

@@ -4,7 +4,6 @@
 use super::chain::Chain;
 use super::deps::Deps;
 use super::literal::{not_finite, to_number};
-use super::rational::{exact_binary, ratio_text, reduce};
 use super::{Checker, FUNCTIONS, Lowered, Symbol, function};
 use crate::diagnostics::Diagnostic;
 use crate::model::types::*;
@@ -81,9 +80,7 @@ impl Checker<'_> {
             ast::ExprKind::Neg(operand) => {
                 let inner = self.lower(operand, defining)?;
                 Some(Lowered {
-                    exact: inner
-                        .exact
-                        .and_then(|(n, d)| reduce(-i128::from(n), i128::from(d))),
+                    exact: inner.exact.and_then(crate::rational::Ratio::checked_neg),
                     depth: inner.depth + 1,
                     dim: inner.dim,
                     deps: inner.deps,
@@ -365,15 +362,15 @@ impl Checker<'_> {
                     );
                     return None;
                 }
-                Some((num, den)) => {
-                    let result = d.checked_pow_ratio(num, den);
+                Some(ratio) => {
+                    let result = d.checked_pow_ratio(ratio.num(), ratio.den());
                     if result.is_none() {
                         self.error(
                             Diagnostic::error(
                                 format!(
                                     "{} to the power {} has a fractional dimension",
                                     describe(d),
-                                    ratio_text(num, den)
+                                    ratio
                                 ),
                                 span,
                             )
@@ -387,7 +384,7 @@ impl Checker<'_> {
             None => None,
         };
         let exact = match (base.exact, exponent.exact) {
-            (Some(a), Some(b)) => exact_binary(BinOp::Pow, a, b),
+            (Some(a), Some(b)) => a.checked_pow(b),
             _ => None,
         };
         let mut deps = base.deps;

@@ -7,8 +7,8 @@
 //! [`lower`] (expressions: dimensions, dependencies, exact values),
 //! [`names`] (diagnostics for unknown or misused names), [`deps`] (what an
 //! expression depends on), [`chain`] (sums and products as shallow trees),
-//! [`literal`] (number literals), [`finalize`] (the values computed after
-//! the overrides).
+//! [`literal`] (number literals; exact values are [`crate::rational::Ratio`]), [`finalize`] (the values computed after
+//! the overrides), [`unit`] (written units resolved to SI).
 
 mod chain;
 mod deps;
@@ -16,18 +16,18 @@ mod finalize;
 mod literal;
 mod lower;
 mod names;
-mod rational;
 mod statements;
+pub(crate) mod unit;
 
 use std::collections::BTreeSet;
 
 use super::types::*;
-use crate::diagnostics::{Diagnostic, line_col};
+use crate::diagnostics::Diagnostic;
 use crate::fxhash::FxMap;
+use crate::rational::Ratio;
 use crate::syntax::{KEYWORDS, ast};
 use crate::units::{self, Dimension};
 use deps::Deps;
-use rational::Ratio;
 
 pub(crate) use finalize::{Deferred, finalize};
 pub use lower::MAX_EXPR_DEPTH;
@@ -257,11 +257,6 @@ impl<'a> Checker<'a> {
         self.errors.push(diagnostic);
     }
 
-    fn at(&self, span: Span) -> String {
-        let (line, col) = line_col(self.source, span.start);
-        format!("{line}:{col}")
-    }
-
     /// Checks a name being declared; returns false when it cannot be used.
     fn declare(&mut self, name: &'a ast::Name) -> bool {
         if let Some(why) = reserved(&name.text) {
@@ -279,7 +274,7 @@ impl<'a> Checker<'a> {
             let mut diagnostic =
                 Diagnostic::error(format!("'{}' is declared twice", name.text), name.span);
             if let Some(first) = first {
-                diagnostic = diagnostic.with_hint(format!("first declared at {}", self.at(first)));
+                diagnostic = diagnostic.with_label(first, "first declared");
             }
             self.error(diagnostic);
             return false;
@@ -292,7 +287,7 @@ fn placeholder(span: Span) -> Expr {
     Expr {
         kind: ExprKind::Number(Number {
             value: 0.0,
-            exact: Some((0, 1)),
+            exact: Some(Ratio::ZERO),
         }),
         span,
     }

@@ -18,8 +18,7 @@ impl Checker<'_> {
         if let Some(better) = suggest_name(&name.text, coords.iter().copied()) {
             diagnostic = diagnostic.with_hint(format!("did you mean '{better}'?"));
         } else if let Some(span) = self.declarations.get(name.text.as_str()) {
-            diagnostic =
-                diagnostic.with_hint(format!("it is declared later, at {}", self.at(*span)));
+            diagnostic = diagnostic.with_label(*span, "it is declared later,");
         }
         diagnostic
     }
@@ -59,10 +58,8 @@ impl Checker<'_> {
         }
         if let Some(declared) = self.declarations.get(name) {
             return Diagnostic::error(format!("'{name}' is used before its declaration"), span)
-                .with_hint(format!(
-                    "it is declared at {}; move that statement up",
-                    self.at(*declared)
-                ));
+                .with_label(*declared, "it is declared")
+                .with_hint("move that statement up");
         }
         let mut diagnostic = Diagnostic::error(format!("unknown name '{name}'"), span);
         if let Some(hint) = self.dot_notation_hint(name) {

@@ -8,17 +8,16 @@ use super::{Checker, LetInfo, Symbol, placeholder};
 use crate::diagnostics::Diagnostic;
 use crate::model::types::*;
 use crate::syntax::ast;
-use crate::units::{self, Dimension, describe, describe_long};
+use crate::units::{Dimension, Unit, describe, describe_long};
 
 impl<'a> Checker<'a> {
     pub(super) fn statement(&mut self, statement: &'a ast::Statement) {
         match &statement.kind {
             ast::StatementKind::Model { title } => {
                 if let Some(first) = self.title_span {
-                    let hint = format!("the first title is at {}", self.at(first));
                     self.error(
                         Diagnostic::error("the model has a second title", statement.span)
-                            .with_hint(hint),
+                            .with_label(first, "the first title is"),
                     );
                 } else {
                     self.title_span = Some(statement.span);
@@ -46,8 +45,8 @@ impl<'a> Checker<'a> {
         }
     }
 
-    pub(super) fn resolve_unit(&mut self, unit: &ast::Unit) -> Option<units::ResolvedUnit> {
-        match units::resolve(unit) {
+    pub(super) fn resolve_unit(&mut self, unit: &ast::Unit) -> Option<Unit> {
+        match super::unit::resolve(unit) {
             Ok(resolved) => Some(resolved),
             Err(errors) => {
                 self.errors.extend(errors);
@@ -74,11 +73,7 @@ impl<'a> Checker<'a> {
         };
         let resolved = match unit {
             Some(unit) => self.resolve_unit(unit),
-            None => Some(units::ResolvedUnit {
-                dimension: Dimension::NONE,
-                scale: 1.0,
-                angle: false,
-            }),
+            None => Some(Unit::NONE),
         };
         if !usable {
             return;
@@ -140,18 +135,10 @@ impl<'a> Checker<'a> {
         let usable = self.declare(name);
         let resolved = match unit {
             Some(unit) => self.resolve_unit(unit),
-            None => Some(units::ResolvedUnit {
-                dimension: Dimension::NONE,
-                scale: 1.0,
-                angle: false,
-            }),
+            None => Some(Unit::NONE),
         };
         let dim_known = resolved.is_some();
-        let resolved = resolved.unwrap_or(units::ResolvedUnit {
-            dimension: Dimension::NONE,
-            scale: 1.0,
-            angle: false,
-        });
+        let resolved = resolved.unwrap_or(Unit::NONE);
         let index = self.model.coords.len();
         let default_range = if resolved.angle {
             (-std::f64::consts::PI, std::f64::consts::PI)
@@ -396,13 +383,12 @@ impl<'a> Checker<'a> {
                 } else {
                     "position"
                 };
-                let hint = format!("first given at {}", self.at(first));
                 self.error(
                     Diagnostic::error(
                         format!("the initial {what} of '{}' is given twice", item.name.text),
                         item.name.span,
                     )
-                    .with_hint(hint),
+                    .with_label(first, "first given"),
                 );
                 continue;
             }

@@ -140,7 +140,7 @@ fn constant_definition(
     let missing = || ExportError("internal error: a derived constant refers to no constant".into());
     Ok(match &e.kind {
         ExprKind::Number(n) => match n.exact {
-            Some((p, q)) => store.rational(p, q),
+            Some(r) => store.rational(r.num(), r.den()),
             None => store.num(Num::Float(n.value)),
         },
         ExprKind::Param(i) => store.sym(*params.get(*i).ok_or_else(missing)?),
