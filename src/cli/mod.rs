@@ -172,9 +172,12 @@ pub struct SimulateArgs {
     /// The point to linearise about with `--linear`.
     #[arg(long, value_name = "NAME=VALUE,...", value_parser = args::parse_point)]
     pub at: Option<Point>,
-    /// Plot the coordinates against time into this SVG file.
+    /// Plot the coordinates against time (a panel per unit) and the energies into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Plot each velocity against its coordinate into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub phase_plot: Option<PathBuf>,
     /// Write the CSV here instead of stdout.
     #[arg(long, value_name = "FILE")]
     pub output: Option<PathBuf>,

@@ -1,6 +1,6 @@
 //! `vib simulate` (spec §4): integrates the nonlinear (or, with `--linear`,
 //! the linearised) equations; CSV on stdout or `--output`, an SVG plot with
-//! `--plot`. Rows are formatted and written as the integrator produces them
+//! `--plot` (coordinates by unit, energies) and `--phase-plot`. Rows are formatted and written as the integrator produces them
 //! (into a temporary beside `--output`, renamed when the whole run
 //! succeeded; stdout gets the text only after success), and the plot keeps
 //! only what it can show, so memory does not grow with the run's length.
@@ -11,25 +11,40 @@ use super::analyze::point_to_si;
 use super::{CliError, CommandOutput, ModelInput, OutputFile, SimulateArgs, StagedFile};
 use crate::analysis::simulation::{RowSink, Settings, simulate};
 use crate::report::csv::CsvWriter;
-use crate::report::envelope::Envelope;
-use crate::report::svg::{LinePlot, Series, line_plot};
+use crate::report::envelope::{Envelope, Thinned};
+use crate::report::plot::PlotError;
+use crate::report::plot::simulation::{self as plot, Recorded};
 use crate::symbolic::Backend;
 
-/// Where the rows go while the run lasts: the CSV writer and the plot's
-/// envelopes; the first write error is kept and reported after the run.
+/// What the plots keep of the run while it lasts.
+#[derive(Default)]
+struct Plotted {
+    /// Coordinates, then T, V and T + V, against time.
+    time: Vec<Envelope>,
+    /// Each velocity against its coordinate.
+    phase: Vec<Thinned>,
+}
+
+/// Where the rows go while the run lasts: the CSV writer and the plots'
+/// points; the first write error is kept and reported after the run.
 struct Rows<W: Write> {
     csv: CsvWriter<W>,
     error: Option<std::io::Error>,
-    /// With `--plot`: how many coordinates, and their envelopes once the
-    /// end time is known.
-    plotted: Option<usize>,
-    plot: Vec<Envelope>,
+    /// The number of coordinates.
+    n: usize,
+    /// Which plots were asked for.
+    wanted: (bool, bool),
+    plotted: Plotted,
 }
 
 impl<W: Write> RowSink for Rows<W> {
     fn header(&mut self, columns: &[String], t_end: f64) {
-        if let Some(n) = self.plotted {
-            self.plot = (0..n).map(|_| Envelope::new(0.0, t_end)).collect();
+        let n = self.n;
+        if self.wanted.0 {
+            self.plotted.time = (0..n + 3).map(|_| Envelope::new(0.0, t_end)).collect();
+        }
+        if self.wanted.1 {
+            self.plotted.phase = (0..n).map(|_| Thinned::new()).collect();
         }
         if self.error.is_none()
             && let Err(e) = self.csv.header(columns)
@@ -39,9 +54,16 @@ impl<W: Write> RowSink for Rows<W> {
     }
 
     fn row(&mut self, values: &[f64]) {
+        // t, the coordinates, the velocities, then T, V, T + V.
         if let Some((&t, rest)) = values.split_first() {
-            for (envelope, &q) in self.plot.iter_mut().zip(rest) {
-                envelope.push(t, q);
+            let (q, rest) = rest.split_at(self.n.min(rest.len()));
+            let (v, energies) = rest.split_at(self.n.min(rest.len()));
+            let shown = q.iter().chain(energies);
+            for (envelope, &y) in self.plotted.time.iter_mut().zip(shown) {
+                envelope.push(t, y);
+            }
+            for (curve, (&x, &y)) in self.plotted.phase.iter_mut().zip(q.iter().zip(v)) {
+                curve.push(x, y);
             }
         }
         if self.error.is_none()
@@ -52,33 +74,58 @@ impl<W: Write> RowSink for Rows<W> {
     }
 }
 
-/// A finished run: its notes, the plot's points per coordinate, the writer.
-type Finished<W> = (crate::analysis::simulation::Run, Vec<Vec<(f64, f64)>>, W);
+/// A finished run: its notes, the plots' points, the writer.
+type Finished<W> = (crate::analysis::simulation::Run, Recorded, W);
 
-/// Runs the simulation into `out`; returns the run's notes, the plot's
-/// points per coordinate and the writer.
-fn run_into<W: Write + Send>(
+/// Runs the simulation into `out`; returns the run's notes, the plots'
+/// points (for the plots in `wanted`: time plot, phase plot) and the writer.
+fn run_into<W: Write>(
     input: &ModelInput,
     settings: &Settings,
     out: W,
-    plot: bool,
+    wanted: (bool, bool),
 ) -> Result<Finished<W>, CliError> {
     let model = &input.model;
+    let n = model.coords.len();
     let mut rows = Rows {
         csv: CsvWriter::new(out, settings.every),
         error: None,
-        plotted: plot.then_some(model.coords.len()),
-        plot: Vec::new(),
+        n,
+        wanted,
+        plotted: Plotted::default(),
     };
-    let run = crate::syntax::with_large_stack(|| simulate(model, settings, &mut rows))
+    // The binary runs on a large stack already (`cli::main`).
+    let run = simulate(model, settings, &mut rows)
         .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
     let write_error = |e: std::io::Error| CliError::Failed(format!("cannot write the CSV: {e}"));
     if let Some(e) = rows.error {
         return Err(write_error(e));
     }
-    let points = rows.plot.into_iter().map(Envelope::into_points).collect();
+    let mut time: Vec<Vec<(f64, f64)>> = rows
+        .plotted
+        .time
+        .into_iter()
+        .map(Envelope::into_points)
+        .collect();
+    let energies = if time.len() == n + 3 {
+        let tail = time.split_off(n);
+        let mut tail = tail.into_iter();
+        [(); 3].map(|()| tail.next().unwrap_or_default())
+    } else {
+        Default::default()
+    };
+    let recorded = Recorded {
+        coordinates: time,
+        energies,
+        phase: rows
+            .plotted
+            .phase
+            .into_iter()
+            .map(Thinned::into_points)
+            .collect(),
+    };
     let out = rows.csv.finish().map_err(write_error)?;
-    Ok((run, points, out))
+    Ok((run, recorded, out))
 }
 
 /// A plot name must end in `.svg`: vib writes SVG only, and an SVG in a
@@ -115,6 +162,9 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
     if let Some(path) = &args.plot {
         check_svg_name("--plot", path)?;
     }
+    if let Some(path) = &args.phase_plot {
+        check_svg_name("--phase-plot", path)?;
+    }
     let fixed_step = args.method.is_fixed_step();
     if let (true, Some(dt), Some(every)) = (fixed_step, args.dt, args.every)
         && !crate::analysis::simulation::divides(dt, every)
@@ -146,23 +196,23 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
         backend: backend_from_environment(),
     };
     let mut output = CommandOutput::default();
-    let plot = args.plot.is_some();
-    let (run, points) = match &args.output {
+    let plot = (args.plot.is_some(), args.phase_plot.is_some());
+    let (run, recorded) = match &args.output {
         Some(path) => {
             let (staged, file) = StagedFile::create(path)?;
-            let (run, points, file) = run_into(input, &settings, BufWriter::new(file), plot)?;
+            let (run, recorded, file) = run_into(input, &settings, BufWriter::new(file), plot)?;
             file.into_inner().map_err(|e| {
                 let e = e.into_error();
                 CliError::Failed(format!("cannot write '{}': {e}", staged.path().display()))
             })?;
             output.staged.push(staged);
-            (run, points)
+            (run, recorded)
         }
         None => {
-            let (run, points, text) = run_into(input, &settings, Vec::new(), plot)?;
+            let (run, recorded, text) = run_into(input, &settings, Vec::new(), plot)?;
             output.stdout = String::from_utf8(text)
                 .map_err(|e| CliError::Failed(format!("the CSV is not text: {e}")))?;
-            (run, points)
+            (run, recorded)
         }
     };
     if model.init.is_none() {
@@ -179,53 +229,23 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
     for line in crate::report::text::contact_report(&run.contacts) {
         output.stderr.push_str(&format!("{line}\n"));
     }
+    let linearised_about = settings.linear_about.as_ref().map(|point| {
+        let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
+        crate::analysis::driver::describe_point(&names, point)
+    });
+    let title = plot::title(model, &input.file_name, linearised_about.as_deref());
+    let drawn = |svg: Result<String, PlotError>| {
+        svg.map_err(|e| CliError::Failed(format!("cannot draw the plot: {e}")))
+    };
     if let Some(path) = &args.plot {
-        let n = model.coords.len();
-        let series = model
-            .coords
-            .iter()
-            .enumerate()
-            .map(|(i, c)| Series {
-                name: if c.si_unit.is_empty() {
-                    c.name.clone()
-                } else {
-                    format!("{} [{}]", c.name, c.si_unit)
-                },
-                points: points.get(i).cloned().unwrap_or_default(),
-            })
-            .collect::<Vec<_>>();
-        let units: Vec<&str> = model.coords.iter().map(|c| c.si_unit.as_str()).collect();
-        let y_label = if n == 1 {
-            series[0].name.clone()
-        } else if units.iter().all(|u| *u == units[0]) && !units[0].is_empty() {
-            format!("coordinates [{}]", units[0])
-        } else {
-            "coordinates (SI)".to_string()
-        };
-        let plot = LinePlot {
-            title: {
-                let name = model
-                    .title
-                    .clone()
-                    .unwrap_or_else(|| input.file_name.clone());
-                match &settings.linear_about {
-                    Some(point) => {
-                        let names: Vec<String> =
-                            model.coords.iter().map(|c| c.name.clone()).collect();
-                        format!(
-                            "{name}, linearised about {}",
-                            crate::analysis::driver::describe_point(&names, point)
-                        )
-                    }
-                    None => name,
-                }
-            },
-            x_label: "t [s]".to_string(),
-            y_label,
-            series,
-        };
-        let svg =
-            line_plot(&plot).map_err(|e| CliError::Failed(format!("cannot draw the plot: {e}")))?;
+        let svg = drawn(plot::time_plot(model, &title, &recorded))?;
+        output.files.push(OutputFile {
+            path: path.clone(),
+            contents: svg.into_bytes(),
+        });
+    }
+    if let Some(path) = &args.phase_plot {
+        let svg = drawn(plot::phase_plot(model, &title, &recorded))?;
         output.files.push(OutputFile {
             path: path.clone(),
             contents: svg.into_bytes(),

@@ -1,5 +1,6 @@
 //! The Bode diagram of `vib frf --plot`: |X| on a logarithmic axis above the
-//! phase lag in degrees, one curve per output coordinate, ω in rad/s with a
+//! phase lag in degrees (unwrapped: continuous along the sweep), one curve
+//! per output coordinate drawn at sub-pixel precision, ω in rad/s with a
 //! Hz axis on top, peaks and antiresonances marked, and the legend in a
 //! strip above the panels so that it never covers a curve.
 
@@ -9,7 +10,8 @@ use plotters::prelude::*;
 use crate::analysis::forced::FrequencySweep;
 use crate::analysis::format_number;
 use crate::model::Model;
-use crate::report::svg::PlotError;
+use crate::report::plot::PlotError;
+use crate::report::plot::curve::{Frame, Overlay};
 
 /// Width and height of the diagram in pixels.
 const SIZE: (u32, u32) = (900, 720);
@@ -21,25 +23,14 @@ const HEADER: u32 = 60;
 /// undamped antiresonance would otherwise stretch the axis without end.
 const DECADES: f64 = 8.0;
 
-/// Curve colours (Tableau 10, as the line plots).
-const COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-
-fn colour(index: usize) -> RGBColor {
-    COLOURS[index % COLOURS.len()]
-}
+use crate::report::plot::colour;
 
 /// One output's curves.
 struct Curve {
     name: String,
     amplitude: Vec<(f64, f64)>,
-    lag: Vec<Vec<(f64, f64)>>,
+    /// The phase lag in degrees, unwrapped: continuous along the sweep.
+    lag: Vec<(f64, f64)>,
 }
 
 fn curves(sweep: &FrequencySweep) -> Vec<Curve> {
@@ -48,7 +39,7 @@ fn curves(sweep: &FrequencySweep) -> Vec<Curve> {
         .iter()
         .map(|name| {
             let mut amplitude = Vec::new();
-            let mut lag: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+            let mut lag = Vec::new();
             for row in &sweep.rows {
                 let a = row.amplitude.get(name).and_then(|v| v.as_f64());
                 let p = row.phase_lag.get(name).and_then(|v| v.as_f64());
@@ -56,24 +47,74 @@ fn curves(sweep: &FrequencySweep) -> Vec<Curve> {
                     amplitude.push((row.omega, a));
                 }
                 if let Some(p) = p.filter(|p| p.is_finite()) {
-                    let degrees = p.to_degrees();
-                    let segment = lag.last_mut().filter(|s| {
-                        s.last()
-                            .is_none_or(|&(_, previous)| (degrees - previous).abs() <= 180.0)
-                    });
-                    match segment {
-                        Some(s) => s.push((row.omega, degrees)),
-                        None => lag.push(vec![(row.omega, degrees)]),
-                    }
+                    lag.push((row.omega, p.to_degrees()));
                 }
             }
+            let poles: Vec<f64> = sweep
+                .peaks
+                .iter()
+                .filter(|p| p.output == *name)
+                .map(|p| p.omega)
+                .collect();
+            let zeros: Vec<f64> = sweep
+                .antiresonances
+                .iter()
+                .filter(|m| m.output == *name)
+                .map(|m| m.omega)
+                .collect();
             Curve {
                 name: name.clone(),
                 amplitude,
-                lag,
+                lag: unwrap_lag(&lag, &poles, &zeros),
             }
         })
         .collect()
+}
+
+/// The phase lag (degrees, against ω in sweep order) made continuous:
+/// each sample is moved by whole turns to lie within half a turn of the
+/// one before. A jump of exactly half a turn (an undamped resonance or
+/// antiresonance between two samples, where the response changes sign) is
+/// ambiguous: a resonance crossed adds half a turn of lag, an antiresonance
+/// takes it away.
+fn unwrap_lag(lag: &[(f64, f64)], poles: &[f64], zeros: &[f64]) -> Vec<(f64, f64)> {
+    /// How close to half a turn a jump is taken as a sign change.
+    const HALF_TURN_TOLERANCE: f64 = 1.0;
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(lag.len());
+    let mut offset = 0.0;
+    for &(omega, degrees) in lag {
+        let Some(&(previous_omega, previous)) = out.last() else {
+            out.push((omega, degrees));
+            continue;
+        };
+        let mut value = degrees + offset;
+        let turns = ((value - previous) / 360.0).round();
+        value -= 360.0 * turns;
+        let between = |w: &f64| {
+            let (a, b) = (previous_omega.min(omega), previous_omega.max(omega));
+            a < *w && *w <= b
+        };
+        let jump = value - previous;
+        if (jump.abs() - 180.0).abs() < HALF_TURN_TOLERANCE {
+            let pole = poles.iter().any(between);
+            let zero = zeros.iter().any(between);
+            let rising = omega > previous_omega;
+            // Which way the lag should move here, along increasing ω.
+            let up = match (pole, zero) {
+                (true, false) => Some(rising),
+                (false, true) => Some(!rising),
+                _ => None,
+            };
+            match up {
+                Some(true) if jump < 0.0 => value += 360.0,
+                Some(false) if jump > 0.0 => value -= 360.0,
+                _ => {}
+            }
+        }
+        offset = value - degrees;
+        out.push((omega, value));
+    }
+    out
 }
 
 /// Draws the Bode diagram of a sweep and returns the SVG document.
@@ -110,28 +151,37 @@ pub fn bode_plot(sweep: &FrequencySweep, model: &Model) -> Result<String, PlotEr
     } else {
         (largest / 10.0, largest * 10.0)
     };
-    let max_lag = curves
-        .iter()
-        .flat_map(|c| c.lag.iter().flatten().map(|p| p.1))
-        .fold(0.0f64, f64::max);
-    let lag_top = if max_lag <= 180.0 { 195.0 } else { 375.0 };
+    let lag_range = lag_range(&curves);
     let mut svg = String::new();
-    {
+    let overlay = {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        draw(
+        let overlay = draw(
             &root,
             sweep,
             model,
             &curves,
             (lo, hi),
             (y_lo, y_hi),
-            lag_top,
+            lag_range.clone(),
         )
         .map_err(|e| PlotError::Drawing(e.to_string()))?;
         root.present()
             .map_err(|e| PlotError::Drawing(e.to_string()))?;
-    }
-    Ok(svg)
+        overlay
+    };
+    Ok(overlay.finish(svg))
+}
+
+/// The phase axis: whole quarter turns around the unwrapped lags, a little
+/// more so that no curve runs along the frame.
+fn lag_range(curves: &[Curve]) -> std::ops::Range<f64> {
+    let lags = || curves.iter().flat_map(|c| c.lag.iter().map(|p| p.1));
+    let low = lags().fold(0.0f64, f64::min);
+    let high = lags().fold(0.0f64, f64::max);
+    let low = (low / 90.0).floor() * 90.0;
+    let high = ((high / 90.0).ceil() * 90.0).max(low + 180.0);
+    let pad = 0.05 * (high - low);
+    (low - pad)..(high + pad)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -142,8 +192,9 @@ fn draw(
     curves: &[Curve],
     (lo, hi): (f64, f64),
     (y_lo, y_hi): (f64, f64),
-    lag_top: f64,
-) -> Result<(), Box<dyn std::error::Error>> {
+    lag_range: std::ops::Range<f64>,
+) -> Result<Overlay, Box<dyn std::error::Error>> {
+    let mut overlay = Overlay::default();
     root.fill(&WHITE)?;
     let (header, body) = root.split_vertically(HEADER);
     let title = match (&sweep.input, &sweep.parameter) {
@@ -226,12 +277,21 @@ fn draw(
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 15))
         .draw()?;
+    let frame = Frame::new(
+        amplitude.plotting_area().get_pixel_range(),
+        lo..hi,
+        y_lo..y_hi,
+        true,
+    );
+    let clip = overlay.area(&frame);
     for (i, c) in curves.iter().enumerate() {
-        let clamp = |(w, a): (f64, f64)| (w, a.clamp(y_lo, y_hi));
-        amplitude.draw_series(LineSeries::new(
-            c.amplitude.iter().copied().map(clamp),
-            colour(i).stroke_width(2),
-        ))?;
+        overlay.curve(
+            &frame,
+            &clip,
+            &format!("|{}|", c.name),
+            &c.amplitude,
+            colour(i),
+        );
     }
     let mut labelled: Vec<f64> = Vec::new();
     for p in &sweep.peaks {
@@ -279,13 +339,18 @@ fn draw(
         .margin_bottom(5)
         .x_label_area_size(45)
         .y_label_area_size(80)
-        .build_cartesian_2d(lo..hi, 0.0..lag_top)?;
+        .build_cartesian_2d(lo..hi, lag_range.clone())?;
     phase
         .configure_mesh()
         .x_desc(x_axis)
         .y_desc("phase lag [deg]")
         .x_labels(10)
-        .y_labels(if lag_top > 195.0 { 9 } else { 5 })
+        .y_labels(
+            ((lag_range.end - lag_range.start) / 90.0)
+                .round()
+                .clamp(3.0, 12.0) as usize
+                + 1,
+        )
         .x_label_formatter(&|v| format_number(*v))
         .y_label_formatter(&|v| format_number(*v))
         .max_light_lines(0)
@@ -293,13 +358,15 @@ fn draw(
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 15))
         .draw()?;
+    let frame = Frame::new(
+        phase.plotting_area().get_pixel_range(),
+        lo..hi,
+        lag_range,
+        false,
+    );
+    let clip = overlay.area(&frame);
     for (i, c) in curves.iter().enumerate() {
-        for segment in &c.lag {
-            phase.draw_series(LineSeries::new(
-                segment.iter().copied(),
-                colour(i).stroke_width(2),
-            ))?;
-        }
+        overlay.curve(&frame, &clip, &format!("lag {}", c.name), &c.lag, colour(i));
     }
-    Ok(())
+    Ok(overlay)
 }

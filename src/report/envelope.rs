@@ -3,6 +3,9 @@
 //! pixel column and each bucket keeps its first, lowest, highest and last
 //! point, in their order. The drawn envelope is the same as the full
 //! series' at screen resolution, and memory does not grow with the run.
+//! A curve whose points are not ordered in x (a phase portrait) is
+//! [`Thinned`] instead: every k-th point, k doubling whenever the kept
+//! points fill their budget.
 
 /// Buckets per series: more than the plot's drawing width in pixels.
 pub const COLUMNS: usize = 1000;
@@ -105,10 +108,101 @@ impl Envelope {
     }
 }
 
+/// Points kept of a curve of unknown length whose x values are in no
+/// order: every `stride`-th point, the stride doubling (and every other
+/// kept point dropped) when [`THINNED_BUDGET`] points are kept; the last
+/// point is always kept.
+#[derive(Debug, Clone)]
+pub struct Thinned {
+    kept: Vec<(f64, f64)>,
+    stride: usize,
+    seen: usize,
+    last: Option<(f64, f64)>,
+}
+
+/// Most points a [`Thinned`] curve keeps (between half and all of them).
+pub const THINNED_BUDGET: usize = 4000;
+
+impl Default for Thinned {
+    fn default() -> Thinned {
+        Thinned::new()
+    }
+}
+
+impl Thinned {
+    /// An empty curve.
+    pub fn new() -> Thinned {
+        Thinned {
+            kept: Vec::with_capacity(THINNED_BUDGET),
+            stride: 1,
+            seen: 0,
+            last: None,
+        }
+    }
+
+    /// Adds one point; non-finite points are skipped.
+    pub fn push(&mut self, x: f64, y: f64) {
+        if !(x.is_finite() && y.is_finite()) {
+            return;
+        }
+        if self.seen.is_multiple_of(self.stride) {
+            if self.kept.len() >= THINNED_BUDGET {
+                let mut index = 0;
+                self.kept.retain(|_| {
+                    index += 1;
+                    index % 2 == 1
+                });
+                self.stride *= 2;
+            }
+            if self.seen.is_multiple_of(self.stride) {
+                self.kept.push((x, y));
+                self.last = None;
+            } else {
+                self.last = Some((x, y));
+            }
+        } else {
+            self.last = Some((x, y));
+        }
+        self.seen += 1;
+    }
+
+    /// The kept points, in order, the last point included.
+    pub fn into_points(mut self) -> Vec<(f64, f64)> {
+        self.kept.extend(self.last);
+        self.kept
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn thinning_keeps_evenly_spaced_points_and_the_last() {
+        let mut short = Thinned::new();
+        for i in 0..10 {
+            short.push(i as f64, 0.0);
+        }
+        assert_eq!(short.into_points().len(), 10);
+        let mut long = Thinned::new();
+        let n = 100_003;
+        for i in 0..n {
+            long.push(i as f64, 1.0);
+        }
+        let kept = long.into_points();
+        assert!(
+            (THINNED_BUDGET / 2..=THINNED_BUDGET + 1).contains(&kept.len()),
+            "{}",
+            kept.len()
+        );
+        assert_eq!(kept.last(), Some(&((n - 1) as f64, 1.0)));
+        let steps: std::collections::BTreeSet<i64> = kept[..kept.len() - 1]
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0) as i64)
+            .collect();
+        assert_eq!(steps.len(), 1, "even spacing: {steps:?}");
+    }
 
     #[test]
     fn short_series_are_kept_whole() {

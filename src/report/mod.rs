@@ -5,5 +5,6 @@ pub mod envelope;
 pub mod export;
 pub mod frf;
 pub mod identify;
+pub mod plot;
 pub mod svg;
 pub mod text;

@@ -20,6 +20,7 @@ mod check;
 mod export_cli;
 mod export_run;
 mod frf;
+mod plots;
 mod simulate;
 mod student;
 mod sweep_identify;
