@@ -4,6 +4,7 @@
 
 use super::free_response::{ModalProblem, modal_free_response};
 use super::modes::{ModalBasis, Parts, modal_analysis};
+use super::named::Named;
 use super::stability::{StateEigen, state_eigen, stiffness_positive_definite};
 use super::{
     AnalysisError, ComplexValue, DEFAULT_BUDGET, EquilibriumSearch, FreeResponse, Mode, Stability,
@@ -15,7 +16,6 @@ use crate::model::Model;
 use crate::symbolic::{Fun, FxMap, Id, Num, SymId, Tape};
 use nalgebra::DMatrix;
 use serde::Serialize;
-use serde_json::{Map, Value};
 
 /// A coordinate as listed in the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -30,7 +30,7 @@ pub struct CoordinateInfo {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Equilibrium {
     /// The point, by coordinate name, in SI.
-    pub point: Map<String, Value>,
+    pub point: Named<f64>,
     /// M.
     pub mass_matrix: Vec<Vec<f64>>,
     /// C.
@@ -84,9 +84,9 @@ pub struct Analysis {
     /// The coordinates.
     pub coordinates: Vec<CoordinateInfo>,
     /// Parameter values in SI, in declaration order.
-    pub parameters: Map<String, Value>,
+    pub parameters: Named<f64>,
     /// Values of the derived constants (`let` without coordinates), SI.
-    pub constants: Map<String, Value>,
+    pub constants: Named<f64>,
     /// The equations of motion, `LHS = 0`.
     pub equations: Vec<String>,
     /// Each equilibrium (then each `--at` point).
@@ -486,10 +486,8 @@ pub fn describe_point(names: &[String], point: &[f64]) -> String {
         .join(", ")
 }
 
-fn number(x: f64) -> Value {
-    serde_json::Number::from_f64(clean(x))
-        .map(Value::Number)
-        .unwrap_or(Value::Null)
+fn number(x: f64) -> f64 {
+    clean(x)
 }
 
 /// The coordinates with a non-zero component in the null space of `m`.

@@ -6,9 +6,8 @@
 
 use num_complex::Complex64;
 use serde::Serialize;
-use serde_json::{Map, Value};
 
-use super::{Equilibrium, Stability, free_response};
+use super::{Equilibrium, Named, Stability, free_response};
 use crate::mechanics::Derived;
 use crate::mechanics::forcing::{Forcing, harmonic_forcing};
 use crate::model::Model;
@@ -174,27 +173,20 @@ pub struct ResponseRow {
     /// Ω in rad/s (with `frf --param`, the parameter's value in SI).
     pub omega: f64,
     /// |X| per coordinate.
-    pub amplitude: Map<String, Value>,
+    pub amplitude: Named<f64>,
     /// Phase lag per coordinate (rad, in [0, 2π)).
-    pub phase_lag: Map<String, Value>,
-}
-
-/// A JSON number, `null` where not finite.
-pub(crate) fn json_number(x: f64) -> Value {
-    let x = if x == 0.0 { 0.0 } else { x };
-    serde_json::Number::from_f64(x)
-        .map(Value::Number)
-        .unwrap_or(Value::Null)
+    pub phase_lag: Named<f64>,
 }
 
 impl ResponseRow {
     /// A row from (name, |X|, φ) triples.
     pub fn new<'a>(omega: f64, values: impl IntoIterator<Item = (&'a str, f64, f64)>) -> Self {
-        let mut amplitude = Map::new();
-        let mut phase_lag = Map::new();
+        let mut amplitude = Named::new();
+        let mut phase_lag = Named::new();
         for (name, a, p) in values {
-            amplitude.insert(name.to_string(), json_number(a));
-            phase_lag.insert(name.to_string(), json_number(p));
+            // + 0.0: −0 is reported as 0.
+            amplitude.insert(name, a + 0.0);
+            phase_lag.insert(name, p + 0.0);
         }
         ResponseRow {
             omega,
@@ -212,7 +204,7 @@ pub struct SteadyState {
     /// One row per harmonic component.
     pub frequencies: Vec<ResponseRow>,
     /// The particular solution q_j(t) per coordinate.
-    pub expressions: Map<String, Value>,
+    pub expressions: Named<String>,
     /// |X|·K/|F| per frequency (one coordinate).
     #[serde(skip)]
     pub magnification: Option<Vec<f64>>,
@@ -307,7 +299,7 @@ pub fn steady_state(
     let expressions = names
         .iter()
         .zip(&per_coordinate)
-        .map(|(name, terms)| (name.clone(), Value::String(harmonic_expression(terms))))
+        .map(|(name, terms)| (name.clone(), harmonic_expression(terms)))
         .collect();
     let magnification = (n == 1).then(|| {
         loads
@@ -639,9 +631,7 @@ pub fn analyze_steady_state(
             x0,
             v0,
         );
-        if let (Some(free), Some(Value::String(particular))) =
-            (free, state.expressions.get(&names[0]))
-        {
+        if let (Some(free), Some(particular)) = (free, state.expressions.get(&names[0])) {
             let offset = if q0 == 0.0 {
                 String::new()
             } else {
@@ -667,7 +657,7 @@ pub enum Drive {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrequencySweep {
     /// The equilibrium linearised about, by coordinate.
-    pub equilibrium: Map<String, Value>,
+    pub equilibrium: Named<f64>,
     /// The coordinate of `--input`.
     pub input: Option<String>,
     /// The parameter of `--param`.
@@ -830,7 +820,7 @@ pub fn frequency_sweep(
         equilibrium: names
             .iter()
             .zip(&e.values)
-            .map(|(name, v)| (name.clone(), json_number(*v)))
+            .map(|(name, v)| (name.clone(), *v + 0.0))
             .collect(),
         input: match drive {
             Drive::Input(j) => names.get(*j).cloned(),

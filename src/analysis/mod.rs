@@ -12,6 +12,7 @@ pub mod format;
 pub mod free_response;
 pub mod identify;
 pub mod modes;
+pub mod named;
 pub mod simulation;
 pub mod stability;
 pub mod sweep;
@@ -21,6 +22,7 @@ pub use equilibria::{DEFAULT_BUDGET, EquilibriumSearch, find_equilibria};
 pub use format::format_number;
 pub use free_response::{FreeResponse, ResponseForm, free_response};
 pub use modes::{DampingClass, Mode, modes};
+pub use named::Named;
 pub use stability::{ComplexValue, Stability, classify_stability, state_eigenvalues};
 
 use nalgebra::DMatrix;

@@ -41,8 +41,8 @@ fn curves(sweep: &FrequencySweep) -> Vec<Curve> {
             let mut amplitude = Vec::new();
             let mut lag = Vec::new();
             for row in &sweep.rows {
-                let a = row.amplitude.get(name).and_then(|v| v.as_f64());
-                let p = row.phase_lag.get(name).and_then(|v| v.as_f64());
+                let a = row.amplitude.get(name).copied();
+                let p = row.phase_lag.get(name).copied();
                 if let Some(a) = a.filter(|a| a.is_finite() && *a > 0.0) {
                     amplitude.push((row.omega, a));
                 }

@@ -5,11 +5,11 @@
 
 use std::fmt::Write;
 
+use crate::analysis::Named;
 use crate::analysis::forced::{FrequencySweep, SteadyState};
 use crate::analysis::format_number;
 use crate::fxhash::FxMap;
 use crate::model::Model;
-use serde_json::Value;
 
 fn unit_suffix(unit: &str) -> String {
     if unit.is_empty() {
@@ -19,8 +19,8 @@ fn unit_suffix(unit: &str) -> String {
     }
 }
 
-fn value_of(map: &serde_json::Map<String, Value>, name: &str) -> f64 {
-    map.get(name).and_then(Value::as_f64).unwrap_or(f64::NAN)
+fn value_of(map: &Named<f64>, name: &str) -> f64 {
+    map.get(name).copied().unwrap_or(f64::NAN)
 }
 
 /// `Ω = 15 rad/s (2.3873 Hz)`
@@ -67,7 +67,7 @@ pub fn steady_state_text(out: &mut String, state: &SteadyState, model: &Model) {
     }
     let _ = writeln!(out, "  particular solution:");
     for c in &model.coords {
-        if let Some(Value::String(e)) = state.expressions.get(&c.name) {
+        if let Some(e) = state.expressions.get(&c.name) {
             let _ = writeln!(out, "    {}(t) = {e}", c.name);
         }
     }
@@ -158,7 +158,7 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
     let point = sweep
         .equilibrium
         .iter()
-        .map(|(name, v)| format!("{name} = {}", format_number(v.as_f64().unwrap_or(f64::NAN))))
+        .map(|(name, v)| format!("{name} = {}", format_number(*v)))
         .collect::<Vec<_>>()
         .join(", ");
     let _ = writeln!(
@@ -387,18 +387,6 @@ fn push_number(out: &mut String, x: f64, width: usize) {
 /// bytes of `serde_json::to_string_pretty` of the sweep, written straight
 /// into one buffer (no `Value` tree per row; keys escaped once).
 pub fn sweep_json(sweep: &FrequencySweep) -> String {
-    let scalar = |v: &Value| !matches!(v, Value::Array(_) | Value::Object(_));
-    let all_scalar = sweep.equilibrium.values().all(scalar)
-        && sweep
-            .rows
-            .iter()
-            .all(|r| r.amplitude.values().all(scalar) && r.phase_lag.values().all(scalar));
-    if !all_scalar {
-        // Not a shape written below: serde's own layout.
-        return serde_json::to_string_pretty(sweep)
-            .map(|text| text + "\n")
-            .unwrap_or_default();
-    }
     let per_row = 80 + sweep.outputs.len() * 2 * 40;
     let mut out = JsonWriter {
         bytes: Vec::with_capacity(1024 + sweep.rows.len() * per_row),
@@ -493,7 +481,7 @@ impl JsonWriter {
     }
 
     /// A map of scalars whose entries sit at `depth` spaces less two.
-    fn scalar_map(&mut self, map: &serde_json::Map<String, Value>, depth: usize) {
+    fn scalar_map(&mut self, map: &Named<f64>, depth: usize) {
         if map.is_empty() {
             self.raw("{}");
             return;
@@ -507,12 +495,10 @@ impl JsonWriter {
             } else {
                 let quoted = serde_json::to_string(key).unwrap_or_default();
                 self.bytes.extend_from_slice(quoted.as_bytes());
-                self.keys.insert(key.clone(), quoted);
+                self.keys.insert(key.to_string(), quoted);
             }
             self.raw(": ");
-            if serde_json::to_writer(&mut self.bytes, value).is_err() {
-                self.raw("null");
-            }
+            self.number(*value);
         }
         self.raw("\n");
         self.indent(depth);

@@ -29,11 +29,19 @@ fn parameter(model: &Model, name: &str) -> Drive {
 }
 
 fn amplitude(sweep: &FrequencySweep, row: usize, name: &str) -> f64 {
-    sweep.rows[row].amplitude[name].as_f64().expect("finite")
+    sweep.rows[row]
+        .amplitude
+        .get(name)
+        .copied()
+        .expect("finite")
 }
 
 fn lag(sweep: &FrequencySweep, row: usize, name: &str) -> f64 {
-    sweep.rows[row].phase_lag[name].as_f64().expect("finite")
+    sweep.rows[row]
+        .phase_lag
+        .get(name)
+        .copied()
+        .expect("finite")
 }
 
 fn range(start: f64, stop: f64, count: usize) -> Vec<f64> {
@@ -227,9 +235,9 @@ fn analyze_gives_the_sdof_steady_state_and_magnification() {
         let row = &state.frequencies[0];
         assert_eq!(row.omega, w);
         let expected = f0 / ((k - m * w * w).powi(2) + (c * w).powi(2)).sqrt();
-        let x = row.amplitude["x"].as_f64().expect("number");
+        let x = row.amplitude.get("x").copied().expect("number");
         assert!((x - expected).abs() <= 1e-13 * expected, "ω = {w}");
-        let lag = row.phase_lag["x"].as_f64().expect("number");
+        let lag = row.phase_lag.get("x").copied().expect("number");
         assert!(
             (lag - (c * w).atan2(k - m * w * w)).abs() < 1e-12,
             "ω = {w}"
@@ -351,7 +359,7 @@ fn several_frequencies_are_several_components() {
     for (row, (w, f)) in state.frequencies.iter().zip([(5.0, 1.0), (15.0, 2.0)]) {
         assert_eq!(row.omega, w);
         let expected = f / ((100.0 - w * w).powi(2) + (2.0 * w).powi(2)).sqrt();
-        let found = row.amplitude["x"].as_f64().expect("number");
+        let found = row.amplitude.get("x").copied().expect("number");
         assert!((found - expected).abs() <= 1e-13 * expected);
     }
 }
