@@ -62,6 +62,7 @@ pub mod analysis;
 #[doc(hidden)]
 pub mod cli;
 pub mod diagnostics;
+pub mod format;
 mod fxhash;
 pub mod mechanics;
 pub mod model;

@@ -16,33 +16,9 @@ use super::stability::StateEigen;
 /// Significant digits of the numbers in printed expressions (§3.5).
 const EXPRESSION_DIGITS: usize = 6;
 
-/// Formats `x` with 6 significant digits, trailing zeros trimmed, plain
-/// decimals for magnitudes in [1e-4, 1e6), scientific notation outside.
+/// Formats `x` with 6 significant digits ([`crate::format::format_significant`]).
 pub fn format_number(x: f64) -> String {
-    if !x.is_finite() {
-        return super::format::format_number(x);
-    }
-    if x == 0.0 {
-        return "0".to_string();
-    }
-    let scientific = format!("{:.*e}", EXPRESSION_DIGITS - 1, x);
-    let rounded: f64 = scientific.parse().unwrap_or(x);
-    let exponent = scientific
-        .split_once('e')
-        .and_then(|(_, e)| e.parse::<i32>().ok())
-        .unwrap_or(0);
-    if (-4..=5).contains(&exponent) {
-        let text = format!("{rounded}");
-        if text == "-0" { "0".to_string() } else { text }
-    } else {
-        let (mantissa, _) = scientific.split_once('e').unwrap_or((&scientific, ""));
-        let mantissa = if mantissa.contains('.') {
-            mantissa.trim_end_matches('0').trim_end_matches('.')
-        } else {
-            mantissa
-        };
-        format!("{mantissa}e{exponent}")
-    }
+    crate::format::format_significant(x, EXPRESSION_DIGITS)
 }
 
 fn serialize_expressions<S: Serializer>(

@@ -8,7 +8,6 @@
 pub mod driver;
 pub mod equilibria;
 pub mod forced;
-pub mod format;
 pub mod free_response;
 pub mod identify;
 pub mod modes;
@@ -17,9 +16,9 @@ pub mod simulation;
 pub mod stability;
 pub mod sweep;
 
+pub use crate::format::{self, format_number};
 pub use driver::{Analysis, AnalyzeError, Equilibrium, analyze, analyze_derived};
 pub use equilibria::{DEFAULT_BUDGET, EquilibriumSearch, find_equilibria};
-pub use format::format_number;
 pub use free_response::{FreeResponse, ResponseForm, free_response};
 pub use modes::{DampingClass, Mode, modes};
 pub use named::Named;

@@ -20,17 +20,10 @@ const PREC_SUM: u8 = 1;
 const PREC_PRODUCT: u8 = 2;
 const PREC_POWER: u8 = 3;
 
-/// Formats a float so that it reads back to the same value.
+/// Formats a float so that it reads back to the same value
+/// ([`crate::format::format_round_trip`]).
 pub fn format_float(x: f64) -> String {
-    if x == 0.0 {
-        return "0".to_string();
-    }
-    let a = x.abs();
-    if (1e-4..1e15).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    crate::format::format_round_trip(x)
 }
 
 impl Store {

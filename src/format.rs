@@ -1,15 +1,24 @@
-//! The number format of printed expressions and reports: five significant
-//! digits, trailing zeros trimmed, plain decimals for magnitudes in
-//! [1e-4, 1e6) and scientific notation (`1.2346e-7`) outside.
+//! The number formats of printed text, in one place (depends on nothing,
+//! so the symbolic printer, analysis notes and every report share it):
+//! [`format_number`] (five significant digits: reports, notes, messages),
+//! [`format_significant`] (any count: six in free-response expressions) and
+//! [`format_round_trip`] (exact floats in printed equations). Trailing zeros
+//! trimmed, plain decimals for magnitudes in [1e-4, 1e6) and scientific
+//! notation (`1.2346e-7`) outside.
 
 /// Significant digits kept by [`format_number`].
 const SIGNIFICANT_DIGITS: usize = 5;
 
-/// Formats `x` with 5 significant digits, trailing zeros (and a trailing
-/// point) trimmed, `-0` printed as `0`; scientific notation such as
-/// `1.2346e-7` or `1e6` when the rounded magnitude is outside [1e-4, 1e6).
-/// Non-finite values print as `NaN`, `inf`, `-inf`.
+/// Formats `x` with 5 significant digits ([`format_significant`]).
 pub fn format_number(x: f64) -> String {
+    format_significant(x, SIGNIFICANT_DIGITS)
+}
+
+/// Formats `x` with `digits` significant digits (at least 1), trailing zeros
+/// (and a trailing point) trimmed, `-0` printed as `0`; scientific notation
+/// such as `1.2346e-7` or `1e6` when the rounded magnitude is outside
+/// [1e-4, 1e6). Non-finite values print as `NaN`, `inf`, `-inf`.
+pub fn format_significant(x: f64, digits: usize) -> String {
     if x.is_nan() {
         return "NaN".to_string();
     }
@@ -21,7 +30,7 @@ pub fn format_number(x: f64) -> String {
     }
     // Round once in scientific form so that the exponent seen is that of the
     // rounded value (999999.7 rounds to 1e6 and so leaves the plain range).
-    let scientific = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x);
+    let scientific = format!("{:.*e}", digits.max(1) - 1, x);
     let (mantissa, exponent) = match scientific.split_once('e') {
         Some((mantissa, exponent)) => (mantissa, exponent.parse::<i32>().unwrap_or(0)),
         None => (scientific.as_str(), 0),
@@ -30,6 +39,20 @@ pub fn format_number(x: f64) -> String {
         trim_fraction(&plain_decimal(mantissa, exponent))
     } else {
         format!("{}e{exponent}", trim_fraction(mantissa))
+    }
+}
+
+/// Formats a float so that it reads back to the same value: plain for
+/// magnitudes in [1e-4, 1e15), scientific (`1e-7`, `1.5e20`) outside.
+pub fn format_round_trip(x: f64) -> String {
+    if x == 0.0 {
+        return "0".to_string();
+    }
+    let a = x.abs();
+    if (1e-4..1e15).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 
@@ -96,6 +119,24 @@ mod tests {
         }
         assert_eq!(format_number(f64::NAN), "NaN");
         assert_eq!(format_number(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn six_digits_and_round_trip_forms() {
+        let cases: [(f64, &str); 6] = [
+            (123.456789, "123.457"),
+            (1.5e-4, "0.00015"),
+            (-0.000123456789, "-0.000123457"),
+            (1234567.0, "1.23457e6"),
+            (2.0, "2"),
+            (9.999996e5, "1e6"),
+        ];
+        for (value, expected) in cases {
+            assert_eq!(format_significant(value, 6), expected, "{value:e}");
+        }
+        assert_eq!(format_round_trip(0.1), "0.1");
+        assert_eq!(format_round_trip(1.5e20), "1.5e20");
+        assert_eq!(format_round_trip(-0.0), "0");
     }
 
     proptest! {
