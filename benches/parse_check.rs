@@ -1,5 +1,12 @@
-//! Parse + check of a generated 10 000-statement model (goal: under 50 ms),
-//! the parse alone, and one 1.6 MB line of 200 000 terms.
+//! Parse + check of a generated 10 000-statement model, the parse alone, and
+//! one 1.6 MB line of 200 000 terms (which must check without panic or hang
+//! in under 2 s). The old "< 50 ms" goal is dropped (issue 11: pest is the
+//! one parser). Figures of 2026-12-20 on the shared 2-core machine under a
+//! load average of ~9 (four builds at once; a quiet machine is faster):
+//! parse_check 165 ms, parse_only 158 ms, long line parse_check 2.46 s and
+//! parse_only 1.82 s wall; the long-line library test took 0.83–1.08 s of
+//! CPU (2.7–3.7 s wall under that load).
+//! `cargo bench --bench parse_check -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
