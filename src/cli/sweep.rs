@@ -1,7 +1,7 @@
-//! `vib sweep` (spec §4): formats a parameter sweep of
-//! [`crate::analysis::sweep`] as a table (or JSON), the stability changes,
-//! an optional SVG plot of ω_n, and a progress bar on a terminal's stderr
-//! when the sweep is slow.
+//! `vib sweep` (spec §4): runs the parameter sweep of
+//! [`crate::analysis::sweep`], prints its report ([`crate::report::sweep`])
+//! and writes the plot ([`crate::report::sweep_plot`]); a progress bar on a
+//! terminal's stderr when the sweep is slow.
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -10,11 +10,10 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{CliError, CommandOutput, ModelInput, OutputFile, SweepArgs};
-use crate::analysis::driver::describe_point;
-use crate::analysis::format_number;
 use crate::analysis::sweep::{Sweep, SweepError, SweepParameter, sweep};
 use crate::diagnostics::render;
-use crate::report::svg::{LinePlot, Series, line_plot};
+use crate::report::sweep::{sweep_json, sweep_text};
+use crate::report::sweep_plot::sweep_plot;
 
 /// The progress bar appears only once a sweep has run this long.
 const PROGRESS_DELAY: Duration = Duration::from_secs(1);
@@ -32,20 +31,21 @@ pub fn run_sweep(input: &ModelInput, args: &SweepArgs) -> Result<CommandOutput, 
         text: spec.text.clone(),
     };
     let result = sweep_with_progress(input, &parameter);
-    let result = result.map_err(|error| sweep_error(input, error))?;
+    let result = result.map_err(|error| sweep_error(input, &parameter, error))?;
 
     let mut output = if args.json {
-        let text = serde_json::to_string_pretty(&result)
+        let text = sweep_json(&result)
+            .and_then(|json| serde_json::to_string_pretty(&json))
             .map_err(|e| CliError::Failed(format!("cannot write JSON: {e}")))?;
         CommandOutput::text(format!("{text}\n"))
     } else {
-        CommandOutput::text(render_sweep(&result))
+        CommandOutput::text(sweep_text(&result))
     };
     for note in &result.notes {
         output.stderr.push_str(&format!("note: {note}\n"));
     }
     if let Some(path) = &args.plot {
-        let svg = line_plot(&plot_of(&result))
+        let svg = sweep_plot(&result)
             .map_err(|e| CliError::Failed(format!("cannot draw the plot: {e}")))?;
         output.files.push(OutputFile {
             path: path.clone(),
@@ -55,16 +55,20 @@ pub fn run_sweep(input: &ModelInput, args: &SweepArgs) -> Result<CommandOutput, 
     Ok(output)
 }
 
-fn sweep_error(input: &ModelInput, error: SweepError) -> CliError {
+fn sweep_error(input: &ModelInput, parameter: &SweepParameter, error: SweepError) -> CliError {
     match error {
-        SweepError::Usage(message) => CliError::Usage(message),
+        SweepError::Parameter(reason) => {
+            CliError::Usage(format!("--param {}: {reason}", parameter.text))
+        }
+        SweepError::Usage(error) => CliError::Usage(match error.value_text() {
+            Some(text) => format!("--set {text}: {error}"),
+            None => error.to_string(),
+        }),
         SweepError::Model { at, diagnostics } => CliError::Model(format!(
             "{}note: with --param {at}\n",
             render(&input.file_name, &input.source, &diagnostics)
         )),
-        other @ (SweepError::Analyze { .. } | SweepError::NoValues) => {
-            CliError::Failed(format!("{}: {other}", input.file_name))
-        }
+        other @ SweepError::NoValues => CliError::Failed(format!("{}: {other}", input.file_name)),
     }
 }
 
@@ -138,166 +142,5 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
-    }
-}
-
-/// `k [N/m]`, or just `k` for a dimensionless parameter.
-fn parameter_heading(result: &Sweep) -> String {
-    if result.unit.is_empty() {
-        result.parameter.clone()
-    } else {
-        format!("{} [{}]", result.parameter, result.unit)
-    }
-}
-
-fn optional(value: Option<f64>) -> String {
-    value.map_or_else(|| "-".to_string(), format_number)
-}
-
-/// The table (one row per value and equilibrium), then the stability changes.
-pub(crate) fn render_sweep(result: &Sweep) -> String {
-    let mode_count = result
-        .rows
-        .iter()
-        .flat_map(|row| row.equilibria.iter().map(|e| e.modes.len()))
-        .max()
-        .unwrap_or(1)
-        .max(1);
-    let mut header = vec![
-        parameter_heading(result),
-        "equilibrium".to_string(),
-        "ω_n [rad/s]".to_string(),
-        "f_n [Hz]".to_string(),
-        "ζ".to_string(),
-    ];
-    for mode in 2..=mode_count {
-        header.push(format!("ω_n{mode} [rad/s]"));
-    }
-    header.push("stability".to_string());
-
-    let mut table: Vec<Vec<String>> = vec![header];
-    for row in &result.rows {
-        let value = format_number(result.in_declared_unit(row.value));
-        if row.equilibria.is_empty() {
-            let mut cells = vec![value, "(none)".to_string()];
-            cells.resize(table.first().map_or(0, Vec::len), String::new());
-            table.push(cells);
-            continue;
-        }
-        for equilibrium in &row.equilibria {
-            let first = equilibrium.modes.first();
-            let mut cells = vec![
-                value.clone(),
-                describe_point(&result.coordinates, &equilibrium.values),
-                optional(first.and_then(|m| m.omega_n)),
-                optional(first.and_then(|m| m.f_n)),
-                optional(first.and_then(|m| m.zeta)),
-            ];
-            for mode in 1..mode_count {
-                cells.push(optional(
-                    equilibrium.modes.get(mode).and_then(|m| m.omega_n),
-                ));
-            }
-            cells.push(equilibrium.stability.label().to_string());
-            table.push(cells);
-        }
-    }
-
-    let mut out = String::new();
-    out.push_str(&format!(
-        "sweep of {} over {} values{}\n\n",
-        result.parameter,
-        result.rows.len(),
-        result
-            .title
-            .as_ref()
-            .map(|t| format!(": {t}"))
-            .unwrap_or_default()
-    ));
-    out.push_str(&format_table(&table));
-    out.push('\n');
-    if result.transitions.is_empty() {
-        out.push_str("stability changes: none\n");
-    } else {
-        out.push_str("stability changes:\n");
-        for transition in &result.transitions {
-            out.push_str(&format!(
-                "  equilibrium {}: {} -> {} at {} = {}\n",
-                describe_point(&result.coordinates, &transition.position),
-                transition.from.label(),
-                transition.to.label(),
-                result.parameter,
-                result.value_text(transition.value)
-            ));
-        }
-    }
-    out
-}
-
-/// Columns padded to their widest cell (in characters): the parameter value
-/// and the numbers right-aligned, the point and the label left-aligned.
-fn format_table(table: &[Vec<String>]) -> String {
-    let columns = table.iter().map(Vec::len).max().unwrap_or(0);
-    let widths: Vec<usize> = (0..columns)
-        .map(|c| {
-            table
-                .iter()
-                .filter_map(|row| row.get(c))
-                .map(|cell| cell.chars().count())
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    let mut out = String::new();
-    for row in table {
-        let mut line = String::new();
-        for (c, cell) in row.iter().enumerate() {
-            let width = widths.get(c).copied().unwrap_or(0);
-            let pad = " ".repeat(width.saturating_sub(cell.chars().count()));
-            if c > 0 {
-                line.push_str("  ");
-            }
-            let left_aligned = c == 1 || c + 1 == columns;
-            if left_aligned {
-                line.push_str(cell);
-                line.push_str(&pad);
-            } else {
-                line.push_str(&pad);
-                line.push_str(cell);
-            }
-        }
-        out.push_str(line.trim_end());
-        out.push('\n');
-    }
-    out
-}
-
-/// ω_n of the first mode of each equilibrium (by its place in the list)
-/// against the parameter in its declared unit.
-fn plot_of(result: &Sweep) -> LinePlot {
-    let count = result
-        .rows
-        .iter()
-        .map(|row| row.equilibria.len())
-        .max()
-        .unwrap_or(0);
-    let series = (0..count)
-        .map(|index| Series {
-            name: format!("equilibrium {}", index + 1),
-            points: result
-                .rows
-                .iter()
-                .filter_map(|row| {
-                    let omega = row.equilibria.get(index)?.modes.first()?.omega_n?;
-                    Some((result.in_declared_unit(row.value), omega))
-                })
-                .collect(),
-        })
-        .collect();
-    LinePlot {
-        title: format!("ωn of the first mode against {}", result.parameter),
-        x_label: parameter_heading(result),
-        y_label: "ωn [rad/s]".to_string(),
-        series,
     }
 }

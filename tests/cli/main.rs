@@ -23,4 +23,5 @@ mod frf;
 mod plots;
 mod simulate;
 mod student;
+mod sweep;
 mod sweep_identify;

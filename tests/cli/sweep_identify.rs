@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde_json::Value;
 use vib::analysis::Stability;
-use vib::analysis::sweep::{SweepParameter, sweep};
+use vib::analysis::sweep::{SweepParameter, TransitionState, sweep};
 use vib::model::Model;
 
 /// A parameter's SI value from the checked model.
@@ -172,7 +172,7 @@ fn inverted_pendulum_becomes_stable_at_m_g_over_l() {
     ]);
     assert_eq!(status, 0);
     assert!(
-        text.contains("equilibrium θ = 0: unstable_divergent -> stable at k = 98.1 N/m"),
+        text.contains("θ = 0: stability unstable_divergent -> stable at k = 98.1 N/m"),
         "{text}"
     );
 }
@@ -229,8 +229,11 @@ fn library_sweep_reports_progress_and_the_crossing() {
         .filter(|t| t.position == vec![0.0])
         .collect();
     assert_eq!(upright.len(), 1);
-    assert_eq!(upright[0].from, Stability::UnstableDivergent);
-    assert_eq!(upright[0].to, Stability::Stable);
+    assert_eq!(
+        upright[0].from,
+        TransitionState::Stability(Stability::UnstableDivergent)
+    );
+    assert_eq!(upright[0].to, TransitionState::Stability(Stability::Stable));
     assert_relative(upright[0].value, critical, 1e-6, "crossing");
     assert_eq!(result.value_text(upright[0].value), "98.1 N/m");
 
@@ -240,7 +243,7 @@ fn library_sweep_reports_progress_and_the_crossing() {
     };
     let error = sweep(&source, &[], &unknown, &|| {});
     assert!(
-        matches!(&error, Err(vib::analysis::sweep::SweepError::Usage(m)) if m.contains("did you mean 'k'")),
+        matches!(&error, Err(vib::analysis::sweep::SweepError::Parameter(m)) if m.to_string().contains("did you mean 'k'")),
         "{error:?}"
     );
 }

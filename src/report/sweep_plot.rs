@@ -1,0 +1,341 @@
+//! The `vib sweep --plot` SVG: every mode's ωn against the parameter on the
+//! upper panel and its ζ on the lower one, one colour and one legend entry
+//! per branch and mode, a marker at every sample, the legend in its own
+//! column right of the panels. When the parameter is a speed it is a
+//! Campbell diagram: forward whirl drawn solid with filled markers,
+//! backward whirl dashed with open markers, and the 1× line ω = Ω.
+//!
+//! Drawn with plotters on a canvas [`SCALE`] times the displayed size (the
+//! SVG's `viewBox`), so every coordinate has a quarter-pixel resolution.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::analysis::sweep::{Sweep, Whirl};
+
+/// Displayed width and height in pixels.
+pub const SIZE: (u32, u32) = (960, 680);
+
+/// Canvas units per displayed pixel.
+pub const SCALE: u32 = 4;
+
+/// Displayed width of the legend column.
+pub const LEGEND_WIDTH: u32 = 250;
+
+/// Series colours, in order (Tableau 10).
+const COLOURS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// One sample of a curve: x, ωn, ζ, whirl.
+type Sample = (f64, Option<f64>, Option<f64>, Option<Whirl>);
+
+/// A run of samples drawn as one line, with its whirl.
+type Run = (Option<Whirl>, Vec<(f64, f64)>);
+
+/// One curve: a branch's mode, its samples with their whirl.
+struct Curve {
+    label: String,
+    /// (x in the declared unit, ωn, ζ, whirl) per sample where the mode exists.
+    samples: Vec<Sample>,
+}
+
+fn s(pixels: f64) -> i32 {
+    (pixels * f64::from(SCALE)).round() as i32
+}
+
+fn font(size: f64) -> TextStyle<'static> {
+    ("sans-serif", size * f64::from(SCALE)).into_font().into()
+}
+
+fn curves(result: &Sweep) -> Vec<Curve> {
+    let mut curves: Vec<((usize, usize), Curve)> = Vec::new();
+    for row in &result.rows {
+        let x = result.in_declared_unit(row.value);
+        for point in row.points() {
+            for (mode, m) in point.equilibrium.modes.iter().enumerate() {
+                let key = (point.branch, mode);
+                let whirl = point.whirl.get(mode).copied().flatten();
+                let sample = (x, m.omega_n, m.zeta, whirl);
+                match curves.iter_mut().find(|(k, _)| *k == key) {
+                    Some((_, curve)) => curve.samples.push(sample),
+                    None => curves.push((
+                        key,
+                        Curve {
+                            label: format!(
+                                "{}, mode {}",
+                                super::sweep::branch_label(result, point.branch),
+                                mode + 1
+                            ),
+                            samples: vec![sample],
+                        },
+                    )),
+                }
+            }
+        }
+    }
+    curves.sort_by_key(|(key, _)| *key);
+    curves.into_iter().map(|(_, c)| c).collect()
+}
+
+/// A range padded by 5 % (a flat or empty range widened to a unit one).
+fn padded(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return 0.0..1.0;
+    }
+    if hi - lo <= 1e-12 * lo.abs().max(hi.abs()).max(1e-300) {
+        let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        return (lo - half)..(hi + half);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad)..(hi + pad)
+}
+
+/// Draws the sweep plot and returns the SVG document.
+pub fn sweep_plot(result: &Sweep) -> Result<String, String> {
+    let curves = curves(result);
+    let mut svg = String::new();
+    draw(result, &curves, &mut svg).map_err(|e| e.to_string())?;
+    let (w, h) = SIZE;
+    let header = format!("<svg width=\"{}\" height=\"{}\" ", w * SCALE, h * SCALE);
+    let display = format!("<svg width=\"{w}\" height=\"{h}\" ");
+    Ok(svg.replacen(&header, &display, 1))
+}
+
+type Panel<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+fn draw(
+    result: &Sweep,
+    curves: &[Curve],
+    svg: &mut String,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::with_string(svg, (SIZE.0 * SCALE, SIZE.1 * SCALE)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let campbell = result.is_speed;
+    let title = if campbell {
+        format!(
+            "Campbell diagram: ωn and ζ against the speed {}",
+            result.parameter
+        )
+    } else {
+        format!("ωn and ζ of every mode against {}", result.parameter)
+    };
+    let root = root.titled(&title, font(20.0))?;
+    let (panels, legend) = root.split_horizontally(s(f64::from(SIZE.0 - LEGEND_WIDTH)));
+    let height = panels.dim_in_pixel().1;
+    let (upper, lower) = panels.split_vertically((f64::from(height) * 0.6) as u32);
+
+    let x_range = padded(result.rows.iter().map(|r| result.in_declared_unit(r.value)));
+    let mut omegas: Vec<f64> = curves
+        .iter()
+        .flat_map(|c| c.samples.iter().filter_map(|s| s.1))
+        .collect();
+    if omegas.is_empty() {
+        omegas.push(0.0);
+    }
+    let omega_range = padded(omegas.iter().copied().chain(std::iter::once(0.0)));
+    let zeta_range = padded(
+        curves
+            .iter()
+            .flat_map(|c| c.samples.iter().filter_map(|s| s.2))
+            .chain(std::iter::once(0.0)),
+    );
+    let x_label = super::sweep::parameter_heading(result);
+    panel(
+        &upper,
+        result,
+        curves,
+        (x_range.clone(), omega_range.clone()),
+        (&x_label, "ωn [rad/s]"),
+        |sample| sample.1,
+        campbell,
+    )?;
+    panel(
+        &lower,
+        result,
+        curves,
+        (x_range, zeta_range),
+        (&x_label, "ζ [-]"),
+        |sample| sample.2,
+        false,
+    )?;
+    draw_legend(&legend, curves, campbell, &result.parameter)?;
+    root.present()?;
+    Ok(())
+}
+
+fn panel(
+    area: &Panel,
+    result: &Sweep,
+    curves: &[Curve],
+    (x_range, y_range): (std::ops::Range<f64>, std::ops::Range<f64>),
+    (x_label, y_label): (&str, &str),
+    y_of: impl Fn(&Sample) -> Option<f64>,
+    campbell: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(s(10.0))
+        .x_label_area_size(s(42.0))
+        .y_label_area_size(s(70.0))
+        .build_cartesian_2d(x_range.clone(), y_range.clone())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_labels(10)
+        .y_labels(8)
+        .max_light_lines(0)
+        .bold_line_style(BLACK.mix(0.12))
+        .axis_style(BLACK.stroke_width(SCALE))
+        .label_style(font(13.0))
+        .axis_desc_style(font(15.0))
+        .draw()?;
+    if campbell {
+        // The 1× line ω = Ω (Ω in SI, the axis in the declared unit).
+        let si = |x: f64| {
+            x * if result.unit_scale.is_finite() {
+                result.unit_scale
+            } else {
+                1.0
+            }
+        };
+        let (a, b) = (x_range.start, x_range.end);
+        let line = [(a, si(a)), (b, si(b))];
+        let style = ShapeStyle::from(BLACK.mix(0.55)).stroke_width(SCALE * 3 / 2);
+        chart.draw_series(DashedLineSeries::new(line, s(3.0), s(6.0), style))?;
+    }
+    for (index, curve) in curves.iter().enumerate() {
+        let colour = COLOURS.get(index % COLOURS.len()).copied().unwrap_or(BLACK);
+        // Runs of consecutive samples with a value and one whirl.
+        let mut runs: Vec<Run> = Vec::new();
+        let mut previous: Option<(f64, Option<Whirl>)> = None;
+        for sample in &curve.samples {
+            let Some(y) = y_of(sample).filter(|y| y.is_finite()) else {
+                previous = None;
+                continue;
+            };
+            let whirl = if campbell { sample.3 } else { None };
+            match runs.last_mut() {
+                Some((w, points)) if previous.is_some() && *w == whirl => {
+                    points.push((sample.0, y))
+                }
+                _ => {
+                    let mut points = Vec::new();
+                    // Join a change of whirl to the last point of the run before.
+                    if let (Some(_), Some((_, last))) = (previous, runs.last())
+                        && let Some(&p) = last.last()
+                    {
+                        points.push(p);
+                    }
+                    points.push((sample.0, y));
+                    runs.push((whirl, points));
+                }
+            }
+            previous = Some((y, whirl));
+        }
+        let line = ShapeStyle::from(colour).stroke_width(SCALE * 2);
+        for (whirl, points) in &runs {
+            if *whirl == Some(Whirl::Backward) {
+                chart.draw_series(DashedLineSeries::new(points.clone(), s(6.0), s(4.0), line))?;
+            } else {
+                chart.draw_series(LineSeries::new(points.iter().copied(), line))?;
+            }
+        }
+        for sample in &curve.samples {
+            let Some(y) = y_of(sample).filter(|y| y.is_finite()) else {
+                continue;
+            };
+            let open = campbell && sample.3 == Some(Whirl::Backward);
+            let fill = if open {
+                ShapeStyle::from(WHITE).filled()
+            } else {
+                ShapeStyle::from(colour).filled()
+            };
+            let edge = ShapeStyle::from(colour).stroke_width(SCALE);
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((sample.0, y))
+                    + Circle::new((0, 0), s(3.5), fill)
+                    + Circle::new((0, 0), s(3.5), edge),
+            ))?;
+        }
+    }
+    Ok(())
+}
+
+fn draw_legend(
+    area: &Panel,
+    curves: &[Curve],
+    campbell: bool,
+    parameter: &str,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let x0 = s(12.0);
+    let mut y = s(40.0);
+    let step = s(22.0);
+    for (index, curve) in curves.iter().enumerate() {
+        let colour = COLOURS.get(index % COLOURS.len()).copied().unwrap_or(BLACK);
+        area.draw(&Rectangle::new(
+            [(x0, y - s(4.0)), (x0 + s(20.0), y + s(4.0))],
+            colour.filled(),
+        ))?;
+        area.draw(&Text::new(
+            curve.label.clone(),
+            (x0 + s(28.0), y - s(7.0)),
+            font(13.0),
+        ))?;
+        y += step;
+    }
+    if campbell {
+        y += step / 2;
+        let grey = BLACK.mix(0.7);
+        let solid = ShapeStyle::from(grey).stroke_width(SCALE * 2);
+        area.draw(&PathElement::new(vec![(x0, y), (x0 + s(20.0), y)], solid))?;
+        area.draw(&Circle::new((x0 + s(10.0), y), s(3.5), grey.filled()))?;
+        area.draw(&Text::new(
+            "forward whirl",
+            (x0 + s(28.0), y - s(7.0)),
+            font(13.0),
+        ))?;
+        y += step;
+        for k in 0..2 {
+            let a = x0 + k * s(12.0);
+            area.draw(&PathElement::new(vec![(a, y), (a + s(7.0), y)], solid))?;
+        }
+        area.draw(&Circle::new((x0 + s(10.0), y), s(3.5), WHITE.filled()))?;
+        area.draw(&Circle::new(
+            (x0 + s(10.0), y),
+            s(3.5),
+            grey.stroke_width(SCALE),
+        ))?;
+        area.draw(&Text::new(
+            "backward whirl",
+            (x0 + s(28.0), y - s(7.0)),
+            font(13.0),
+        ))?;
+        y += step;
+        let thin = ShapeStyle::from(BLACK.mix(0.55)).stroke_width(SCALE * 3 / 2);
+        for k in 0..3 {
+            let a = x0 + k * s(8.0);
+            area.draw(&PathElement::new(vec![(a, y), (a + s(4.0), y)], thin))?;
+        }
+        area.draw(&Text::new(
+            format!("1× line: ω = {parameter}"),
+            (x0 + s(28.0), y - s(7.0)),
+            font(13.0),
+        ))?;
+    }
+    Ok(())
+}
