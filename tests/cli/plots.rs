@@ -171,7 +171,8 @@ fn coordinates_in_m_and_rad_get_a_panel_each_and_the_energies_a_third() {
     // Each curve lies in its own panel.
     let curves = curves(&svg);
     let names: Vec<&str> = curves.iter().map(|c| c.0.as_str()).collect();
-    assert_eq!(names, ["x", "θ", "T", "V", "T + V"]);
+    // V = −m·g·l·cos θ is mostly its constant −m·g·l: drawn less its minimum.
+    assert_eq!(names, ["x", "θ", "T", "V − min V", "T + V − min V"]);
     for (i, (name, points)) in curves.iter().enumerate() {
         let area = areas[i.min(2)];
         assert!(

@@ -1,6 +1,7 @@
 //! The plots of `vib simulate`: `--plot` draws the coordinates against
 //! time, one panel per unit (m and rad never share an axis), with the
-//! energies T, V and T + V on a panel of their own below; `--phase-plot`
+//! energies T, V and T + V on a panel of their own below (V less its
+//! minimum over the run when its constant part would flatten the curves); `--phase-plot`
 //! draws each velocity against its coordinate, one panel per coordinate.
 
 use super::{Figure, Layout, Panel, PlotError, Series, figure};
@@ -88,20 +89,56 @@ pub fn time_plot(model: &Model, title: &str, recorded: &Recorded) -> Result<Stri
         } else {
             "energy".to_owned()
         },
-        series: ["T", "V", "T + V"]
-            .into_iter()
-            .zip(&recorded.energies)
-            .map(|(name, points)| Series {
-                name: name.to_owned(),
-                points: points.clone(),
-            })
-            .collect(),
+        series: energy_series(&recorded.energies),
     });
     figure(&Figure {
         title: title.to_owned(),
         panels,
         layout: Layout::SharedX,
     })
+}
+
+/// The series T, V and T + V. A potential whose constant part dwarfs what
+/// changes (a pendulum's −m·g·l·cos θ near −m·g·l) would squash every curve
+/// flat against the frame: then V and T + V are drawn less their smallest
+/// value over the run, and named so.
+fn energy_series(energies: &[Vec<(f64, f64)>; 3]) -> Vec<Series> {
+    let [kinetic, potential, total] = energies;
+    let range = |points: &[(f64, f64)]| {
+        let low = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        let high = points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        (low, high)
+    };
+    let (t_low, t_high) = range(kinetic);
+    let (v_low, v_high) = range(potential);
+    let span = (t_high - t_low).max(v_high - v_low);
+    let shift = v_low.is_finite() && span.is_finite() && v_low.abs() > span;
+    let shifted = |points: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        if shift {
+            points.iter().map(|&(t, e)| (t, e - v_low)).collect()
+        } else {
+            points.to_vec()
+        }
+    };
+    let (v_name, total_name) = if shift {
+        ("V − min V", "T + V − min V")
+    } else {
+        ("V", "T + V")
+    };
+    vec![
+        Series {
+            name: "T".to_owned(),
+            points: kinetic.clone(),
+        },
+        Series {
+            name: v_name.to_owned(),
+            points: shifted(potential),
+        },
+        Series {
+            name: total_name.to_owned(),
+            points: shifted(total),
+        },
+    ]
 }
 
 /// `simulate --phase-plot`: each coordinate's velocity against it.
@@ -129,6 +166,18 @@ pub fn phase_plot(model: &Model, title: &str, recorded: &Recorded) -> Result<Str
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_large_constant_potential_is_drawn_less_its_minimum() {
+        let t = |v: f64| vec![(0.0, v), (1.0, v + 0.5)];
+        let pendulum = energy_series(&[t(0.0), t(-30.0), t(-30.0)]);
+        assert_eq!(pendulum[1].name, "V − min V");
+        assert_eq!(pendulum[1].points, t(0.0));
+        assert_eq!(pendulum[2].name, "T + V − min V");
+        let spring = energy_series(&[t(0.0), t(0.1), t(0.1)]);
+        assert_eq!(spring[1].name, "V");
+        assert_eq!(spring[1].points, t(0.1));
+    }
 
     #[test]
     fn velocity_units() {
