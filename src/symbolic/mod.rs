@@ -6,6 +6,7 @@
 
 mod calculus;
 mod compile;
+mod function;
 mod native;
 mod number;
 mod parse;

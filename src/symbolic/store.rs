@@ -5,7 +5,8 @@
 //! collected, powers of one base merged, constants folded.
 
 use super::number::Num;
-use std::hash::Hash;
+use crate::fxhash::FxHasher;
+use std::hash::{Hash, Hasher};
 
 pub use crate::fxhash::FxMap;
 
@@ -24,114 +25,7 @@ impl SymId {
     }
 }
 
-/// Elementary functions (square roots are powers `x^(1/2)`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Fun {
-    /// sin
-    Sin,
-    /// cos
-    Cos,
-    /// tan
-    Tan,
-    /// asin
-    Asin,
-    /// acos
-    Acos,
-    /// atan
-    Atan,
-    /// sinh
-    Sinh,
-    /// cosh
-    Cosh,
-    /// tanh
-    Tanh,
-    /// exp
-    Exp,
-    /// natural logarithm
-    Ln,
-    /// absolute value
-    Abs,
-    /// sign, with sign(0) = 0
-    Sign,
-}
-
-impl Fun {
-    /// The name as printed and parsed.
-    pub fn name(self) -> &'static str {
-        match self {
-            Fun::Sin => "sin",
-            Fun::Cos => "cos",
-            Fun::Tan => "tan",
-            Fun::Asin => "asin",
-            Fun::Acos => "acos",
-            Fun::Atan => "atan",
-            Fun::Sinh => "sinh",
-            Fun::Cosh => "cosh",
-            Fun::Tanh => "tanh",
-            Fun::Exp => "exp",
-            Fun::Ln => "ln",
-            Fun::Abs => "abs",
-            Fun::Sign => "sign",
-        }
-    }
-
-    /// All functions, for parsing.
-    pub const ALL: [Fun; 13] = [
-        Fun::Sin,
-        Fun::Cos,
-        Fun::Tan,
-        Fun::Asin,
-        Fun::Acos,
-        Fun::Atan,
-        Fun::Sinh,
-        Fun::Cosh,
-        Fun::Tanh,
-        Fun::Exp,
-        Fun::Ln,
-        Fun::Abs,
-        Fun::Sign,
-    ];
-
-    /// f64 value.
-    pub fn apply(self, x: f64) -> f64 {
-        match self {
-            Fun::Sin => x.sin(),
-            Fun::Cos => x.cos(),
-            Fun::Tan => x.tan(),
-            Fun::Asin => x.asin(),
-            Fun::Acos => x.acos(),
-            Fun::Atan => x.atan(),
-            Fun::Sinh => x.sinh(),
-            Fun::Cosh => x.cosh(),
-            Fun::Tanh => x.tanh(),
-            Fun::Exp => x.exp(),
-            Fun::Ln => x.ln(),
-            Fun::Abs => x.abs(),
-            Fun::Sign => {
-                if x > 0.0 {
-                    1.0
-                } else if x < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
-            }
-        }
-    }
-
-    /// f(−x) = −f(x).
-    fn is_odd(self) -> bool {
-        matches!(
-            self,
-            Fun::Sin | Fun::Tan | Fun::Asin | Fun::Atan | Fun::Sinh | Fun::Tanh | Fun::Sign
-        )
-    }
-
-    /// f(−x) = f(x).
-    fn is_even(self) -> bool {
-        matches!(self, Fun::Cos | Fun::Cosh | Fun::Abs)
-    }
-}
+pub use super::function::Fun;
 
 /// A node of the store. Children of `Add` and `Mul` are sorted by id; a
 /// `Mul` holds at most one numeric coefficient, first.
@@ -149,6 +43,48 @@ pub enum Node {
     Pow(Id, Id),
     /// f(argument)
     Call(Fun, Id),
+}
+
+/// A node as the interning table sees it: child lists borrowed, so a
+/// lookup hashes and compares a slice and allocates nothing.
+#[derive(PartialEq, Eq, Hash)]
+enum Key<'a> {
+    Num(Num),
+    Sym(SymId),
+    Add(&'a [Id]),
+    Mul(&'a [Id]),
+    Pow(Id, Id),
+    Call(Fun, Id),
+}
+
+impl Key<'_> {
+    fn of(node: &Node) -> Key<'_> {
+        match node {
+            Node::Num(n) => Key::Num(*n),
+            Node::Sym(s) => Key::Sym(*s),
+            Node::Add(xs) => Key::Add(xs),
+            Node::Mul(xs) => Key::Mul(xs),
+            Node::Pow(b, e) => Key::Pow(*b, *e),
+            Node::Call(f, a) => Key::Call(*f, *a),
+        }
+    }
+
+    fn hash_value(&self) -> u64 {
+        let mut hasher = FxHasher::default();
+        self.hash(&mut hasher);
+        hasher.finish()
+    }
+
+    fn to_node(&self) -> Node {
+        match *self {
+            Key::Num(n) => Node::Num(n),
+            Key::Sym(s) => Node::Sym(s),
+            Key::Add(xs) => Node::Add(xs.into()),
+            Key::Mul(xs) => Node::Mul(xs.into()),
+            Key::Pow(b, e) => Node::Pow(b, e),
+            Key::Call(f, a) => Node::Call(f, a),
+        }
+    }
 }
 
 /// What a symbol stands for.
@@ -188,15 +124,38 @@ pub struct Store {
     masks: Vec<u64>,
     min_ranks: Vec<u32>,
     max_ranks: Vec<u32>,
-    table: FxMap<Node, Id>,
+    /// The hash of each node's [`Key`] (so growing the table rehashes nothing).
+    hashes: Vec<u64>,
+    /// Ids by the hash of their node: the interning table.
+    table: hashbrown::HashTable<Id>,
     symbols: Vec<Symbol>,
     symbol_nodes: Vec<Id>,
     coordinates: Vec<[SymId; 3]>,
     time: Option<SymId>,
     pi: Option<SymId>,
     pub(crate) diff_cache: FxMap<(Id, SymId), Id>,
+    add_scratch: AddScratch,
+    mul_scratch: MulScratch,
     pub(crate) expand_cache: FxMap<Id, Id>,
     pub(crate) simplify_cache: FxMap<Id, Id>,
+}
+
+/// The work vectors of [`Store::add`]: terms to flatten, (rest, coefficient)
+/// pairs, the collected terms.
+#[derive(Debug, Clone, Default)]
+struct AddScratch {
+    stack: Vec<Id>,
+    parts: Vec<(Id, Num)>,
+    out: Vec<Id>,
+}
+
+/// The work vectors of [`Store::mul`]: factors to flatten, (base, exponent)
+/// pairs, the combined factors.
+#[derive(Debug, Clone, Default)]
+struct MulScratch {
+    stack: Vec<Id>,
+    parts: Vec<(Id, Id)>,
+    out: Vec<Id>,
 }
 
 const ZERO: Id = Id(0);
@@ -236,13 +195,16 @@ impl Store {
             masks: Vec::new(),
             min_ranks: Vec::new(),
             max_ranks: Vec::new(),
-            table: FxMap::default(),
+            hashes: Vec::new(),
+            table: hashbrown::HashTable::new(),
             symbols: Vec::new(),
             symbol_nodes: Vec::new(),
             coordinates: Vec::new(),
             time: None,
             pi: None,
             diff_cache: FxMap::default(),
+            add_scratch: AddScratch::default(),
+            mul_scratch: MulScratch::default(),
             expand_cache: FxMap::default(),
             simplify_cache: FxMap::default(),
         };
@@ -423,9 +385,28 @@ impl Store {
     }
 
     fn intern(&mut self, node: Node) -> Id {
-        if let Some(&id) = self.table.get(&node) {
+        self.intern_key(Key::of(&node))
+    }
+
+    /// The id of a sum (`add`) or product of children already canonical.
+    fn intern_list(&mut self, add: bool, children: &[Id]) -> Id {
+        self.intern_key(if add {
+            Key::Add(children)
+        } else {
+            Key::Mul(children)
+        })
+    }
+
+    fn intern_key(&mut self, key: Key<'_>) -> Id {
+        let hash = key.hash_value();
+        let nodes = &self.nodes;
+        if let Some(&id) = self
+            .table
+            .find(hash, |&id| Key::of(&nodes[id.0 as usize]) == key)
+        {
             return id;
         }
+        let node = key.to_node();
         let max_rank = match &node {
             Node::Num(_) => 0,
             Node::Sym(s) => self.symbols[s.0 as usize].rank,
@@ -453,11 +434,14 @@ impl Store {
             Node::Call(_, a) => (self.masks[a.0 as usize], self.min_ranks[a.0 as usize]),
         };
         let id = Id(self.nodes.len() as u32);
-        self.nodes.push(node.clone());
+        self.nodes.push(node);
         self.masks.push(mask);
         self.min_ranks.push(min_rank);
         self.max_ranks.push(max_rank);
-        self.table.insert(node, id);
+        self.hashes.push(hash);
+        let hashes = &self.hashes;
+        self.table
+            .insert_unique(hash, id, |&id| hashes[id.0 as usize]);
         id
     }
 
@@ -487,11 +471,22 @@ impl Store {
             Node::Num(n) => (*n, ONE),
             Node::Mul(xs) => {
                 if let Node::Num(n) = self.nodes[xs[0].0 as usize] {
-                    let rest: Vec<Id> = xs[1..].to_vec();
-                    let rest = if rest.len() == 1 {
-                        rest[0]
+                    let rest = if xs.len() == 2 {
+                        xs[1]
                     } else {
-                        self.intern(Node::Mul(rest.into_boxed_slice()))
+                        let key = Key::Mul(&xs[1..]);
+                        let hash = key.hash_value();
+                        let nodes = &self.nodes;
+                        match self
+                            .table
+                            .find(hash, |&id| Key::of(&nodes[id.0 as usize]) == key)
+                        {
+                            Some(&found) => found,
+                            None => {
+                                let rest = xs[1..].to_vec();
+                                self.intern_list(false, &rest)
+                            }
+                        }
                     };
                     (n, rest)
                 } else {
@@ -522,7 +517,7 @@ impl Store {
                     let mut children = Vec::with_capacity(xs.len() + 1);
                     children.push(c);
                     children.extend_from_slice(&xs);
-                    self.intern(Node::Mul(children.into_boxed_slice()))
+                    self.intern_list(false, &children)
                 }
             }
             Node::Add(xs) => {
@@ -534,7 +529,7 @@ impl Store {
             }
             _ => {
                 let c = self.num(coefficient);
-                self.intern(Node::Mul(Box::new([c, rest])))
+                self.intern_list(false, &[c, rest])
             }
         }
     }
@@ -546,10 +541,20 @@ impl Store {
 
     /// The canonical sum of the terms.
     pub fn add(&mut self, terms: &[Id]) -> Id {
+        let mut scratch = std::mem::take(&mut self.add_scratch);
+        let sum = self.add_with(terms, &mut scratch);
+        self.add_scratch = scratch;
+        sum
+    }
+
+    /// [`Store::add`] with its work vectors (reused across calls).
+    fn add_with(&mut self, terms: &[Id], scratch: &mut AddScratch) -> Id {
         let mut constant = Num::ZERO;
-        let mut parts: Vec<(Id, Num)> = Vec::with_capacity(terms.len());
-        let mut stack: Vec<Id> = terms.to_vec();
-        stack.reverse();
+        let parts = &mut scratch.parts;
+        parts.clear();
+        let stack = &mut scratch.stack;
+        stack.clear();
+        stack.extend(terms.iter().rev().copied());
         while let Some(t) = stack.pop() {
             match self.node(t) {
                 Node::Num(n) => constant = constant.add(*n),
@@ -561,7 +566,8 @@ impl Store {
             }
         }
         parts.sort_unstable_by_key(|p| p.0);
-        let mut out: Vec<Id> = Vec::with_capacity(parts.len() + 1);
+        let out = &mut scratch.out;
+        out.clear();
         let mut i = 0;
         while i < parts.len() {
             let rest = parts[i].0;
@@ -586,7 +592,7 @@ impl Store {
             1 => out[0],
             _ => {
                 out.sort_unstable();
-                self.intern(Node::Add(out.into_boxed_slice()))
+                self.intern_list(true, out)
             }
         }
     }
@@ -627,9 +633,20 @@ impl Store {
 
     /// The canonical product of the factors.
     pub fn mul(&mut self, factors: &[Id]) -> Id {
+        let mut scratch = std::mem::take(&mut self.mul_scratch);
+        let product = self.mul_with(factors, &mut scratch);
+        self.mul_scratch = scratch;
+        product
+    }
+
+    /// [`Store::mul`] with its work vectors (reused across calls).
+    fn mul_with(&mut self, factors: &[Id], scratch: &mut MulScratch) -> Id {
         let mut coefficient = Num::ONE;
-        let mut parts: Vec<(Id, Id)> = Vec::with_capacity(factors.len());
-        let mut stack: Vec<Id> = factors.to_vec();
+        let parts = &mut scratch.parts;
+        parts.clear();
+        let stack = &mut scratch.stack;
+        stack.clear();
+        stack.extend_from_slice(factors);
         while let Some(f) = stack.pop() {
             match self.node(f) {
                 Node::Num(n) => coefficient = coefficient.mul(*n),
@@ -641,7 +658,8 @@ impl Store {
             return ZERO;
         }
         parts.sort_unstable_by_key(|p| p.0);
-        let mut out: Vec<Id> = Vec::with_capacity(parts.len());
+        let out = &mut scratch.out;
+        out.clear();
         let mut split_power = false;
         let mut i = 0;
         while i < parts.len() {
@@ -679,7 +697,10 @@ impl Store {
             // The split factors may share bases with others: combine again.
             let c = self.num(coefficient);
             out.push(c);
-            return self.mul(&out);
+            let again = std::mem::take(out);
+            let product = self.mul(&again);
+            *out = again;
+            return product;
         }
         out.sort_unstable();
         match out.len() {
@@ -693,7 +714,7 @@ impl Store {
                     let c = self.num(coefficient);
                     out.insert(0, c);
                 }
-                self.intern(Node::Mul(out.into_boxed_slice()))
+                self.intern_list(false, out)
             }
         }
     }
