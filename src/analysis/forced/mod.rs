@@ -1,0 +1,206 @@
+//! Forced harmonic response of a linearisation (spec §3.6): the steady
+//! state X = (K − Ω²M + iΩC)⁻¹F of one harmonic load, amplitudes and phase
+//! lags, a frequency sweep (one complex n×n solve per frequency), and the
+//! resonance peaks (refined between samples, with half-power bandwidth and
+//! damping estimate) and antiresonances of each output coordinate.
+//!
+//! The dynamic stiffness and its solve are here; the steady state of
+//! `analyze` is [`steady`], the peaks and antiresonances [`peaks`], the
+//! frequency sweep of `vib frf` [`sweep`].
+
+mod peaks;
+mod steady;
+mod sweep;
+#[cfg(test)]
+mod tests;
+
+pub use peaks::{Antiresonance, Peak, peaks_of};
+pub use steady::{HarmonicLoad, SteadyState, analyze_steady_state, numeric_loads, steady_state};
+pub use sweep::{Drive, FrequencySweep, SweepFailure, frequency_sweep};
+
+use crate::analysis::Named;
+use num_complex::Complex64;
+use serde::Serialize;
+
+/// M, C, K of a linearisation, row-major, with a work buffer for solves.
+#[derive(Debug, Clone)]
+pub struct DynamicStiffness {
+    n: usize,
+    mass: Vec<f64>,
+    damping: Vec<f64>,
+    stiffness: Vec<f64>,
+    work: Vec<Complex64>,
+}
+
+impl DynamicStiffness {
+    /// From n×n row-major matrices; `None` when a matrix has the wrong size
+    /// or a non-finite entry.
+    pub fn new(
+        n: usize,
+        mass: Vec<f64>,
+        damping: Vec<f64>,
+        stiffness: Vec<f64>,
+    ) -> Option<DynamicStiffness> {
+        let size_ok = [&mass, &damping, &stiffness]
+            .iter()
+            .all(|m| m.len() == n * n && m.iter().all(|v| v.is_finite()));
+        size_ok.then(|| DynamicStiffness {
+            n,
+            mass,
+            damping,
+            stiffness,
+            work: vec![Complex64::new(0.0, 0.0); n * (n + 1)],
+        })
+    }
+
+    /// From nested rows (as in [`super::Equilibrium`]).
+    pub fn from_rows(
+        mass: &[Vec<f64>],
+        damping: &[Vec<f64>],
+        stiffness: &[Vec<f64>],
+    ) -> Option<DynamicStiffness> {
+        let n = mass.len();
+        let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
+        DynamicStiffness::new(n, flat(mass), flat(damping), flat(stiffness))
+    }
+
+    /// Number of coordinates.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Replaces the matrices (same size), for a linearisation that changes
+    /// with the swept parameter.
+    pub fn set_matrices(&mut self, mass: &[f64], damping: &[f64], stiffness: &[f64]) {
+        let nn = self.n * self.n;
+        if mass.len() == nn && damping.len() == nn && stiffness.len() == nn {
+            self.mass.copy_from_slice(mass);
+            self.damping.copy_from_slice(damping);
+            self.stiffness.copy_from_slice(stiffness);
+        }
+    }
+
+    /// Solves (K − Ω²M + iΩC) X = F into `x` by Gaussian elimination with
+    /// partial pivoting; false when the matrix is singular (an undamped
+    /// resonance hit exactly) or a value is not finite.
+    pub fn solve(&mut self, omega: f64, force: &[Complex64], x: &mut [Complex64]) -> bool {
+        let n = self.n;
+        if force.len() != n || x.len() != n {
+            return false;
+        }
+        let w = n + 1;
+        let a = &mut self.work;
+        let omega_sq = omega * omega;
+        for i in 0..n {
+            for j in 0..n {
+                let ij = i * n + j;
+                a[i * w + j] = Complex64::new(
+                    self.stiffness[ij] - omega_sq * self.mass[ij],
+                    omega * self.damping[ij],
+                );
+            }
+            a[i * w + n] = force[i];
+        }
+        let scale = a.iter().fold(0.0f64, |s, v| s.max(v.norm()));
+        for col in 0..n {
+            let mut pivot = col;
+            let mut best = a[col * w + col].norm();
+            for row in (col + 1)..n {
+                let size = a[row * w + col].norm();
+                if size > best {
+                    best = size;
+                    pivot = row;
+                }
+            }
+            if !(best > 1e-300 && best > scale * f64::EPSILON) {
+                return false;
+            }
+            if pivot != col {
+                for j in col..w {
+                    a.swap(col * w + j, pivot * w + j);
+                }
+            }
+            let inverse = a[col * w + col].inv();
+            for row in (col + 1)..n {
+                let factor = a[row * w + col] * inverse;
+                if factor == Complex64::new(0.0, 0.0) {
+                    continue;
+                }
+                for j in col..w {
+                    let upper = a[col * w + j];
+                    a[row * w + j] -= factor * upper;
+                }
+            }
+        }
+        for i in (0..n).rev() {
+            let mut sum = a[i * w + n];
+            for j in (i + 1)..n {
+                sum -= a[i * w + j] * x[j];
+            }
+            x[i] = sum / a[i * w + i];
+        }
+        x.iter().all(|v| v.re.is_finite() && v.im.is_finite())
+    }
+}
+
+/// The complex amplitude F of a·cos(Ωt) + b·sin(Ωt) = Re(F e^(iΩt)): a − ib.
+pub fn complex_amplitude(cos: f64, sin: f64) -> Complex64 {
+    Complex64::new(cos, -sin)
+}
+
+/// arg F_r of the largest component of F (the first of equal ones), the
+/// reference of the phase lags.
+pub fn reference_phase(force: &[Complex64]) -> f64 {
+    let mut best = 0.0;
+    let mut phase = 0.0;
+    for f in force {
+        if f.norm() > best {
+            best = f.norm();
+            phase = f.arg();
+        }
+    }
+    phase
+}
+
+/// φ = arg F_r − arg X in [0, 2π) (0 where X = 0).
+pub fn phase_lag(reference: f64, x: Complex64) -> f64 {
+    if x.norm() == 0.0 {
+        return 0.0;
+    }
+    let lag = (reference - x.arg()).rem_euclid(std::f64::consts::TAU);
+    if lag >= std::f64::consts::TAU {
+        0.0
+    } else {
+        lag
+    }
+}
+
+/// The amplitude and phase lag of each coordinate at one frequency (the
+/// `frequencies` entries of `steady_state` and the `rows` of `vib frf`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResponseRow {
+    /// Ω in rad/s (with `frf --param`, the parameter's value in SI).
+    pub omega: f64,
+    /// |X| per coordinate.
+    pub amplitude: Named<f64>,
+    /// Phase lag per coordinate (rad, in [0, 2π)).
+    pub phase_lag: Named<f64>,
+}
+
+impl ResponseRow {
+    /// A row from (name, |X|, φ) triples.
+    pub fn new<'a>(omega: f64, values: impl IntoIterator<Item = (&'a str, f64, f64)>) -> Self {
+        let mut amplitude = Named::new();
+        let mut phase_lag = Named::new();
+        for (name, a, p) in values {
+            // + 0.0: −0 is reported as 0.
+            amplitude.insert(name, a + 0.0);
+            phase_lag.insert(name, p + 0.0);
+        }
+        ResponseRow {
+            omega,
+            amplitude,
+            phase_lag,
+        }
+    }
+}

@@ -1,0 +1,319 @@
+//! The frequency sweep of `vib frf`: a unit force on one coordinate or the
+//! model's own forcing with its frequency parameter swept, one complex
+//! solve per frequency, with the peaks and antiresonances of each output.
+
+use super::*;
+use crate::analysis::{Named, Stability};
+use crate::mechanics::Derived;
+use crate::mechanics::forcing::harmonic_forcing;
+use crate::model::Model;
+use crate::symbolic::Tape;
+use num_complex::Complex64;
+use serde::Serialize;
+
+/// What drives a frequency sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drive {
+    /// A unit harmonic generalized force on this coordinate (the receptance).
+    Input(usize),
+    /// The model's own harmonic forcing, with this parameter (by index)
+    /// swept; its frequency is the forcing's Ω, its amplitude follows it.
+    Parameter(usize),
+}
+
+/// `vib frf` (spec §3.6, §4.1 `frf --json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrequencySweep {
+    /// The equilibrium linearised about, by coordinate.
+    pub equilibrium: Named<f64>,
+    /// The coordinate of `--input`.
+    pub input: Option<String>,
+    /// The parameter of `--param`.
+    pub parameter: Option<String>,
+    /// One row per frequency.
+    pub rows: Vec<ResponseRow>,
+    /// Resonance peaks, by output then frequency.
+    pub peaks: Vec<Peak>,
+    /// Antiresonances, by output then frequency.
+    pub antiresonances: Vec<Antiresonance>,
+    /// Index of the equilibrium among the model's.
+    #[serde(skip)]
+    pub equilibrium_index: usize,
+    /// The output coordinates, in order.
+    #[serde(skip)]
+    pub outputs: Vec<String>,
+    /// What the sweep leaves out or assumes.
+    #[serde(skip)]
+    pub notes: Vec<String>,
+}
+
+/// Why a frequency sweep could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepFailure {
+    /// A usage error (exit status 2).
+    #[error("{0}")]
+    Usage(String),
+    /// No equilibrium is stable (exit status 1).
+    #[error("no equilibrium is stable: there is no steady-state response to sweep")]
+    NoStableEquilibrium,
+    /// The analysis failed.
+    #[error("{0}")]
+    Analyze(String),
+}
+
+/// Evaluates the harmonic loads of a driving parameter at each of its values.
+struct ParameterDrive {
+    forcing: Tape,
+    matrices: Option<Tape>,
+    scratch: Vec<f64>,
+    matrix_scratch: Vec<f64>,
+    values: Vec<f64>,
+    matrix_values: Vec<f64>,
+    point: Vec<f64>,
+}
+
+impl ParameterDrive {
+    /// Ω and F at parameter value `p` (and M, C, K into `system` where they
+    /// depend on it).
+    fn load(&mut self, p: f64, system: &mut DynamicStiffness, force: &mut [Complex64]) -> f64 {
+        let n = force.len();
+        self.forcing.eval(&[p], &mut self.scratch, &mut self.values);
+        for (i, f) in force.iter_mut().enumerate() {
+            *f = complex_amplitude(self.values[1 + i], self.values[1 + n + i]);
+        }
+        if let Some(matrices) = &self.matrices {
+            let mut inputs = self.point.clone();
+            inputs.push(p);
+            matrices.eval(&inputs, &mut self.matrix_scratch, &mut self.matrix_values);
+            let nn = n * n;
+            let (mass, rest) = self.matrix_values.split_at(nn);
+            let (damping, stiffness) = rest.split_at(nn);
+            system.set_matrices(mass, damping, stiffness);
+        }
+        self.values[0]
+    }
+}
+
+/// The frequency response of the linearisation at the first stable
+/// equilibrium at each of `values` (Ω in rad/s for an input, the
+/// parameter's SI value for a parameter), for `output` or every coordinate.
+pub fn frequency_sweep(
+    model: &Model,
+    derived: &mut Derived,
+    drive: &Drive,
+    values: &[f64],
+    output: Option<usize>,
+) -> Result<FrequencySweep, SweepFailure> {
+    let analysis = crate::analysis::analyze_derived(model, derived, &[])
+        .map_err(|e| SweepFailure::Analyze(e.to_string()))?;
+    let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
+    let n = names.len();
+    let index = analysis
+        .equilibria
+        .iter()
+        .position(|e| {
+            matches!(
+                e.stability,
+                Stability::Stable | Stability::AsymptoticallyStable
+            )
+        })
+        .ok_or(SweepFailure::NoStableEquilibrium)?;
+    let e = &analysis.equilibria[index];
+    let mut system =
+        DynamicStiffness::from_rows(&e.mass_matrix, &e.damping_matrix, &e.stiffness_matrix)
+            .ok_or_else(|| SweepFailure::Analyze("the linearisation is not finite".to_string()))?;
+    let undamped = e.damping_matrix.iter().flatten().all(|&c| c == 0.0);
+    let mut notes = Vec::new();
+    let mut parameter_drive = match drive {
+        Drive::Input(_) => None,
+        Drive::Parameter(p) => Some(parameter_drive(model, derived, *p, &e.values, &mut notes)?),
+    };
+    let outputs: Vec<usize> = match output {
+        Some(j) => vec![j],
+        None => (0..n).collect(),
+    };
+    let mut force = vec![Complex64::new(0.0, 0.0); n];
+    if let Drive::Input(j) = drive
+        && let Some(f) = force.get_mut(*j)
+    {
+        *f = Complex64::new(1.0, 0.0);
+    }
+    let mut x = vec![Complex64::new(0.0, 0.0); n];
+    // The exact response at one value: Some((X, arg F_r)) unless singular.
+    let mut respond = |value: f64, x: &mut [Complex64]| -> Option<f64> {
+        let omega = match parameter_drive.as_mut() {
+            Some(d) => d.load(value, &mut system, &mut force),
+            None => value,
+        };
+        system
+            .solve(omega, &force, x)
+            .then(|| reference_phase(&force))
+    };
+    let mut rows = Vec::with_capacity(values.len());
+    let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(values.len()); outputs.len()];
+    for &value in values {
+        let reference = respond(value, &mut x);
+        let row = outputs.iter().zip(samples.iter_mut()).map(|(&j, column)| {
+            let (amplitude, lag) = match reference {
+                Some(r) => (x[j].norm(), phase_lag(r, x[j])),
+                None => (f64::INFINITY, f64::NAN),
+            };
+            column.push(amplitude);
+            (names[j].as_str(), amplitude, lag)
+        });
+        let row = ResponseRow::new(value, row.collect::<Vec<_>>());
+        rows.push(row);
+    }
+    let mut peaks = Vec::new();
+    let mut antiresonances = Vec::new();
+    for (&j, column) in outputs.iter().zip(&samples) {
+        let mut exact = |value: f64| {
+            let mut y = vec![Complex64::new(0.0, 0.0); n];
+            respond(value, &mut y).map(|_| y[j].norm())
+        };
+        let (mut p, a) = peaks_of(&names[j], values, column, &mut exact);
+        if undamped {
+            // Without damping a resonance is unbounded and has no width.
+            for peak in &mut p {
+                peak.amplitude = f64::INFINITY;
+                peak.bandwidth = Some(0.0);
+                peak.zeta = Some(0.0);
+                peak.half_power = Some((peak.omega, peak.omega));
+            }
+        }
+        peaks.extend(p);
+        antiresonances.extend(a);
+    }
+    Ok(FrequencySweep {
+        equilibrium: names
+            .iter()
+            .zip(&e.values)
+            .map(|(name, v)| (name.clone(), *v + 0.0))
+            .collect(),
+        input: match drive {
+            Drive::Input(j) => names.get(*j).cloned(),
+            Drive::Parameter(_) => None,
+        },
+        parameter: match drive {
+            Drive::Parameter(p) => model.params.get(*p).map(|p| p.name.clone()),
+            Drive::Input(_) => None,
+        },
+        rows,
+        peaks,
+        antiresonances,
+        equilibrium_index: index,
+        outputs: outputs.iter().map(|&j| names[j].clone()).collect(),
+        notes,
+    })
+}
+
+/// The forcing of the model as a function of parameter `p`: the harmonic
+/// component whose Ω depends on it, compiled once (no re-derivation per
+/// value); M, C, K compiled too where they depend on it.
+fn parameter_drive(
+    model: &Model,
+    derived: &mut Derived,
+    p: usize,
+    point: &[f64],
+    notes: &mut Vec<String>,
+) -> Result<ParameterDrive, SweepFailure> {
+    let name = model
+        .params
+        .get(p)
+        .map(|p| p.name.clone())
+        .unwrap_or_default();
+    let symbol = *derived
+        .params
+        .get(p)
+        .ok_or_else(|| SweepFailure::Usage(format!("'{name}' is not a parameter")))?;
+    let equations: Vec<_> = derived.derivations.iter().map(|d| d.equation).collect();
+    let forcing = harmonic_forcing(&mut derived.store, &equations, point);
+    if forcing.parametric {
+        return Err(SweepFailure::Usage(
+            "the model's time terms multiply a coordinate (parametric excitation): it has no harmonic forcing to sweep; use --input NAME --omega START:STOP:STEP".to_string(),
+        ));
+    }
+    if forcing.components.is_empty() {
+        return Err(SweepFailure::Usage(
+            "the model has no harmonic forcing (a*cos(Ω*t) + b*sin(Ω*t)) to sweep with --param; use --input NAME --omega START:STOP:STEP".to_string(),
+        ));
+    }
+    let store = &derived.store;
+    let (driven, others): (Vec<_>, Vec<_>) = forcing
+        .components
+        .iter()
+        .partition(|c| store.depends_on(c.omega, symbol));
+    let Some(component) = driven.first() else {
+        let frequencies: Vec<String> = forcing
+            .components
+            .iter()
+            .map(|c| store.text(c.omega))
+            .collect();
+        let hint = frequencies
+            .iter()
+            .find_map(|f| {
+                model
+                    .params
+                    .iter()
+                    .find(|p| p.name == *f)
+                    .map(|p| p.name.clone())
+            })
+            .map(|f| format!("; did you mean '{f}'?"))
+            .unwrap_or_default();
+        return Err(SweepFailure::Usage(format!(
+            "--param: '{name}' is not a frequency of the forcing (its frequencies are {}){hint}",
+            frequencies.join(", ")
+        )));
+    };
+    if driven.len() > 1 || !others.is_empty() {
+        notes.push(format!(
+            "only the forcing at Ω = {} is swept; the forcing at {} is left out",
+            store.text(component.omega),
+            driven
+                .iter()
+                .skip(1)
+                .chain(&others)
+                .map(|c| format!("Ω = {}", store.text(c.omega)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    if forcing.unrecognised {
+        notes.push("terms in t that are no a*cos(Ω*t) + b*sin(Ω*t) are left out".to_string());
+    }
+    let mut outputs = vec![component.omega];
+    outputs.extend(&component.cos);
+    outputs.extend(&component.sin);
+    let unbound = |e: crate::symbolic::UnboundSymbol| {
+        SweepFailure::Analyze(format!("the forcing depends on '{}'", e.0))
+    };
+    let forcing_tape = Tape::compile(store, &outputs, &[symbol]).map_err(unbound)?;
+    let lin = derived.linearize();
+    let store = &derived.store;
+    let mut matrices: Vec<_> = lin.mass.clone();
+    matrices.extend(&lin.damping);
+    matrices.extend(&lin.stiffness);
+    let moves = lin.residual.iter().any(|&g| store.depends_on(g, symbol));
+    let matrix_tape = if matrices.iter().any(|&m| store.depends_on(m, symbol)) {
+        let mut inputs: Vec<_> = derived.coordinates.iter().map(|c| c[0]).collect();
+        inputs.push(symbol);
+        Some(Tape::compile(store, &matrices, &inputs).map_err(unbound)?)
+    } else {
+        None
+    };
+    if moves {
+        notes.push(format!(
+            "the equilibrium depends on '{name}': the linearisation is taken at the equilibrium for its value in the model"
+        ));
+    }
+    let n = point.len();
+    Ok(ParameterDrive {
+        scratch: forcing_tape.scratch(),
+        values: vec![0.0; 1 + 2 * n],
+        forcing: forcing_tape,
+        matrix_scratch: matrix_tape.as_ref().map(Tape::scratch).unwrap_or_default(),
+        matrix_values: vec![0.0; 3 * n * n],
+        matrices: matrix_tape,
+        point: point.to_vec(),
+    })
+}
