@@ -57,34 +57,76 @@ fn font(size: f64) -> TextStyle<'static> {
     ("sans-serif", size * f64::from(SCALE)).into_font().into()
 }
 
+/// The curves of every branch: at each sample a branch's modes continue
+/// the curves whose last ωn is nearest (closest pairs first), so that a
+/// mode that vanishes for a moment (a rigid-body point) does not make the
+/// others change curve; a mode left over starts a new curve.
 fn curves(result: &Sweep) -> Vec<Curve> {
-    let mut curves: Vec<((usize, usize), Curve)> = Vec::new();
+    // (branch, slot within the branch, last ωn, curve)
+    let mut slots: Vec<(usize, usize, Option<f64>, Curve)> = Vec::new();
     for row in &result.rows {
         let x = result.in_declared_unit(row.value);
         for point in row.points() {
-            for (mode, m) in point.equilibrium.modes.iter().enumerate() {
-                let key = (point.branch, mode);
+            let modes = &point.equilibrium.modes;
+            let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+            for (slot_index, slot) in slots
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.0 == point.branch)
+            {
+                for (mode, m) in modes.iter().enumerate() {
+                    let d = match (slot.2, m.omega_n) {
+                        (Some(a), Some(b)) => (a - b).abs(),
+                        (None, None) => 0.0,
+                        _ => f64::INFINITY,
+                    };
+                    pairs.push((d, slot_index, mode));
+                }
+            }
+            pairs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2)));
+            let mut slot_of: Vec<Option<usize>> = vec![None; modes.len()];
+            let mut used: Vec<usize> = Vec::new();
+            for (_, slot_index, mode) in pairs {
+                if used.contains(&slot_index) || slot_of.get(mode).is_none_or(Option::is_some) {
+                    continue;
+                }
+                used.push(slot_index);
+                if let Some(entry) = slot_of.get_mut(mode) {
+                    *entry = Some(slot_index);
+                }
+            }
+            for (mode, m) in modes.iter().enumerate() {
                 let whirl = point.whirl.get(mode).copied().flatten();
                 let sample = (x, m.omega_n, m.zeta, whirl);
-                match curves.iter_mut().find(|(k, _)| *k == key) {
-                    Some((_, curve)) => curve.samples.push(sample),
-                    None => curves.push((
-                        key,
-                        Curve {
-                            label: format!(
-                                "{}, mode {}",
-                                super::sweep::branch_label(result, point.branch),
-                                mode + 1
-                            ),
-                            samples: vec![sample],
-                        },
-                    )),
+                let slot_index = match slot_of.get(mode).copied().flatten() {
+                    Some(index) => index,
+                    None => {
+                        let within = slots.iter().filter(|s| s.0 == point.branch).count();
+                        slots.push((
+                            point.branch,
+                            within,
+                            None,
+                            Curve {
+                                label: format!(
+                                    "{}, mode {}",
+                                    super::sweep::branch_label(result, point.branch),
+                                    within + 1
+                                ),
+                                samples: Vec::new(),
+                            },
+                        ));
+                        slots.len() - 1
+                    }
+                };
+                if let Some(slot) = slots.get_mut(slot_index) {
+                    slot.2 = m.omega_n;
+                    slot.3.samples.push(sample);
                 }
             }
         }
     }
-    curves.sort_by_key(|(key, _)| *key);
-    curves.into_iter().map(|(_, c)| c).collect()
+    slots.sort_by_key(|s| (s.0, s.1));
+    slots.into_iter().map(|s| s.3).collect()
 }
 
 /// A range padded by 5 % (a flat or empty range widened to a unit one).

@@ -15,3 +15,4 @@ mod eom;
 mod errors;
 mod export;
 mod frf;
+mod sweep;
