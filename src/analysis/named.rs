@@ -28,6 +28,17 @@ impl<T> Named<T> {
         }
     }
 
+    /// Appends `name` without looking for it: the caller knows the names
+    /// are distinct (coordinates).
+    pub fn push_distinct(&mut self, name: impl Into<String>, value: T) {
+        self.entries.push((name.into(), value));
+    }
+
+    /// Room for `additional` more entries.
+    pub fn reserve(&mut self, additional: usize) {
+        self.entries.reserve(additional);
+    }
+
     /// The value of `name`, if present.
     pub fn get(&self, name: &str) -> Option<&T> {
         self.entries.iter().find(|(n, _)| n == name).map(|(_, v)| v)

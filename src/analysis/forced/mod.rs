@@ -101,17 +101,33 @@ impl DynamicStiffness {
             }
             a[i * w + n] = force[i];
         }
-        let scale = a.iter().fold(0.0f64, |s, v| s.max(v.norm()));
+        // |z|² orders the pivots as |z| does without a hypot per entry; a
+        // square that overflows or underflows falls back to |z| itself.
+        let largest_sq = a.iter().fold(0.0f64, |s, v| s.max(v.norm_sqr()));
+        let scale = if largest_sq.is_finite() && largest_sq > 1e-290 {
+            largest_sq.sqrt()
+        } else {
+            a.iter().fold(0.0f64, |s, v| s.max(v.norm()))
+        };
+        let squares_exact = largest_sq.is_finite() && largest_sq > 1e-290;
         for col in 0..n {
             let mut pivot = col;
-            let mut best = a[col * w + col].norm();
+            let size = |z: Complex64| {
+                if squares_exact {
+                    z.norm_sqr()
+                } else {
+                    z.norm()
+                }
+            };
+            let mut best = size(a[col * w + col]);
             for row in (col + 1)..n {
-                let size = a[row * w + col].norm();
-                if size > best {
-                    best = size;
+                let candidate = size(a[row * w + col]);
+                if candidate > best {
+                    best = candidate;
                     pivot = row;
                 }
             }
+            let best = a[pivot * w + col].norm();
             if !(best > 1e-300 && best > scale * f64::EPSILON) {
                 return false;
             }
@@ -188,14 +204,14 @@ pub struct ResponseRow {
 }
 
 impl ResponseRow {
-    /// A row from (name, |X|, φ) triples.
+    /// A row from (name, |X|, φ) triples, one per distinct coordinate.
     pub fn new<'a>(omega: f64, values: impl IntoIterator<Item = (&'a str, f64, f64)>) -> Self {
         let mut amplitude = Named::new();
         let mut phase_lag = Named::new();
         for (name, a, p) in values {
             // + 0.0: −0 is reported as 0.
-            amplitude.insert(name, a + 0.0);
-            phase_lag.insert(name, p + 0.0);
+            amplitude.push_distinct(name, a + 0.0);
+            phase_lag.push_distinct(name, p + 0.0);
         }
         ResponseRow {
             omega,
