@@ -86,6 +86,6 @@ fn benches() {
 
 // The CLI analyses on a large-stack thread; the benches do the same.
 fn main() {
-    vib::syntax::with_large_stack(benches);
+    vib::stack::with_large_stack(benches);
     Criterion::default().configure_from_args().final_summary();
 }

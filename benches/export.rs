@@ -257,6 +257,6 @@ fn benches() {
 
 // The CLI derives on a large-stack thread; the benches do the same.
 fn main() {
-    vib::syntax::with_large_stack(benches);
+    vib::stack::with_large_stack(benches);
     Criterion::default().configure_from_args().final_summary();
 }

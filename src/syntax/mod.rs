@@ -10,5 +10,4 @@ mod printer;
 pub use parser::{KEYWORDS, MAX_AST_DEPTH, MAX_NESTING, parse, parse_unit};
 pub(crate) use parser::{Scanned, parse_scanned, scan};
 // Moved to `crate::stack`; kept here while other branches still call it.
-pub use crate::stack::{LARGE_STACK, with_large_stack};
 pub use printer::{print_expr, print_file, print_number, print_statement, print_unit};

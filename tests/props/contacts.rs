@@ -47,7 +47,7 @@ proptest! {
             backend: vib::symbolic::Backend::Native,
         };
         let mut rows = CollectedRows::default();
-        let run = vib::syntax::with_large_stack(|| simulate(&model, &settings, &mut rows));
+        let run = vib::stack::with_large_stack(|| simulate(&model, &settings, &mut rows));
         prop_assert!(run.is_ok(), "{:?}", run.err());
         let energy = |r: &Vec<f64>| r[r.len() - 1];
         let initial = energy(&rows.rows[0]).max(1e-12);

@@ -12,7 +12,6 @@ mod search;
 #[cfg(test)]
 mod tests;
 
-
 use super::MAX_EIGEN_ITERATIONS;
 
 /// A budget of residual + Jacobian evaluations that suits models of a few
