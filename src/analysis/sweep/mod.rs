@@ -24,7 +24,7 @@ use crate::model::{
 };
 
 pub use branches::Branch;
-pub use transitions::{MAX_BISECTIONS, Snapped, Transition, TransitionKind, TransitionState};
+pub use transitions::{MAX_BISECTIONS, Snapped, Transition, TransitionState};
 
 /// Bisection stops once the bracket is this small relative to the larger
 /// of its ends' magnitudes: a bisected value is within this of the crossing.
@@ -362,7 +362,7 @@ pub fn sweep(
         }
         let (branches, rows) =
             branches::follow(&names, &units, is_speed(declared.dimension), points);
-        let context = transitions::Context {
+        let context = Context {
             source,
             overrides,
             parameter,
@@ -403,4 +403,34 @@ pub(crate) fn damping_classes(e: &Equilibrium) -> Vec<Option<DampingClass>> {
 /// The stability label of an equilibrium (re-exported for the bisection).
 pub(crate) fn stability_of(e: &Equilibrium) -> Stability {
     e.stability
+}
+
+/// Which property changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TransitionKind {
+    /// The stability label.
+    Stability,
+    /// A mode's damping class.
+    Damping,
+}
+
+impl TransitionKind {
+    /// `stability` / `damping`, as in JSON `kind`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            TransitionKind::Stability => "stability",
+            TransitionKind::Damping => "damping",
+        }
+    }
+}
+
+/// What the bisection needs to re-analyse the model.
+pub(crate) struct Context<'a> {
+    pub(crate) source: &'a str,
+    pub(crate) overrides: &'a [Override],
+    pub(crate) parameter: &'a SweepParameter,
+    /// From the written values to SI.
+    pub(crate) scale: f64,
+    /// The sweep values as written.
+    pub(crate) written: &'a [f64],
 }

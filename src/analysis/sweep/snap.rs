@@ -23,7 +23,7 @@
 //! value, not its formula).
 
 use super::check_at;
-use super::transitions::{Context, TransitionKind};
+use super::{Context, TransitionKind};
 use crate::mechanics::derive;
 use crate::symbolic::{Id, Store, SymId, Tape};
 

@@ -10,34 +10,14 @@ use rayon::prelude::*;
 
 use super::branches::distance;
 use super::{
-    BISECTION_RELATIVE_TOLERANCE, SweepParameter, SweepRow, analyze_at, damping_classes, snap,
-    stability_of,
+    BISECTION_RELATIVE_TOLERANCE, Context, SweepRow, TransitionKind, analyze_at, damping_classes,
+    snap, stability_of,
 };
 use crate::analysis::driver::Equilibrium;
 use crate::analysis::{DampingClass, Stability};
-use crate::model::Override;
 
 /// Most bisection steps spent locating one change.
 pub const MAX_BISECTIONS: usize = 60;
-
-/// Which property changes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TransitionKind {
-    /// The stability label.
-    Stability,
-    /// A mode's damping class.
-    Damping,
-}
-
-impl TransitionKind {
-    /// `stability` / `damping`, as in JSON `kind`.
-    pub fn label(&self) -> &'static str {
-        match self {
-            TransitionKind::Stability => "stability",
-            TransitionKind::Damping => "damping",
-        }
-    }
-}
 
 /// The value of the property on one side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -94,17 +74,6 @@ pub struct Transition {
     pub position: Vec<f64>,
     /// How `value` was obtained.
     pub snapped: Snapped,
-}
-
-/// What the bisection needs to re-analyse the model.
-pub(crate) struct Context<'a> {
-    pub(crate) source: &'a str,
-    pub(crate) overrides: &'a [Override],
-    pub(crate) parameter: &'a SweepParameter,
-    /// From the written values to SI.
-    pub(crate) scale: f64,
-    /// The sweep values as written.
-    pub(crate) written: &'a [f64],
 }
 
 /// A change seen between two consecutive analysed rows.
