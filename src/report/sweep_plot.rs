@@ -12,6 +12,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::analysis::sweep::{Sweep, Whirl};
+use crate::report::plot::colour;
 
 /// Displayed width and height in pixels.
 pub const SIZE: (u32, u32) = (960, 680);
@@ -21,20 +22,6 @@ pub const SCALE: u32 = 4;
 
 /// Displayed width of the legend column.
 pub const LEGEND_WIDTH: u32 = 250;
-
-/// Series colours, in order (Tableau 10).
-const COLOURS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
 
 /// One sample of a curve: x, ωn, ζ, whirl.
 type Sample = (f64, Option<f64>, Option<f64>, Option<Whirl>);
@@ -261,7 +248,7 @@ fn panel(
         chart.draw_series(DashedLineSeries::new(line, s(3.0), s(6.0), style))?;
     }
     for (index, curve) in curves.iter().enumerate() {
-        let colour = COLOURS.get(index % COLOURS.len()).copied().unwrap_or(BLACK);
+        let colour = colour(index);
         // Runs of consecutive samples with a value and one whirl.
         let mut runs: Vec<Run> = Vec::new();
         let mut previous: Option<(f64, Option<Whirl>)> = None;
@@ -328,7 +315,7 @@ fn draw_legend(
     let mut y = s(40.0);
     let step = s(22.0);
     for (index, curve) in curves.iter().enumerate() {
-        let colour = COLOURS.get(index % COLOURS.len()).copied().unwrap_or(BLACK);
+        let colour = colour(index);
         area.draw(&Rectangle::new(
             [(x0, y - s(4.0)), (x0 + s(20.0), y + s(4.0))],
             colour.filled(),
