@@ -710,26 +710,7 @@ fn sylvester_condition(
             }
         }
     }
-    let at = |i: usize, j: usize| k[i * n + j];
-    let mut minors = vec![at(0, 0)];
-    let first = store.mul2(at(0, 0), at(1, 1));
-    let second = store.mul2(at(0, 1), at(1, 0));
-    minors.push(store.sub(first, second));
-    if n == 3 {
-        let cofactor = |store: &mut crate::symbolic::Store, a: Id, b: Id, c: Id, d: Id| {
-            let left = store.mul2(a, b);
-            let right = store.mul2(c, d);
-            store.sub(left, right)
-        };
-        let c0 = cofactor(store, at(1, 1), at(2, 2), at(1, 2), at(2, 1));
-        let c1 = cofactor(store, at(1, 0), at(2, 2), at(1, 2), at(2, 0));
-        let c2 = cofactor(store, at(1, 0), at(2, 1), at(1, 1), at(2, 0));
-        let t0 = store.mul2(at(0, 0), c0);
-        let t1 = store.mul2(at(0, 1), c1);
-        let t2 = store.mul2(at(0, 2), c2);
-        let minus_t1 = store.neg(t1);
-        minors.push(store.add(&[t0, minus_t1, t2]));
-    }
+    let minors = leading_minors(store, &k, n);
     let parts: Vec<String> = minors
         .into_iter()
         .map(|minor| {
@@ -847,4 +828,29 @@ fn free_response_of(
         response.expression = first.clone();
     }
     (Some(response), None)
+}
+
+/// det of the leading 1×1, 2×2 (and 3×3) blocks of an n×n matrix.
+pub(crate) fn leading_minors(store: &mut crate::symbolic::Store, a: &[Id], n: usize) -> Vec<Id> {
+    let at = |i: usize, j: usize| a[i * n + j];
+    let mut out = vec![at(0, 0)];
+    let p = store.mul2(at(0, 0), at(1, 1));
+    let q = store.mul2(at(0, 1), at(1, 0));
+    out.push(store.sub(p, q));
+    if n == 3 {
+        let mut cofactor = |a1: Id, b1: Id, c1: Id, d1: Id| {
+            let l = store.mul2(a1, b1);
+            let r = store.mul2(c1, d1);
+            store.sub(l, r)
+        };
+        let c0 = cofactor(at(1, 1), at(2, 2), at(1, 2), at(2, 1));
+        let c1 = cofactor(at(1, 0), at(2, 2), at(1, 2), at(2, 0));
+        let c2 = cofactor(at(1, 0), at(2, 1), at(1, 1), at(2, 0));
+        let t0 = store.mul2(at(0, 0), c0);
+        let t1 = store.mul2(at(0, 1), c1);
+        let t2 = store.mul2(at(0, 2), c2);
+        let minus = store.neg(t1);
+        out.push(store.add(&[t0, minus, t2]));
+    }
+    out
 }

@@ -40,21 +40,7 @@ fn every_function_and_power_agrees() {
     let [y, _, _] = store.coordinate("y");
     let (xs, ys) = (store.sym(x), store.sym(y));
     let mut outputs = Vec::new();
-    for fun in [
-        Fun::Sin,
-        Fun::Cos,
-        Fun::Tan,
-        Fun::Asin,
-        Fun::Acos,
-        Fun::Atan,
-        Fun::Sinh,
-        Fun::Cosh,
-        Fun::Tanh,
-        Fun::Exp,
-        Fun::Ln,
-        Fun::Abs,
-        Fun::Sign,
-    ] {
+    for fun in Fun::ALL {
         outputs.push(store.call(fun, xs));
     }
     for n in [-7, -3, -2, -1, 2, 3, 5, 13] {

@@ -24,6 +24,7 @@
 
 use super::check_at;
 use super::{Context, TransitionKind};
+use crate::analysis::driver::leading_minors;
 use crate::mechanics::derive;
 use crate::symbolic::{Id, Store, SymId, Tape};
 
@@ -96,31 +97,6 @@ fn candidates(
             }
         }
         _ => {}
-    }
-    out
-}
-
-/// det of the leading 1×1, 2×2 (and 3×3) blocks of an n×n matrix.
-fn leading_minors(store: &mut Store, a: &[Id], n: usize) -> Vec<Id> {
-    let at = |i: usize, j: usize| a[i * n + j];
-    let mut out = vec![at(0, 0)];
-    let p = store.mul2(at(0, 0), at(1, 1));
-    let q = store.mul2(at(0, 1), at(1, 0));
-    out.push(store.sub(p, q));
-    if n == 3 {
-        let mut cofactor = |a1: Id, b1: Id, c1: Id, d1: Id| {
-            let l = store.mul2(a1, b1);
-            let r = store.mul2(c1, d1);
-            store.sub(l, r)
-        };
-        let c0 = cofactor(at(1, 1), at(2, 2), at(1, 2), at(2, 1));
-        let c1 = cofactor(at(1, 0), at(2, 2), at(1, 2), at(2, 0));
-        let c2 = cofactor(at(1, 0), at(2, 1), at(1, 1), at(2, 0));
-        let t0 = store.mul2(at(0, 0), c0);
-        let t1 = store.mul2(at(0, 1), c1);
-        let t2 = store.mul2(at(0, 2), c2);
-        let minus = store.neg(t1);
-        out.push(store.add(&[t0, minus, t2]));
     }
     out
 }
