@@ -556,9 +556,11 @@ pub fn load_model(path: &Path, overrides: &[Override]) -> Result<ModelInput, Cli
             model,
             overrides: overrides.to_vec(),
         }),
-        Err(CheckError::Model(diagnostics)) => {
-            Err(CliError::Model(render(&file_name, &source, &diagnostics)))
-        }
+        Err(error @ CheckError::Model(_)) => Err(CliError::Model(render(
+            &file_name,
+            &source,
+            &error.diagnostics(),
+        ))),
         Err(CheckError::Usage(error)) => Err(CliError::Usage(match error.value_text() {
             Some(text) => format!("--set {text}: {error}"),
             None => error.to_string(),

@@ -1,6 +1,10 @@
-//! Located error messages and their rendering in the format of spec §2:
+//! Located errors as rendering data ([`Diagnostic`]: message, span, hint,
+//! secondary [`Label`]s, a stable `code` naming the typed error it was made
+//! from) and their rendering in the format of spec §2:
 //! `FILE:LINE:COL: error: MESSAGE`, the source line, a caret line, a hint.
-//! Also did-you-mean suggestions by edit distance.
+//! Also did-you-mean suggestions by edit distance. The typed errors live in
+//! their stages (`syntax::SyntaxError`, `model::CheckProblem`); this module
+//! knows none of them.
 
 use codespan_reporting::files::{Files, SimpleFile};
 
@@ -42,6 +46,10 @@ pub struct Diagnostic {
     pub labels: Vec<Label>,
     /// Model or usage error.
     pub kind: DiagnosticKind,
+    /// A stable name of the kind of error (`unknown-name`,
+    /// `syntax-unexpected`): the `code` of the typed error it was made
+    /// from (`syntax::SyntaxError`, `model::CheckProblem`); empty when none.
+    pub code: &'static str,
 }
 
 impl Diagnostic {
@@ -53,6 +61,7 @@ impl Diagnostic {
             hint: None,
             labels: Vec::new(),
             kind: DiagnosticKind::Model,
+            code: "",
         }
     }
 
@@ -72,7 +81,14 @@ impl Diagnostic {
             hint: None,
             labels: Vec::new(),
             kind: DiagnosticKind::Usage,
+            code: "",
         }
+    }
+
+    /// The same diagnostic with a stable code naming its kind.
+    pub fn with_code(mut self, code: &'static str) -> Diagnostic {
+        self.code = code;
+        self
     }
 
     /// The same diagnostic with a hint.

@@ -1,11 +1,13 @@
 //! The checked model: [`check_source`] turns source text into a [`Model`]
-//! (parse, resolve names, check dimensions, apply `--set` overrides, compute
+//! (parse, resolve names, check dimensions, apply overrides, compute
 //! constant values). The contract types live in [`types`] and are
-//! re-exported here.
+//! re-exported here; the errors are typed ([`ModelError`]: a
+//! [`SyntaxError`] or a [`CheckProblem`]) and become [`Diagnostic`]s to render.
 
 mod check;
 mod eval;
 mod overrides;
+mod problem;
 pub mod types;
 
 pub use crate::syntax::KEYWORDS;
@@ -15,15 +17,20 @@ pub use overrides::{
     Override, OverrideError, apply_overrides, override_value, parse_override, resolve_unit_text,
     split_number,
 };
+pub use problem::{
+    CheckProblem, CheckWarning, Energy, ModelError, NameHint, QuantityRole, Reserved,
+};
 pub use types::*;
 
 use crate::diagnostics::Diagnostic;
+pub use crate::syntax::SyntaxError;
 
 /// Why a source did not give a model.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CheckError {
-    /// Errors in the model file (exit status 1), each located.
-    Model(Vec<Diagnostic>),
+    /// Errors in the model file (exit status 1), each located: the syntax
+    /// errors of the statements that do not parse, else the checker's.
+    Model(Vec<ModelError>),
     /// An override that cannot be applied, such as one of an unknown
     /// parameter (a usage error, exit status 2).
     Usage(OverrideError),
@@ -35,9 +42,28 @@ pub enum CheckError {
 /// [`check_source_detailed`] to get it as a separate variant.
 pub fn check_source(source: &str, overrides: &[Override]) -> Result<Model, Vec<Diagnostic>> {
     check_source_detailed(source, overrides).map_err(|error| match error {
-        CheckError::Model(diagnostics) => diagnostics,
+        CheckError::Model(errors) => errors.iter().map(Diagnostic::from).collect(),
         CheckError::Usage(error) => vec![Diagnostic::usage(error.to_string())],
     })
+}
+
+impl CheckError {
+    /// The diagnostics that render the errors (a usage error as one
+    /// [`Diagnostic::usage`]).
+    pub fn diagnostics(&self) -> Vec<Diagnostic> {
+        match self {
+            CheckError::Model(errors) => errors.iter().map(Diagnostic::from).collect(),
+            CheckError::Usage(error) => vec![Diagnostic::usage(error.to_string())],
+        }
+    }
+}
+
+fn syntax_errors(errors: Vec<SyntaxError>) -> CheckError {
+    CheckError::Model(errors.into_iter().map(ModelError::Syntax).collect())
+}
+
+fn check_problems(problems: Vec<CheckProblem>) -> CheckError {
+    CheckError::Model(problems.into_iter().map(ModelError::Check).collect())
 }
 
 /// Like [`check_source`], with model and usage errors kept apart.
@@ -52,10 +78,10 @@ fn check_scanned(
     scanned: &crate::syntax::Scanned,
     overrides: &[Override],
 ) -> Result<Model, CheckError> {
-    let file = crate::syntax::parse_scanned(source, scanned).map_err(CheckError::Model)?;
-    let (mut model, deferred) = check::check_file(source, &file).map_err(CheckError::Model)?;
+    let file = crate::syntax::parse_scanned(source, scanned).map_err(syntax_errors)?;
+    let (mut model, deferred) = check::check_file(source, &file).map_err(check_problems)?;
     apply_overrides(&mut model, overrides).map_err(CheckError::Usage)?;
-    check::finalize(&mut model, &deferred).map_err(CheckError::Model)?;
+    check::finalize(&mut model, &deferred).map_err(check_problems)?;
     Ok(model)
 }
 

@@ -129,11 +129,11 @@ pub fn split_number(text: &str) -> Option<(f64, &str)> {
 /// Parses and resolves a unit written on the command line (`mm`, `N*s/m`);
 /// the error joins the messages of the unit's problems.
 pub fn resolve_unit_text(unit: &str) -> Result<Unit, String> {
-    let parsed = parse_unit(unit)?;
+    let parsed = parse_unit(unit).map_err(|e| e.to_string())?;
     super::check::unit::resolve(&parsed).map_err(|errors| {
         errors
-            .into_iter()
-            .map(|d| d.message)
+            .iter()
+            .map(ToString::to_string)
             .collect::<Vec<_>>()
             .join("; ")
     })
@@ -141,15 +141,15 @@ pub fn resolve_unit_text(unit: &str) -> Result<Unit, String> {
 
 /// Checks that a unit text is a known unit; the error has a did-you-mean.
 fn check_unit(unit: &str) -> Result<(), OverrideError> {
-    let parsed = parse_unit(unit).map_err(OverrideError::BadUnit)?;
+    let parsed = parse_unit(unit).map_err(|e| OverrideError::BadUnit(e.to_string()))?;
     super::check::unit::resolve(&parsed)
         .map(|_| ())
         .map_err(|errors| {
             errors
-                .into_iter()
-                .map(|d| match d.hint {
-                    Some(hint) => format!("{} ({hint})", d.message),
-                    None => d.message,
+                .iter()
+                .map(|problem| match problem.hint() {
+                    Some(hint) => format!("{problem} ({hint})"),
+                    None => problem.to_string(),
                 })
                 .collect::<Vec<_>>()
                 .join("; ")

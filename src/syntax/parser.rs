@@ -7,7 +7,7 @@ use pest::Parser as _;
 use pest::iterators::{Pair, Pairs};
 
 use super::ast::*;
-use crate::diagnostics::Diagnostic;
+use super::error::{Expected, FoundHint, StatementEnd, SyntaxError};
 use crate::span::Span;
 
 /// Deepest nesting of `(`/`[` accepted before pest runs.
@@ -51,7 +51,7 @@ fn is_ident_continue(c: char) -> bool {
 pub(crate) struct Scanned {
     /// Byte ranges of the statements with content, and each one's nesting
     /// error (deeper than [`MAX_NESTING`]).
-    chunks: Vec<(usize, usize, Option<Diagnostic>)>,
+    chunks: Vec<(usize, usize, Option<SyntaxError>)>,
     /// Nested parentheses plus chained powers of the deepest statement: a
     /// bound on the recursion that parsing and checking need
     /// ([`crate::stack::for_depth`]).
@@ -79,13 +79,13 @@ pub(crate) fn scan(source: &str) -> Scanned {
 
 /// Parses a whole file. Errors: one per statement that fails, in order.
 /// Deep input runs on a large stack ([`crate::stack::for_depth`]).
-pub fn parse(source: &str) -> Result<File, Vec<Diagnostic>> {
+pub fn parse(source: &str) -> Result<File, Vec<SyntaxError>> {
     let scanned = scan(source);
     crate::stack::for_depth(scanned.depth, || parse_scanned(source, &scanned))
 }
 
 /// Parses the statements of a [`scan`] on the current thread's stack.
-pub(crate) fn parse_scanned(source: &str, scanned: &Scanned) -> Result<File, Vec<Diagnostic>> {
+pub(crate) fn parse_scanned(source: &str, scanned: &Scanned) -> Result<File, Vec<SyntaxError>> {
     let mut statements = Vec::with_capacity(scanned.chunks.len());
     let mut errors = Vec::new();
     for (start, end, nesting_error) in &scanned.chunks {
@@ -109,16 +109,16 @@ pub(crate) fn parse_scanned(source: &str, scanned: &Scanned) -> Result<File, Vec
 }
 
 /// Parses a unit written on the command line (`mm`, `N*s/m`).
-pub fn parse_unit(text: &str) -> Result<Unit, String> {
+pub fn parse_unit(text: &str) -> Result<Unit, SyntaxError> {
     if measure_nesting(text, 0).is_err() {
-        return Err("the unit is nested too deeply".to_string());
+        return Err(SyntaxError::UnitNestedTooDeep);
     }
-    let mut pairs = VibParser::parse(Rule::unit_only, text)
-        .map_err(|_| format!("'{}' is not a unit", text.trim()))?;
+    let not_a_unit = || SyntaxError::NotAUnit(text.trim().to_string());
+    let mut pairs = VibParser::parse(Rule::unit_only, text).map_err(|_| not_a_unit())?;
     let pair = pairs
         .find(|p| p.as_rule() == Rule::unit)
-        .ok_or_else(|| format!("'{}' is not a unit", text.trim()))?;
-    build_unit(pair, 0).map_err(|d| d.message)
+        .ok_or_else(not_a_unit)?;
+    build_unit(pair, 0)
 }
 
 /// True when the text holds anything but white space and comments.
@@ -202,7 +202,7 @@ fn split_statements(source: &str) -> Vec<(usize, usize)> {
 /// The nesting of a statement: its deepest `(`/`[` plus its `^` count (a
 /// power chain nests without parentheses). An error when the parentheses
 /// nest deeper than [`MAX_NESTING`], before pest recurses into them.
-fn measure_nesting(chunk: &str, offset: usize) -> Result<usize, Diagnostic> {
+fn measure_nesting(chunk: &str, offset: usize) -> Result<usize, SyntaxError> {
     let mut depth = 0usize;
     let mut deepest = 0usize;
     let mut powers = 0usize;
@@ -228,14 +228,12 @@ fn measure_nesting(chunk: &str, offset: usize) -> Result<usize, Diagnostic> {
                 deepest = deepest.max(depth);
                 if depth > MAX_NESTING {
                     let start = offset + index;
-                    return Err(Diagnostic::error(
-                        format!("parentheses nested more than {MAX_NESTING} deep"),
-                        Span {
+                    return Err(SyntaxError::NestedTooDeep {
+                        span: Span {
                             start,
                             end: start + 1,
                         },
-                    )
-                    .with_hint("split the expression with `let`"));
+                    });
                 }
             }
             b')' | b']' => depth = depth.saturating_sub(1),
@@ -246,7 +244,11 @@ fn measure_nesting(chunk: &str, offset: usize) -> Result<usize, Diagnostic> {
 }
 
 /// Parses one statement with pest and words its syntax error.
-fn parse_statement(chunk: &str, offset: usize, at_file_end: bool) -> Result<Statement, Diagnostic> {
+fn parse_statement(
+    chunk: &str,
+    offset: usize,
+    at_file_end: bool,
+) -> Result<Statement, SyntaxError> {
     let pairs = VibParser::parse(statement_rule(chunk), chunk)
         .map_err(|e| syntax_error(&e, chunk, offset, at_file_end))?;
     for pair in pairs {
@@ -254,13 +256,12 @@ fn parse_statement(chunk: &str, offset: usize, at_file_end: bool) -> Result<Stat
             return build_statement(pair, offset);
         }
     }
-    Err(Diagnostic::error(
-        "expected a statement",
-        Span {
+    Err(SyntaxError::NoStatement {
+        span: Span {
             start: offset,
             end: offset,
         },
-    ))
+    })
 }
 
 /// The rule for a chunk, chosen by its first word.
@@ -331,14 +332,6 @@ fn describe(rule: Rule) -> &'static str {
     }
 }
 
-fn join_alternatives(words: &[&str]) -> String {
-    match words {
-        [] => "something else".to_string(),
-        [one] => (*one).to_string(),
-        [init @ .., last] => format!("{} or {}", init.join(", "), last),
-    }
-}
-
 /// The token at `pos` for "found …": a word, a number, or one character.
 fn token_at(chunk: &str, pos: usize) -> Option<(usize, String)> {
     let rest = chunk.get(pos..)?;
@@ -359,7 +352,7 @@ fn syntax_error(
     chunk: &str,
     offset: usize,
     at_file_end: bool,
-) -> Diagnostic {
+) -> SyntaxError {
     let pos = match error.location {
         pest::error::InputLocation::Pos(p) => p,
         pest::error::InputLocation::Span((s, _)) => s,
@@ -377,9 +370,9 @@ fn syntax_error(
                     words.push(word);
                 }
             }
-            join_alternatives(&words)
+            Expected::OneOf(words)
         }
-        pest::error::ErrorVariant::CustomError { message } => message.clone(),
+        pest::error::ErrorVariant::CustomError { message } => Expected::Custom(message.clone()),
     };
     let found = if pos >= content_end {
         None
@@ -387,33 +380,26 @@ fn syntax_error(
         token_at(chunk, pos)
     };
     match found {
-        Some((len, text)) => {
-            let span = Span {
+        Some((len, text)) => SyntaxError::Unexpected {
+            expected,
+            hint: found_hint(chunk, pos, &text),
+            found: text,
+            span: Span {
                 start: offset + pos,
                 end: offset + pos + len,
-            };
-            let diagnostic =
-                Diagnostic::error(format!("expected {expected}, found '{text}'"), span);
-            match found_hint(chunk, pos, &text) {
-                Some(hint) => diagnostic.with_hint(hint),
-                None => diagnostic,
-            }
-        }
+            },
+        },
         None => {
             let at = offset + content_end;
-            let what = if at_file_end {
-                "the end of the file"
-            } else {
-                "the next statement"
-            };
-            let diagnostic = Diagnostic::error(
-                format!("expected {expected}, found {what}"),
-                Span { start: at, end: at },
-            );
-            if chunk.matches('(').count() > chunk.matches(')').count() {
-                diagnostic.with_hint("a '(' in this statement is not closed")
-            } else {
-                diagnostic
+            SyntaxError::UnexpectedEnd {
+                expected,
+                end: if at_file_end {
+                    StatementEnd::FileEnd
+                } else {
+                    StatementEnd::NextStatement
+                },
+                span: Span { start: at, end: at },
+                unclosed_paren: chunk.matches('(').count() > chunk.matches(')').count(),
             }
         }
     }
@@ -447,11 +433,11 @@ const LOOKALIKES: [(&str, &str); 14] = [
 ];
 
 /// A hint for a syntax error that found `text` at byte `pos` of `chunk`.
-fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<String> {
+fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<FoundHint> {
     let before = chunk.get(..pos).unwrap_or("");
     let after = chunk.get(pos + text.len()..).unwrap_or("");
     if let Some((_, fix)) = LOOKALIKES.iter().find(|(c, _)| *c == text) {
-        return Some((*fix).to_string());
+        return Some(FoundHint::Lookalike(fix));
     }
     let digit_before = |s: &str| s.chars().next_back().is_some_and(|c| c.is_ascii_digit());
     let starts_with_digit = |s: &str| s.chars().next().is_some_and(|c| c.is_ascii_digit());
@@ -461,7 +447,7 @@ fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<String> {
             && before.ends_with(',')
             && digit_before(&before[..before.len() - 1]))
     {
-        return Some("numbers are written with a decimal point: 2.5, not 2,5".into());
+        return Some(FoundHint::DecimalComma);
     }
     // `m/s2`: a unit's power without '^'.
     if starts_with_digit(text)
@@ -477,36 +463,35 @@ fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<String> {
             .rev()
             .collect();
         let power: String = text.chars().take_while(char::is_ascii_digit).collect();
-        return Some(format!(
-            "a unit's power is written with '^': {unit}^{power}"
-        ));
+        return Some(FoundHint::UnitPowerWithoutCaret { unit, power });
     }
     if text == "'" {
-        return Some(
-            "only first derivatives (x') can be written; vib derives the accelerations".into(),
-        );
+        return Some(FoundHint::SecondDerivative);
     }
     if text == "\"" {
-        return Some("the title needs a closing '\"' on the same line".into());
+        return Some(FoundHint::UnclosedTitle);
     }
     let statement = chunk.trim_start();
     if statement.starts_with("param") && matches!(text, "*" | "/" | "+" | "-" | "^" | "(") {
-        return Some("a param is a literal number; write a derived value with `let`".into());
+        return Some(FoundHint::ParamExpression);
     }
     if statement.starts_with("init")
         && text.chars().next().is_some_and(is_ident_start)
         && crate::syntax::KEYWORDS.iter().all(|k| *k != text)
     {
-        return Some(format!(
-            "the items of `init` are separated by commas: put ',' before '{text}'"
-        ));
+        return Some(FoundHint::InitComma {
+            name: text.to_string(),
+        });
     }
     if text.chars().next().is_some_and(is_ident_start) {
-        if let Some(keyword) = crate::diagnostics::suggest(text, STATEMENT_KEYWORDS.iter().copied())
+        let suggested = crate::diagnostics::suggest(text, STATEMENT_KEYWORDS.iter().copied());
+        if let Some(keyword) = STATEMENT_KEYWORDS
+            .iter()
+            .find(|k| suggested.as_deref() == Some(**k))
         {
-            return Some(format!("did you mean '{keyword}'?"));
+            return Some(FoundHint::Keyword(keyword));
         }
-        return Some("juxtaposition is not multiplication: write '*'".into());
+        return Some(FoundHint::Juxtaposition);
     }
     None
 }
@@ -561,8 +546,8 @@ fn join(a: Span, b: Span) -> Span {
     }
 }
 
-fn internal(span: Span) -> Diagnostic {
-    Diagnostic::error("unexpected syntax (internal parser mismatch)", span)
+fn internal(span: Span) -> SyntaxError {
+    SyntaxError::Internal { span }
 }
 
 /// The keyword tokens, which carry nothing for the AST.
@@ -589,7 +574,7 @@ fn build_name(pair: Pair<Rule>, offset: usize) -> Name {
     }
 }
 
-fn build_statement(pair: Pair<Rule>, offset: usize) -> Result<Statement, Diagnostic> {
+fn build_statement(pair: Pair<Rule>, offset: usize) -> Result<Statement, SyntaxError> {
     let span = span_of(&pair, offset);
     let rule = pair.as_rule();
     let mut inner = pair.into_inner().filter(|p| !is_keyword(p.as_rule()));
@@ -693,7 +678,7 @@ fn build_statement(pair: Pair<Rule>, offset: usize) -> Result<Statement, Diagnos
     Ok(Statement { kind, span })
 }
 
-fn build_quantity(pair: Pair<Rule>, offset: usize) -> Result<Quantity, Diagnostic> {
+fn build_quantity(pair: Pair<Rule>, offset: usize) -> Result<Quantity, SyntaxError> {
     let span = span_of(&pair, offset);
     let mut inner = pair.into_inner();
     let expr = build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?.0;
@@ -748,7 +733,7 @@ fn parse_saturating(text: &str) -> i64 {
     if negative { -value } else { value }
 }
 
-fn build_unit(pair: Pair<Rule>, offset: usize) -> Result<Unit, Diagnostic> {
+fn build_unit(pair: Pair<Rule>, offset: usize) -> Result<Unit, SyntaxError> {
     let span = span_of(&pair, offset);
     let mut factors = Vec::new();
     let mut divide = false;
@@ -761,9 +746,13 @@ fn build_unit(pair: Pair<Rule>, offset: usize) -> Result<Unit, Diagnostic> {
                 let name_pair = inner.next().ok_or_else(|| internal(factor_span))?;
                 let name_span = span_of(&name_pair, offset);
                 let power = match inner.next() {
-                    Some(p) => p.as_str().parse::<i64>().map_err(|_| {
-                        Diagnostic::error("this power is too large", span_of(&p, offset))
-                    })?,
+                    Some(p) => {
+                        p.as_str()
+                            .parse::<i64>()
+                            .map_err(|_| SyntaxError::PowerTooLarge {
+                                span: span_of(&p, offset),
+                            })?
+                    }
                     None => 1,
                 };
                 factors.push(UnitFactor {
@@ -779,16 +768,12 @@ fn build_unit(pair: Pair<Rule>, offset: usize) -> Result<Unit, Diagnostic> {
     Ok(Unit { factors, span })
 }
 
-fn too_deep(span: Span) -> Diagnostic {
-    Diagnostic::error(
-        format!("expression nested more than {MAX_AST_DEPTH} deep"),
-        span,
-    )
-    .with_hint("split the expression with `let`")
+fn too_deep(span: Span) -> SyntaxError {
+    SyntaxError::ExpressionTooDeep { span }
 }
 
 /// Builds an expression; returns it with its depth.
-fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnostic> {
+fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxError> {
     let span = span_of(&pair, offset);
     match pair.as_rule() {
         Rule::expr => {
@@ -895,7 +880,7 @@ fn build_factor(
     inner: &mut Pairs<Rule>,
     offset: usize,
     term_span: Span,
-) -> Result<(Expr, usize), Diagnostic> {
+) -> Result<(Expr, usize), SyntaxError> {
     let mut negations = 0usize;
     let mut neg_start: Option<usize> = None;
     loop {
@@ -922,7 +907,7 @@ fn build_factor(
     }
 }
 
-fn checked_depth(expr: Expr, depth: usize) -> Result<(Expr, usize), Diagnostic> {
+fn checked_depth(expr: Expr, depth: usize) -> Result<(Expr, usize), SyntaxError> {
     if depth > MAX_AST_DEPTH {
         Err(too_deep(expr.span))
     } else {
@@ -931,7 +916,7 @@ fn checked_depth(expr: Expr, depth: usize) -> Result<(Expr, usize), Diagnostic> 
 }
 
 /// `p0 ^ N1 p1 ^ N2 p2 …`, folded right to left without recursion.
-fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), Diagnostic> {
+fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxError> {
     let span = span_of(&pair, offset);
     let parts = pair.into_inner();
     // Most powers are a lone primary (never a sign: a power starts with a

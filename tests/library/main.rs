@@ -17,3 +17,4 @@ mod linear_systems;
 mod model;
 mod readme_example;
 mod symbolic_derive;
+mod typed_errors;

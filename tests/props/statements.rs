@@ -26,7 +26,7 @@ fn parses_soundly(text: &str) -> Result<bool, TestCaseError> {
         Err(errors) => {
             prop_assert!(!errors.is_empty(), "{text:?}: an error without diagnostics");
             for error in &errors {
-                let span = error.span;
+                let span = error.span();
                 prop_assert!(
                     span.start <= span.end
                         && span.end <= text.len()
@@ -34,7 +34,7 @@ fn parses_soundly(text: &str) -> Result<bool, TestCaseError> {
                         && text.is_char_boundary(span.end),
                     "{text:?}: {error:?}"
                 );
-                prop_assert!(!error.message.is_empty(), "{text:?}: {error:?}");
+                prop_assert!(!error.to_string().is_empty(), "{text:?}: {error:?}");
             }
             Ok(false)
         }

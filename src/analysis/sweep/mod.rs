@@ -222,10 +222,10 @@ pub(crate) fn analyze_at(
     let fallback = written * scale;
     let model = match check_at(source, overrides, parameter, written) {
         Ok(model) => model,
-        Err(CheckError::Model(diagnostics)) => {
-            let reason = diagnostics
+        Err(CheckError::Model(errors)) => {
+            let reason = errors
                 .iter()
-                .map(|d| d.message.clone())
+                .map(ToString::to_string)
                 .collect::<Vec<_>>()
                 .join("; ");
             return Point {
@@ -326,10 +326,10 @@ pub fn sweep(
         Err(CheckError::Model(_)) => match check_at(source, overrides, parameter, first) {
             Ok(model) => model,
             Err(CheckError::Usage(message)) => return Err(SweepError::Usage(message)),
-            Err(CheckError::Model(diagnostics)) => {
+            Err(CheckError::Model(errors)) => {
                 return Err(SweepError::Model {
                     at: written_text(parameter, first),
-                    diagnostics,
+                    diagnostics: errors.iter().map(Diagnostic::from).collect(),
                 });
             }
         },

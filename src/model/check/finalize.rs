@@ -4,6 +4,7 @@
 use super::join;
 use crate::diagnostics::Diagnostic;
 use crate::model::eval::eval_constant;
+use crate::model::problem::{CheckProblem, CheckWarning};
 use crate::model::types::*;
 
 /// A value to compute once the parameters are final: `eval(expr) * scale`.
@@ -28,7 +29,7 @@ pub(crate) struct Deferred {
 
 /// Computes the deferred values (constant lets, ranges, initial state) from
 /// the final parameters.
-pub(crate) fn finalize(model: &mut Model, deferred: &Deferred) -> Result<(), Vec<Diagnostic>> {
+pub(crate) fn finalize(model: &mut Model, deferred: &Deferred) -> Result<(), Vec<CheckProblem>> {
     let mut errors = Vec::new();
     for i in 0..model.lets.len() {
         let Some(item) = model.lets.get(i) else {
@@ -39,27 +40,21 @@ pub(crate) fn finalize(model: &mut Model, deferred: &Deferred) -> Result<(), Vec
         }
         let value = eval_constant(model, &item.expr);
         if value.is_none() {
-            errors.push(
-                Diagnostic::error(
-                    format!("'{}' does not evaluate to a finite number", item.name),
-                    item.span,
-                )
-                .with_hint("check for a division by zero or a root of a negative number"),
-            );
+            errors.push(CheckProblem::LetNotFinite {
+                name: item.name.clone(),
+                span: item.span,
+            });
         }
         if let Some(slot) = model.lets.get_mut(i) {
             slot.value = value;
         }
     }
-    let evaluate = |model: &Model, value: &DeferredValue, errors: &mut Vec<Diagnostic>| {
+    let evaluate = |model: &Model, value: &DeferredValue, errors: &mut Vec<CheckProblem>| {
         let result = eval_constant(model, &value.expr).map(|v| v * value.scale);
         match result.filter(|v| v.is_finite()) {
             Some(v) => Some(v),
             None => {
-                errors.push(Diagnostic::error(
-                    "this value does not evaluate to a finite number",
-                    value.span,
-                ));
+                errors.push(CheckProblem::ValueNotFinite { span: value.span });
                 None
             }
         }
@@ -73,13 +68,11 @@ pub(crate) fn finalize(model: &mut Model, deferred: &Deferred) -> Result<(), Vec
                     c.range = (l, h);
                 }
             } else {
-                errors.push(
-                    Diagnostic::error(
-                        "the range's lower bound must be below its upper bound",
-                        join(lo.span, hi.span),
-                    )
-                    .with_hint(format!("the range is [{l}, {h}] in SI")),
-                );
+                errors.push(CheckProblem::RangeReversed {
+                    lo: l,
+                    hi: h,
+                    span: join(lo.span, hi.span),
+                });
             }
         }
     }
@@ -101,19 +94,12 @@ pub(crate) fn finalize(model: &mut Model, deferred: &Deferred) -> Result<(), Vec
                 continue;
             };
             if start.position.abs() > std::f64::consts::TAU {
-                model.warnings.push(
-                    Diagnostic::warning(
-                        format!(
-                            "the initial angle of '{}' has no unit, so it is {} rad: more than a full turn",
-                            c.name, start.position
-                        ),
-                        *span,
-                    )
-                    .with_hint(format!(
-                        "if you meant degrees, write `{} deg`",
-                        start.position
-                    )),
-                );
+                let warning = CheckWarning::UnitlessAngleOverTurn {
+                    name: c.name.clone(),
+                    position: start.position,
+                    span: *span,
+                };
+                model.warnings.push(Diagnostic::from(&warning));
             }
         }
         model.init = Some(init);

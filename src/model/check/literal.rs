@@ -1,7 +1,7 @@
 //! Number literals: the nearest `f64` (correctly rounded) and the exact
 //! rational of a decimal literal ([`Ratio::from_decimal`]).
 
-use crate::diagnostics::Diagnostic;
+use crate::model::problem::CheckProblem;
 use crate::model::types::{Number, Span};
 use crate::rational::Ratio;
 use crate::syntax::ast;
@@ -47,7 +47,6 @@ pub(crate) fn to_number(literal: &ast::NumberLit) -> Option<Number> {
     })
 }
 
-pub(super) fn not_finite(span: Span) -> Diagnostic {
-    Diagnostic::error("this number does not fit a finite 64-bit float", span)
-        .with_hint("the largest is about 1.8e308")
+pub(super) fn not_finite(span: Span) -> CheckProblem {
+    CheckProblem::NumberNotFinite { span }
 }

@@ -5,10 +5,10 @@ use super::chain::Chain;
 use super::deps::Deps;
 use super::literal::{not_finite, to_number};
 use super::{Checker, FUNCTIONS, Lowered, Symbol, function};
-use crate::diagnostics::Diagnostic;
+use crate::model::problem::CheckProblem;
 use crate::model::types::*;
 use crate::syntax::ast;
-use crate::units::{Dimension, describe, describe_long};
+use crate::units::Dimension;
 
 /// Deepest [`Expr`] the checker hands on; downstream recursion may rely on it.
 pub const MAX_EXPR_DEPTH: usize = 512;
@@ -22,13 +22,7 @@ impl Checker<'_> {
     ) -> Option<Lowered> {
         let lowered = self.lower(expr, defining)?;
         if lowered.depth > MAX_EXPR_DEPTH {
-            self.error(
-                Diagnostic::error(
-                    format!("this expression is nested more than {MAX_EXPR_DEPTH} deep"),
-                    expr.span,
-                )
-                .with_hint("split it with `let`"),
-            );
+            self.error(CheckProblem::ExpressionTooDeep { span: expr.span });
             return None;
         }
         Some(lowered)
@@ -113,23 +107,12 @@ impl Checker<'_> {
                     if let (Some(left), Some(right)) = (left_dim, lowered.dim)
                         && left != right
                     {
-                        let verb = if op == BinOp::Add { "add" } else { "subtract" };
-                        self.error(
-                            Diagnostic::error(
-                                format!(
-                                    "cannot {verb} {} and {}: both sides of '{}' must have the same dimension",
-                                    describe(left),
-                                    describe(right),
-                                    if op == BinOp::Add { '+' } else { '-' }
-                                ),
-                                term.span,
-                            )
-                            .with_hint(format!(
-                                "the left side is {}, the right side is {}",
-                                describe(left),
-                                describe(right)
-                            )),
-                        );
+                        self.error(CheckProblem::SumDimension {
+                            subtract: op == BinOp::Sub,
+                            left,
+                            right,
+                            span: term.span,
+                        });
                         left_dim = None;
                     }
                     chain.push(op, lowered);
@@ -167,10 +150,7 @@ impl Checker<'_> {
                                 a.checked_div(b)
                             };
                             if next.is_none() {
-                                self.error(Diagnostic::error(
-                                    "the dimension of this product is out of range",
-                                    span,
-                                ));
+                                self.error(CheckProblem::ProductDimensionOutOfRange { span });
                                 ok = false;
                             }
                             next
@@ -193,8 +173,8 @@ impl Checker<'_> {
             ast::ExprKind::Call(name, arg) => {
                 let func = function(&name.text);
                 if func.is_none() {
-                    let diagnostic = self.unknown_function(name);
-                    self.error(diagnostic);
+                    let problem = self.unknown_function(name);
+                    self.error(problem);
                 }
                 let arg = self.lower(arg, defining)?;
                 self.call(func?, arg, span)
@@ -244,8 +224,8 @@ impl Checker<'_> {
                 Some(self.leaf(ExprKind::Coord(i), span, dim, deps))
             }
             None => {
-                let diagnostic = self.unknown_name(name, span, defining);
-                self.error(diagnostic);
+                let problem = self.unknown_name(name, span, defining);
+                self.error(problem);
                 None
             }
         }
@@ -268,23 +248,17 @@ impl Checker<'_> {
             Some(Symbol::Let(i)) => {
                 let info = self.lets.get(i)?;
                 if info.deps.is_constant() {
-                    self.error(
-                        Diagnostic::error(
-                            format!("'{name}' is a constant; it has no rate {name}'"),
-                            span,
-                        )
-                        .with_hint("only coordinates and lets that depend on them have a rate"),
-                    );
+                    self.error(CheckProblem::ConstantRate {
+                        name: name.to_string(),
+                        span,
+                    });
                     return None;
                 }
                 if !info.deps.velocities.is_empty() {
-                    self.error(
-                        Diagnostic::error(
-                            format!("'{name}' depends on a velocity, so {name}' would need an acceleration"),
-                            span,
-                        )
-                        .with_hint("write the rate only of lets of coordinates and t"),
-                    );
+                    self.error(CheckProblem::RateNeedsAcceleration {
+                        name: name.to_string(),
+                        span,
+                    });
                     return None;
                 }
                 let mut deps = info.deps.clone();
@@ -297,25 +271,22 @@ impl Checker<'_> {
                 Some(self.leaf(ExprKind::LetRate(i), span, dim, deps))
             }
             Some(Symbol::Param(_)) => {
-                self.error(
-                    Diagnostic::error(
-                        format!("'{name}' is a parameter; it has no rate {name}'"),
-                        span,
-                    )
-                    .with_hint("only coordinates and lets that depend on them have a rate"),
-                );
+                self.error(CheckProblem::ParameterRate {
+                    name: name.to_string(),
+                    span,
+                });
                 None
             }
             None => {
                 if name == "t" || name == "pi" {
-                    self.error(Diagnostic::error(
-                        format!("'{name}' has no rate {name}'"),
+                    self.error(CheckProblem::BuiltinRate {
+                        name: name.to_string(),
                         span,
-                    ));
+                    });
                     return None;
                 }
-                let diagnostic = self.unknown_name(name, span, defining);
-                self.error(diagnostic);
+                let problem = self.unknown_name(name, span, defining);
+                self.error(problem);
                 None
             }
         }
@@ -328,54 +299,38 @@ impl Checker<'_> {
         span: Span,
     ) -> Option<Lowered> {
         if !exponent.deps.is_constant() {
-            self.error(
-                Diagnostic::error("an exponent must be a constant", exponent.expr.span)
-                    .with_hint("it may not depend on a coordinate, a velocity or t"),
-            );
+            self.error(CheckProblem::ExponentNotConstant {
+                span: exponent.expr.span,
+            });
             return None;
         }
         if let Some(dim) = exponent.dim
             && !dim.is_dimensionless()
         {
-            self.error(Diagnostic::error(
-                format!(
-                    "an exponent must be dimensionless but this is {}",
-                    describe(dim)
-                ),
-                exponent.expr.span,
-            ));
+            self.error(CheckProblem::ExponentDimension {
+                found: dim,
+                span: exponent.expr.span,
+            });
             return None;
         }
         let dim = match base.dim {
             Some(d) if d.is_dimensionless() => Some(d),
             Some(d) => match exponent.exact {
                 None => {
-                    self.error(
-                        Diagnostic::error(
-                            format!(
-                                "the exponent of a dimensioned base ({}) must be a number",
-                                describe(d)
-                            ),
-                            exponent.expr.span,
-                        )
-                        .with_hint("write a number or a fraction such as 2 or 1/2"),
-                    );
+                    self.error(CheckProblem::ExponentNotNumber {
+                        base: d,
+                        span: exponent.expr.span,
+                    });
                     return None;
                 }
                 Some(ratio) => {
                     let result = d.checked_pow_ratio(ratio.num(), ratio.den());
                     if result.is_none() {
-                        self.error(
-                            Diagnostic::error(
-                                format!(
-                                    "{} to the power {} has a fractional dimension",
-                                    describe(d),
-                                    ratio
-                                ),
-                                span,
-                            )
-                            .with_hint(format!("the base is {}", describe_long(d))),
-                        );
+                        self.error(CheckProblem::FractionalPower {
+                            base: d,
+                            exponent: ratio,
+                            span,
+                        });
                         return None;
                     }
                     result
@@ -413,31 +368,20 @@ impl Checker<'_> {
             (Func::Sqrt, Some(d)) => match d.sqrt() {
                 Some(half) => Some(half),
                 None => {
-                    self.error(
-                        Diagnostic::error(
-                            format!(
-                                "the square root of {} has a fractional dimension",
-                                describe(d)
-                            ),
-                            arg.expr.span,
-                        )
-                        .with_hint(format!("the argument is {}", describe_long(d))),
-                    );
+                    self.error(CheckProblem::FractionalSqrt {
+                        found: d,
+                        span: arg.expr.span,
+                    });
                     return None;
                 }
             },
             (_, Some(d)) if d.is_dimensionless() => Some(d),
             (_, Some(d)) => {
-                self.error(
-                    Diagnostic::error(
-                        format!(
-                            "the argument of {name} must be dimensionless but this is {}",
-                            describe(d)
-                        ),
-                        arg.expr.span,
-                    )
-                    .with_hint(format!("the argument is {}", describe_long(d))),
-                );
+                self.error(CheckProblem::ArgumentDimension {
+                    function: name,
+                    found: d,
+                    span: arg.expr.span,
+                });
                 return None;
             }
         };

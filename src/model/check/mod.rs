@@ -21,8 +21,8 @@ pub(crate) mod unit;
 
 use std::collections::BTreeSet;
 
+use super::problem::{CheckProblem, Reserved};
 use super::types::*;
-use crate::diagnostics::Diagnostic;
 use crate::fxhash::FxMap;
 use crate::rational::Ratio;
 use crate::syntax::{KEYWORDS, ast};
@@ -55,15 +55,15 @@ fn function(name: &str) -> Option<Func> {
 }
 
 /// Why a name cannot be declared, if it is reserved.
-fn reserved(name: &str) -> Option<&'static str> {
+fn reserved(name: &str) -> Option<Reserved> {
     if KEYWORDS.contains(&name) {
-        Some("a keyword")
+        Some(Reserved::Keyword)
     } else if function(name).is_some() {
-        Some("a function name")
+        Some(Reserved::Function)
     } else if name == "t" {
-        Some("time")
+        Some(Reserved::Time)
     } else if name == "pi" {
-        Some("the constant π")
+        Some(Reserved::Pi)
     } else {
         None
     }
@@ -95,7 +95,7 @@ struct LetInfo {
 
 struct Checker<'a> {
     source: &'a str,
-    errors: Vec<Diagnostic>,
+    errors: Vec<CheckProblem>,
     model: Model,
     deferred: Deferred,
     /// Names borrow from the AST, which outlives the checker.
@@ -122,7 +122,7 @@ struct Checker<'a> {
 pub(crate) fn check_file<'a>(
     source: &'a str,
     file: &'a ast::File,
-) -> Result<(Model, Deferred), Vec<Diagnostic>> {
+) -> Result<(Model, Deferred), Vec<CheckProblem>> {
     // Sized up front: growing these one statement at a time reallocates
     // large blocks over and over in big files.
     let counts = StatementCounts::of(file);
@@ -253,30 +253,27 @@ impl<'a> Checker<'a> {
         }
     }
 
-    fn error(&mut self, diagnostic: Diagnostic) {
-        self.errors.push(diagnostic);
+    fn error(&mut self, problem: CheckProblem) {
+        self.errors.push(problem);
     }
 
     /// Checks a name being declared; returns false when it cannot be used.
     fn declare(&mut self, name: &'a ast::Name) -> bool {
         if let Some(why) = reserved(&name.text) {
-            self.error(
-                Diagnostic::error(
-                    format!("'{}' is a reserved word ({why})", name.text),
-                    name.span,
-                )
-                .with_hint("choose another name"),
-            );
+            self.error(CheckProblem::ReservedWord {
+                name: name.text.to_string(),
+                why,
+                span: name.span,
+            });
             return false;
         }
         if self.scope.contains_key(name.text.as_str()) {
             let first = self.declarations.get(name.text.as_str()).copied();
-            let mut diagnostic =
-                Diagnostic::error(format!("'{}' is declared twice", name.text), name.span);
-            if let Some(first) = first {
-                diagnostic = diagnostic.with_label(first, "first declared");
-            }
-            self.error(diagnostic);
+            self.error(CheckProblem::DeclaredTwice {
+                name: name.text.to_string(),
+                span: name.span,
+                first,
+            });
             return false;
         }
         true

@@ -5,20 +5,20 @@ use super::deps::Deps;
 use super::finalize::DeferredValue;
 use super::literal::{not_finite, to_number};
 use super::{Checker, LetInfo, Symbol, placeholder};
-use crate::diagnostics::Diagnostic;
+use crate::model::problem::{CheckProblem, Energy, QuantityRole};
 use crate::model::types::*;
 use crate::syntax::ast;
-use crate::units::{Dimension, Unit, describe, describe_long};
+use crate::units::{Dimension, Unit, describe};
 
 impl<'a> Checker<'a> {
     pub(super) fn statement(&mut self, statement: &'a ast::Statement) {
         match &statement.kind {
             ast::StatementKind::Model { title } => {
                 if let Some(first) = self.title_span {
-                    self.error(
-                        Diagnostic::error("the model has a second title", statement.span)
-                            .with_label(first, "the first title is"),
-                    );
+                    self.error(CheckProblem::SecondTitle {
+                        span: statement.span,
+                        first,
+                    });
                 } else {
                     self.title_span = Some(statement.span);
                     self.model.title = Some(title.clone());
@@ -35,11 +35,9 @@ impl<'a> Checker<'a> {
             ast::StatementKind::Coord { name, unit, range } => {
                 self.coord(name, unit.as_ref(), range.as_ref())
             }
-            ast::StatementKind::Kinetic(expr) => self.energy_term(expr, EnergyKind::Kinetic),
-            ast::StatementKind::Potential(expr) => self.energy_term(expr, EnergyKind::Potential),
-            ast::StatementKind::Dissipation(expr) => {
-                self.energy_term(expr, EnergyKind::Dissipation)
-            }
+            ast::StatementKind::Kinetic(expr) => self.energy_term(expr, Energy::Kinetic),
+            ast::StatementKind::Potential(expr) => self.energy_term(expr, Energy::Potential),
+            ast::StatementKind::Dissipation(expr) => self.energy_term(expr, Energy::Dissipation),
             ast::StatementKind::Force { coord, expr } => self.force(coord, expr),
             ast::StatementKind::Init(items) => self.init(items),
         }
@@ -146,8 +144,9 @@ impl<'a> Checker<'a> {
             (-10.0, 10.0)
         };
         if let Some((lo, hi)) = range {
-            let lo = self.quantity(lo, resolved.dimension, resolved.scale, "a range bound");
-            let hi = self.quantity(hi, resolved.dimension, resolved.scale, "a range bound");
+            let role = QuantityRole::RangeBound;
+            let lo = self.quantity(lo, resolved.dimension, resolved.scale, role);
+            let hi = self.quantity(hi, resolved.dimension, resolved.scale, role);
             if let (Some(lo), Some(hi)) = (lo, hi) {
                 self.deferred.ranges.push((index, lo, hi));
             }
@@ -187,14 +186,14 @@ impl<'a> Checker<'a> {
         quantity: &ast::Quantity,
         target: Dimension,
         default_scale: f64,
-        what: &str,
+        role: QuantityRole,
     ) -> Option<DeferredValue> {
         let lowered = self.lower_top(&quantity.expr, None)?;
         if !lowered.deps.is_constant() {
-            self.error(
-                Diagnostic::error(format!("{what} must be a constant"), quantity.expr.span)
-                    .with_hint("it may use numbers, parameters and constant lets"),
-            );
+            self.error(CheckProblem::NotConstant {
+                role,
+                span: quantity.expr.span,
+            });
             return None;
         }
         let dim = lowered.dim?;
@@ -207,21 +206,12 @@ impl<'a> Checker<'a> {
             None => (dim, 1.0),
         };
         if dimension != target && self.dimensional {
-            self.error(
-                Diagnostic::error(
-                    format!(
-                        "{what} must be {} but this is {}",
-                        describe(target),
-                        describe(dimension)
-                    ),
-                    quantity.span,
-                )
-                .with_hint(format!(
-                    "the coordinate is {}, the value is {}",
-                    describe_long(target),
-                    describe_long(dimension)
-                )),
-            );
+            self.error(CheckProblem::QuantityDimension {
+                role,
+                expected: target,
+                found: dimension,
+                span: quantity.span,
+            });
             return None;
         }
         Some(DeferredValue {
@@ -231,60 +221,48 @@ impl<'a> Checker<'a> {
         })
     }
 
-    pub(super) fn energy_term(&mut self, expr: &ast::Expr, kind: EnergyKind) {
+    pub(super) fn energy_term(&mut self, expr: &ast::Expr, kind: Energy) {
         let first_error = self.errors.len();
         let Some(lowered) = self.lower_top(expr, None) else {
-            if kind == EnergyKind::Kinetic {
+            if kind == Energy::Kinetic {
                 self.kinetic_failed = true;
             }
             return;
         };
-        if kind == EnergyKind::Potential
+        if kind == Energy::Potential
             && let Some(span) = lowered.deps.velocity_span
         {
             // The root mistake: said first, and the unit complaint that
             // follows from it (a power, not an energy) is left out.
-            let hint = if lowered.dim == Some(Dimension::POWER) {
-                "this is a power (W), like a damper's ½c·x'^2: write it as `dissipation`"
-            } else {
-                "velocity-dependent energy belongs in a kinetic term"
-            };
             self.errors.insert(
                 first_error,
-                Diagnostic::error("a potential term cannot depend on a velocity", span)
-                    .with_hint(hint),
+                CheckProblem::PotentialVelocity {
+                    span,
+                    power: lowered.dim == Some(Dimension::POWER),
+                },
             );
             self.model.potential.push(Term { expr: lowered.expr });
             return;
         }
-        let (expected, word) = match kind {
-            EnergyKind::Kinetic => (Dimension::ENERGY, "a kinetic term must be an energy (J)"),
-            EnergyKind::Potential => (Dimension::ENERGY, "a potential term must be an energy (J)"),
-            EnergyKind::Dissipation => (Dimension::POWER, "a dissipation term must be a power (W)"),
-        };
         if let Some(dim) = lowered.dim
-            && dim != expected
+            && dim != kind.dimension()
             && self.dimensional
         {
-            let hint = energy_hint(kind, dim);
-            let mut diagnostic = Diagnostic::error(
-                format!("{word} but this is {}", describe_long(dim)),
-                expr.span,
-            );
-            if let Some(hint) = hint {
-                diagnostic = diagnostic.with_hint(hint);
-            }
-            self.error(diagnostic);
+            self.error(CheckProblem::EnergyDimension {
+                energy: kind,
+                found: dim,
+                span: expr.span,
+            });
         }
         let term = Term { expr: lowered.expr };
         match kind {
-            EnergyKind::Kinetic => {
+            Energy::Kinetic => {
                 self.kinetic_velocities
                     .extend(lowered.deps.velocities.iter());
                 self.model.kinetic.push(term);
             }
-            EnergyKind::Potential => self.model.potential.push(term),
-            EnergyKind::Dissipation => self.model.dissipation.push(term),
+            Energy::Potential => self.model.potential.push(term),
+            Energy::Dissipation => self.model.dissipation.push(term),
         }
     }
 
@@ -292,15 +270,15 @@ impl<'a> Checker<'a> {
         let target = match self.scope.get(coord.text.as_str()) {
             Some(Symbol::Coord(i)) => Some(*i),
             Some(_) => {
-                self.error(
-                    Diagnostic::error(format!("'{}' is not a coordinate", coord.text), coord.span)
-                        .with_hint("a force acts on a coordinate declared with `coord`"),
-                );
+                self.error(CheckProblem::ForceOnNonCoordinate {
+                    name: coord.text.to_string(),
+                    span: coord.span,
+                });
                 None
             }
             None => {
-                let diagnostic = self.unknown_coordinate(coord);
-                self.error(diagnostic);
+                let problem = self.unknown_coordinate(coord);
+                self.error(problem);
                 None
             }
         };
@@ -318,30 +296,12 @@ impl<'a> Checker<'a> {
             && dim != expected
             && self.dimensional
         {
-            let expected_name = if coord_dim.is_dimensionless() {
-                "N*m".to_string()
-            } else {
-                describe(expected)
-            };
-            self.error(
-                Diagnostic::error(
-                    format!(
-                        "a force on '{}' must be {expected_name} (energy over {}) but this is {}",
-                        coord.text,
-                        if coord_dim.is_dimensionless() {
-                            "rad".to_string()
-                        } else {
-                            describe(coord_dim)
-                        },
-                        describe_long(dim)
-                    ),
-                    expr.span,
-                )
-                .with_hint(format!(
-                    "the left side is {expected_name}, the right side is {}",
-                    describe(dim)
-                )),
-            );
+            self.error(CheckProblem::ForceDimension {
+                coord: coord.text.to_string(),
+                coord_dimension: coord_dim,
+                found: dim,
+                span: expr.span,
+            });
         }
         self.model.forces.push(Force {
             coord: index,
@@ -357,18 +317,15 @@ impl<'a> Checker<'a> {
             let index = match self.scope.get(item.name.text.as_str()) {
                 Some(Symbol::Coord(i)) => Some(*i),
                 Some(_) => {
-                    self.error(
-                        Diagnostic::error(
-                            format!("'{}' is not a coordinate", item.name.text),
-                            item.name.span,
-                        )
-                        .with_hint("initial values are given for coordinates"),
-                    );
+                    self.error(CheckProblem::InitOfNonCoordinate {
+                        name: item.name.text.to_string(),
+                        span: item.name.span,
+                    });
                     None
                 }
                 None => {
-                    let diagnostic = self.unknown_coordinate(&item.name);
-                    self.error(diagnostic);
+                    let problem = self.unknown_coordinate(&item.name);
+                    self.error(problem);
                     None
                 }
             };
@@ -378,18 +335,12 @@ impl<'a> Checker<'a> {
                 continue;
             };
             if let Some(first) = self.init_seen.get(&(index, item.velocity)).copied() {
-                let what = if item.velocity {
-                    "velocity"
-                } else {
-                    "position"
-                };
-                self.error(
-                    Diagnostic::error(
-                        format!("the initial {what} of '{}' is given twice", item.name.text),
-                        item.name.span,
-                    )
-                    .with_label(first, "first given"),
-                );
+                self.error(CheckProblem::InitialGivenTwice {
+                    name: item.name.text.to_string(),
+                    velocity: item.velocity,
+                    span: item.name.span,
+                    first,
+                });
                 continue;
             }
             self.init_seen
@@ -399,9 +350,9 @@ impl<'a> Checker<'a> {
                 _ => (Dimension::NONE, 1.0),
             };
             let (target, what) = if item.velocity {
-                (dim / Dimension::TIME, "an initial velocity")
+                (dim / Dimension::TIME, QuantityRole::InitialVelocity)
             } else {
-                (dim, "an initial position")
+                (dim, QuantityRole::InitialPosition)
             };
             let unitless_radians = !item.velocity
                 && item.value.unit.is_none()
@@ -420,18 +371,11 @@ impl<'a> Checker<'a> {
     }
 
     pub(super) fn finish_structure(&mut self) {
-        let origin = Span { start: 0, end: 0 };
         if self.model.coords.is_empty() && !self.coord_declared {
-            self.error(
-                Diagnostic::error("the model has no coordinate", origin)
-                    .with_hint("declare one, e.g. `coord x m`"),
-            );
+            self.error(CheckProblem::NoCoordinate);
         }
         if self.model.kinetic.is_empty() && !self.kinetic_failed {
-            self.error(
-                Diagnostic::error("the model has no kinetic term", origin)
-                    .with_hint("add the kinetic energy, e.g. `kinetic 1/2*m*x'^2`"),
-            );
+            self.error(CheckProblem::NoKinetic);
         }
         if !self.model.kinetic.is_empty() && !self.kinetic_failed {
             let missing: Vec<(String, Span)> = self
@@ -443,36 +387,8 @@ impl<'a> Checker<'a> {
                 .map(|(_, c)| (c.name.clone(), c.span))
                 .collect();
             for (name, span) in missing {
-                self.error(
-                    Diagnostic::error(
-                        format!("coordinate '{name}' has no inertia: its velocity {name}' appears in no kinetic term"),
-                        span,
-                    )
-                    .with_hint(format!("add a kinetic term in {name}', e.g. `kinetic 1/2*m*{name}'^2`")),
-                );
+                self.error(CheckProblem::NoInertia { name, span });
             }
         }
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum EnergyKind {
-    Kinetic,
-    Potential,
-    Dissipation,
-}
-
-pub(super) fn energy_hint(kind: EnergyKind, dim: Dimension) -> Option<String> {
-    let expected = match kind {
-        EnergyKind::Dissipation => Dimension::POWER,
-        _ => Dimension::ENERGY,
-    };
-    let missing = expected / dim;
-    if missing.is_dimensionless() {
-        return None;
-    }
-    Some(format!(
-        "it is missing a factor of {} (check the units of the parameters)",
-        describe(missing)
-    ))
 }

@@ -2,31 +2,26 @@
 //! in the unit table ([`crate::units::lookup`]); errors are located at the
 //! offending name, with the table's hint for an unknown one.
 
-use crate::diagnostics::Diagnostic;
+use crate::model::problem::CheckProblem;
 use crate::syntax::ast;
 use crate::units::{self, Unit};
 
 /// Resolves a parsed unit; errors are located at the offending name.
-pub fn resolve(unit: &ast::Unit) -> Result<Unit, Vec<Diagnostic>> {
+pub fn resolve(unit: &ast::Unit) -> Result<Unit, Vec<CheckProblem>> {
     let mut resolved = Unit::NONE;
     let mut errors = Vec::new();
     let single_angle = unit.factors.len() == 1;
     let mut angle = false;
     for factor in &unit.factors {
         let Some(info) = units::lookup(&factor.name) else {
-            let mut diagnostic =
-                Diagnostic::error(format!("unknown unit '{}'", factor.name), factor.span);
-            if let Some(hint) = units::unknown_unit_hint(&factor.name) {
-                diagnostic = diagnostic.with_hint(hint);
-            }
-            errors.push(diagnostic);
+            errors.push(CheckProblem::UnknownUnit {
+                name: factor.name.to_string(),
+                span: factor.span,
+            });
             continue;
         };
         let Some(power) = i32::try_from(factor.power).ok().filter(|p| p.abs() <= 12) else {
-            errors.push(Diagnostic::error(
-                "this unit's power is too large",
-                factor.span,
-            ));
+            errors.push(CheckProblem::UnitPowerTooLarge { span: factor.span });
             continue;
         };
         let power = if factor.divide { -power } else { power };
