@@ -63,6 +63,7 @@ pub mod analysis;
 pub mod cli;
 pub mod diagnostics;
 pub mod format;
+pub mod function;
 mod fxhash;
 pub mod mechanics;
 pub mod model;

@@ -5,8 +5,8 @@
 
 use super::lagrange::{Derivation, Energies, MassMatrixForm, lagrange_equations, mass_matrix_form};
 use super::linearize::{Linearization, linearize};
-use crate::model::{BinOp, Expr, ExprKind, Func, Model};
-use crate::symbolic::{Fun, Id, Num, Store, SymId};
+use crate::model::{BinOp, Expr, ExprKind, Model};
+use crate::symbolic::{Id, Num, Store, SymId};
 
 /// Expressions deeper than this are refused (the checker already bounds
 /// nesting; lets can stack further).
@@ -47,27 +47,6 @@ struct Converter<'m> {
     lets: Vec<Option<SymId>>,
     let_values: Vec<Option<Id>>,
     coordinates: Vec<[SymId; 3]>,
-}
-
-/// The store's function for a model function (`sqrt` is a power there).
-/// Shared with the exporters, which lower let-definitions the same way.
-pub(crate) fn function(f: Func) -> Option<Fun> {
-    Some(match f {
-        Func::Sin => Fun::Sin,
-        Func::Cos => Fun::Cos,
-        Func::Tan => Fun::Tan,
-        Func::Asin => Fun::Asin,
-        Func::Acos => Fun::Acos,
-        Func::Atan => Fun::Atan,
-        Func::Sinh => Fun::Sinh,
-        Func::Cosh => Fun::Cosh,
-        Func::Tanh => Fun::Tanh,
-        Func::Exp => Fun::Exp,
-        Func::Ln => Fun::Ln,
-        Func::Abs => Fun::Abs,
-        Func::Sign => Fun::Sign,
-        Func::Sqrt => return None,
-    })
 }
 
 impl Converter<'_> {
@@ -113,7 +92,7 @@ impl Converter<'_> {
             }
             ExprKind::Call(f, a) => {
                 let a = self.convert(s, a, d)?;
-                match function(*f) {
+                match f.elementary() {
                     Some(f) => s.call(f, a),
                     None => s.sqrt(a),
                 }

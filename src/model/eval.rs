@@ -17,35 +17,11 @@ fn finite(value: f64) -> Option<f64> {
     value.is_finite().then_some(value)
 }
 
-/// `sign(0)` is 0 (spec §3.2), unlike `f64::signum`.
-pub fn sign(value: f64) -> f64 {
-    if value > 0.0 {
-        1.0
-    } else if value < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
+pub use crate::function::sign;
 
 /// Applies a built-in function.
 pub fn apply_func(func: Func, x: f64) -> f64 {
-    match func {
-        Func::Sin => x.sin(),
-        Func::Cos => x.cos(),
-        Func::Tan => x.tan(),
-        Func::Asin => x.asin(),
-        Func::Acos => x.acos(),
-        Func::Atan => x.atan(),
-        Func::Sinh => x.sinh(),
-        Func::Cosh => x.cosh(),
-        Func::Tanh => x.tanh(),
-        Func::Exp => x.exp(),
-        Func::Ln => x.ln(),
-        Func::Sqrt => x.sqrt(),
-        Func::Abs => x.abs(),
-        Func::Sign => sign(x),
-    }
+    func.apply(x)
 }
 
 fn eval(model: &Model, expr: &Expr, depth: usize) -> Option<f64> {

@@ -9,6 +9,7 @@ use std::fmt;
 
 use super::check::MAX_EXPR_DEPTH;
 use crate::diagnostics::Diagnostic;
+use crate::function::Func;
 use crate::rational::Ratio;
 use crate::span::Span;
 use crate::syntax::SyntaxError;
@@ -599,8 +600,10 @@ impl CheckProblem {
             P::NotAFunction { .. } => text("write '*' for a product: k*(x - y)"),
             P::UnknownFunction { suggestion, .. } => Some(match suggestion {
                 Some(better) => format!("did you mean '{better}'?"),
-                None => "the functions are sin cos tan asin acos atan sinh cosh tanh exp ln sqrt abs sign"
-                    .to_string(),
+                None => {
+                    let names: Vec<&str> = Func::ALL.iter().map(|f| f.name()).collect();
+                    format!("the functions are {}", names.join(" "))
+                }
             }),
             P::FunctionAsValue { name, .. } => Some(format!("call it: {name}(...)")),
             P::UnknownName { hint, .. } => hint.as_ref().map(ToString::to_string),
@@ -614,9 +617,9 @@ impl CheckProblem {
                 describe_long(*expected),
                 describe_long(*found)
             )),
-            P::PotentialVelocity { power: true, .. } => text(
-                "this is a power (W), like a damper's ½c·x'^2: write it as `dissipation`",
-            ),
+            P::PotentialVelocity { power: true, .. } => {
+                text("this is a power (W), like a damper's ½c·x'^2: write it as `dissipation`")
+            }
             P::PotentialVelocity { power: false, .. } => {
                 text("velocity-dependent energy belongs in a kinetic term")
             }

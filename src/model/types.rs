@@ -4,6 +4,7 @@
 use crate::rational::Ratio;
 use crate::units::Dimension;
 
+pub use crate::function::Func;
 pub use crate::span::Span;
 
 /// A number from the source. `exact` is its exact rational when the literal
@@ -14,39 +15,6 @@ pub struct Number {
     pub value: f64,
     /// Exact rational when it fits i64/i64.
     pub exact: Option<Ratio>,
-}
-
-/// A built-in function.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Func {
-    /// sin
-    Sin,
-    /// cos
-    Cos,
-    /// tan
-    Tan,
-    /// asin
-    Asin,
-    /// acos
-    Acos,
-    /// atan
-    Atan,
-    /// sinh
-    Sinh,
-    /// cosh
-    Cosh,
-    /// tanh
-    Tanh,
-    /// exp
-    Exp,
-    /// ln
-    Ln,
-    /// sqrt
-    Sqrt,
-    /// abs
-    Abs,
-    /// sign
-    Sign,
 }
 
 /// Binary operators.

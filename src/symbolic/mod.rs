@@ -6,7 +6,6 @@
 
 mod calculus;
 mod compile;
-mod function;
 mod native;
 mod number;
 mod parse;

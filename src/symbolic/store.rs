@@ -25,7 +25,7 @@ impl SymId {
     }
 }
 
-pub use super::function::Fun;
+pub use crate::function::Fun;
 
 /// A node of the store. Children of `Add` and `Mul` are sorted by id; a
 /// `Mul` holds at most one numeric coefficient, first.

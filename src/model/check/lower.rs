@@ -4,7 +4,8 @@
 use super::chain::Chain;
 use super::deps::Deps;
 use super::literal::{not_finite, to_number};
-use super::{Checker, FUNCTIONS, Lowered, Symbol, function};
+use super::{Checker, Lowered, Symbol, function};
+use crate::function::Fun;
 use crate::model::problem::CheckProblem;
 use crate::model::types::*;
 use crate::syntax::ast;
@@ -357,14 +358,11 @@ impl Checker<'_> {
     }
 
     pub(super) fn call(&mut self, func: Func, arg: Lowered, span: Span) -> Option<Lowered> {
-        let name = FUNCTIONS
-            .iter()
-            .find(|(_, f)| *f == func)
-            .map_or("?", |(n, _)| *n);
+        let name = func.name();
         let dim = match (func, arg.dim) {
             (_, None) => None,
-            (Func::Abs, Some(d)) => Some(d),
-            (Func::Sign, Some(_)) => Some(Dimension::NONE),
+            (Func::Elementary(Fun::Abs), Some(d)) => Some(d),
+            (Func::Elementary(Fun::Sign), Some(_)) => Some(Dimension::NONE),
             (Func::Sqrt, Some(d)) => match d.sqrt() {
                 Some(half) => Some(half),
                 None => {

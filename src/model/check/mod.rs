@@ -32,26 +32,8 @@ use deps::Deps;
 pub(crate) use finalize::{Deferred, finalize};
 pub use lower::MAX_EXPR_DEPTH;
 
-/// The built-in functions by name.
-pub const FUNCTIONS: [(&str, Func); 14] = [
-    ("sin", Func::Sin),
-    ("cos", Func::Cos),
-    ("tan", Func::Tan),
-    ("asin", Func::Asin),
-    ("acos", Func::Acos),
-    ("atan", Func::Atan),
-    ("sinh", Func::Sinh),
-    ("cosh", Func::Cosh),
-    ("tanh", Func::Tanh),
-    ("exp", Func::Exp),
-    ("ln", Func::Ln),
-    ("sqrt", Func::Sqrt),
-    ("abs", Func::Abs),
-    ("sign", Func::Sign),
-];
-
 fn function(name: &str) -> Option<Func> {
-    FUNCTIONS.iter().find(|(n, _)| *n == name).map(|(_, f)| *f)
+    Func::from_name(name)
 }
 
 /// Why a name cannot be declared, if it is reserved.

@@ -1,8 +1,9 @@
 //! The problems of names that are unknown, misplaced or misused, with
 //! their did-you-mean suggestions.
 
-use super::{Checker, FUNCTIONS, function};
+use super::{Checker, function};
 use crate::diagnostics::{self, suggest, suggest_name};
+use crate::function::Func;
 use crate::model::problem::{CheckProblem, NameHint};
 use crate::model::types::Span;
 use crate::syntax::{KEYWORDS, ast};
@@ -36,7 +37,7 @@ impl Checker<'_> {
         CheckProblem::UnknownFunction {
             name: name.text.to_string(),
             span: name.span,
-            suggestion: suggest(&name.text, FUNCTIONS.iter().map(|(n, _)| *n)),
+            suggestion: suggest(&name.text, Func::ALL.iter().map(|f| f.name())),
         }
     }
 

@@ -163,7 +163,7 @@ fn constant_definition(
         }
         ExprKind::Call(f, a) => {
             let a = constant_definition(store, a, params, lets, d)?;
-            match crate::mechanics::derive::function(*f) {
+            match f.elementary() {
                 Some(f) => store.call(f, a),
                 None => store.sqrt(a),
             }
