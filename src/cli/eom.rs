@@ -21,7 +21,7 @@ pub fn run_eom(input: &ModelInput, args: &EomArgs) -> Result<CommandOutput, CliE
 /// The equations (or the derivation) of `model` in `format`.
 fn render(model: &crate::model::Model, steps: bool, format: EomFormat) -> Result<String, String> {
     let mut derived = derive(model).map_err(|e| e.to_string())?;
-    Ok(match format {
+    let text = match format {
         EomFormat::Json => {
             let mut value = text::equations_json(model, &mut derived);
             if steps && let Some(object) = value.as_object_mut() {
@@ -45,5 +45,9 @@ fn render(model: &crate::model::Model, steps: bool, format: EomFormat) -> Result
                 text::equations(&derived, syntax)
             }
         }
-    })
+    };
+    // The process ends after printing: leave the store to the operating
+    // system instead of freeing it piece by piece.
+    std::mem::forget(derived);
+    Ok(text)
 }

@@ -137,7 +137,7 @@ pub fn find_contacts(store: &mut Store, forces: &[Id], coordinates: &[[SymId; 3]
     let velocities: Vec<SymId> = coordinates.iter().map(|c| c[1]).collect();
     let mut found = Contacts::default();
     for node in sign_nodes(store, forces) {
-        let Node::Call(_, argument) = *store.node(node) else {
+        let Node::Call(_, &argument) = store.node(node) else {
             continue;
         };
         let Some((mut direction, mut offset)) = velocity_combination(store, argument, &velocities)

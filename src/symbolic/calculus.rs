@@ -3,7 +3,7 @@
 //! expansion of products and integer powers of sums.
 
 use super::number::Num;
-use super::store::{Fun, FxMap, Id, Node, Store, SymId, SymKind};
+use super::store::{Fun, FxMap, Id, Node, Shape, Store, SymId, SymKind};
 
 /// Products of sums larger than this many terms are left unexpanded, so a
 /// pathological input cannot exhaust memory.
@@ -27,33 +27,33 @@ impl Store {
         if let Some(&d) = memo.get(&(e, s)) {
             return d;
         }
-        let d = match self.node(e).clone() {
-            Node::Num(_) => self.zero(),
-            Node::Sym(x) => {
+        let d = match self.shape(e) {
+            Shape::Num(_) => self.zero(),
+            Shape::Sym(x) => {
                 if x == s {
                     self.one()
                 } else {
                     self.zero()
                 }
             }
-            Node::Add(xs) => {
-                let ds: Vec<Id> = xs.iter().map(|&x| self.diff_memo(x, s, memo)).collect();
+            Shape::Add(xs) => {
+                let ds: Vec<Id> = self.map_children(xs, |store, x| store.diff_memo(x, s, memo));
                 self.add(&ds)
             }
-            Node::Mul(xs) => {
+            Shape::Mul(xs) => {
                 let mut terms = Vec::new();
                 for i in 0..xs.len() {
-                    let di = self.diff_memo(xs[i], s, memo);
+                    let di = self.diff_memo(self.child(xs, i), s, memo);
                     if di == self.zero() {
                         continue;
                     }
-                    let mut factors: Vec<Id> = xs.to_vec();
+                    let mut factors: Vec<Id> = self.list(xs).to_vec();
                     factors[i] = di;
                     terms.push(self.mul(&factors));
                 }
                 self.add(&terms)
             }
-            Node::Pow(b, x) => {
+            Shape::Pow(b, x) => {
                 let db = self.diff_memo(b, s, memo);
                 let dx = self.diff_memo(x, s, memo);
                 let mut terms = Vec::new();
@@ -71,7 +71,7 @@ impl Store {
                 }
                 self.add(&terms)
             }
-            Node::Call(f, a) => {
+            Shape::Call(f, a) => {
                 let da = self.diff_memo(a, s, memo);
                 let outer = self.function_derivative(f, a);
                 self.mul2(outer, da)
@@ -162,29 +162,25 @@ impl Store {
         if let Some(&r) = memo.get(&e) {
             return r;
         }
-        let r = match self.node(e).clone() {
-            Node::Num(_) => e,
-            Node::Sym(s) => map.get(&s).copied().unwrap_or(e),
-            Node::Add(xs) => {
-                let ys: Vec<Id> = xs
-                    .iter()
-                    .map(|&x| self.substitute_memo(x, map, mask, memo))
-                    .collect();
+        let r = match self.shape(e) {
+            Shape::Num(_) => e,
+            Shape::Sym(s) => map.get(&s).copied().unwrap_or(e),
+            Shape::Add(xs) => {
+                let ys: Vec<Id> =
+                    self.map_children(xs, |store, x| store.substitute_memo(x, map, mask, memo));
                 self.add(&ys)
             }
-            Node::Mul(xs) => {
-                let ys: Vec<Id> = xs
-                    .iter()
-                    .map(|&x| self.substitute_memo(x, map, mask, memo))
-                    .collect();
+            Shape::Mul(xs) => {
+                let ys: Vec<Id> =
+                    self.map_children(xs, |store, x| store.substitute_memo(x, map, mask, memo));
                 self.mul(&ys)
             }
-            Node::Pow(b, x) => {
+            Shape::Pow(b, x) => {
                 let b2 = self.substitute_memo(b, map, mask, memo);
                 let x2 = self.substitute_memo(x, map, mask, memo);
                 self.pow(b2, x2)
             }
-            Node::Call(f, a) => {
+            Shape::Call(f, a) => {
                 let a2 = self.substitute_memo(a, map, mask, memo);
                 self.call(f, a2)
             }
@@ -210,28 +206,24 @@ impl Store {
         if let Some(&r) = memo.get(&e) {
             return r;
         }
-        let r = match self.node(e).clone() {
-            Node::Num(_) | Node::Sym(_) => e,
-            Node::Add(xs) => {
-                let ys: Vec<Id> = xs
-                    .iter()
-                    .map(|&x| self.replace_memo(x, from, to, mask, memo))
-                    .collect();
+        let r = match self.shape(e) {
+            Shape::Num(_) | Shape::Sym(_) => e,
+            Shape::Add(xs) => {
+                let ys: Vec<Id> =
+                    self.map_children(xs, |store, x| store.replace_memo(x, from, to, mask, memo));
                 self.add(&ys)
             }
-            Node::Mul(xs) => {
-                let ys: Vec<Id> = xs
-                    .iter()
-                    .map(|&x| self.replace_memo(x, from, to, mask, memo))
-                    .collect();
+            Shape::Mul(xs) => {
+                let ys: Vec<Id> =
+                    self.map_children(xs, |store, x| store.replace_memo(x, from, to, mask, memo));
                 self.mul(&ys)
             }
-            Node::Pow(b, x) => {
+            Shape::Pow(b, x) => {
                 let b2 = self.replace_memo(b, from, to, mask, memo);
                 let x2 = self.replace_memo(x, from, to, mask, memo);
                 self.pow(b2, x2)
             }
-            Node::Call(f, a) => {
+            Shape::Call(f, a) => {
                 let a2 = self.replace_memo(a, from, to, mask, memo);
                 self.call(f, a2)
             }
@@ -271,17 +263,23 @@ impl Store {
         if let Some(&r) = memo.get(&e) {
             return r;
         }
-        let r = match self.node(e).clone() {
-            Node::Num(_) | Node::Sym(_) => e,
-            Node::Add(xs) => {
-                let ys: Vec<Id> = xs.iter().map(|&x| self.expand_memo(x, memo)).collect();
+        let r = match self.shape(e) {
+            Shape::Num(_) | Shape::Sym(_) => e,
+            Shape::Add(xs) => {
+                let ys: Vec<Id> = self.map_children(xs, |store, x| store.expand_memo(x, memo));
                 self.add(&ys)
             }
-            Node::Mul(xs) => {
-                let ys: Vec<Id> = xs.iter().map(|&x| self.expand_memo(x, memo)).collect();
-                self.distribute(&ys)
+            Shape::Mul(xs) => {
+                let ys: Vec<Id> = self.map_children(xs, |store, x| store.expand_memo(x, memo));
+                if ys.iter().any(|&y| matches!(self.node(y), Node::Add(_))) {
+                    self.distribute(&ys)
+                } else if ys == self.list(xs) {
+                    e
+                } else {
+                    self.mul(&ys)
+                }
             }
-            Node::Pow(b, x) => {
+            Shape::Pow(b, x) => {
                 let b2 = self.expand_memo(b, memo);
                 let x2 = self.expand_memo(x, memo);
                 match (self.node(b2), self.as_num(x2).and_then(Num::as_integer)) {
@@ -292,7 +290,7 @@ impl Store {
                     _ => self.pow(b2, x2),
                 }
             }
-            Node::Call(f, a) => {
+            Shape::Call(f, a) => {
                 let a2 = self.expand_memo(a, memo);
                 self.call(f, a2)
             }

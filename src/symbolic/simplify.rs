@@ -5,7 +5,7 @@
 //! an identity: it never changes a value.
 
 use super::number::Num;
-use super::store::{Fun, FxMap, Id, Node, Store};
+use super::store::{Fun, FxMap, Id, Node, Shape, Store};
 
 /// A term of an expanded sum: coefficient and (base, exponent) factors.
 struct Term {
@@ -40,7 +40,7 @@ impl Store {
 
     fn split_term(&mut self, t: Id) -> Term {
         let (coefficient, rest) = self.split_coefficient(t);
-        let factors = match self.node(rest).clone() {
+        let factors = match self.node(rest) {
             Node::Mul(xs) => xs.iter().map(|&x| self.base_exponent(x)).collect(),
             Node::Num(_) => Vec::new(),
             _ => vec![self.base_exponent(rest)],
@@ -95,8 +95,8 @@ impl Store {
         let mut changed = false;
         let mut factors = Vec::with_capacity(term.factors.len() + 1);
         for (b, x) in term.factors {
-            let b2 = match self.node(b).clone() {
-                Node::Call(f, a) if matches!(self.node(a), Node::Add(_)) => {
+            let b2 = match self.shape(b) {
+                Shape::Call(f, a) if matches!(self.node(a), Node::Add(_)) => {
                     let a2 = self.expand(a);
                     self.call(f, a2)
                 }

@@ -27,65 +27,75 @@ impl SymId {
 
 pub use crate::function::Fun;
 
-/// A node of the store. Children of `Add` and `Mul` are sorted by id; a
-/// `Mul` holds at most one numeric coefficient, first.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub enum Node {
+/// A node of the store, borrowed from it. Children of `Add` and `Mul` are
+/// sorted by id; a `Mul` holds at most one numeric coefficient, first. The
+/// fields are references into the store (so matching reads like matching a
+/// `&Node` did), and the same type is the interning table's key: a lookup
+/// hashes and compares a slice of the child arena and allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Node<'a> {
     /// A number.
-    Num(Num),
+    Num(&'a Num),
     /// A symbol.
-    Sym(SymId),
+    Sym(&'a SymId),
     /// A sum of at least two terms.
-    Add(Box<[Id]>),
-    /// A product of at least two factors.
-    Mul(Box<[Id]>),
-    /// base ^ exponent
-    Pow(Id, Id),
-    /// f(argument)
-    Call(Fun, Id),
-}
-
-/// A node as the interning table sees it: child lists borrowed, so a
-/// lookup hashes and compares a slice and allocates nothing.
-#[derive(PartialEq, Eq, Hash)]
-enum Key<'a> {
-    Num(Num),
-    Sym(SymId),
     Add(&'a [Id]),
+    /// A product of at least two factors.
     Mul(&'a [Id]),
-    Pow(Id, Id),
-    Call(Fun, Id),
+    /// base ^ exponent
+    Pow(&'a Id, &'a Id),
+    /// f(argument)
+    Call(&'a Fun, &'a Id),
 }
 
-impl Key<'_> {
-    fn of(node: &Node) -> Key<'_> {
-        match node {
-            Node::Num(n) => Key::Num(*n),
-            Node::Sym(s) => Key::Sym(*s),
-            Node::Add(xs) => Key::Add(xs),
-            Node::Mul(xs) => Key::Mul(xs),
-            Node::Pow(b, e) => Key::Pow(*b, *e),
-            Node::Call(f, a) => Key::Call(*f, *a),
-        }
-    }
-
+impl Node<'_> {
     fn hash_value(&self) -> u64 {
         let mut hasher = FxHasher::default();
         self.hash(&mut hasher);
         hasher.finish()
     }
+}
 
-    fn to_node(&self) -> Node {
-        match *self {
-            Key::Num(n) => Node::Num(n),
-            Key::Sym(s) => Node::Sym(s),
-            Key::Add(xs) => Node::Add(xs.into()),
-            Key::Mul(xs) => Node::Mul(xs.into()),
-            Key::Pow(b, e) => Node::Pow(b, e),
-            Key::Call(f, a) => Node::Call(f, a),
-        }
+/// A node as stored: numbers are indices into the number table, child lists
+/// ranges (start, length) of the one child arena.
+#[derive(Debug, Clone, Copy)]
+enum Packed {
+    Num(u32),
+    Sym(SymId),
+    Add(u32, u32),
+    Mul(u32, u32),
+    Pow(Id, Id),
+    Call(Fun, Id),
+}
+
+/// A node by value, borrowing nothing from the store (so the store can be
+/// changed while it is matched): child lists are [`Span`]s of the arena.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Shape {
+    Num(Num),
+    Sym(SymId),
+    Add(Span),
+    Mul(Span),
+    Pow(Id, Id),
+    Call(Fun, Id),
+}
+
+/// A child list of the arena: read it with [`Store::child`] or [`Store::list`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Span {
+    start: u32,
+    len: u32,
+}
+
+impl Span {
+    /// The number of children.
+    pub(crate) fn len(self) -> usize {
+        self.len as usize
     }
 }
+
+/// "Not known yet" in [`Store`]'s cache of coefficient splits.
+const UNKNOWN: Id = Id(u32::MAX);
 
 /// What a symbol stands for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -120,11 +130,18 @@ pub struct Symbol {
 /// The arena of expressions.
 #[derive(Debug, Clone)]
 pub struct Store {
-    nodes: Vec<Node>,
+    nodes: Vec<Packed>,
+    /// The child lists of every sum and product, one after another.
+    children: Vec<Id>,
+    /// The number table.
+    nums: Vec<Num>,
+    /// Per node: the product without its numeric coefficient once
+    /// [`Store::split_coefficient`] has looked it up ([`UNKNOWN`] before).
+    rests: Vec<Id>,
     masks: Vec<u64>,
     min_ranks: Vec<u32>,
     max_ranks: Vec<u32>,
-    /// The hash of each node's [`Key`] (so growing the table rehashes nothing).
+    /// The hash of each node (so growing the table rehashes nothing).
     hashes: Vec<u64>,
     /// Ids by the hash of their node: the interning table.
     table: hashbrown::HashTable<Id>,
@@ -136,6 +153,8 @@ pub struct Store {
     pub(crate) diff_cache: FxMap<(Id, SymId), Id>,
     add_scratch: AddScratch,
     mul_scratch: MulScratch,
+    /// A work vector for building one child list.
+    list_scratch: Vec<Id>,
     pub(crate) expand_cache: FxMap<Id, Id>,
     pub(crate) simplify_cache: FxMap<Id, Id>,
 }
@@ -192,6 +211,9 @@ impl Store {
     pub fn new() -> Store {
         let mut store = Store {
             nodes: Vec::new(),
+            children: Vec::new(),
+            nums: Vec::new(),
+            rests: Vec::new(),
             masks: Vec::new(),
             min_ranks: Vec::new(),
             max_ranks: Vec::new(),
@@ -205,12 +227,13 @@ impl Store {
             diff_cache: FxMap::default(),
             add_scratch: AddScratch::default(),
             mul_scratch: MulScratch::default(),
+            list_scratch: Vec::new(),
             expand_cache: FxMap::default(),
             simplify_cache: FxMap::default(),
         };
-        store.intern(Node::Num(Num::ZERO));
-        store.intern(Node::Num(Num::ONE));
-        store.intern(Node::Num(Num::MINUS_ONE));
+        store.intern_num(Num::ZERO);
+        store.intern_num(Num::ONE);
+        store.intern_num(Num::MINUS_ONE);
         store
     }
 
@@ -225,8 +248,65 @@ impl Store {
     }
 
     /// The node behind an id.
-    pub fn node(&self, id: Id) -> &Node {
-        &self.nodes[id.0 as usize]
+    pub fn node(&self, id: Id) -> Node<'_> {
+        self.unpack(&self.nodes[id.0 as usize])
+    }
+
+    fn unpack<'a>(&'a self, packed: &'a Packed) -> Node<'a> {
+        match packed {
+            Packed::Num(i) => Node::Num(&self.nums[*i as usize]),
+            Packed::Sym(s) => Node::Sym(s),
+            Packed::Add(start, len) => Node::Add(self.span(*start, *len)),
+            Packed::Mul(start, len) => Node::Mul(self.span(*start, *len)),
+            Packed::Pow(b, e) => Node::Pow(b, e),
+            Packed::Call(f, a) => Node::Call(f, a),
+        }
+    }
+
+    fn span(&self, start: u32, len: u32) -> &[Id] {
+        &self.children[start as usize..(start + len) as usize]
+    }
+
+    /// A node by value (see [`Shape`]).
+    pub(crate) fn shape(&self, id: Id) -> Shape {
+        match self.nodes[id.0 as usize] {
+            Packed::Num(i) => Shape::Num(self.nums[i as usize]),
+            Packed::Sym(s) => Shape::Sym(s),
+            Packed::Add(start, len) => Shape::Add(Span { start, len }),
+            Packed::Mul(start, len) => Shape::Mul(Span { start, len }),
+            Packed::Pow(b, e) => Shape::Pow(b, e),
+            Packed::Call(f, a) => Shape::Call(f, a),
+        }
+    }
+
+    /// Child `k` of a child list.
+    pub(crate) fn child(&self, span: Span, k: usize) -> Id {
+        self.children[span.start as usize + k]
+    }
+
+    /// `f` of each child of a list, in order (the store may grow meanwhile:
+    /// children are read by index).
+    pub(crate) fn map_children(
+        &mut self,
+        span: Span,
+        mut f: impl FnMut(&mut Store, Id) -> Id,
+    ) -> Vec<Id> {
+        (0..span.len())
+            .map(|k| {
+                let x = self.child(span, k);
+                f(self, x)
+            })
+            .collect()
+    }
+
+    /// A child list as a slice.
+    pub(crate) fn list(&self, span: Span) -> &[Id] {
+        self.span(span.start, span.len)
+    }
+
+    /// The stored form of a node (a copy: it borrows nothing).
+    fn packed(&self, id: Id) -> Packed {
+        self.nodes[id.0 as usize]
     }
 
     /// 0
@@ -278,7 +358,7 @@ impl Store {
             value,
             rank,
         });
-        let node = self.intern(Node::Sym(id));
+        let node = self.intern_leaf(Packed::Sym(id));
         self.symbol_nodes.push(node);
         id
     }
@@ -384,57 +464,92 @@ impl Store {
         self.max_rank(id) < RANK_TIME
     }
 
-    fn intern(&mut self, node: Node) -> Id {
-        self.intern_key(Key::of(&node))
+    /// The id of a node without a child list or number (a symbol, power or call).
+    fn intern_leaf(&mut self, packed: Packed) -> Id {
+        let key = self.unpack(&packed);
+        let hash = key.hash_value();
+        if let Some(id) = self.lookup(key, hash) {
+            return id;
+        }
+        self.push(packed, hash)
+    }
+
+    fn intern_num(&mut self, n: Num) -> Id {
+        let key = Node::Num(&n);
+        let hash = key.hash_value();
+        if let Some(id) = self.lookup(key, hash) {
+            return id;
+        }
+        let i = self.nums.len() as u32;
+        self.nums.push(n);
+        self.push(Packed::Num(i), hash)
+    }
+
+    fn lookup(&self, key: Node<'_>, hash: u64) -> Option<Id> {
+        self.table.find(hash, |&id| self.node(id) == key).copied()
     }
 
     /// The id of a sum (`add`) or product of children already canonical.
     fn intern_list(&mut self, add: bool, children: &[Id]) -> Id {
-        self.intern_key(if add {
-            Key::Add(children)
+        let key = if add {
+            Node::Add(children)
         } else {
-            Key::Mul(children)
-        })
-    }
-
-    fn intern_key(&mut self, key: Key<'_>) -> Id {
+            Node::Mul(children)
+        };
         let hash = key.hash_value();
-        let nodes = &self.nodes;
-        if let Some(&id) = self
-            .table
-            .find(hash, |&id| Key::of(&nodes[id.0 as usize]) == key)
-        {
+        if let Some(id) = self.lookup(key, hash) {
             return id;
         }
-        let node = key.to_node();
-        let max_rank = match &node {
-            Node::Num(_) => 0,
-            Node::Sym(s) => self.symbols[s.0 as usize].rank,
-            Node::Add(xs) | Node::Mul(xs) => xs
-                .iter()
-                .map(|x| self.max_ranks[x.0 as usize])
-                .max()
-                .unwrap_or(0),
-            Node::Pow(b, e) => self.max_ranks[b.0 as usize].max(self.max_ranks[e.0 as usize]),
-            Node::Call(_, a) => self.max_ranks[a.0 as usize],
-        };
-        let (mask, min_rank) = match &node {
-            Node::Num(_) => (0, u32::MAX),
-            Node::Sym(s) => (Self::symbol_bit(*s), self.symbols[s.0 as usize].rank),
-            Node::Add(xs) | Node::Mul(xs) => xs.iter().fold((0, u32::MAX), |(m, r), x| {
+        let start = self.children.len() as u32;
+        self.children.extend_from_slice(children);
+        let len = children.len() as u32;
+        self.push(
+            if add {
+                Packed::Add(start, len)
+            } else {
+                Packed::Mul(start, len)
+            },
+            hash,
+        )
+    }
+
+    /// Appends a node that the table does not hold, with its dependency
+    /// mask and rank range.
+    fn push(&mut self, packed: Packed, hash: u64) -> Id {
+        let (mask, min_rank, max_rank) = match packed {
+            Packed::Num(_) => (0, u32::MAX, 0),
+            Packed::Sym(s) => {
+                let rank = self.symbols[s.0 as usize].rank;
+                (Self::symbol_bit(s), rank, rank)
+            }
+            Packed::Add(start, len) | Packed::Mul(start, len) => {
+                let mut mask = 0;
+                let mut min_rank = u32::MAX;
+                let mut max_rank = 0;
+                for x in &self.children[start as usize..(start + len) as usize] {
+                    let i = x.0 as usize;
+                    mask |= self.masks[i];
+                    min_rank = min_rank.min(self.min_ranks[i]);
+                    max_rank = max_rank.max(self.max_ranks[i]);
+                }
+                (mask, min_rank, max_rank)
+            }
+            Packed::Pow(b, e) => {
+                let (b, e) = (b.0 as usize, e.0 as usize);
                 (
-                    m | self.masks[x.0 as usize],
-                    r.min(self.min_ranks[x.0 as usize]),
+                    self.masks[b] | self.masks[e],
+                    self.min_ranks[b].min(self.min_ranks[e]),
+                    self.max_ranks[b].max(self.max_ranks[e]),
                 )
-            }),
-            Node::Pow(b, e) => (
-                self.masks[b.0 as usize] | self.masks[e.0 as usize],
-                self.min_ranks[b.0 as usize].min(self.min_ranks[e.0 as usize]),
-            ),
-            Node::Call(_, a) => (self.masks[a.0 as usize], self.min_ranks[a.0 as usize]),
+            }
+            Packed::Call(_, a) => {
+                let a = a.0 as usize;
+                (self.masks[a], self.min_ranks[a], self.max_ranks[a])
+            }
         };
         let id = Id(self.nodes.len() as u32);
-        self.nodes.push(node);
+        self.nodes.push(packed);
+        self.rests.push(UNKNOWN);
         self.masks.push(mask);
         self.min_ranks.push(min_rank);
         self.max_ranks.push(max_rank);
@@ -451,7 +566,7 @@ impl Store {
             Num::Float(x) if x.fract() == 0.0 && x.abs() < 1e15 => Num::Rat(x as i64, 1),
             other => other,
         };
-        self.intern(Node::Num(n))
+        self.intern_num(n)
     }
 
     /// An integer.
@@ -467,31 +582,35 @@ impl Store {
 
     /// Splits a term into its numeric coefficient and the rest: `3*x*y` → (3, x*y).
     pub fn split_coefficient(&mut self, id: Id) -> (Num, Id) {
-        match self.node(id) {
-            Node::Num(n) => (*n, ONE),
-            Node::Mul(xs) => {
-                if let Node::Num(n) = self.nodes[xs[0].0 as usize] {
-                    let rest = if xs.len() == 2 {
-                        xs[1]
-                    } else {
-                        let key = Key::Mul(&xs[1..]);
-                        let hash = key.hash_value();
-                        let nodes = &self.nodes;
-                        match self
-                            .table
-                            .find(hash, |&id| Key::of(&nodes[id.0 as usize]) == key)
-                        {
-                            Some(&found) => found,
-                            None => {
-                                let rest = xs[1..].to_vec();
-                                self.intern_list(false, &rest)
-                            }
-                        }
-                    };
-                    (n, rest)
-                } else {
-                    (Num::ONE, id)
+        match self.packed(id) {
+            Packed::Num(i) => (self.nums[i as usize], ONE),
+            Packed::Mul(start, len) => {
+                let first = self.children[start as usize];
+                let Packed::Num(i) = self.packed(first) else {
+                    return (Num::ONE, id);
+                };
+                let n = self.nums[i as usize];
+                if len == 2 {
+                    return (n, self.children[start as usize + 1]);
                 }
+                let known = self.rests[id.0 as usize];
+                if known != UNKNOWN {
+                    return (n, known);
+                }
+                let key = Node::Mul(self.span(start + 1, len - 1));
+                let hash = key.hash_value();
+                let rest = match self.lookup(key, hash) {
+                    Some(found) => found,
+                    None => {
+                        let from = start as usize + 1;
+                        let new_start = self.children.len() as u32;
+                        self.children
+                            .extend_from_within(from..from + len as usize - 1);
+                        self.push(Packed::Mul(new_start, len - 1), hash)
+                    }
+                };
+                self.rests[id.0 as usize] = rest;
+                (n, rest)
             }
             _ => (Num::ONE, id),
         }
@@ -505,25 +624,34 @@ impl Store {
         if coefficient.is_one() {
             return rest;
         }
-        match self.node(rest).clone() {
-            Node::Num(n) => self.num(n.mul(coefficient)),
-            Node::Mul(xs) => {
-                if matches!(self.node(xs[0]), Node::Num(_)) {
+        match self.packed(rest) {
+            Packed::Num(i) => {
+                let n = self.nums[i as usize];
+                self.num(n.mul(coefficient))
+            }
+            Packed::Mul(start, len) => {
+                let first = self.children[start as usize];
+                if matches!(self.packed(first), Packed::Num(_)) {
                     let n = self.split_coefficient(rest);
                     let c = n.0.mul(coefficient);
                     self.scale(c, n.1)
                 } else {
                     let c = self.num(coefficient);
-                    let mut children = Vec::with_capacity(xs.len() + 1);
+                    let mut children = std::mem::take(&mut self.list_scratch);
+                    children.clear();
                     children.push(c);
-                    children.extend_from_slice(&xs);
-                    self.intern_list(false, &children)
+                    children.extend_from_slice(self.span(start, len));
+                    let product = self.intern_list(false, &children);
+                    self.list_scratch = children;
+                    product
                 }
             }
-            Node::Add(xs) => {
-                let terms: Vec<Id> = xs
-                    .iter()
-                    .map(|&x| self.scale_term(coefficient, x))
+            Packed::Add(start, len) => {
+                let terms: Vec<Id> = (start..start + len)
+                    .map(|k| {
+                        let x = self.children[k as usize];
+                        self.scale_term(coefficient, x)
+                    })
                     .collect();
                 self.add(&terms)
             }
@@ -738,29 +866,29 @@ impl Store {
         {
             // 0^(negative) is undefined; one node stands for all of them.
             return if e.is_negative() {
-                self.intern(Node::Pow(ZERO, MINUS_ONE))
+                self.intern_leaf(Packed::Pow(ZERO, MINUS_ONE))
             } else {
                 ZERO
             };
         }
         let e_int = e_num.and_then(Num::as_integer);
-        match self.node(base).clone() {
-            Node::Pow(b2, e2) if e_int.is_some() => {
+        match self.shape(base) {
+            Shape::Pow(b2, e2) if e_int.is_some() => {
                 let e = self.mul2(e2, exponent);
                 return self.pow(b2, e);
             }
-            Node::Mul(xs) if e_int.is_some() => {
-                let factors: Vec<Id> = xs.iter().map(|&x| self.pow(x, exponent)).collect();
+            Shape::Mul(xs) if e_int.is_some() => {
+                let factors: Vec<Id> = self.map_children(xs, |store, x| store.pow(x, exponent));
                 return self.mul(&factors);
             }
-            Node::Call(Fun::Exp, a) => {
+            Shape::Call(Fun::Exp, a) => {
                 // exp(a)^e = exp(a*e)
                 let arg = self.mul2(a, exponent);
                 return self.call(Fun::Exp, arg);
             }
             _ => {}
         }
-        self.intern(Node::Pow(base, exponent))
+        self.intern_leaf(Packed::Pow(base, exponent))
     }
 
     /// base ^ n
@@ -844,10 +972,10 @@ impl Store {
                 return if f.is_odd() { self.neg(inner) } else { inner };
             }
         }
-        match (f, self.node(argument).clone()) {
-            (Fun::Sign | Fun::Abs, Node::Mul(xs)) => {
+        match (f, self.shape(argument)) {
+            (Fun::Sign | Fun::Abs, Shape::Mul(xs)) => {
                 // sign(c*x) = sign(x) and abs(c*x) = c*abs(x) for a number c > 0.
-                if let Node::Num(c) = *self.node(xs[0])
+                if let Shape::Num(c) = self.shape(self.child(xs, 0))
                     && !c.is_negative()
                     && !c.is_zero()
                 {
@@ -860,12 +988,12 @@ impl Store {
                     };
                 }
             }
-            (Fun::Ln, Node::Call(Fun::Exp, a)) => return a,
-            (Fun::Abs, Node::Call(Fun::Abs, _)) => return argument,
-            (Fun::Sign, Node::Call(Fun::Sign, _)) => return argument,
+            (Fun::Ln, Shape::Call(Fun::Exp, a)) => return a,
+            (Fun::Abs, Shape::Call(Fun::Abs, _)) => return argument,
+            (Fun::Sign, Shape::Call(Fun::Sign, _)) => return argument,
             _ => {}
         }
-        self.intern(Node::Call(f, argument))
+        self.intern_leaf(Packed::Call(f, argument))
     }
 }
 
