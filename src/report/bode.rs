@@ -34,20 +34,24 @@ struct Curve {
 }
 
 fn curves(sweep: &FrequencySweep) -> Vec<Curve> {
+    let rows = &sweep.rows;
     sweep
-        .outputs
+        .outputs()
         .iter()
-        .map(|name| {
+        .enumerate()
+        .map(|(j, name)| {
             let mut amplitude = Vec::new();
             let mut lag = Vec::new();
-            for row in &sweep.rows {
-                let a = row.amplitude.get(name).copied();
-                let p = row.phase_lag.get(name).copied();
-                if let Some(a) = a.filter(|a| a.is_finite() && *a > 0.0) {
-                    amplitude.push((row.omega, a));
+            let samples = rows
+                .omega()
+                .iter()
+                .zip(rows.amplitude(j).iter().zip(rows.phase_lag(j)));
+            for (&omega, (&a, &p)) in samples {
+                if a.is_finite() && a > 0.0 {
+                    amplitude.push((omega, a));
                 }
-                if let Some(p) = p.filter(|p| p.is_finite()) {
-                    lag.push((row.omega, p.to_degrees()));
+                if p.is_finite() {
+                    lag.push((omega, p.to_degrees()));
                 }
             }
             let poles: Vec<f64> = sweep
@@ -122,8 +126,9 @@ pub fn bode_plot(sweep: &FrequencySweep, model: &Model) -> Result<String, PlotEr
     let curves = curves(sweep);
     let omegas: Vec<f64> = sweep
         .rows
+        .omega()
         .iter()
-        .map(|r| r.omega)
+        .copied()
         .filter(|w| w.is_finite())
         .collect();
     let (Some(&first), Some(&last)) = (omegas.first(), omegas.last()) else {
@@ -239,7 +244,7 @@ fn draw(
     let amplitude_label = if sweep.input.is_some() {
         "|X| per unit force (log)".to_string()
     } else {
-        let units: Vec<String> = sweep.outputs.iter().map(|o| unit(o)).collect();
+        let units: Vec<String> = sweep.outputs().iter().map(|o| unit(o)).collect();
         match units.first() {
             Some(u) if !u.is_empty() && units.iter().all(|v| v == u) => format!("|X| [{u}] (log)"),
             _ => "|X| (log)".to_string(),

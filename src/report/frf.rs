@@ -8,7 +8,6 @@ use std::fmt::Write;
 use crate::analysis::Named;
 use crate::analysis::forced::{FrequencySweep, SteadyState};
 use crate::analysis::format_number;
-use crate::fxhash::FxMap;
 use crate::model::Model;
 
 fn unit_suffix(unit: &str) -> String {
@@ -167,7 +166,7 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
         sweep.equilibrium_index + 1
     );
     let mut header = format!("{axis:>14}");
-    for name in &sweep.outputs {
+    for name in sweep.outputs() {
         let unit = amplitude_unit(name);
         let amplitude = if unit.is_empty() {
             format!("|{name}|")
@@ -181,12 +180,16 @@ pub fn sweep_text(sweep: &FrequencySweep, model: &Model) -> String {
         );
     }
     let _ = writeln!(out, "\n{header}");
-    out.reserve(sweep.rows.len() * (15 + sweep.outputs.len() * 34));
-    for row in &sweep.rows {
-        push_number(&mut out, row.omega, 14);
-        for name in &sweep.outputs {
-            let a = value_of(&row.amplitude, name);
-            let lag = value_of(&row.phase_lag, name);
+    let rows = &sweep.rows;
+    let columns: Vec<(&[f64], &[f64])> = (0..rows.outputs().len())
+        .map(|j| (rows.amplitude(j), rows.phase_lag(j)))
+        .collect();
+    out.reserve(rows.len() * (15 + columns.len() * 34));
+    for (i, &omega) in rows.omega().iter().enumerate() {
+        push_number(&mut out, omega, 14);
+        for (amplitude, phase_lag) in &columns {
+            let a = amplitude.get(i).copied().unwrap_or(f64::NAN);
+            let lag = phase_lag.get(i).copied().unwrap_or(f64::NAN);
             out.push_str("  ");
             if a.is_nan() {
                 push_padded(&mut out, "inf", 16);
@@ -387,29 +390,46 @@ fn push_number(out: &mut String, x: f64, width: usize) {
 /// bytes of `serde_json::to_string_pretty` of the sweep, written straight
 /// into one buffer (no `Value` tree per row; keys escaped once).
 pub fn sweep_json(sweep: &FrequencySweep) -> String {
-    let per_row = 80 + sweep.outputs.len() * 2 * 40;
     let mut out = JsonWriter {
-        bytes: Vec::with_capacity(1024 + sweep.rows.len() * per_row),
-        keys: FxMap::default(),
+        bytes: Vec::with_capacity(1024 + sweep.rows.len() * row_json_size(sweep)),
     };
+    sweep_json_into(&mut out, sweep);
+    String::from_utf8(out.bytes).unwrap_or_default()
+}
+
+/// Bytes per row, about, for the buffer's capacity.
+fn row_json_size(sweep: &FrequencySweep) -> usize {
+    let names: usize = sweep.outputs().iter().map(|n| n.len()).sum();
+    96 + sweep.outputs().len() * 2 * 36 + 2 * names
+}
+
+fn sweep_json_into(out: &mut JsonWriter, sweep: &FrequencySweep) {
     out.raw("{\n  \"equilibrium\": ");
-    out.scalar_map(&sweep.equilibrium, 2);
+    let names: Vec<&str> = sweep.equilibrium.iter().map(|(name, _)| name).collect();
+    let values: Vec<f64> = sweep.equilibrium.values().copied().collect();
+    out.scalar_map(&map_keys(&names, 2), |k| values.get(k).copied());
     out.raw(",\n  \"input\": ");
     out.optional_string(sweep.input.as_deref());
     out.raw(",\n  \"parameter\": ");
     out.optional_string(sweep.parameter.as_deref());
     out.raw(",\n  \"rows\": ");
-    out.array(&sweep.rows, |out, row| {
+    let rows = &sweep.rows;
+    let outputs: Vec<&str> = rows.outputs().iter().map(String::as_str).collect();
+    let keys = map_keys(&outputs, 6);
+    let columns: Vec<(&[f64], &[f64])> = (0..outputs.len())
+        .map(|j| (rows.amplitude(j), rows.phase_lag(j)))
+        .collect();
+    out.array(rows.omega(), |out, i, &omega| {
         out.raw("{\n      \"omega\": ");
-        out.number(row.omega);
+        out.number(omega);
         out.raw(",\n      \"amplitude\": ");
-        out.scalar_map(&row.amplitude, 6);
+        out.scalar_map(&keys, |k| columns.get(k).and_then(|c| c.0.get(i)).copied());
         out.raw(",\n      \"phase_lag\": ");
-        out.scalar_map(&row.phase_lag, 6);
+        out.scalar_map(&keys, |k| columns.get(k).and_then(|c| c.1.get(i)).copied());
         out.raw("\n    }");
     });
     out.raw(",\n  \"peaks\": ");
-    out.array(&sweep.peaks, |out, peak| {
+    out.array(&sweep.peaks, |out, _, peak| {
         out.extremum(&peak.output, peak.omega, peak.amplitude);
         out.raw(",\n      \"bandwidth\": ");
         out.optional_number(peak.bandwidth);
@@ -418,29 +438,49 @@ pub fn sweep_json(sweep: &FrequencySweep) -> String {
         out.raw("\n    }");
     });
     out.raw(",\n  \"antiresonances\": ");
-    out.array(&sweep.antiresonances, |out, a| {
+    out.array(&sweep.antiresonances, |out, _, a| {
         out.extremum(&a.output, a.omega, a.amplitude);
         out.raw("\n    }");
     });
     out.raw("\n}\n");
-    String::from_utf8(out.bytes).unwrap_or_default()
+}
+
+/// The keys of a map whose entries sit at `depth` spaces less two, each
+/// written once with what goes before it: `{` or `,`, the newline, the
+/// indent, the quoted name and `: `; then the map's closing.
+struct MapKeys {
+    entries: Vec<Vec<u8>>,
+    close: Vec<u8>,
+}
+
+fn map_keys(names: &[&str], depth: usize) -> MapKeys {
+    let indent = " ".repeat(depth + 2);
+    let entries = names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let quoted = serde_json::to_string(name).unwrap_or_else(|_| "null".to_string());
+            let open = if k == 0 { "{\n" } else { ",\n" };
+            format!("{open}{indent}{quoted}: ").into_bytes()
+        })
+        .collect();
+    let close = if names.is_empty() {
+        b"{}".to_vec()
+    } else {
+        format!("\n{}}}", " ".repeat(depth)).into_bytes()
+    };
+    MapKeys { entries, close }
 }
 
 /// A pretty-printed JSON document in the making (serde_json's layout:
 /// two-space indents, `"key": value`, `[]` and `{}` when empty).
 struct JsonWriter {
     bytes: Vec<u8>,
-    /// Each map key as a JSON string, escaped on first use.
-    keys: FxMap<String, String>,
 }
 
 impl JsonWriter {
     fn raw(&mut self, text: &str) {
         self.bytes.extend_from_slice(text.as_bytes());
-    }
-
-    fn indent(&mut self, depth: usize) {
-        self.bytes.resize(self.bytes.len() + depth, b' ');
     }
 
     /// A number as serde_json writes an `f64` (`null` when not finite).
@@ -480,33 +520,19 @@ impl JsonWriter {
         }
     }
 
-    /// A map of scalars whose entries sit at `depth` spaces less two.
-    fn scalar_map(&mut self, map: &Named<f64>, depth: usize) {
-        if map.is_empty() {
-            self.raw("{}");
-            return;
+    /// A map of scalars with these keys, entry k being `value(k)` (`null`
+    /// when missing or not finite).
+    fn scalar_map(&mut self, keys: &MapKeys, value: impl Fn(usize) -> Option<f64>) {
+        for (k, entry) in keys.entries.iter().enumerate() {
+            self.bytes.extend_from_slice(entry);
+            self.optional_number(value(k));
         }
-        self.raw("{");
-        for (k, (key, value)) in map.iter().enumerate() {
-            self.raw(if k == 0 { "\n" } else { ",\n" });
-            self.indent(depth + 2);
-            if let Some(quoted) = self.keys.get(key) {
-                self.bytes.extend_from_slice(quoted.as_bytes());
-            } else {
-                let quoted = serde_json::to_string(key).unwrap_or_default();
-                self.bytes.extend_from_slice(quoted.as_bytes());
-                self.keys.insert(key.to_string(), quoted);
-            }
-            self.raw(": ");
-            self.number(*value);
-        }
-        self.raw("\n");
-        self.indent(depth);
-        self.raw("}");
+        self.bytes.extend_from_slice(&keys.close);
     }
 
-    /// A top-level array field's items (each at four spaces, written by `item`).
-    fn array<T>(&mut self, items: &[T], mut item: impl FnMut(&mut Self, &T)) {
+    /// A top-level array field's items (each at four spaces, written by
+    /// `item` with its index).
+    fn array<T>(&mut self, items: &[T], mut item: impl FnMut(&mut Self, usize, &T)) {
         if items.is_empty() {
             self.raw("[]");
             return;
@@ -514,7 +540,7 @@ impl JsonWriter {
         self.raw("[");
         for (k, x) in items.iter().enumerate() {
             self.raw(if k == 0 { "\n    " } else { ",\n    " });
-            item(self, x);
+            item(self, k, x);
         }
         self.raw("\n  ]");
     }

@@ -29,19 +29,11 @@ fn parameter(model: &Model, name: &str) -> Drive {
 }
 
 fn amplitude(sweep: &FrequencySweep, row: usize, name: &str) -> f64 {
-    sweep.rows[row]
-        .amplitude
-        .get(name)
-        .copied()
-        .expect("finite")
+    sweep.rows.amplitude_of(row, name).expect("finite")
 }
 
 fn lag(sweep: &FrequencySweep, row: usize, name: &str) -> f64 {
-    sweep.rows[row]
-        .phase_lag
-        .get(name)
-        .copied()
-        .expect("finite")
+    sweep.rows.phase_lag_of(row, name).expect("finite")
 }
 
 fn range(start: f64, stop: f64, count: usize) -> Vec<f64> {

@@ -11,12 +11,14 @@
 mod peaks;
 mod steady;
 mod sweep;
+mod table;
 #[cfg(test)]
 mod tests;
 
 pub use peaks::{Antiresonance, Peak, peaks_of};
 pub use steady::{HarmonicLoad, SteadyState, analyze_steady_state, numeric_loads, steady_state};
 pub use sweep::{Drive, FrequencySweep, SweepFailure, frequency_sweep};
+pub use table::ResponseTable;
 
 use crate::analysis::Named;
 use num_complex::Complex64;
@@ -169,9 +171,11 @@ pub fn complex_amplitude(cos: f64, sin: f64) -> Complex64 {
 pub fn reference_phase(force: &[Complex64]) -> f64 {
     let mut best = 0.0;
     let mut phase = 0.0;
-    for f in force {
-        if f.norm() > best {
-            best = f.norm();
+    // A zero component is never the largest: no |f| for it.
+    for f in force.iter().filter(|f| f.re != 0.0 || f.im != 0.0) {
+        let size = f.norm();
+        if size > best {
+            best = size;
             phase = f.arg();
         }
     }
@@ -180,7 +184,12 @@ pub fn reference_phase(force: &[Complex64]) -> f64 {
 
 /// φ = arg F_r − arg X in [0, 2π) (0 where X = 0).
 pub fn phase_lag(reference: f64, x: Complex64) -> f64 {
-    if x.norm() == 0.0 {
+    phase_lag_of(reference, x, x.norm())
+}
+
+/// [`phase_lag`] with |X| (`norm`) already known.
+pub fn phase_lag_of(reference: f64, x: Complex64, norm: f64) -> f64 {
+    if norm == 0.0 {
         return 0.0;
     }
     let lag = (reference - x.arg()).rem_euclid(std::f64::consts::TAU);

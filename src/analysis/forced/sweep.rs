@@ -30,8 +30,8 @@ pub struct FrequencySweep {
     pub input: Option<String>,
     /// The parameter of `--param`.
     pub parameter: Option<String>,
-    /// One row per frequency.
-    pub rows: Vec<ResponseRow>,
+    /// One row per frequency (the output coordinates are its columns).
+    pub rows: ResponseTable,
     /// Resonance peaks, by output then frequency.
     pub peaks: Vec<Peak>,
     /// Antiresonances, by output then frequency.
@@ -39,12 +39,16 @@ pub struct FrequencySweep {
     /// Index of the equilibrium among the model's.
     #[serde(skip)]
     pub equilibrium_index: usize,
-    /// The output coordinates, in order.
-    #[serde(skip)]
-    pub outputs: Vec<String>,
     /// What the sweep leaves out or assumes.
     #[serde(skip)]
     pub notes: Vec<String>,
+}
+
+impl FrequencySweep {
+    /// The output coordinates, in order.
+    pub fn outputs(&self) -> &[String] {
+        self.rows.outputs()
+    }
 }
 
 /// Why a frequency sweep could not be made.
@@ -149,29 +153,26 @@ pub fn frequency_sweep(
             .solve(omega, &force, x)
             .then(|| reference_phase(&force))
     };
-    let mut rows = Vec::with_capacity(values.len());
-    let mut samples: Vec<Vec<f64>> = vec![Vec::with_capacity(values.len()); outputs.len()];
+    let output_names = outputs.iter().map(|&j| names[j].clone()).collect();
+    let mut rows = ResponseTable::new(output_names, values.len());
     for &value in values {
         let reference = respond(value, &mut x);
-        let row = outputs.iter().zip(samples.iter_mut()).map(|(&j, column)| {
-            let (amplitude, lag) = match reference {
-                Some(r) => (x[j].norm(), phase_lag(r, x[j])),
-                None => (f64::INFINITY, f64::NAN),
-            };
-            column.push(amplitude);
-            (names[j].as_str(), amplitude, lag)
-        });
-        let row = ResponseRow::new(value, row.collect::<Vec<_>>());
-        rows.push(row);
+        rows.push(
+            value,
+            outputs.iter().map(|&j| match (reference, x.get(j)) {
+                (Some(r), Some(&xj)) => {
+                    let amplitude = xj.norm();
+                    (amplitude, phase_lag_of(r, xj, amplitude))
+                }
+                _ => (f64::INFINITY, f64::NAN),
+            }),
+        );
     }
     let mut peaks = Vec::new();
     let mut antiresonances = Vec::new();
-    for (&j, column) in outputs.iter().zip(&samples) {
-        let mut exact = |value: f64| {
-            let mut y = vec![Complex64::new(0.0, 0.0); n];
-            respond(value, &mut y).map(|_| y[j].norm())
-        };
-        let (mut p, a) = peaks_of(&names[j], values, column, &mut exact);
+    for (k, &j) in outputs.iter().enumerate() {
+        let mut exact = |value: f64| respond(value, &mut x).map(|_| x[j].norm());
+        let (mut p, a) = peaks_of(&names[j], values, rows.amplitude(k), &mut exact);
         if undamped {
             // Without damping a resonance is unbounded and has no width.
             for peak in &mut p {
@@ -202,7 +203,6 @@ pub fn frequency_sweep(
         peaks,
         antiresonances,
         equilibrium_index: index,
-        outputs: outputs.iter().map(|&j| names[j].clone()).collect(),
         notes,
     })
 }
