@@ -2,10 +2,13 @@
 //! at the first stable equilibrium, to the model's own harmonic forcing
 //! swept in its frequency parameter (`--param`) or to a unit harmonic force
 //! on one coordinate (`--input` with `--omega`); as a table or the JSON of
-//! §4.1, and optionally a Bode diagram.
+//! §4.1 (written to stdout as it is formatted), and optionally a Bode
+//! diagram.
 
 use super::args::SweepSpec;
-use super::{CliError, CommandOutput, FrfArgs, ModelInput, OutputFile};
+use std::io::Write;
+
+use super::{CliError, CommandOutput, FrfArgs, ModelInput, StagedFile};
 use crate::analysis::forced::{Drive, SweepFailure, frequency_sweep};
 use crate::mechanics::derive;
 use crate::model::{Model, resolve_unit_text};
@@ -55,8 +58,14 @@ fn values_in_si(
     Ok(spec.values().into_iter().map(|v| v * scale).collect())
 }
 
-/// Runs `vib frf` on a checked model.
-pub fn run_frf(input: &ModelInput, args: &FrfArgs) -> Result<CommandOutput, CliError> {
+/// Runs `vib frf` on a checked model. Once the sweep is made and its plot
+/// staged beside its target, the table or JSON is written to `stdout` as
+/// it is formatted (never held whole).
+pub fn run_frf(
+    input: &ModelInput,
+    args: &FrfArgs,
+    stdout: &mut dyn Write,
+) -> Result<CommandOutput, CliError> {
     let model = &input.model;
     if let Some(path) = &args.plot
         && path.extension().and_then(|e| e.to_str()) != Some("svg")
@@ -113,24 +122,23 @@ pub fn run_frf(input: &ModelInput, args: &FrfArgs) -> Result<CommandOutput, CliE
             SweepFailure::Usage(message) => CliError::Usage(message),
             other => CliError::Failed(format!("{}: {other}", input.file_name)),
         })?;
-    let mut out = if args.json {
-        CommandOutput::text(crate::report::frf::sweep_json(&sweep))
-    } else {
-        CommandOutput::text(crate::report::frf::sweep_text(&sweep, model))
-    };
-    for note in &sweep.notes {
-        out.stderr.push_str(&format!("note: {note}\n"));
-    }
+    let mut out = CommandOutput::default();
     if let Some(path) = &args.plot {
         let svg = crate::report::bode::bode_plot(&sweep, model)
             .map_err(|e| CliError::Failed(format!("cannot draw the plot: {e}")))?;
-        out.files.push(OutputFile {
-            path: path.clone(),
-            contents: svg.into_bytes(),
-        });
+        let (staged, mut file) = StagedFile::create(path)?;
+        file.write_all(svg.as_bytes())
+            .map_err(|e| CliError::Failed(format!("cannot write '{}': {e}", path.display())))?;
+        out.staged.push(staged);
     }
-    // The rows are freed with the process: dropping 10⁴ rows one map at a
-    // time costs a tenth of the run.
-    std::mem::forget(sweep);
+    let written = if args.json {
+        crate::report::frf::write_sweep_json(stdout, &sweep)
+    } else {
+        crate::report::frf::write_sweep_text(stdout, &sweep, model)
+    };
+    written.map_err(|e| CliError::Failed(format!("cannot write the output: {e}")))?;
+    for note in &sweep.notes {
+        out.stderr.push_str(&format!("note: {note}\n"));
+    }
     Ok(out)
 }

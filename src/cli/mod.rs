@@ -7,7 +7,10 @@
 //! its file name and source, the overrides) and its clap arguments, and
 //! returns a [`CommandOutput`] (text for stdout and stderr, files to write)
 //! or a [`CliError`]. [`run`] does the rest, so a command never writes a
-//! partial output file.
+//! partial output file. Two commands whose output grows with their input
+//! are also handed stdout, to write their rows as they are made: `simulate`
+//! (as the integrator produces them) and `frf` (once its sweep and plot
+//! are done).
 
 mod analyze;
 pub mod args;
@@ -444,7 +447,8 @@ pub fn run_with_args(
 
 /// Runs a parsed command line; prints, writes files, returns the exit status.
 pub fn run(cli: &Cli, stdout: &mut dyn Write, stderr: &mut dyn Write) -> i32 {
-    match dispatch(cli).and_then(|mut output| write_files(&mut output).map(|()| output)) {
+    let output = dispatch(cli, stdout);
+    match output.and_then(|mut output| write_files(&mut output).map(|()| output)) {
         Ok(output) => {
             let printed = stdout
                 .write_all(output.stdout.as_bytes())
@@ -472,17 +476,17 @@ fn on_model(
     Ok(output)
 }
 
-fn dispatch(cli: &Cli) -> Result<CommandOutput, CliError> {
+fn dispatch(cli: &Cli, stdout: &mut dyn Write) -> Result<CommandOutput, CliError> {
     let load = |file: &Path| load_model(file, &cli.set);
     match &cli.command {
         Command::Check(args) => on_model(&load(&args.file)?, |m| run_check(m, args)),
         Command::Eom(args) => on_model(&load(&args.file)?, |m| run_eom(m, args)),
         Command::Analyze(args) => on_model(&load(&args.file)?, |m| run_analyze(m, args)),
-        Command::Simulate(args) => on_model(&load(&args.file)?, |m| run_simulate(m, args)),
+        Command::Simulate(args) => on_model(&load(&args.file)?, |m| run_simulate(m, args, stdout)),
         Command::Sweep(args) => on_model(&load(&args.file)?, |m| run_sweep(m, args)),
         Command::Export(args) => on_model(&load(&args.file)?, |m| run_export(m, args)),
         Command::Completions(args) => Ok(run_completions(args)),
-        Command::Frf(args) => on_model(&load(&args.file)?, |m| run_frf(m, args)),
+        Command::Frf(args) => on_model(&load(&args.file)?, |m| run_frf(m, args, stdout)),
         Command::Identify(args) => {
             let data = read_text(&args.data)?;
             let model = match &args.model {

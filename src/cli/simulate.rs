@@ -1,9 +1,10 @@
 //! `vib simulate` (spec §4): integrates the nonlinear (or, with `--linear`,
 //! the linearised) equations; CSV on stdout or `--output`, an SVG plot with
-//! `--plot` (coordinates by unit, energies) and `--phase-plot`. Rows are formatted and written as the integrator produces them
-//! (into a temporary beside `--output`, renamed when the whole run
-//! succeeded; stdout gets the text only after success), and the plot keeps
-//! only what it can show, so memory does not grow with the run's length.
+//! `--plot` (coordinates by unit, energies) and `--phase-plot`. Rows are
+//! formatted and written as the integrator produces them (into a temporary
+//! beside `--output`, renamed when the whole run succeeded; or through a
+//! buffer to stdout), and the plot keeps only what it can show, so memory
+//! does not grow with the run's length.
 
 use std::io::{BufWriter, Write};
 
@@ -71,6 +72,34 @@ impl<W: Write> RowSink for Rows<W> {
         {
             self.error = Some(e);
         }
+    }
+}
+
+/// Bytes of CSV gathered before they go to stdout.
+const CHUNK: usize = 1 << 16;
+
+/// The CSV on its way to stdout, handed over a chunk at a time. Dropped
+/// without a flush (the run failed) it discards what it holds, so a run
+/// that fails before its first chunk prints nothing.
+struct Chunks<'a> {
+    buffer: Vec<u8>,
+    out: &'a mut dyn Write,
+}
+
+impl Write for Chunks<'_> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.buffer.extend_from_slice(bytes);
+        if self.buffer.len() >= CHUNK {
+            self.out.write_all(&self.buffer)?;
+            self.buffer.clear();
+        }
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.write_all(&self.buffer)?;
+        self.buffer.clear();
+        self.out.flush()
     }
 }
 
@@ -157,7 +186,15 @@ fn backend_from_environment() -> Backend {
 }
 
 /// Runs `vib simulate` on a checked model.
-pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOutput, CliError> {
+///
+/// Without `--output` the CSV goes to `stdout` as the rows are made, in
+/// chunks of 64 KiB (memory stays flat however long the run); a run that
+/// fails after its first chunk leaves the rows before the failure there.
+pub fn run_simulate(
+    input: &ModelInput,
+    args: &SimulateArgs,
+    stdout: &mut dyn Write,
+) -> Result<CommandOutput, CliError> {
     let model = &input.model;
     if let Some(path) = &args.plot {
         check_svg_name("--plot", path)?;
@@ -209,9 +246,11 @@ pub fn run_simulate(input: &ModelInput, args: &SimulateArgs) -> Result<CommandOu
             (run, recorded)
         }
         None => {
-            let (run, recorded, text) = run_into(input, &settings, Vec::new(), plot)?;
-            output.stdout = String::from_utf8(text)
-                .map_err(|e| CliError::Failed(format!("the CSV is not text: {e}")))?;
+            let out = Chunks {
+                buffer: Vec::with_capacity(CHUNK + 4096),
+                out: stdout,
+            };
+            let (run, recorded, _) = run_into(input, &settings, out, plot)?;
             (run, recorded)
         }
     };

@@ -129,8 +129,7 @@ impl DynamicStiffness {
                     pivot = row;
                 }
             }
-            let best = a[pivot * w + col].norm();
-            if !(best > 1e-300 && best > scale * f64::EPSILON) {
+            if !usable_pivot(a[pivot * w + col], squares_exact, scale) {
                 return false;
             }
             if pivot != col {
@@ -159,6 +158,22 @@ impl DynamicStiffness {
         }
         x.iter().all(|v| v.re.is_finite() && v.im.is_finite())
     }
+}
+
+/// |z| > 10⁻³⁰⁰ and |z| > scale·ε: the pivot is not zero against the
+/// matrix. Where the squares are exact and decide it with room to spare
+/// (|z|² above four times the bound's square, so |z| is twice the bound
+/// whatever the rounding), without computing |z|.
+fn usable_pivot(z: Complex64, squares_exact: bool, scale: f64) -> bool {
+    let bound = scale * f64::EPSILON;
+    if squares_exact && bound >= 1e-150 {
+        let square = z.norm_sqr();
+        if square > 1e-200 && square > 4.0 * bound * bound {
+            return true;
+        }
+    }
+    let size = z.norm();
+    size > 1e-300 && size > bound
 }
 
 /// The complex amplitude F of a·cos(Ωt) + b·sin(Ωt) = Re(F e^(iΩt)): a − ib.

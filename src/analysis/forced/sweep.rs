@@ -143,15 +143,27 @@ pub fn frequency_sweep(
         *f = Complex64::new(1.0, 0.0);
     }
     let mut x = vec![Complex64::new(0.0, 0.0); n];
+    // arg F_r of the last force seen: a force that does not change with
+    // the frequency (a unit input, or an amplitude that does not follow
+    // the parameter) is measured once.
+    let mut reference: Option<(Vec<Complex64>, f64)> = None;
     // The exact response at one value: Some((X, arg F_r)) unless singular.
     let mut respond = |value: f64, x: &mut [Complex64]| -> Option<f64> {
         let omega = match parameter_drive.as_mut() {
             Some(d) => d.load(value, &mut system, &mut force),
             None => value,
         };
-        system
-            .solve(omega, &force, x)
-            .then(|| reference_phase(&force))
+        if !system.solve(omega, &force, x) {
+            return None;
+        }
+        Some(match &mut reference {
+            Some((last, phase)) if same_bits(last, &force) => *phase,
+            slot => {
+                let phase = reference_phase(&force);
+                *slot = Some((force.clone(), phase));
+                phase
+            }
+        })
     };
     let output_names = outputs.iter().map(|&j| names[j].clone()).collect();
     let mut rows = ResponseTable::new(output_names, values.len());
@@ -205,6 +217,15 @@ pub fn frequency_sweep(
         equilibrium_index: index,
         notes,
     })
+}
+
+/// True when `a` and `b` hold the same numbers bit for bit (so that arg F
+/// is the same: −0 and 0 differ there).
+fn same_bits(a: &[Complex64], b: &[Complex64]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x.re.to_bits() == y.re.to_bits() && x.im.to_bits() == y.im.to_bits())
 }
 
 /// The forcing of the model as a function of parameter `p`: the harmonic
