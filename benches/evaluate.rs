@@ -1,36 +1,51 @@
-//! One right-hand-side evaluation of compiled models against hand-written Rust
-//! of the same equations (goal: compiled within 2× of hand-written), and
-//! `vib simulate` of the 5-link pendulum over 10 s at rtol 1e-8 as a whole
-//! process (goal under 20 ms).
+//! One right-hand-side evaluation of the 1-, 5- and 10-link pendulum with
+//! the machine code (`native`) and the tape interpreter (`interpreted`),
+//! each against hand-written Rust of the same equations (`hand_written`,
+//! benches/by_hand; goal: native within 1.3×), and `vib simulate` of the
+//! 5-link pendulum (0–10 s, rtol 1e-8, `--every 0.01`, CSV to stdout) as a
+//! whole process against a hand-written Rust process doing the same job
+//! with the same integrator (goal: within 1.3×). The hand-written process
+//! is this bench binary run with `--simulate-by-hand`.
 //!
-//! Models: the course pendulum (examples/pendulum.vib) and a generated 5-link
-//! planar pendulum with unequal masses and lengths. The setup asserts that
-//! compiled and hand-written accelerations agree to 1e-12 relative, so both
-//! sides compute the same thing.
+//! Models: planar pendulums with unequal masses and lengths
+//! (benches/models). The setup asserts that both compiled paths and the
+//! hand-written accelerations agree to 1e-12 relative on several states, so
+//! all sides compute the same thing, and that the two simulate processes
+//! print the same columns and rows.
 
-use criterion::{BenchmarkId, Criterion, SamplingMode};
+use criterion::{BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, measurement::WallTime};
 use std::hint::black_box;
 use std::path::Path;
-use std::process::Command;
+use std::process::{Command, Stdio};
 use std::time::Duration;
 use vib::mechanics::CompiledSystem;
 use vib::numeric::OdeSystem;
+use vib::symbolic::Backend;
 
-const LINKS: usize = 5;
-const GRAVITY: f64 = 9.81;
-const MASSES: [f64; LINKS] = [1.0, 0.8, 1.2, 0.6, 0.9];
-const LENGTHS: [f64; LINKS] = [1.0, 0.7, 0.9, 0.5, 0.8];
-
+mod by_hand;
 mod models;
 
-/// The 5-link pendulum with `MASSES`, `LENGTHS` and an initial state.
+use by_hand::{Chain, GRAVITY, simulate::INITIAL_DEGREES};
+
+const MASSES_5: [f64; 5] = by_hand::simulate::MASSES;
+const LENGTHS_5: [f64; 5] = by_hand::simulate::LENGTHS;
+const MASSES_10: [f64; 10] = [1.0, 0.8, 1.2, 0.6, 0.9, 1.1, 0.7, 1.3, 0.5, 1.0];
+const LENGTHS_10: [f64; 10] = [1.0, 0.7, 0.9, 0.5, 0.8, 0.6, 1.1, 0.4, 0.9, 0.7];
+
+/// The 5-link pendulum of the simulate bench, with its initial angles.
 fn five_link_source() -> String {
-    let mut source = models::pendulum(GRAVITY, &MASSES, &LENGTHS, "");
-    source.push_str("init q1 = 30 deg, q2 = -20 deg, q3 = 45 deg, q4 = 10 deg, q5 = -35 deg\n");
+    let mut source = models::pendulum(GRAVITY, &MASSES_5, &LENGTHS_5, "");
+    let init: Vec<String> = INITIAL_DEGREES
+        .iter()
+        .enumerate()
+        .map(|(i, d)| format!("q{} = {d} deg", i + 1))
+        .collect();
+    source.push_str(&format!("init {}\n", init.join(", ")));
     source
 }
 
-fn compiled(source: &str) -> CompiledSystem {
+/// The compiled system of `source` evaluated by `backend`.
+fn compiled(source: &str, backend: Backend) -> CompiledSystem {
     let model = match vib::model::check_source(source, &[]) {
         Ok(model) => model,
         Err(errors) => panic!("the model does not check: {:?}", errors.first()),
@@ -39,98 +54,9 @@ fn compiled(source: &str) -> CompiledSystem {
         Ok(derived) => derived,
         Err(e) => panic!("derive failed: {}", e.message),
     };
-    match CompiledSystem::new(&derived, &model) {
+    match CompiledSystem::with_backend(&derived, &model, backend) {
         Ok(system) => system,
         Err(e) => panic!("compile failed: {}", e.message),
-    }
-}
-
-/// θ'' = −(g/l) sin θ, for examples/pendulum.vib (g = 9.81, l = 1).
-fn pendulum_by_hand(y: &[f64], dy: &mut [f64]) {
-    const G_OVER_L: f64 = 9.81 / 1.0;
-    dy[0] = y[1];
-    dy[1] = -G_OVER_L * y[0].sin();
-}
-
-/// The textbook N-link pendulum: M_ij = μ_ij l_i l_j cos(q_i − q_j),
-/// f_i = −Σ_j μ_ij l_i l_j sin(q_i − q_j) q_j'^2 − μ_ii g l_i sin q_i with
-/// μ_ij = Σ_{k ≥ max(i,j)} m_k, solved by Cholesky.
-struct FiveLinkByHand {
-    /// μ_ij l_i l_j.
-    coefficients: [[f64; LINKS]; LINKS],
-    /// μ_ii g l_i.
-    gravity: [f64; LINKS],
-}
-
-impl FiveLinkByHand {
-    fn new() -> Self {
-        let mut tail_mass = [0.0; LINKS];
-        let mut sum = 0.0;
-        for k in (0..LINKS).rev() {
-            sum += MASSES[k];
-            tail_mass[k] = sum;
-        }
-        let mut coefficients = [[0.0; LINKS]; LINKS];
-        let mut gravity = [0.0; LINKS];
-        for i in 0..LINKS {
-            for j in 0..LINKS {
-                coefficients[i][j] = tail_mass[i.max(j)] * LENGTHS[i] * LENGTHS[j];
-            }
-            gravity[i] = tail_mass[i] * GRAVITY * LENGTHS[i];
-        }
-        FiveLinkByHand {
-            coefficients,
-            gravity,
-        }
-    }
-
-    fn rhs(&self, y: &[f64], dy: &mut [f64]) {
-        let (q, v) = y.split_at(LINKS);
-        let mut mass = [[0.0; LINKS]; LINKS];
-        let mut force = [0.0; LINKS];
-        for i in 0..LINKS {
-            mass[i][i] = self.coefficients[i][i];
-            force[i] -= self.gravity[i] * q[i].sin();
-            for j in i + 1..LINKS {
-                let (sin, cos) = (q[i] - q[j]).sin_cos();
-                let c = self.coefficients[i][j];
-                mass[i][j] = c * cos;
-                mass[j][i] = c * cos;
-                force[i] -= c * sin * v[j] * v[j];
-                force[j] += c * sin * v[i] * v[i];
-            }
-        }
-        // Cholesky M = L Lᵀ in place (lower triangle), then L z = f, Lᵀ a = z.
-        for j in 0..LINKS {
-            let d = mass[j][..j]
-                .iter()
-                .fold(mass[j][j], |d, l| d - l * l)
-                .sqrt();
-            mass[j][j] = d;
-            for i in j + 1..LINKS {
-                let s = mass[i][..j]
-                    .iter()
-                    .zip(&mass[j][..j])
-                    .fold(mass[i][j], |s, (a, b)| s - a * b);
-                mass[i][j] = s / d;
-            }
-        }
-        for i in 0..LINKS {
-            let mut s = force[i];
-            for k in 0..i {
-                s -= mass[i][k] * force[k];
-            }
-            force[i] = s / mass[i][i];
-        }
-        for i in (0..LINKS).rev() {
-            let mut s = force[i];
-            for k in i + 1..LINKS {
-                s -= mass[k][i] * force[k];
-            }
-            force[i] = s / mass[i][i];
-        }
-        dy[..LINKS].copy_from_slice(v);
-        dy[LINKS..].copy_from_slice(&force);
     }
 }
 
@@ -149,71 +75,123 @@ fn assert_same(what: &str, compiled: &[f64], by_hand: &[f64]) {
     }
 }
 
+/// Deterministic states `[q, q']` of a chain of `links`, angles up to ±2 rad.
+fn states(links: usize) -> Vec<Vec<f64>> {
+    (0..4)
+        .map(|s| {
+            (0..2 * links)
+                .map(|k| 2.0 * (1.7 * k as f64 + 0.9 * s as f64 + 0.3).sin())
+                .collect()
+        })
+        .collect()
+}
+
+/// rhs/LABEL/{native, interpreted, hand_written} for one model.
+fn bench_model(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    label: &str,
+    source: &str,
+    by_hand: &dyn Fn(&[f64], &mut [f64]),
+) {
+    let mut native = compiled(source, Backend::Native);
+    let mut interpreted = compiled(source, Backend::Interpreter);
+    let dim = native.dim();
+    let states = states(dim / 2);
+    let mut expected = vec![0.0; dim];
+    let mut got = vec![0.0; dim];
+    for y in &states {
+        by_hand(y, &mut expected);
+        for (path, system) in [("native", &mut native), ("interpreted", &mut interpreted)] {
+            if let Err(e) = system.rhs(0.0, y, &mut got) {
+                panic!("{label} {path} rhs: {e}");
+            }
+            assert_same(&format!("{label} {path}"), &got, &expected);
+        }
+    }
+    assert!(
+        native.is_native(),
+        "{label}: the native path runs machine code"
+    );
+    let y = states[0].clone();
+    let mut dy = vec![0.0; dim];
+    group.bench_function(BenchmarkId::new(label, "native"), |b| {
+        b.iter(|| native.rhs(0.0, black_box(&y), black_box(&mut dy)))
+    });
+    group.bench_function(BenchmarkId::new(label, "interpreted"), |b| {
+        b.iter(|| interpreted.rhs(0.0, black_box(&y), black_box(&mut dy)))
+    });
+    group.bench_function(BenchmarkId::new(label, "hand_written"), |b| {
+        b.iter(|| by_hand(black_box(&y), black_box(&mut dy)))
+    });
+}
+
 fn bench_rhs(c: &mut Criterion) {
-    let mut pendulum = compiled(include_str!("../examples/pendulum.vib"));
-    let mut five_link = compiled(&five_link_source());
-    let by_hand = FiveLinkByHand::new();
-
-    let pendulum_states = [[0.3, -1.2], [2.5, 0.4], [-1.0, 3.0]];
-    for y in &pendulum_states {
-        let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
-        if let Err(e) = pendulum.rhs(0.0, y, &mut a) {
-            panic!("pendulum rhs: {e}");
-        }
-        pendulum_by_hand(y, &mut b);
-        assert_same("pendulum", &a, &b);
-    }
-    let five_link_states = [
-        [0.3, -0.5, 0.8, -1.1, 0.4, 0.7, -0.2, 1.3, 0.5, -0.9],
-        [1.2, 0.9, -0.3, 0.2, 2.0, -1.5, 0.4, 0.0, 2.2, 0.3],
-        [0.0, 0.1, 0.2, 0.3, 0.4, 0.0, 0.0, 0.0, 0.0, 0.0],
-    ];
-    for y in &five_link_states {
-        let (mut a, mut b) = ([0.0; 2 * LINKS], [0.0; 2 * LINKS]);
-        if let Err(e) = five_link.rhs(0.0, y, &mut a) {
-            panic!("5-link rhs: {e}");
-        }
-        by_hand.rhs(y, &mut b);
-        assert_same("5-link pendulum", &a, &b);
-    }
-
     let mut group = c.benchmark_group("rhs");
     group
         .sample_size(50)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3));
-    let y = pendulum_states[0];
-    let mut dy = [0.0; 2];
-    group.bench_function(BenchmarkId::new("pendulum", "compiled"), |b| {
-        b.iter(|| pendulum.rhs(0.0, black_box(&y), black_box(&mut dy)))
-    });
-    group.bench_function(BenchmarkId::new("pendulum", "hand_written"), |b| {
-        b.iter(|| pendulum_by_hand(black_box(&y), black_box(&mut dy)))
-    });
-    let y = five_link_states[0];
-    let mut dy = [0.0; 2 * LINKS];
-    group.bench_function(BenchmarkId::new("five_link", "compiled"), |b| {
-        b.iter(|| five_link.rhs(0.0, black_box(&y), black_box(&mut dy)))
-    });
-    group.bench_function(BenchmarkId::new("five_link", "hand_written"), |b| {
-        b.iter(|| by_hand.rhs(black_box(&y), black_box(&mut dy)))
-    });
+    let one = models::pendulum(GRAVITY, &[1.0], &[1.0], "");
+    bench_model(&mut group, "1_link", &one, &by_hand::one_link);
+    let five = Chain::new(&MASSES_5, &LENGTHS_5);
+    let source = models::pendulum(GRAVITY, &MASSES_5, &LENGTHS_5, "");
+    bench_model(&mut group, "5_link", &source, &|y, dy| five.rhs(y, dy));
+    let ten = Chain::new(&MASSES_10, &LENGTHS_10);
+    let source = models::pendulum(GRAVITY, &MASSES_10, &LENGTHS_10, "");
+    bench_model(&mut group, "10_link", &source, &|y, dy| ten.rhs(y, dy));
     group.finish();
 }
 
-fn simulate(binary: &Path, model: &Path, csv: &Path) -> std::process::Output {
-    let run = Command::new(binary)
+/// Runs `command` with its stdout into `csv`; panics unless it succeeds.
+fn run_into(mut command: Command, csv: &Path) {
+    let file = match std::fs::File::create(csv) {
+        Ok(file) => file,
+        Err(e) => panic!("cannot create {}: {e}", csv.display()),
+    };
+    let status = command
+        .stdout(Stdio::from(file))
+        .stderr(Stdio::null())
+        .status();
+    match status {
+        Ok(status) if status.success() => {}
+        other => panic!("{command:?} failed: {other:?}"),
+    }
+}
+
+/// `vib simulate MODEL --t-end 10 --every 0.01 --rtol 1e-8` (CSV to stdout).
+fn vib_simulate(binary: &Path, model: &Path) -> Command {
+    let mut command = Command::new(binary);
+    command
         .arg("simulate")
         .arg(model)
-        .args([
-            "--t-end", "10", "--every", "0.01", "--rtol", "1e-8", "--output",
-        ])
-        .arg(csv)
-        .output();
-    match run {
-        Ok(output) => output,
-        Err(e) => panic!("cannot run {}: {e}", binary.display()),
-    }
+        .args(["--t-end", "10", "--every", "0.01", "--rtol", "1e-8"]);
+    command
+}
+
+/// The hand-written process: this binary with `--simulate-by-hand`.
+fn by_hand_simulate() -> Command {
+    let exe = match std::env::current_exe() {
+        Ok(exe) => exe,
+        Err(e) => panic!("cannot find this bench binary: {e}"),
+    };
+    let mut command = Command::new(exe);
+    command.arg("--simulate-by-hand");
+    command
+}
+
+/// The rows of a CSV file as numbers, after its header line.
+fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default().to_string();
+    let rows = lines
+        .map(|line| {
+            line.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    (header, rows)
 }
 
 fn bench_simulate(c: &mut Criterion) {
@@ -223,18 +201,22 @@ fn bench_simulate(c: &mut Criterion) {
         panic!("cannot create {}: {e}", dir.display());
     }
     let model = dir.join("five_link.vib");
-    let csv = dir.join("five_link.csv");
+    let (vib_csv, hand_csv) = (dir.join("vib.csv"), dir.join("by_hand.csv"));
     if let Err(e) = std::fs::write(&model, five_link_source()) {
         panic!("cannot write {}: {e}", model.display());
     }
-    let first = simulate(binary, &model, &csv);
-    assert!(
-        first.status.success(),
-        "vib simulate failed: {}",
-        String::from_utf8_lossy(&first.stderr)
-    );
-    let rows = std::fs::read_to_string(&csv).map_or(0, |text| text.lines().count());
-    assert_eq!(rows, 1 + 1001, "a header and rows at t = 0, 0.01, …, 10");
+    run_into(vib_simulate(binary, &model), &vib_csv);
+    run_into(by_hand_simulate(), &hand_csv);
+    let (vib_header, vib_rows) = read_csv(&vib_csv);
+    let (hand_header, hand_rows) = read_csv(&hand_csv);
+    assert_eq!(vib_header, hand_header, "the same columns");
+    assert_eq!(vib_rows.len(), 1001, "rows at t = 0, 0.01, …, 10");
+    assert_eq!(hand_rows.len(), 1001, "rows at t = 0, 0.01, …, 10");
+    // The two round differently, and the chain is chaotic: the rows agree
+    // closely only for the first seconds.
+    for (a, b) in vib_rows.iter().zip(&hand_rows).take(200) {
+        assert_same("simulate rows", a, b);
+    }
 
     let mut group = c.benchmark_group("simulate_process");
     group
@@ -242,8 +224,11 @@ fn bench_simulate(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(5))
         .sampling_mode(SamplingMode::Flat);
-    group.bench_function("five_link_10s_rtol1e-8", |b| {
-        b.iter(|| simulate(binary, black_box(&model), &csv).status.success())
+    group.bench_function("five_link_10s_rtol1e-8/vib", |b| {
+        b.iter(|| run_into(vib_simulate(binary, black_box(&model)), &vib_csv))
+    });
+    group.bench_function("five_link_10s_rtol1e-8/hand_written", |b| {
+        b.iter(|| run_into(by_hand_simulate(), &hand_csv))
     });
     group.finish();
     // Best effort: a leftover directory in the temp dir is harmless.
@@ -257,7 +242,11 @@ fn benches() {
 }
 
 // The CLI derives on a large-stack thread; the benches do the same.
-fn main() {
+fn main() -> std::process::ExitCode {
+    if std::env::args().any(|a| a == "--simulate-by-hand") {
+        return by_hand::simulate::run();
+    }
     vib::stack::with_large_stack(benches);
     Criterion::default().configure_from_args().final_summary();
+    std::process::ExitCode::SUCCESS
 }

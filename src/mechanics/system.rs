@@ -21,7 +21,7 @@ use super::contacts::{Contact, find_contacts, substitute_contacts};
 use super::derive::{Derived, MechanicsError};
 use crate::model::Model;
 use crate::numeric::{MechanicalSystem, NumericError, OdeSystem, check_state_length};
-use crate::symbolic::{Backend, Evaluator, SymId, Tape};
+use crate::symbolic::{Backend, Evaluator, NativeRhs, RhsOutputs, SymId, Tape, solve_mass_force};
 
 /// A model compiled for numeric integration.
 #[derive(Debug, Clone)]
@@ -29,11 +29,20 @@ pub struct CompiledSystem {
     n: usize,
     mass: Evaluator,
     force: Evaluator,
-    /// M and f in one tape, so shared subterms (q_i − q_j, sin, cos) are computed once per step.
-    combined: Evaluator,
-    /// One coordinate with a constant positive mass: q'' = f/M compiled as one
+    /// The accelerations' tape: M and f in one tape, so shared subterms
+    /// (q_i − q_j, sin, cos) are computed once per step; or, for one
+    /// coordinate with a constant positive mass, q'' = f/M compiled as one
     /// expression (m and l cancel symbolically in m*g*l*sin(θ)/(m*l^2)).
-    direct: Option<Evaluator>,
+    rhs_tape: Tape,
+    rhs_outputs: RhsOutputs,
+    backend: Backend,
+    /// The whole right-hand side as machine code, generated at the first
+    /// evaluation (None with the interpreter or where generation failed).
+    native_rhs: Option<NativeRhs>,
+    generated: bool,
+    /// The interpreter's registers and the tape's outputs.
+    scratch: Vec<f64>,
+    rhs_values: Vec<f64>,
     energy: Evaluator,
     /// ∂f/∂σ_k of each contact k, n entries per contact.
     contact_force: Evaluator,
@@ -41,10 +50,13 @@ pub struct CompiledSystem {
     /// Sign terms that are not contacts, in words.
     contact_notes: Vec<String>,
     inputs: Vec<f64>,
-    combined_values: Vec<f64>,
     names: Vec<String>,
     initial: Vec<f64>,
 }
+
+/// Evaluations of the energies, the mass matrix, the forces or the contact
+/// forces by the interpreter before their machine code is generated.
+pub const NATIVE_AFTER: u32 = 1000;
 
 fn compile_error(e: crate::symbolic::UnboundSymbol) -> MechanicsError {
     MechanicsError {
@@ -103,9 +115,6 @@ impl CompiledSystem {
         let contact_force = Tape::compile(&store, &slopes, &inputs).map_err(compile_error)?;
         let mass = Tape::compile(&store, &masses, &inputs).map_err(compile_error)?;
         let force = Tape::compile(&store, &forces, &inputs).map_err(compile_error)?;
-        let mut both = masses.clone();
-        both.extend_from_slice(&forces);
-        let combined = Tape::compile(&store, &both, &inputs).map_err(compile_error)?;
         let direct = match (n, masses.first()) {
             (1, Some(&m)) if store.is_constant(m) => {
                 let positive = Tape::compile(&store, &[m], &inputs).is_ok_and(|t| {
@@ -117,12 +126,22 @@ impl CompiledSystem {
                     let a = store.div(forces[0], m);
                     let a = store.simplify(a);
                     let a = store.collect_motion(a);
-                    Some(Tape::compile(&store, &[a], &inputs).map_err(compile_error)?)
+                    Some(Tape::compile_for_speed(&store, &[a], &inputs).map_err(compile_error)?)
                 } else {
                     None
                 }
             }
             _ => None,
+        };
+        let (rhs_tape, rhs_outputs) = match direct {
+            Some(tape) => (tape, RhsOutputs::Accelerations),
+            None => {
+                let mut both = masses.clone();
+                both.extend_from_slice(&forces);
+                let tape =
+                    Tape::compile_for_speed(&store, &both, &inputs).map_err(compile_error)?;
+                (tape, RhsOutputs::MassAndForce)
+            }
         };
         let energies = [derived.energies.kinetic, derived.energies.potential];
         let energy = Tape::compile(&store, &energies, &inputs).map_err(compile_error)?;
@@ -133,12 +152,21 @@ impl CompiledSystem {
                 initial[n + i] = v.velocity;
             }
         }
-        let evaluator = |tape: Tape| Evaluator::new(tape, backend);
+        // The energies (one evaluation per output row) and the tapes of the
+        // contact driver are interpreted until they prove hot.
+        let evaluator = |tape: Tape| Evaluator::tiered(tape, backend, NATIVE_AFTER);
         Ok(CompiledSystem {
             n,
-            combined_values: vec![0.0; n * n + n],
-            combined: evaluator(combined),
-            direct: direct.map(evaluator),
+            scratch: match backend {
+                Backend::Interpreter => rhs_tape.scratch(),
+                Backend::Native => Vec::new(),
+            },
+            rhs_values: vec![0.0; rhs_tape.outputs()],
+            rhs_tape,
+            rhs_outputs,
+            backend,
+            native_rhs: None,
+            generated: false,
             mass: evaluator(mass),
             force: evaluator(force),
             energy: evaluator(energy),
@@ -209,74 +237,56 @@ impl CompiledSystem {
         (out[0], out[1])
     }
 
-    /// True when the right-hand side runs as machine code (after a first evaluation).
-    pub fn is_native(&self) -> bool {
-        match &self.direct {
-            Some(direct) => direct.is_native(),
-            None => self.combined.is_native(),
+    /// The tape of the accelerations' right-hand side (M and f in one tape,
+    /// or q'' itself for one coordinate of constant mass), for profiling.
+    pub fn rhs_tape(&self) -> &Tape {
+        &self.rhs_tape
+    }
+
+    /// Generates the machine code of every tape now (with
+    /// [`Backend::Native`]), as tests and benchmarks of it need.
+    pub fn generate_native(&mut self) {
+        for evaluator in [
+            &mut self.mass,
+            &mut self.force,
+            &mut self.energy,
+            &mut self.contact_force,
+        ] {
+            evaluator.generate();
+        }
+        self.generate_rhs();
+    }
+
+    fn generate_rhs(&mut self) {
+        if self.backend == Backend::Native && !self.generated {
+            self.generated = true;
+            self.native_rhs = NativeRhs::compile(&self.rhs_tape, self.n, self.rhs_outputs).ok();
+            if self.native_rhs.is_none() {
+                self.scratch = self.rhs_tape.scratch();
+            }
         }
     }
 
-    /// Solves M a = f with M factored in place (Cholesky, L in the lower
-    /// triangle of the tape's own output) and f solved into `out`.
-    fn accelerations(
-        &mut self,
-        t: f64,
-        state: &[f64],
-        out: &mut [f64],
-    ) -> Result<(), NumericError> {
+    /// True when every tape of a native system runs as machine code (after
+    /// [`CompiledSystem::generate_native`]).
+    pub fn is_all_native(&self) -> bool {
+        self.native_rhs.is_some()
+            && [&self.mass, &self.force, &self.energy, &self.contact_force]
+                .iter()
+                .all(|e| e.is_native())
+    }
+
+    /// True when the right-hand side runs as machine code (after a first evaluation).
+    pub fn is_native(&self) -> bool {
+        self.native_rhs.is_some()
+    }
+
+    /// The signs of the contacts' relative velocities into the inputs.
+    fn load_signs(&mut self, v: &[f64]) {
         let n = self.n;
-        if let Some(direct) = &mut self.direct {
-            direct.eval(&self.inputs, out);
-            return Ok(());
+        for (k, contact) in self.contacts.iter().enumerate() {
+            self.inputs[2 * n + 1 + k] = crate::symbolic::Fun::Sign.apply(contact.velocity(v));
         }
-        self.combined.eval(&self.inputs, &mut self.combined_values);
-        let (l, force) = self.combined_values.split_at_mut(n * n);
-        let singular = || NumericError::SingularMassMatrix {
-            t,
-            state: state.to_vec(),
-        };
-        if n == 1 {
-            let m = l[0];
-            if m <= 0.0 || !m.is_finite() {
-                return Err(singular());
-            }
-            out[0] = force[0] / m;
-            return Ok(());
-        }
-        for j in 0..n {
-            let mut d = l[j * n + j];
-            for k in 0..j {
-                d -= l[j * n + k] * l[j * n + k];
-            }
-            if d <= 1e-300 || !d.is_finite() {
-                return Err(singular());
-            }
-            let d = d.sqrt();
-            l[j * n + j] = d;
-            for i in (j + 1)..n {
-                let mut s = l[i * n + j];
-                for k in 0..j {
-                    s -= l[i * n + k] * l[j * n + k];
-                }
-                l[i * n + j] = s / d;
-            }
-        }
-        for i in 0..n {
-            let mut s = force[i];
-            for k in 0..i {
-                s -= l[i * n + k] * out[k];
-            }
-            out[i] = s / l[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let mut s = out[i];
-            for k in (i + 1)..n {
-                s -= l[k * n + i] * out[k];
-            }
-            out[i] = s / l[i * n + i];
-        }
-        Ok(())
     }
 }
 
@@ -285,14 +295,71 @@ impl OdeSystem for CompiledSystem {
         2 * self.n
     }
 
+    /// The machine code computes the whole y' (M factored in place on its
+    /// registers); the interpreter evaluates the tape and solves M a = f
+    /// with [`solve_mass_force`], the same operations in the same order.
+    #[inline]
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
+        // The hot path: machine code without contacts checks the lengths itself.
+        if let Some(code) = &self.native_rhs
+            && self.contacts.is_empty()
+        {
+            if code.eval(y, t, &[], dy) {
+                return Ok(());
+            }
+            return Err(self.failure(t, y, dy));
+        }
+        self.rhs_otherwise(t, y, dy)
+    }
+}
+
+impl CompiledSystem {
+    /// Why an evaluation failed: the lengths of the slices, else a mass
+    /// matrix that is not positive definite.
+    #[cold]
+    fn failure(&self, t: f64, y: &[f64], dy: &[f64]) -> NumericError {
+        match check_state_length(self.n, y, dy) {
+            Err(e) => e,
+            Ok(()) => NumericError::SingularMassMatrix {
+                t,
+                state: y.to_vec(),
+            },
+        }
+    }
+
+    /// The right-hand side with contacts, with the interpreter, or at the
+    /// first evaluation (which generates the machine code).
+    #[inline(never)]
+    fn rhs_otherwise(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
         let n = self.n;
         check_state_length(n, y, dy)?;
+        self.generate_rhs();
         let (q, v) = y.split_at(n);
-        self.load(t, q, v, None);
-        let (dq, dv) = dy.split_at_mut(n);
-        dq.copy_from_slice(v);
-        self.accelerations(t, y, dv)
+        let solved = if self.native_rhs.is_some() {
+            self.load_signs(v);
+            let extra = self.inputs.get(2 * n + 1..).unwrap_or(&[]);
+            self.native_rhs
+                .as_ref()
+                .is_some_and(|code| code.eval(y, t, extra, dy))
+        } else {
+            self.load(t, q, v, None);
+            self.rhs_tape
+                .eval(&self.inputs, &mut self.scratch, &mut self.rhs_values);
+            let (dq, dv) = dy.split_at_mut(n);
+            dq.copy_from_slice(v);
+            match self.rhs_outputs {
+                RhsOutputs::Accelerations => {
+                    dv.copy_from_slice(&self.rhs_values[..n]);
+                    true
+                }
+                RhsOutputs::MassAndForce => solve_mass_force(n, &mut self.rhs_values, dv),
+            }
+        };
+        if solved {
+            Ok(())
+        } else {
+            Err(self.failure(t, y, dy))
+        }
     }
 }
 

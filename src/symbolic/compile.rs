@@ -2,7 +2,9 @@
 //! f64: every shared subterm is computed once, constant subterms (and the
 //! constant operands of sums and products) are folded at compile time,
 //! sin and cos of one angle are computed together, and evaluation
-//! allocates nothing.
+//! allocates nothing. [`Tape::compile_for_speed`] also computes sin and
+//! cos of sums and differences of two angles by the addition formulas when
+//! that needs fewer sin/cos calls (the rhs of a chain of links).
 
 use super::number::Num;
 use super::store::{Fun, FxMap, Id, Node, Store, SymId, SymKind};
@@ -12,6 +14,7 @@ pub(super) enum Op {
     Const(f64),
     Input(u32),
     Add2(u32, u32),
+    Sub2(u32, u32),
     AddConst(u32, f64),
     /// Sum of `operands[start..start + len]` plus a constant.
     AddN(u32, u32, f64),
@@ -55,6 +58,13 @@ enum Value {
     Reg(u32),
 }
 
+/// A register holding ±b1 ± b2 (the bases and whether each is negated).
+#[derive(Debug, Clone, Copy)]
+struct AngleSum {
+    first: (u32, bool),
+    second: (u32, bool),
+}
+
 struct Compiler<'s> {
     store: &'s Store,
     input_slot: FxMap<SymId, u32>,
@@ -62,9 +72,68 @@ struct Compiler<'s> {
     values: FxMap<Id, Value>,
     constants: FxMap<u64, u32>,
     input_regs: FxMap<u32, u32>,
+    /// Registers of −x (x's register → that register) and the reverse.
+    negated: FxMap<u32, u32>,
+    /// Registers that are ±b1 ± b2.
+    sums: FxMap<u32, AngleSum>,
+    /// sin (`true`) and cos (`false`) of a register, computed once.
+    trig: FxMap<(u32, bool), u32>,
+    /// Sin and cos of the registers in `sums` by the addition formulas.
+    addition_formulas: bool,
 }
 
 impl Compiler<'_> {
+    /// sin (`sine`) or cos of register `a`, one instruction per register.
+    fn trig(&mut self, a: u32, sine: bool) -> u32 {
+        if let Some(&r) = self.trig.get(&(a, sine)) {
+            return r;
+        }
+        let r = match (self.addition_formulas, self.sums.get(&a).copied()) {
+            (true, Some(sum)) => self.addition_formula(sum, sine),
+            _ => self.push(if sine { Op::Sin(a) } else { Op::Cos(a) }),
+        };
+        self.trig.insert((a, sine), r);
+        r
+    }
+
+    /// sin(±b1 ± b2) = ±sin b1 cos b2 ± cos b1 sin b2 and
+    /// cos(±b1 ± b2) = cos b1 cos b2 ∓ (±1)(±1) sin b1 sin b2.
+    fn addition_formula(&mut self, sum: AngleSum, sine: bool) -> u32 {
+        let ((b1, minus1), (b2, minus2)) = (sum.first, sum.second);
+        let (s1, c1) = (self.trig(b1, true), self.trig(b1, false));
+        let (s2, c2) = (self.trig(b2, true), self.trig(b2, false));
+        if sine {
+            let p = self.push(Op::Mul2(s1, c2));
+            let q = self.push(Op::Mul2(c1, s2));
+            let op = match (minus1, minus2) {
+                (false, false) => Op::Add2(p, q),
+                (false, true) => Op::Sub2(p, q),
+                (true, false) => Op::Sub2(q, p),
+                (true, true) => {
+                    let both = self.push(Op::Add2(p, q));
+                    Op::MulConst(both, -1.0)
+                }
+            };
+            self.push(op)
+        } else {
+            let p = self.push(Op::Mul2(c1, c2));
+            let q = self.push(Op::Mul2(s1, s2));
+            self.push(if minus1 == minus2 {
+                Op::Sub2(p, q)
+            } else {
+                Op::Add2(p, q)
+            })
+        }
+    }
+
+    /// The base and sign of a term of an angle sum.
+    fn signed(&self, r: u32) -> (u32, bool) {
+        match self.negated.get(&r) {
+            Some(&x) => (x, true),
+            None => (r, false),
+        }
+    }
+
     fn push(&mut self, op: Op) -> u32 {
         let r = self.tape.ops.len() as u32;
         self.tape.ops.push(op);
@@ -119,7 +188,12 @@ impl Compiler<'_> {
                     (0, _) => Value::Known(c),
                     (1, true) => Value::Reg(regs[0]),
                     (1, false) => Value::Reg(self.push(Op::AddConst(regs[0], c))),
-                    (2, true) => Value::Reg(self.push(Op::Add2(regs[0], regs[1]))),
+                    (2, true) => {
+                        let r = self.push(Op::Add2(regs[0], regs[1]));
+                        let (first, second) = (self.signed(regs[0]), self.signed(regs[1]));
+                        self.sums.insert(r, AngleSum { first, second });
+                        Value::Reg(r)
+                    }
                     (n, _) => {
                         let start = self.tape.operands.len() as u32;
                         self.tape.operands.extend_from_slice(&regs);
@@ -139,7 +213,13 @@ impl Compiler<'_> {
                 match (regs.len(), c == 1.0) {
                     (0, _) => Value::Known(c),
                     (1, true) => Value::Reg(regs[0]),
-                    (1, false) => Value::Reg(self.push(Op::MulConst(regs[0], c))),
+                    (1, false) => {
+                        let r = self.push(Op::MulConst(regs[0], c));
+                        if c == -1.0 {
+                            self.negated.insert(r, regs[0]);
+                        }
+                        Value::Reg(r)
+                    }
                     (2, true) => Value::Reg(self.push(Op::Mul2(regs[0], regs[1]))),
                     (n, _) => {
                         let start = self.tape.operands.len() as u32;
@@ -176,11 +256,11 @@ impl Compiler<'_> {
             }
             Node::Call(f, _) => match children[0] {
                 Value::Known(a) => Value::Known(f.apply(a)),
-                Value::Reg(a) => Value::Reg(self.push(match f {
-                    Fun::Sin => Op::Sin(a),
-                    Fun::Cos => Op::Cos(a),
-                    f => Op::Call(*f, a),
-                })),
+                Value::Reg(a) => Value::Reg(match f {
+                    Fun::Sin => self.trig(a, true),
+                    Fun::Cos => self.trig(a, false),
+                    f => self.push(Op::Call(*f, a)),
+                }),
             },
         })
     }
@@ -198,6 +278,34 @@ impl Tape {
     /// from the input slice at evaluation; every other symbol must be a
     /// constant (its value from the symbol table is folded in).
     pub fn compile(store: &Store, outputs: &[Id], inputs: &[SymId]) -> Result<Tape, UnboundSymbol> {
+        Tape::compile_with(store, outputs, inputs, false).map(|(tape, _)| tape)
+    }
+
+    /// As [`Tape::compile`], but when the outputs take sin or cos of more
+    /// sums and differences of two angles (q_i − q_j) than there are
+    /// angles, those come from sin and cos of each angle by the addition
+    /// formulas: fewer calls, at the price of an absolute rather than a
+    /// relative rounding error in sin of a small difference (about 1e-16).
+    pub fn compile_for_speed(
+        store: &Store,
+        outputs: &[Id],
+        inputs: &[SymId],
+    ) -> Result<Tape, UnboundSymbol> {
+        let (tape, worth) = Tape::compile_with(store, outputs, inputs, false)?;
+        if !worth {
+            return Ok(tape);
+        }
+        Tape::compile_with(store, outputs, inputs, true).map(|(tape, _)| tape)
+    }
+
+    /// The tape, and (without `addition_formulas`) whether the addition
+    /// formulas would save sin/cos calls.
+    fn compile_with(
+        store: &Store,
+        outputs: &[Id],
+        inputs: &[SymId],
+        addition_formulas: bool,
+    ) -> Result<(Tape, bool), UnboundSymbol> {
         let mut c = Compiler {
             store,
             input_slot: inputs
@@ -214,6 +322,10 @@ impl Tape {
             values: FxMap::default(),
             constants: FxMap::default(),
             input_regs: FxMap::default(),
+            negated: FxMap::default(),
+            sums: FxMap::default(),
+            trig: FxMap::default(),
+            addition_formulas,
         };
         let mut results = Vec::with_capacity(outputs.len());
         for &root in outputs {
@@ -243,9 +355,24 @@ impl Tape {
             let r = c.register(v);
             c.tape.outputs.push(r);
         }
+        let worth = !addition_formulas && {
+            let mut angles: Vec<u32> = Vec::new();
+            let mut bases: Vec<u32> = Vec::new();
+            for &(a, _) in c.trig.keys() {
+                if let Some(sum) = c.sums.get(&a) {
+                    angles.push(a);
+                    bases.extend([sum.first.0, sum.second.0]);
+                }
+            }
+            for v in [&mut angles, &mut bases] {
+                v.sort_unstable();
+                v.dedup();
+            }
+            bases.len() < angles.len()
+        };
         let mut tape = c.tape;
         tape.fuse_sin_cos();
-        Ok(tape)
+        Ok((tape, worth))
     }
 
     /// Computes sin and cos of one register with a single `sin_cos`.
@@ -290,6 +417,40 @@ impl Tape {
         &self.outputs
     }
 
+    /// How many instructions of each kind, for profiling the generated code.
+    pub fn op_counts(&self) -> Vec<(&'static str, usize)> {
+        let mut counts: Vec<(&'static str, usize)> = Vec::new();
+        for op in &self.ops {
+            let name = match op {
+                Op::Const(_) => "const",
+                Op::Input(_) => "input",
+                Op::Add2(..) => "add2",
+                Op::Sub2(..) => "sub2",
+                Op::AddConst(..) => "add_const",
+                Op::AddN(..) => "add_n",
+                Op::Mul2(..) => "mul2",
+                Op::MulConst(..) => "mul_const",
+                Op::MulN(..) => "mul_n",
+                Op::Recip(_) => "recip",
+                Op::Square(_) => "square",
+                Op::PowI(..) => "powi",
+                Op::Sqrt(_) => "sqrt",
+                Op::PowF(..) => "powf",
+                Op::Pow(..) => "pow",
+                Op::Sin(_) => "sin",
+                Op::Cos(_) => "cos",
+                Op::SinCos(..) => "sin_cos",
+                Op::Written => "written",
+                Op::Call(f, _) => f.name(),
+            };
+            match counts.iter_mut().find(|(n, _)| *n == name) {
+                Some((_, c)) => *c += 1,
+                None => counts.push((name, 1)),
+            }
+        }
+        counts
+    }
+
     /// Number of instructions.
     pub fn len(&self) -> usize {
         self.ops.len()
@@ -327,6 +488,7 @@ impl Tape {
                 Op::Const(v) => v,
                 Op::Input(k) => inputs.get(k as usize).copied().unwrap_or(f64::NAN),
                 Op::Add2(a, b) => scratch[a as usize] + scratch[b as usize],
+                Op::Sub2(a, b) => scratch[a as usize] - scratch[b as usize],
                 Op::AddConst(a, c) => scratch[a as usize] + c,
                 Op::AddN(s, l, c) => operands[s as usize..(s + l) as usize]
                     .iter()

@@ -15,7 +15,9 @@ mod store;
 
 pub use calculus::EXPANSION_LIMIT;
 pub use compile::{Tape, UnboundSymbol};
-pub use native::{Backend, Evaluator, NativeError, NativeTape};
+pub use native::{
+    Backend, Evaluator, NativeError, NativeRhs, NativeTape, RhsOutputs, solve_mass_force,
+};
 pub use number::Num;
 pub use parse::ParseError;
 pub use print::{Syntax, format_float, latex_decorated, latex_name};

@@ -12,11 +12,12 @@
 use std::fmt;
 use std::sync::Arc;
 
-use cranelift_codegen::ir::{AbiParam, InstBuilder, MemFlagsData, Value, types};
+use cranelift_codegen::ir::condcodes::FloatCC;
+use cranelift_codegen::ir::{AbiParam, FuncRef, InstBuilder, MemFlagsData, Value, types};
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
-use cranelift_module::{FuncId, Linkage, Module};
+use cranelift_module::{Linkage, Module};
 
 use super::compile::{Op, Tape};
 use super::store::Fun;
@@ -32,12 +33,37 @@ impl fmt::Display for NativeError {
     }
 }
 
+/// A tape's function: inputs, outputs.
 type Entry = unsafe extern "C" fn(*const f64, *mut f64);
+
+/// A right-hand side's function: state, time, extra inputs, derivative;
+/// returns 1 when the mass matrix was positive definite, 0 otherwise.
+type RhsEntry = unsafe extern "C" fn(*const f64, f64, *const f64, *mut f64) -> u8;
 
 /// The generated code and the module that owns its memory.
 struct Code {
     module: Option<JITModule>,
-    entry: Entry,
+    entry: *const u8,
+}
+
+impl Code {
+    /// Generates one function with `generate` in a fresh module.
+    fn new(
+        generate: impl FnOnce(&mut JITModule) -> Result<*const u8, NativeError>,
+    ) -> Result<Code, NativeError> {
+        let mut module = new_module()?;
+        match generate(&mut module) {
+            Ok(entry) => Ok(Code {
+                module: Some(module),
+                entry,
+            }),
+            Err(e) => {
+                // SAFETY: no pointer into the module escaped.
+                unsafe { module.free_memory() };
+                Err(e)
+            }
+        }
+    }
 }
 
 // SAFETY: after `finalize_definitions` the module is never touched again
@@ -79,6 +105,17 @@ extern "C" fn native_pow(x: f64, y: f64) -> f64 {
     x.powf(y)
 }
 
+/// Two `f64`s returned in two registers (xmm0, xmm1 in the System V ABI,
+/// as Cranelift returns two floats).
+#[repr(C)]
+struct Pair(f64, f64);
+
+/// sin and cos of one argument with one call, as the interpreter's `sin_cos`.
+extern "C" fn native_sin_cos(x: f64) -> Pair {
+    let (s, c) = x.sin_cos();
+    Pair(s, c)
+}
+
 macro_rules! unary_symbols {
     ($($fun:ident => $name:ident),* $(,)?) => {
         $(extern "C" fn $name(x: f64) -> f64 { Fun::$fun.apply(x) })*
@@ -115,38 +152,11 @@ fn error(e: impl fmt::Display) -> NativeError {
 impl NativeTape {
     /// Generates the code for `tape`.
     pub fn compile(tape: &Tape) -> Result<NativeTape, NativeError> {
-        let mut flags = settings::builder();
-        flags.set("opt_level", "speed").map_err(error)?;
-        flags.set("is_pic", "false").map_err(error)?;
-        flags
-            .set("use_colocated_libcalls", "false")
-            .map_err(error)?;
-        let isa = cranelift_native::builder()
-            .map_err(error)?
-            .finish(settings::Flags::new(flags))
-            .map_err(error)?;
-        let mut builder = JITBuilder::with_isa(isa, cranelift_module::default_libcall_names());
-        builder.symbol("vib_pow", native_pow as *const u8);
-        for &fun in FUNCTIONS {
-            let (name, address) = function_symbol(fun);
-            builder.symbol(name, address);
-        }
-        let mut module = JITModule::new(builder);
-        match generate(&mut module, tape) {
-            Ok(entry) => Ok(NativeTape {
-                code: Arc::new(Code {
-                    module: Some(module),
-                    entry,
-                }),
-                inputs: tape.inputs(),
-                outputs: tape.outputs(),
-            }),
-            Err(e) => {
-                // SAFETY: no pointer into the module escaped.
-                unsafe { module.free_memory() };
-                Err(e)
-            }
-        }
+        Ok(NativeTape {
+            code: Arc::new(Code::new(|module| generate(module, tape))?),
+            inputs: tape.inputs(),
+            outputs: tape.outputs(),
+        })
     }
 
     /// Evaluates every output, as [`Tape::eval`] does; NaN everywhere when
@@ -156,68 +166,262 @@ impl NativeTape {
             out.fill(f64::NAN);
             return;
         }
+        // SAFETY: `entry` is the finalized code of `generate`, a function of
+        // exactly the signature `Entry` in the platform's C calling convention.
+        let entry = unsafe { std::mem::transmute::<*const u8, Entry>(self.code.entry) };
         // SAFETY: the code reads `self.inputs` values from `inputs` and writes
         // `self.outputs` values to `out`; both lengths were checked above.
-        unsafe { (self.code.entry)(inputs.as_ptr(), out.as_mut_ptr()) }
+        unsafe { entry(inputs.as_ptr(), out.as_mut_ptr()) }
     }
 }
 
-fn generate(module: &mut JITModule, tape: &Tape) -> Result<Entry, NativeError> {
-    let pointer = module.target_config().pointer_type();
-    let mut context = module.make_context();
-    context.func.signature.params.push(AbiParam::new(pointer));
-    context.func.signature.params.push(AbiParam::new(pointer));
+/// What the outputs of a right-hand side's tape are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RhsOutputs {
+    /// The n accelerations themselves.
+    Accelerations,
+    /// An n×n symmetric positive definite matrix M (row-major; its lower
+    /// triangle is read) and then n forces f: the accelerations solve
+    /// M a = f, as [`solve_mass_force`] solves it.
+    MassAndForce,
+}
+
+/// The right-hand side y' = [v, a] of a second-order system with the
+/// state y = [q, v] (2n entries) as one machine-code function: tape input
+/// k < 2n is y[k], input 2n is t and input 2n + 1 + j is `extra[j]`; the
+/// velocities are copied and the accelerations are the tape's outputs or
+/// M⁻¹ f, factored straight-line on the output registers with the same
+/// operations in the same order as [`solve_mass_force`].
+#[derive(Clone)]
+pub struct NativeRhs {
+    /// Owns the code `entry` points into.
+    code: Arc<Code>,
+    entry: RhsEntry,
+    n: usize,
+    extra: usize,
+}
+
+impl fmt::Debug for NativeRhs {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("NativeRhs")
+            .field("n", &self.n)
+            .field("extra", &self.extra)
+            .field("code", &self.code.entry)
+            .finish()
+    }
+}
+
+impl NativeRhs {
+    /// Generates the right-hand side of `n` coordinates from `tape`.
+    pub fn compile(tape: &Tape, n: usize, outputs: RhsOutputs) -> Result<NativeRhs, NativeError> {
+        let expected = match outputs {
+            RhsOutputs::Accelerations => n,
+            RhsOutputs::MassAndForce => n * n + n,
+        };
+        if tape.outputs() != expected || tape.inputs() < 2 * n + 1 {
+            return Err(NativeError(format!(
+                "a tape of {} inputs and {} outputs for {n} coordinates",
+                tape.inputs(),
+                tape.outputs()
+            )));
+        }
+        let code = Code::new(|module| generate_rhs(module, tape, n, outputs))?;
+        // SAFETY: `entry` is the finalized code of `generate_rhs`, a function
+        // of exactly the signature `RhsEntry` in the C calling convention.
+        let entry = unsafe { std::mem::transmute::<*const u8, RhsEntry>(code.entry) };
+        Ok(NativeRhs {
+            code: Arc::new(code),
+            entry,
+            n,
+            extra: tape.inputs() - (2 * n + 1),
+        })
+    }
+
+    /// Writes y' into `dy`. False when the mass matrix is not positive
+    /// definite (a pivot not above 1e-300 or not finite; `dy` then holds
+    /// nothing meaningful) or when a slice has the wrong length (`dy` NaN).
+    #[inline]
+    pub fn eval(&self, y: &[f64], t: f64, extra: &[f64], dy: &mut [f64]) -> bool {
+        if y.len() != 2 * self.n || dy.len() != 2 * self.n || extra.len() < self.extra {
+            dy.fill(f64::NAN);
+            return false;
+        }
+        // SAFETY: the code (kept alive by `self.code`) reads 2n values of
+        // `y`, `self.extra` of `extra` and writes 2n values of `dy`; the
+        // lengths were checked above.
+        unsafe { (self.entry)(y.as_ptr(), t, extra.as_ptr(), dy.as_mut_ptr()) != 0 }
+    }
+}
+
+/// M a = f for `values` = [M (n×n row-major), f (n)], the reference of the
+/// generated solve: Cholesky M = L Lᵀ in place in the lower triangle (with
+/// 1/L_jj on the diagonal), L z = f and Lᵀ a = z into `out`. False when a
+/// pivot is not above 1e-300 or not finite (M is not positive definite);
+/// n = 1 is a = f/m, false unless m > 0 is finite.
+pub fn solve_mass_force(n: usize, values: &mut [f64], out: &mut [f64]) -> bool {
+    if values.len() < n * n + n || out.len() < n {
+        return false;
+    }
+    let (l, force) = values.split_at_mut(n * n);
+    if n == 1 {
+        let m = l[0];
+        out[0] = force[0] / m;
+        return m > 0.0 && m < f64::INFINITY;
+    }
+    for j in 0..n {
+        let mut d = l[j * n + j];
+        for k in 0..j {
+            d -= l[j * n + k] * l[j * n + k];
+        }
+        if !(d > 1e-300 && d < f64::INFINITY) {
+            return false;
+        }
+        let reciprocal = 1.0 / d.sqrt();
+        l[j * n + j] = reciprocal;
+        for i in (j + 1)..n {
+            let mut s = l[i * n + j];
+            for k in 0..j {
+                s -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = s * reciprocal;
+        }
+    }
+    for i in 0..n {
+        let mut s = force[i];
+        for k in 0..i {
+            s -= l[i * n + k] * out[k];
+        }
+        out[i] = s * l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = out[i];
+        for k in (i + 1)..n {
+            s -= l[k * n + i] * out[k];
+        }
+        out[i] = s * l[i * n + i];
+    }
+    true
+}
+
+/// The imported functions, declared in the function being built.
+struct Imports {
+    unary: Vec<(Fun, FuncRef)>,
+    pow: FuncRef,
+    sin_cos: FuncRef,
+}
+
+/// A fresh module with the host's ISA and the elementary functions as symbols.
+fn new_module() -> Result<JITModule, NativeError> {
+    let mut flags = settings::builder();
+    flags.set("opt_level", "speed").map_err(error)?;
+    flags.set("is_pic", "false").map_err(error)?;
+    flags
+        .set("use_colocated_libcalls", "false")
+        .map_err(error)?;
+    // The IR is straight-line code built from a checked tape; the
+    // verifier only costs time outside debug builds.
+    let verify = if cfg!(debug_assertions) {
+        "true"
+    } else {
+        "false"
+    };
+    flags.set("enable_verifier", verify).map_err(error)?;
+    let isa = cranelift_native::builder()
+        .map_err(error)?
+        .finish(settings::Flags::new(flags))
+        .map_err(error)?;
+    let mut builder = JITBuilder::with_isa(isa, cranelift_module::default_libcall_names());
+    builder.symbol("vib_pow", native_pow as *const u8);
+    builder.symbol("vib_sin_cos", native_sin_cos as *const u8);
+    for &fun in FUNCTIONS {
+        let (name, address) = function_symbol(fun);
+        builder.symbol(name, address);
+    }
+    Ok(JITModule::new(builder))
+}
+
+/// Declares the elementary functions in the module and in `func`.
+fn declare_imports(
+    module: &mut JITModule,
+    func: &mut cranelift_codegen::ir::Function,
+) -> Result<Imports, NativeError> {
     let mut unary = module.make_signature();
     unary.params.push(AbiParam::new(types::F64));
     unary.returns.push(AbiParam::new(types::F64));
     let mut binary = unary.clone();
     binary.params.push(AbiParam::new(types::F64));
-    let mut declared: Vec<(Fun, FuncId)> = Vec::new();
+    let mut pair = unary.clone();
+    pair.returns.push(AbiParam::new(types::F64));
+    let mut references = Vec::new();
     for &fun in FUNCTIONS {
         let id = module
             .declare_function(function_symbol(fun).0, Linkage::Import, &unary)
             .map_err(error)?;
-        declared.push((fun, id));
+        references.push((fun, module.declare_func_in_func(id, func)));
     }
-    let pow_id = module
+    let pow = module
         .declare_function("vib_pow", Linkage::Import, &binary)
         .map_err(error)?;
+    let sin_cos = module
+        .declare_function("vib_sin_cos", Linkage::Import, &pair)
+        .map_err(error)?;
+    Ok(Imports {
+        unary: references,
+        pow: module.declare_func_in_func(pow, func),
+        sin_cos: module.declare_func_in_func(sin_cos, func),
+    })
+}
 
-    let mut builder_context = FunctionBuilderContext::new();
-    let mut b = FunctionBuilder::new(&mut context.func, &mut builder_context);
-    let references: Vec<(Fun, _)> = declared
-        .iter()
-        .map(|&(fun, id)| (fun, module.declare_func_in_func(id, b.func)))
-        .collect();
-    let pow_ref = module.declare_func_in_func(pow_id, b.func);
-    let block = b.create_block();
-    b.append_block_params_for_function_params(block);
-    b.switch_to_block(block);
-    b.seal_block(block);
-    let (input_base, output_base) = match b.block_params(block) {
-        &[i, o] => (i, o),
-        _ => return Err(NativeError("unexpected entry parameters".into())),
-    };
-    let memory = MemFlagsData::trusted();
+/// Defines the function built in `context` under `name` and returns its code.
+fn define(
+    module: &mut JITModule,
+    context: &mut cranelift_codegen::Context,
+    name: &str,
+) -> Result<*const u8, NativeError> {
+    let id = module
+        .declare_function(name, Linkage::Export, &context.func.signature)
+        .map_err(error)?;
+    module.define_function(id, context).map_err(error)?;
+    module.clear_context(context);
+    module.finalize_definitions().map_err(error)?;
+    Ok(module.get_finalized_function(id))
+}
+
+/// The value of register `r`.
+fn operand(values: &[Option<Value>], r: u32) -> Result<Value, NativeError> {
+    values
+        .get(r as usize)
+        .copied()
+        .flatten()
+        .ok_or_else(|| NativeError(format!("register {r} read before it is written")))
+}
+
+/// The first result of a call.
+fn result(b: &FunctionBuilder, call: cranelift_codegen::ir::Inst) -> Result<Value, NativeError> {
+    b.inst_results(call)
+        .first()
+        .copied()
+        .ok_or_else(|| NativeError("a call without a result".into()))
+}
+
+/// Emits every instruction of `tape` as SSA values; `input(b, k)` gives the
+/// value of input `k`. Returns the value of each register.
+fn emit_tape(
+    b: &mut FunctionBuilder,
+    imports: &Imports,
+    tape: &Tape,
+    input: &mut dyn FnMut(&mut FunctionBuilder, u32) -> Result<Value, NativeError>,
+) -> Result<Vec<Option<Value>>, NativeError> {
     let mut values: Vec<Option<Value>> = vec![None; tape.len()];
-    let operand = |values: &[Option<Value>], r: u32| -> Result<Value, NativeError> {
-        values
-            .get(r as usize)
-            .copied()
-            .flatten()
-            .ok_or_else(|| NativeError(format!("register {r} read before it is written")))
-    };
     let call1 = |b: &mut FunctionBuilder, fun: Fun, x: Value| -> Result<Value, NativeError> {
-        let reference = references
+        let reference = imports
+            .unary
             .iter()
             .find(|(f, _)| *f == fun)
             .map(|(_, r)| *r)
             .ok_or_else(|| NativeError(format!("no symbol for {}", fun.name())))?;
         let call = b.ins().call(reference, &[x]);
-        b.inst_results(call)
-            .first()
-            .copied()
-            .ok_or_else(|| NativeError("a call without a result".into()))
+        result(b, call)
     };
     for (i, op) in tape.ops().iter().enumerate() {
         let v = match *op {
@@ -226,13 +430,16 @@ fn generate(module: &mut JITModule, tape: &Tape) -> Result<Entry, NativeError> {
                 if k as usize >= tape.inputs() {
                     b.ins().f64const(f64::NAN)
                 } else {
-                    let offset = i32::try_from(8 * k as usize).map_err(error)?;
-                    b.ins().load(types::F64, memory, input_base, offset)
+                    input(b, k)?
                 }
             }
             Op::Add2(x, y) => {
                 let (x, y) = (operand(&values, x)?, operand(&values, y)?);
                 b.ins().fadd(x, y)
+            }
+            Op::Sub2(x, y) => {
+                let (x, y) = (operand(&values, x)?, operand(&values, y)?);
+                b.ins().fsub(x, y)
             }
             Op::AddConst(x, c) => {
                 let x = operand(&values, x)?;
@@ -275,7 +482,7 @@ fn generate(module: &mut JITModule, tape: &Tape) -> Result<Entry, NativeError> {
             }
             Op::PowI(x, k) => {
                 let x = operand(&values, x)?;
-                integer_power(&mut b, x, k)
+                integer_power(b, x, k)
             }
             Op::Sqrt(x) => {
                 let x = operand(&values, x)?;
@@ -284,20 +491,23 @@ fn generate(module: &mut JITModule, tape: &Tape) -> Result<Entry, NativeError> {
             Op::PowF(x, y) => {
                 let x = operand(&values, x)?;
                 let y = b.ins().f64const(y);
-                let call = b.ins().call(pow_ref, &[x, y]);
-                b.inst_results(call)[0]
+                let call = b.ins().call(imports.pow, &[x, y]);
+                result(b, call)?
             }
             Op::Pow(x, y) => {
                 let (x, y) = (operand(&values, x)?, operand(&values, y)?);
-                let call = b.ins().call(pow_ref, &[x, y]);
-                b.inst_results(call)[0]
+                let call = b.ins().call(imports.pow, &[x, y]);
+                result(b, call)?
             }
-            Op::Sin(x) => call1(&mut b, Fun::Sin, operand(&values, x)?)?,
-            Op::Cos(x) => call1(&mut b, Fun::Cos, operand(&values, x)?)?,
+            Op::Sin(x) => call1(b, Fun::Sin, operand(&values, x)?)?,
+            Op::Cos(x) => call1(b, Fun::Cos, operand(&values, x)?)?,
             Op::SinCos(x, other, first_is_sin) => {
                 let x = operand(&values, x)?;
-                let sine = call1(&mut b, Fun::Sin, x)?;
-                let cosine = call1(&mut b, Fun::Cos, x)?;
+                let call = b.ins().call(imports.sin_cos, &[x]);
+                let (sine, cosine) = match b.inst_results(call) {
+                    &[s, c] => (s, c),
+                    _ => return Err(NativeError("sin_cos without two results".into())),
+                };
                 let (mine, theirs) = if first_is_sin {
                     (sine, cosine)
                 } else {
@@ -314,29 +524,50 @@ fn generate(module: &mut JITModule, tape: &Tape) -> Result<Entry, NativeError> {
                 let x = operand(&values, x)?;
                 match fun {
                     Fun::Abs => b.ins().fabs(x),
-                    fun => call1(&mut b, fun, x)?,
+                    fun => call1(b, fun, x)?,
                 }
             }
         };
         values[i] = Some(v);
     }
+    Ok(values)
+}
+
+/// The flags of a load from an input slice: aligned, in bounds, and not
+/// written while the function runs.
+fn input_flags() -> MemFlagsData {
+    MemFlagsData::trusted().with_readonly()
+}
+
+fn generate(module: &mut JITModule, tape: &Tape) -> Result<*const u8, NativeError> {
+    let pointer = module.target_config().pointer_type();
+    let mut context = module.make_context();
+    context.func.signature.params.push(AbiParam::new(pointer));
+    context.func.signature.params.push(AbiParam::new(pointer));
+    let imports = declare_imports(module, &mut context.func)?;
+    let mut builder_context = FunctionBuilderContext::new();
+    let mut b = FunctionBuilder::new(&mut context.func, &mut builder_context);
+    let block = b.create_block();
+    b.append_block_params_for_function_params(block);
+    b.switch_to_block(block);
+    b.seal_block(block);
+    let (input_base, output_base) = match b.block_params(block) {
+        &[i, o] => (i, o),
+        _ => return Err(NativeError("unexpected entry parameters".into())),
+    };
+    let values = emit_tape(&mut b, &imports, tape, &mut |b, k| {
+        let offset = i32::try_from(8 * k as usize).map_err(error)?;
+        Ok(b.ins().load(types::F64, input_flags(), input_base, offset))
+    })?;
     for (k, &r) in tape.output_registers().iter().enumerate() {
         let v = operand(&values, r)?;
         let offset = i32::try_from(8 * k).map_err(error)?;
-        b.ins().store(memory, v, output_base, offset);
+        b.ins()
+            .store(MemFlagsData::trusted(), v, output_base, offset);
     }
     b.ins().return_(&[]);
     b.finalize(module.target_config());
-    let id = module
-        .declare_function("vib_tape", Linkage::Export, &context.func.signature)
-        .map_err(error)?;
-    module.define_function(id, &mut context).map_err(error)?;
-    module.clear_context(&mut context);
-    module.finalize_definitions().map_err(error)?;
-    let address = module.get_finalized_function(id);
-    // SAFETY: `address` is the finalized code of a function with exactly the
-    // signature (pointer, pointer) -> () in the platform's C calling convention.
-    Ok(unsafe { std::mem::transmute::<*const u8, Entry>(address) })
+    define(module, &mut context, "vib_tape")
 }
 
 /// x^k by the square-and-multiply loop of `f64::powi` (compiler-rt's
@@ -381,8 +612,10 @@ pub enum Backend {
 }
 
 /// A tape with its evaluator. With [`Backend::Native`] the machine code is
-/// generated at the first evaluation (a tape never evaluated costs
-/// nothing) and shared by clones.
+/// generated at the first evaluation, or for a tiered evaluator once the
+/// interpreter has evaluated it a given number of times (generating code
+/// costs about as much as a thousand evaluations of a short tape, so a tape
+/// evaluated a few times never pays it), and shared by clones.
 #[derive(Debug, Clone)]
 pub struct Evaluator {
     tape: Tape,
@@ -390,20 +623,42 @@ pub struct Evaluator {
     native: Option<NativeTape>,
     generated: bool,
     scratch: Vec<f64>,
+    /// Interpreted evaluations before the machine code is generated.
+    native_after: u32,
+    interpreted: u32,
 }
 
 impl Evaluator {
     /// An evaluator of `tape` with `backend`.
     pub fn new(tape: Tape, backend: Backend) -> Evaluator {
+        Evaluator::tiered(tape, backend, 0)
+    }
+
+    /// An evaluator that interprets the first `native_after` evaluations.
+    pub fn tiered(tape: Tape, backend: Backend, native_after: u32) -> Evaluator {
         Evaluator {
-            scratch: match backend {
-                Backend::Interpreter => tape.scratch(),
-                Backend::Native => Vec::new(),
+            scratch: match (backend, native_after) {
+                (Backend::Native, 0) => Vec::new(),
+                _ => tape.scratch(),
             },
             tape,
             backend,
             native: None,
             generated: false,
+            native_after,
+            interpreted: 0,
+        }
+    }
+
+    /// Generates the machine code now (with [`Backend::Native`]; a no-op
+    /// once generated or with the interpreter).
+    pub fn generate(&mut self) {
+        if self.backend == Backend::Native && !self.generated {
+            self.generated = true;
+            self.native = NativeTape::compile(&self.tape).ok();
+            if self.native.is_none() && self.scratch.is_empty() {
+                self.scratch = self.tape.scratch();
+            }
         }
     }
 
@@ -420,10 +675,10 @@ impl Evaluator {
     /// Evaluates every output (see [`Tape::eval`]).
     pub fn eval(&mut self, inputs: &[f64], out: &mut [f64]) {
         if self.backend == Backend::Native && !self.generated {
-            self.generated = true;
-            self.native = NativeTape::compile(&self.tape).ok();
-            if self.native.is_none() {
-                self.scratch = self.tape.scratch();
+            if self.interpreted >= self.native_after {
+                self.generate();
+            } else {
+                self.interpreted += 1;
             }
         }
         match &self.native {
@@ -431,4 +686,137 @@ impl Evaluator {
             None => self.tape.eval(inputs, &mut self.scratch, out),
         }
     }
+}
+
+/// The straight-line [`solve_mass_force`] on SSA values: the accelerations
+/// and the flag (i8, 1 when every pivot was above 1e-300 and finite).
+fn emit_solve(b: &mut FunctionBuilder, n: usize, outputs: &[Value]) -> (Vec<Value>, Value) {
+    let (l, force) = outputs.split_at(n * n);
+    let infinity = b.ins().f64const(f64::INFINITY);
+    if n == 1 {
+        let m = l[0];
+        let a = b.ins().fdiv(force[0], m);
+        let zero = b.ins().f64const(0.0);
+        let positive = b.ins().fcmp(FloatCC::GreaterThan, m, zero);
+        let finite = b.ins().fcmp(FloatCC::LessThan, m, infinity);
+        return (vec![a], b.ins().band(positive, finite));
+    }
+    let mut factor = l.to_vec();
+    let tiny = b.ins().f64const(1e-300);
+    let one = b.ins().f64const(1.0);
+    let mut ok = b.ins().iconst(types::I8, 1);
+    for j in 0..n {
+        let mut d = factor[j * n + j];
+        for k in 0..j {
+            let square = b.ins().fmul(factor[j * n + k], factor[j * n + k]);
+            d = b.ins().fsub(d, square);
+        }
+        let above = b.ins().fcmp(FloatCC::GreaterThan, d, tiny);
+        let finite = b.ins().fcmp(FloatCC::LessThan, d, infinity);
+        let pivot = b.ins().band(above, finite);
+        ok = b.ins().band(ok, pivot);
+        let root = b.ins().sqrt(d);
+        let reciprocal = b.ins().fdiv(one, root);
+        factor[j * n + j] = reciprocal;
+        for i in (j + 1)..n {
+            let mut s = factor[i * n + j];
+            for k in 0..j {
+                let p = b.ins().fmul(factor[i * n + k], factor[j * n + k]);
+                s = b.ins().fsub(s, p);
+            }
+            factor[i * n + j] = b.ins().fmul(s, reciprocal);
+        }
+    }
+    let mut a: Vec<Value> = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut s = force[i];
+        for (k, &z) in a.iter().enumerate() {
+            let p = b.ins().fmul(factor[i * n + k], z);
+            s = b.ins().fsub(s, p);
+        }
+        a.push(b.ins().fmul(s, factor[i * n + i]));
+    }
+    for i in (0..n).rev() {
+        let mut s = a[i];
+        for k in (i + 1)..n {
+            let p = b.ins().fmul(factor[k * n + i], a[k]);
+            s = b.ins().fsub(s, p);
+        }
+        a[i] = b.ins().fmul(s, factor[i * n + i]);
+    }
+    (a, ok)
+}
+
+fn generate_rhs(
+    module: &mut JITModule,
+    tape: &Tape,
+    n: usize,
+    outputs: RhsOutputs,
+) -> Result<*const u8, NativeError> {
+    let pointer = module.target_config().pointer_type();
+    let mut context = module.make_context();
+    let params = &mut context.func.signature.params;
+    params.push(AbiParam::new(pointer));
+    params.push(AbiParam::new(types::F64));
+    params.push(AbiParam::new(pointer));
+    params.push(AbiParam::new(pointer));
+    context
+        .func
+        .signature
+        .returns
+        .push(AbiParam::new(types::I8));
+    let imports = declare_imports(module, &mut context.func)?;
+    let mut builder_context = FunctionBuilderContext::new();
+    let mut b = FunctionBuilder::new(&mut context.func, &mut builder_context);
+    let block = b.create_block();
+    b.append_block_params_for_function_params(block);
+    b.switch_to_block(block);
+    b.seal_block(block);
+    let (state, time, extra, derivative) = match b.block_params(block) {
+        &[y, t, e, d] => (y, t, e, d),
+        _ => return Err(NativeError("unexpected entry parameters".into())),
+    };
+    let mut loaded: Vec<Option<Value>> = vec![None; 2 * n];
+    let load = |b: &mut FunctionBuilder, base: Value, index: usize| -> Result<Value, NativeError> {
+        let offset = i32::try_from(8 * index).map_err(error)?;
+        Ok(b.ins().load(types::F64, input_flags(), base, offset))
+    };
+    let values = emit_tape(&mut b, &imports, tape, &mut |b, k| {
+        let k = k as usize;
+        if k < 2 * n {
+            let v = load(b, state, k)?;
+            loaded[k] = Some(v);
+            Ok(v)
+        } else if k == 2 * n {
+            Ok(time)
+        } else {
+            load(b, extra, k - 2 * n - 1)
+        }
+    })?;
+    let results = tape
+        .output_registers()
+        .iter()
+        .map(|&r| operand(&values, r))
+        .collect::<Result<Vec<Value>, NativeError>>()?;
+    let (accelerations, ok) = match outputs {
+        RhsOutputs::Accelerations => (results, b.ins().iconst(types::I8, 1)),
+        RhsOutputs::MassAndForce => emit_solve(&mut b, n, &results),
+    };
+    for k in 0..n {
+        let v = match loaded[n + k] {
+            Some(v) => v,
+            None => load(&mut b, state, n + k)?,
+        };
+        let offset = i32::try_from(8 * k).map_err(error)?;
+        b.ins()
+            .store(MemFlagsData::trusted(), v, derivative, offset);
+    }
+    for (k, &a) in accelerations.iter().enumerate() {
+        let offset = i32::try_from(8 * (n + k)).map_err(error)?;
+        b.ins()
+            .store(MemFlagsData::trusted(), a, derivative, offset);
+    }
+    b.ins().return_(&[ok]);
+    b.finalize(module.target_config());
+    define(module, &mut context, "vib_rhs")
 }

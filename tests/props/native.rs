@@ -79,13 +79,16 @@ fn too_short_slices_give_nan_not_a_read_past_the_end() {
     assert!(out[0].is_nan());
 }
 
-/// The compiled system of a source with both backends.
+/// The compiled system of a source with both backends, every tape of the
+/// native one generated at once (the energies and the contact driver's
+/// tapes are otherwise interpreted until they prove hot).
 fn systems(source: &str) -> (CompiledSystem, CompiledSystem) {
     let model = vib::model::check_source(source, &[])
         .unwrap_or_else(|errors| panic!("does not check: {errors:?}"));
     let derived = derive(&model).unwrap_or_else(|e| panic!("{e}"));
-    let native = CompiledSystem::with_backend(&derived, &model, Backend::Native)
+    let mut native = CompiledSystem::with_backend(&derived, &model, Backend::Native)
         .unwrap_or_else(|e| panic!("{e}"));
+    native.generate_native();
     let interpreted = CompiledSystem::with_backend(&derived, &model, Backend::Interpreter)
         .unwrap_or_else(|e| panic!("{e}"));
     (native, interpreted)
@@ -171,7 +174,10 @@ fn every_example_and_pendulum_agrees_on_random_states() {
             Ok(())
         });
         assert!(result.is_ok(), "{name}: {result:?}");
-        assert!(pair.borrow().0.is_native(), "{name} ran as machine code");
+        assert!(
+            pair.borrow().0.is_all_native(),
+            "{name} ran as machine code"
+        );
     }
 }
 
@@ -187,6 +193,47 @@ proptest! {
         let (native, interpreted) = both(&tape, &[x, v, 1.3, -0.7]);
         for (p, q) in native.iter().zip(&interpreted) {
             prop_assert!(agree(*p, *q), "native {:e}, interpreter {:e}", p, q);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(crate::config(200))]
+
+    /// sin and cos of every sum and difference of four angles (more of
+    /// them than angles, so `compile_for_speed` takes the addition
+    /// formulas): the same within 1e-14 as sin and cos taken directly, and
+    /// native and interpreted agree on that tape.
+    #[test]
+    fn addition_formulas_agree_with_direct_sin_and_cos(
+        angles in proptest::collection::vec(-4.0f64..4.0, 4),
+    ) {
+        let mut store = Store::new();
+        let symbols: Vec<_> = ["a", "b", "c", "d"].iter().map(|n| store.coordinate(n)[0]).collect();
+        let xs: Vec<_> = symbols.iter().map(|&s| store.sym(s)).collect();
+        let mut outputs = Vec::new();
+        for (i, &x) in xs.iter().enumerate() {
+            for &y in &xs[i + 1..] {
+                let sum = store.add2(x, y);
+                let difference = store.sub(x, y);
+                let negated = store.neg(x);
+                let reversed = store.sub(negated, y);
+                for angle in [sum, difference, reversed] {
+                    outputs.push(store.call(Fun::Sin, angle));
+                    outputs.push(store.call(Fun::Cos, angle));
+                }
+            }
+        }
+        let direct = Tape::compile(&store, &outputs, &symbols).unwrap_or_else(|e| panic!("{e:?}"));
+        let fast = Tape::compile_for_speed(&store, &outputs, &symbols)
+            .unwrap_or_else(|e| panic!("{e:?}"));
+        prop_assert!(fast.len() != direct.len(), "the addition formulas were taken");
+        let mut exact = vec![0.0; direct.outputs()];
+        direct.eval(&angles, &mut direct.scratch(), &mut exact);
+        let (native, interpreted) = both(&fast, &angles);
+        for ((p, q), e) in native.iter().zip(&interpreted).zip(&exact) {
+            prop_assert!(agree(*p, *q), "native {:e}, interpreter {:e}", p, q);
+            prop_assert!((q - e).abs() <= 1e-14, "formula {:e}, direct {:e}", q, e);
         }
     }
 }
