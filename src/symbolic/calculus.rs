@@ -3,7 +3,7 @@
 //! expansion of products and integer powers of sums.
 
 use super::number::Num;
-use super::store::{Fun, FxMap, Id, Node, Shape, Store, SymId, SymKind};
+use super::store::{Fun, FxMap, Id, Node, Shape, Span, Store, SymId, SymKind};
 
 /// Products of sums larger than this many terms are left unexpanded, so a
 /// pathological input cannot exhaust memory.
@@ -271,12 +271,11 @@ impl Store {
             }
             Shape::Mul(xs) => {
                 let ys: Vec<Id> = self.map_children(xs, |store, x| store.expand_memo(x, memo));
-                if ys.iter().any(|&y| matches!(self.node(y), Node::Add(_))) {
-                    self.distribute(&ys)
-                } else if ys == self.list(xs) {
+                if ys == self.list(xs) && !ys.iter().any(|&y| self.term_count(y) > 1) {
+                    self.expand_monomial(e, xs);
                     e
                 } else {
-                    self.mul(&ys)
+                    self.distribute(&ys)
                 }
             }
             Shape::Pow(b, x) => {
@@ -299,36 +298,72 @@ impl Store {
         r
     }
 
-    /// The product of already expanded factors, multiplied out.
+    /// The number of terms of a sum (1 for anything else).
+    fn term_count(&self, e: Id) -> usize {
+        match self.node(e) {
+            Node::Add(xs) => xs.len(),
+            _ => 1,
+        }
+    }
+
+    /// The product of already expanded factors, multiplied out, factor by
+    /// factor with like terms collected after each sum (so powers of sums
+    /// stay small). The nodes it creates, and their order, are what the
+    /// printed forms' order follows: the shortcuts here skip only work that
+    /// creates nothing.
     fn distribute(&mut self, factors: &[Id]) -> Id {
         let total: usize = factors
             .iter()
-            .map(|&f| self.terms(f).len())
+            .map(|&f| self.term_count(f))
             .try_fold(1usize, |acc, n| acc.checked_mul(n))
             .unwrap_or(usize::MAX);
         if total > EXPANSION_LIMIT {
             return self.mul(factors);
         }
         let mut acc: Vec<Id> = vec![self.one()];
+        // The sum that `acc` holds the terms of, while nothing multiplied it since.
+        let mut summed = None;
         for &f in factors {
-            let fterms = self.terms(f);
-            if fterms.len() == 1 {
+            let Shape::Add(fterms) = self.shape(f) else {
                 for a in acc.iter_mut() {
                     *a = self.mul2(*a, f);
                 }
+                summed = None;
+                continue;
+            };
+            if acc == [self.one()] {
+                // 1 times a canonical sum is that sum.
+                acc = self.list(fterms).to_vec();
+                summed = Some(f);
                 continue;
             }
             let mut next = Vec::with_capacity(acc.len() * fterms.len());
             for &a in &acc {
-                for &t in &fterms {
+                for k in 0..fterms.len() {
+                    let t = self.child(fterms, k);
                     next.push(self.mul2(a, t));
                 }
             }
-            // Collect like terms as we go so powers of sums stay small.
-            let summed = self.add(&next);
-            acc = self.terms(summed);
+            let sum = self.add(&next);
+            acc = self.terms(sum);
+            summed = Some(sum);
         }
-        self.add(&acc)
+        match summed {
+            Some(sum) => sum,
+            None => self.add(&acc),
+        }
+    }
+
+    /// A canonical product with no sum among its factors, expanded as
+    /// [`Store::distribute`] would: its products of the first 2, 3, …
+    /// factors interned in that order (the product of canonical factors in
+    /// order is their list) and its coefficient split, with no work beyond.
+    fn expand_monomial(&mut self, e: Id, xs: Span) {
+        for j in 2..xs.len() {
+            let prefix = self.list(xs)[..j].to_vec();
+            self.intern_product(&prefix);
+        }
+        self.split_coefficient(e);
     }
 
     /// True when the expression holds a velocity or acceleration.

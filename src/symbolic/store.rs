@@ -164,7 +164,8 @@ pub struct Store {
 #[derive(Debug, Clone, Default)]
 struct AddScratch {
     stack: Vec<Id>,
-    parts: Vec<(Id, Num)>,
+    /// (rest, coefficient, the term itself)
+    parts: Vec<(Id, Num, Id)>,
     out: Vec<Id>,
 }
 
@@ -173,7 +174,8 @@ struct AddScratch {
 #[derive(Debug, Clone, Default)]
 struct MulScratch {
     stack: Vec<Id>,
-    parts: Vec<(Id, Id)>,
+    /// (base, exponent, the factor itself)
+    parts: Vec<(Id, Id, Id)>,
     out: Vec<Id>,
 }
 
@@ -616,6 +618,12 @@ impl Store {
         }
     }
 
+    /// The product node of factors already in canonical order (a numeric
+    /// coefficient first, then by id, no two with one base).
+    pub(crate) fn intern_product(&mut self, factors: &[Id]) -> Id {
+        self.intern_list(false, factors)
+    }
+
     /// `coefficient * rest` where `rest` came from [`Store::split_coefficient`].
     pub fn scale(&mut self, coefficient: Num, rest: Id) -> Id {
         if coefficient.is_zero() {
@@ -689,7 +697,7 @@ impl Store {
                 Node::Add(xs) => stack.extend(xs.iter().rev().copied()),
                 _ => {
                     let (c, rest) = self.split_coefficient(t);
-                    parts.push((rest, c));
+                    parts.push((rest, c, t));
                 }
             }
         }
@@ -705,7 +713,10 @@ impl Store {
                 c = c.add(parts[j].1);
                 j += 1;
             }
-            if !c.is_zero() {
+            if j == i + 1 {
+                // A term alone with its rest is already canonical.
+                out.push(parts[i].2);
+            } else if !c.is_zero() {
                 let term = self.scale(c, rest);
                 out.push(term);
             }
@@ -779,7 +790,10 @@ impl Store {
             match self.node(f) {
                 Node::Num(n) => coefficient = coefficient.mul(*n),
                 Node::Mul(xs) => stack.extend(xs.iter().copied()),
-                _ => parts.push(self.base_and_exponent(f)),
+                _ => {
+                    let (base, exponent) = self.base_and_exponent(f);
+                    parts.push((base, exponent, f));
+                }
             }
         }
         if coefficient.is_zero() {
@@ -796,13 +810,14 @@ impl Store {
             while j < parts.len() && parts[j].0 == base {
                 j += 1;
             }
-            let exponent = if j == i + 1 {
-                parts[i].1
+            let factor = if j == i + 1 {
+                // A factor alone with its base is already canonical.
+                parts[i].2
             } else {
                 let exps: Vec<Id> = parts[i..j].iter().map(|p| p.1).collect();
-                self.add(&exps)
+                let exponent = self.add(&exps);
+                self.pow(base, exponent)
             };
-            let factor = self.pow(base, exponent);
             if base == ZERO && factor != ZERO {
                 // A division by zero absorbs the whole product.
                 return factor;

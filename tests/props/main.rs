@@ -15,6 +15,7 @@ mod contacts;
 mod frontend;
 mod native;
 mod statements;
+mod store;
 mod symbolic;
 
 use proptest::test_runner::{Config, FileFailurePersistence};

@@ -1,0 +1,111 @@
+//! Property tests of the expression store's kernels: interning through the
+//! child arena agrees with the obvious `HashMap<Vec<Id>, Id>` (one id per
+//! node, rebuilding creates nothing), and the cached coefficient split and
+//! the fast paths of `add` and `mul` give back canonical terms unchanged.
+
+use crate::symbolic::{ast, build, fixture};
+use proptest::prelude::*;
+use std::collections::{HashMap, HashSet};
+use vib::symbolic::{Id, Node, Store};
+
+/// A node as an owned key, the way an obvious interning table would hold it.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+enum Owned {
+    Num(String),
+    Sym(u32),
+    Add(Vec<Id>),
+    Mul(Vec<Id>),
+    Pow(Id, Id),
+    Call(String, Id),
+}
+
+fn owned(store: &Store, id: Id) -> Owned {
+    match store.node(id) {
+        Node::Num(n) => Owned::Num(format!("{n:?}")),
+        Node::Sym(s) => Owned::Sym(s.index() as u32),
+        Node::Add(xs) => Owned::Add(xs.to_vec()),
+        Node::Mul(xs) => Owned::Mul(xs.to_vec()),
+        Node::Pow(b, e) => Owned::Pow(*b, *e),
+        Node::Call(f, a) => Owned::Call(format!("{f:?}"), *a),
+    }
+}
+
+/// Every node reachable from `roots`.
+fn reachable(store: &Store, roots: &[Id]) -> Vec<Id> {
+    let mut seen = HashSet::new();
+    let mut stack = roots.to_vec();
+    let mut out = Vec::new();
+    while let Some(x) = stack.pop() {
+        if !seen.insert(x) {
+            continue;
+        }
+        out.push(x);
+        match store.node(x) {
+            Node::Num(_) | Node::Sym(_) => {}
+            Node::Add(xs) | Node::Mul(xs) => stack.extend(xs.iter().copied()),
+            Node::Pow(b, e) => stack.extend([*b, *e]),
+            Node::Call(_, a) => stack.push(*a),
+        }
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(crate::config(300))]
+
+    /// One id per node: the arena's table and a HashMap keyed by owned child
+    /// lists agree, and building the same expressions again adds no node.
+    #[test]
+    fn interning_agrees_with_a_map_of_owned_child_lists(es in prop::collection::vec(ast(), 1..6)) {
+        let mut f = fixture();
+        let first: Vec<Id> = es.iter().map(|e| build(&mut f, e)).collect();
+        let simplified: Vec<Id> = first.iter().map(|&e| f.store.simplify(e)).collect();
+        let len = f.store.len();
+        let again: Vec<Id> = es.iter().map(|e| build(&mut f, e)).collect();
+        prop_assert_eq!(&first, &again);
+        prop_assert_eq!(f.store.len(), len);
+        let mut roots = first.clone();
+        roots.extend(simplified);
+        let mut map: HashMap<Owned, Id> = HashMap::new();
+        for id in reachable(&f.store, &roots) {
+            let key = owned(&f.store, id);
+            if let Some(&other) = map.get(&key) {
+                prop_assert_eq!(other, id, "two ids for {:?}", key);
+            }
+            map.insert(key, id);
+        }
+    }
+
+    /// A term of a sum is its coefficient times its rest, a product is the
+    /// product of its factors and a sum the sum of its terms, and rebuilding
+    /// them creates no node (what the fast paths of add, mul and expand rely
+    /// on to keep the nodes' creation order).
+    #[test]
+    fn terms_and_factors_rebuild_themselves(e in ast()) {
+        let mut f = fixture();
+        let e = build(&mut f, &e);
+        let e = f.store.expand(e);
+        let ids = reachable(&f.store, &[e]);
+        let splits: Vec<_> = ids.iter().map(|&id| f.store.split_coefficient(id)).collect();
+        // Rebuilding from the parts finds every node: it creates none.
+        let len = f.store.len();
+        for (&id, &(c, rest)) in ids.iter().zip(&splits) {
+            prop_assert_eq!(f.store.split_coefficient(id), (c, rest));
+            if f.store.as_num(id).is_none() {
+                prop_assert_eq!(f.store.scale(c, rest), id);
+            }
+            match f.store.node(id) {
+                Node::Mul(xs) => {
+                    let xs = xs.to_vec();
+                    prop_assert_eq!(f.store.mul(&xs), id);
+                }
+                Node::Add(xs) => {
+                    let xs = xs.to_vec();
+                    prop_assert_eq!(f.store.add(&xs), id);
+                }
+                _ => {}
+            }
+        }
+        prop_assert_eq!(f.store.len(), len);
+    }
+}
