@@ -82,6 +82,14 @@ impl Store {
 
     /// The display order of the terms of a sum.
     pub fn display_terms(&self, terms: &[Id]) -> Vec<Id> {
+        self.display_terms_with_text(terms)
+            .into_iter()
+            .map(|(t, _)| t)
+            .collect()
+    }
+
+    /// [`Store::display_terms`] with each term's text form (its sort key).
+    fn display_terms_with_text(&self, terms: &[Id]) -> Vec<(Id, String)> {
         let has_motion = terms.iter().any(|&t| self.term_group(t) <= 1);
         let mut keyed: Vec<(u8, bool, u32, i64, String, Id)> = terms
             .iter()
@@ -115,7 +123,7 @@ impl Store {
                 .cmp(&(b.0, b.1, b.2, b.3))
                 .then_with(|| a.4.cmp(&b.4))
         });
-        keyed.into_iter().map(|k| k.5).collect()
+        keyed.into_iter().map(|k| (k.5, k.4)).collect()
     }
 
     /// The total integer power of the non-constant factors (`x^3` → 3, `sin(θ)*cos(θ)` → 2).
@@ -236,11 +244,18 @@ impl Printer<'_> {
     fn sum(&self, xs: &[Id]) -> String {
         let s = self.store;
         let mut out = String::new();
-        for (i, &t) in s.display_terms(xs).iter().enumerate() {
+        for (i, (t, text)) in s.display_terms_with_text(xs).into_iter().enumerate() {
             let (c, factors) = s.coefficient_and_factors(t);
             let negative = c.is_negative();
             let magnitude = if negative { c.neg() } else { c };
-            let body = if factors.is_empty() {
+            let body = if !self.latex() && matches!(s.node(t), Node::Mul(_)) {
+                // The text form of a product is its magnitude's, after a
+                // minus sign when negative: the sort key already holds it.
+                match text.strip_prefix('-') {
+                    Some(rest) if negative => rest.to_string(),
+                    _ => text,
+                }
+            } else if factors.is_empty() {
                 self.number(magnitude, PREC_SUM)
             } else {
                 self.product(magnitude, &factors)

@@ -250,10 +250,12 @@ impl Store {
     }
 
     /// The node behind an id.
+    #[inline]
     pub fn node(&self, id: Id) -> Node<'_> {
         self.unpack(&self.nodes[id.0 as usize])
     }
 
+    #[inline]
     fn unpack<'a>(&'a self, packed: &'a Packed) -> Node<'a> {
         match packed {
             Packed::Num(i) => Node::Num(&self.nums[*i as usize]),
@@ -265,11 +267,13 @@ impl Store {
         }
     }
 
+    #[inline]
     fn span(&self, start: u32, len: u32) -> &[Id] {
         &self.children[start as usize..(start + len) as usize]
     }
 
     /// A node by value (see [`Shape`]).
+    #[inline]
     pub(crate) fn shape(&self, id: Id) -> Shape {
         match self.nodes[id.0 as usize] {
             Packed::Num(i) => Shape::Num(self.nums[i as usize]),
@@ -487,6 +491,7 @@ impl Store {
         self.push(Packed::Num(i), hash)
     }
 
+    #[inline]
     fn lookup(&self, key: Node<'_>, hash: u64) -> Option<Id> {
         self.table.find(hash, |&id| self.node(id) == key).copied()
     }
