@@ -55,8 +55,11 @@ pub struct CompiledSystem {
 }
 
 /// Evaluations of the energies, the mass matrix, the forces or the contact
-/// forces by the interpreter before their machine code is generated.
-pub const NATIVE_AFTER: u32 = 1000;
+/// forces by the interpreter before their machine code is generated
+/// (generating it costs about as much as a few thousand interpreted
+/// evaluations of the 5-link pendulum's energies; a simulation evaluates
+/// the energies once per row).
+pub const NATIVE_AFTER: u32 = 4096;
 
 fn compile_error(e: crate::symbolic::UnboundSymbol) -> MechanicsError {
     MechanicsError {

@@ -781,12 +781,26 @@ fn generate_rhs(
         let offset = i32::try_from(8 * index).map_err(error)?;
         Ok(b.ins().load(types::F64, input_flags(), base, offset))
     };
+    // q' = v first, before any call, so that no pointer has to survive a
+    // call for it.
+    for k in 0..n {
+        let v = load(&mut b, state, n + k)?;
+        loaded[n + k] = Some(v);
+        let offset = i32::try_from(8 * k).map_err(error)?;
+        b.ins()
+            .store(MemFlagsData::trusted(), v, derivative, offset);
+    }
     let values = emit_tape(&mut b, &imports, tape, &mut |b, k| {
         let k = k as usize;
         if k < 2 * n {
-            let v = load(b, state, k)?;
-            loaded[k] = Some(v);
-            Ok(v)
+            match loaded[k] {
+                Some(v) => Ok(v),
+                None => {
+                    let v = load(b, state, k)?;
+                    loaded[k] = Some(v);
+                    Ok(v)
+                }
+            }
         } else if k == 2 * n {
             Ok(time)
         } else {
@@ -802,15 +816,6 @@ fn generate_rhs(
         RhsOutputs::Accelerations => (results, b.ins().iconst(types::I8, 1)),
         RhsOutputs::MassAndForce => emit_solve(&mut b, n, &results),
     };
-    for k in 0..n {
-        let v = match loaded[n + k] {
-            Some(v) => v,
-            None => load(&mut b, state, n + k)?,
-        };
-        let offset = i32::try_from(8 * k).map_err(error)?;
-        b.ins()
-            .store(MemFlagsData::trusted(), v, derivative, offset);
-    }
     for (k, &a) in accelerations.iter().enumerate() {
         let offset = i32::try_from(8 * (n + k)).map_err(error)?;
         b.ins()
