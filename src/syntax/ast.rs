@@ -1,133 +1,137 @@
-//! The abstract syntax tree of a `.vib` file, as written: names are strings,
-//! numbers are exact decimal digits, every node carries its byte span.
+//! The abstract syntax tree of a `.vib` file, as written: names, unit names
+//! and the title are slices of the source (`'src`, no allocation per token),
+//! numbers are exact decimal digits (borrowed too unless the literal has
+//! digits on both sides of its point), every node carries its byte span.
 //! Sums and products are flat lists so that a 200 000-term line is shallow.
+
+use std::borrow::Cow;
 
 use crate::span::Span;
 
 /// A whole file: its statements in source order.
 #[derive(Debug, Clone, PartialEq)]
-pub struct File {
+pub struct File<'src> {
     /// Statements in source order.
-    pub statements: Vec<Statement>,
+    pub statements: Vec<Statement<'src>>,
 }
 
 /// A name as written, with its span.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Name {
+pub struct Name<'src> {
     /// The identifier.
-    pub text: String,
+    pub text: &'src str,
     /// Where it is.
     pub span: Span,
 }
 
 /// A statement with its span.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Statement {
+pub struct Statement<'src> {
     /// What it says.
-    pub kind: StatementKind,
+    pub kind: StatementKind<'src>,
     /// The whole statement.
     pub span: Span,
 }
 
 /// The statements of spec §1.
 #[derive(Debug, Clone, PartialEq)]
-pub enum StatementKind {
+pub enum StatementKind<'src> {
     /// `model "TITLE"`
     Model {
         /// The title without quotes.
-        title: String,
+        title: &'src str,
     },
     /// `param NAME = [-]NUMBER [UNIT]`
     Param {
         /// The parameter's name.
-        name: Name,
+        name: Name<'src>,
         /// True when written with a leading `-`.
         negative: bool,
         /// The literal.
-        number: NumberLit,
+        number: NumberLit<'src>,
         /// Span of the signed literal.
         number_span: Span,
         /// The unit, if any.
-        unit: Option<Unit>,
+        unit: Option<Unit<'src>>,
     },
     /// `let NAME = EXPR`
     Let {
         /// The let's name.
-        name: Name,
+        name: Name<'src>,
         /// Its definition.
-        expr: Expr,
+        expr: Expr<'src>,
     },
     /// `coord NAME [UNIT] [in [LO, HI]]`
     Coord {
         /// The coordinate's name.
-        name: Name,
+        name: Name<'src>,
         /// Its unit, if any.
-        unit: Option<Unit>,
+        unit: Option<Unit<'src>>,
         /// Its range, if given.
-        range: Option<(Quantity, Quantity)>,
+        range: Option<(Quantity<'src>, Quantity<'src>)>,
     },
     /// `kinetic EXPR`
-    Kinetic(Expr),
+    Kinetic(Expr<'src>),
     /// `potential EXPR`
-    Potential(Expr),
+    Potential(Expr<'src>),
     /// `dissipation EXPR`
-    Dissipation(Expr),
+    Dissipation(Expr<'src>),
     /// `force NAME = EXPR`
     Force {
         /// The coordinate the force acts on.
-        coord: Name,
+        coord: Name<'src>,
         /// The generalized force.
-        expr: Expr,
+        expr: Expr<'src>,
     },
     /// `init NAME = Q, NAME' = Q, ...`
-    Init(Vec<InitItem>),
+    Init(Vec<InitItem<'src>>),
 }
 
 /// One entry of an `init` statement.
 #[derive(Debug, Clone, PartialEq)]
-pub struct InitItem {
+pub struct InitItem<'src> {
     /// The coordinate's name (without the prime).
-    pub name: Name,
+    pub name: Name<'src>,
     /// True for `NAME' = Q` (a velocity).
     pub velocity: bool,
     /// The value.
-    pub value: Quantity,
+    pub value: Quantity<'src>,
 }
 
 /// A constant expression with an optional unit (`10 mm`, `l/2`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Quantity {
+pub struct Quantity<'src> {
     /// The expression.
-    pub expr: Expr,
+    pub expr: Expr<'src>,
     /// The unit after it, if any.
-    pub unit: Option<Unit>,
+    pub unit: Option<Unit<'src>>,
     /// Expression and unit together.
     pub span: Span,
 }
 
 /// An exact decimal literal: `digits × 10^exponent`.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct NumberLit {
+pub struct NumberLit<'src> {
     /// Decimal digits without leading zeros (`"0"` for zero).
-    pub digits: String,
+    pub digits: Cow<'src, str>,
     /// Power of ten (saturated at the i64 range).
     pub exponent: i64,
 }
 
 /// A unit as written: factors joined by `*` and `/`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Unit {
+pub struct Unit<'src> {
     /// The factors; the first one's `divide` is false.
-    pub factors: Vec<UnitFactor>,
+    pub factors: Vec<UnitFactor<'src>>,
     /// The whole unit.
     pub span: Span,
 }
 
 /// One factor of a unit: `NAME^POWER`, divided when written after `/`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct UnitFactor {
+pub struct UnitFactor<'src> {
     /// The unit name (`"1"` for the dimensionless unit).
-    pub name: String,
+    pub name: &'src str,
     /// The written power (1 when none).
     pub power: i64,
     /// True when the factor follows a `/`.
@@ -156,30 +160,30 @@ pub enum MulOp {
 
 /// An expression with its span.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Expr {
+pub struct Expr<'src> {
     /// What it is.
-    pub kind: ExprKind,
+    pub kind: ExprKind<'src>,
     /// Where it is.
     pub span: Span,
 }
 
 /// Expression nodes.
 #[derive(Debug, Clone, PartialEq)]
-pub enum ExprKind {
+pub enum ExprKind<'src> {
     /// A number literal.
-    Number(NumberLit),
+    Number(NumberLit<'src>),
     /// A name.
-    Ident(String),
+    Ident(&'src str),
     /// `NAME'`
-    Primed(String),
+    Primed(&'src str),
     /// Unary minus.
-    Neg(Box<Expr>),
+    Neg(Box<Expr<'src>>),
     /// `first (op term)*`, at least one `rest` entry.
-    Sum(Box<Expr>, Vec<(AddOp, Expr)>),
+    Sum(Box<Expr<'src>>, Vec<(AddOp, Expr<'src>)>),
     /// `first (op factor)*`, at least one `rest` entry.
-    Product(Box<Expr>, Vec<(MulOp, Expr)>),
+    Product(Box<Expr<'src>>, Vec<(MulOp, Expr<'src>)>),
     /// `base ^ exponent`
-    Pow(Box<Expr>, Box<Expr>),
+    Pow(Box<Expr<'src>>, Box<Expr<'src>>),
     /// `NAME(ARG)`
-    Call(Name, Box<Expr>),
+    Call(Name<'src>, Box<Expr<'src>>),
 }

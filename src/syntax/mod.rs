@@ -5,6 +5,7 @@
 
 pub mod ast;
 mod error;
+mod number;
 mod parser;
 mod printer;
 

@@ -8,6 +8,7 @@ use pest::iterators::{Pair, Pairs};
 
 use super::ast::*;
 use super::error::{Expected, FoundHint, StatementEnd, SyntaxError};
+use super::number::build_number;
 use crate::span::Span;
 
 /// Deepest nesting of `(`/`[` accepted before pest runs.
@@ -79,13 +80,16 @@ pub(crate) fn scan(source: &str) -> Scanned {
 
 /// Parses a whole file. Errors: one per statement that fails, in order.
 /// Deep input runs on a large stack ([`crate::stack::for_depth`]).
-pub fn parse(source: &str) -> Result<File, Vec<SyntaxError>> {
+pub fn parse(source: &str) -> Result<File<'_>, Vec<SyntaxError>> {
     let scanned = scan(source);
     crate::stack::for_depth(scanned.depth, || parse_scanned(source, &scanned))
 }
 
 /// Parses the statements of a [`scan`] on the current thread's stack.
-pub(crate) fn parse_scanned(source: &str, scanned: &Scanned) -> Result<File, Vec<SyntaxError>> {
+pub(crate) fn parse_scanned<'src>(
+    source: &'src str,
+    scanned: &Scanned,
+) -> Result<File<'src>, Vec<SyntaxError>> {
     let mut statements = Vec::with_capacity(scanned.chunks.len());
     let mut errors = Vec::new();
     for (start, end, nesting_error) in &scanned.chunks {
@@ -109,7 +113,7 @@ pub(crate) fn parse_scanned(source: &str, scanned: &Scanned) -> Result<File, Vec
 }
 
 /// Parses a unit written on the command line (`mm`, `N*s/m`).
-pub fn parse_unit(text: &str) -> Result<Unit, SyntaxError> {
+pub fn parse_unit(text: &str) -> Result<Unit<'_>, SyntaxError> {
     if measure_nesting(text, 0).is_err() {
         return Err(SyntaxError::UnitNestedTooDeep);
     }
@@ -244,11 +248,11 @@ fn measure_nesting(chunk: &str, offset: usize) -> Result<usize, SyntaxError> {
 }
 
 /// Parses one statement with pest and words its syntax error.
-fn parse_statement(
-    chunk: &str,
+fn parse_statement<'src>(
+    chunk: &'src str,
     offset: usize,
     at_file_end: bool,
-) -> Result<Statement, SyntaxError> {
+) -> Result<Statement<'src>, SyntaxError> {
     let pairs = VibParser::parse(statement_rule(chunk), chunk)
         .map_err(|e| syntax_error(&e, chunk, offset, at_file_end))?;
     for pair in pairs {
@@ -567,14 +571,17 @@ fn is_keyword(rule: Rule) -> bool {
     )
 }
 
-fn build_name(pair: Pair<Rule>, offset: usize) -> Name {
+fn build_name<'src>(pair: Pair<'src, Rule>, offset: usize) -> Name<'src> {
     Name {
-        text: pair.as_str().to_string(),
+        text: pair.as_str(),
         span: span_of(&pair, offset),
     }
 }
 
-fn build_statement(pair: Pair<Rule>, offset: usize) -> Result<Statement, SyntaxError> {
+fn build_statement<'src>(
+    pair: Pair<'src, Rule>,
+    offset: usize,
+) -> Result<Statement<'src>, SyntaxError> {
     let span = span_of(&pair, offset);
     let rule = pair.as_rule();
     let mut inner = pair.into_inner().filter(|p| !is_keyword(p.as_rule()));
@@ -582,11 +589,7 @@ fn build_statement(pair: Pair<Rule>, offset: usize) -> Result<Statement, SyntaxE
     let kind = match rule {
         Rule::model_stmt => {
             let string = next()?;
-            let title = string
-                .into_inner()
-                .next()
-                .map(|p| p.as_str().to_string())
-                .unwrap_or_default();
+            let title = string.into_inner().next().map_or("", |p| p.as_str());
             StatementKind::Model { title }
         }
         Rule::param_stmt => {
@@ -678,7 +681,10 @@ fn build_statement(pair: Pair<Rule>, offset: usize) -> Result<Statement, SyntaxE
     Ok(Statement { kind, span })
 }
 
-fn build_quantity(pair: Pair<Rule>, offset: usize) -> Result<Quantity, SyntaxError> {
+fn build_quantity<'src>(
+    pair: Pair<'src, Rule>,
+    offset: usize,
+) -> Result<Quantity<'src>, SyntaxError> {
     let span = span_of(&pair, offset);
     let mut inner = pair.into_inner();
     let expr = build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?.0;
@@ -689,51 +695,7 @@ fn build_quantity(pair: Pair<Rule>, offset: usize) -> Result<Quantity, SyntaxErr
     Ok(Quantity { expr, unit, span })
 }
 
-/// Exact decimal literal from its text (`49.2e-3` → digits 492, exponent -4).
-fn build_number(text: &str) -> NumberLit {
-    let (mantissa, exponent_text) = match text.find(['e', 'E']) {
-        Some(i) => (&text[..i], &text[i + 1..]),
-        None => (text, ""),
-    };
-    let (int_part, frac_part) = match mantissa.find('.') {
-        Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
-        None => (mantissa, ""),
-    };
-    // The digits without leading zeros ("0" when all are zero), built once.
-    let mut digits = String::with_capacity(int_part.len() + frac_part.len());
-    for c in int_part.chars().chain(frac_part.chars()) {
-        if !(digits.is_empty() && c == '0') {
-            digits.push(c);
-        }
-    }
-    if digits.is_empty() {
-        digits.push('0');
-    }
-    let written_exponent = parse_saturating(exponent_text);
-    let frac_len = i64::try_from(frac_part.len()).unwrap_or(i64::MAX);
-    let exponent = if digits == "0" {
-        0
-    } else {
-        written_exponent.saturating_sub(frac_len)
-    };
-    NumberLit { digits, exponent }
-}
-
-/// A signed decimal integer, saturated at the i64 range.
-fn parse_saturating(text: &str) -> i64 {
-    let (negative, digits) = match text.strip_prefix('-') {
-        Some(rest) => (true, rest),
-        None => (false, text.strip_prefix('+').unwrap_or(text)),
-    };
-    let mut value: i64 = 0;
-    for c in digits.chars() {
-        let Some(d) = c.to_digit(10) else { break };
-        value = value.saturating_mul(10).saturating_add(i64::from(d));
-    }
-    if negative { -value } else { value }
-}
-
-fn build_unit(pair: Pair<Rule>, offset: usize) -> Result<Unit, SyntaxError> {
+fn build_unit<'src>(pair: Pair<'src, Rule>, offset: usize) -> Result<Unit<'src>, SyntaxError> {
     let span = span_of(&pair, offset);
     let mut factors = Vec::new();
     let mut divide = false;
@@ -756,7 +718,7 @@ fn build_unit(pair: Pair<Rule>, offset: usize) -> Result<Unit, SyntaxError> {
                     None => 1,
                 };
                 factors.push(UnitFactor {
-                    name: name_pair.as_str().to_string(),
+                    name: name_pair.as_str(),
                     power,
                     divide,
                     span: name_span,
@@ -773,14 +735,19 @@ fn too_deep(span: Span) -> SyntaxError {
 }
 
 /// Builds an expression; returns it with its depth.
-fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxError> {
+fn build_expr<'src>(
+    pair: Pair<'src, Rule>,
+    offset: usize,
+) -> Result<(Expr<'src>, usize), SyntaxError> {
     let span = span_of(&pair, offset);
     match pair.as_rule() {
         Rule::expr => {
             let mut inner = pair.into_inner();
             let (first, mut depth) =
                 build_expr(inner.next().ok_or_else(|| internal(span))?, offset)?;
-            let mut rest = Vec::new();
+            // What is left is `op term` pairs: sized once (a product's
+            // default first growth would hold four).
+            let mut rest = Vec::with_capacity(inner.len() / 2);
             while let Some(op) = inner.next() {
                 let op = if op.as_str() == "-" {
                     AddOp::Sub
@@ -805,7 +772,8 @@ fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxEr
         Rule::term => {
             let mut inner = pair.into_inner();
             let (first, mut depth) = build_factor(&mut inner, offset, span)?;
-            let mut rest = Vec::new();
+            // `op factor` pairs, each factor perhaps after signs: at most this many.
+            let mut rest = Vec::with_capacity(inner.len() / 2);
             while let Some(op) = inner.next() {
                 let op = if op.as_str() == "/" {
                     MulOp::Div
@@ -847,7 +815,7 @@ fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxEr
             )
         }
         Rule::primed => {
-            let name = pair.as_str().trim_end_matches('\'').to_string();
+            let name = pair.as_str().trim_end_matches('\'');
             Ok((
                 Expr {
                     kind: ExprKind::Primed(name),
@@ -858,7 +826,7 @@ fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxEr
         }
         Rule::ident => Ok((
             Expr {
-                kind: ExprKind::Ident(pair.as_str().to_string()),
+                kind: ExprKind::Ident(pair.as_str()),
                 span,
             },
             1,
@@ -876,11 +844,11 @@ fn build_expr(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxEr
 
 /// One factor of a term, `neg* power`, taken from the term's pairs (the
 /// `factor` rule is silent, which saves a pest pair per factor).
-fn build_factor(
-    inner: &mut Pairs<Rule>,
+fn build_factor<'src>(
+    inner: &mut Pairs<'src, Rule>,
     offset: usize,
     term_span: Span,
-) -> Result<(Expr, usize), SyntaxError> {
+) -> Result<(Expr<'src>, usize), SyntaxError> {
     let mut negations = 0usize;
     let mut neg_start: Option<usize> = None;
     loop {
@@ -907,7 +875,7 @@ fn build_factor(
     }
 }
 
-fn checked_depth(expr: Expr, depth: usize) -> Result<(Expr, usize), SyntaxError> {
+fn checked_depth(expr: Expr<'_>, depth: usize) -> Result<(Expr<'_>, usize), SyntaxError> {
     if depth > MAX_AST_DEPTH {
         Err(too_deep(expr.span))
     } else {
@@ -916,7 +884,10 @@ fn checked_depth(expr: Expr, depth: usize) -> Result<(Expr, usize), SyntaxError>
 }
 
 /// `p0 ^ N1 p1 ^ N2 p2 …`, folded right to left without recursion.
-fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxError> {
+fn build_power<'src>(
+    pair: Pair<'src, Rule>,
+    offset: usize,
+) -> Result<(Expr<'src>, usize), SyntaxError> {
     let span = span_of(&pair, offset);
     let parts = pair.into_inner();
     // Most powers are a lone primary (never a sign: a power starts with a
@@ -927,7 +898,7 @@ fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxE
         return build_expr(first, offset);
     }
     // (negation count before the operand, where its signs start, operand, depth)
-    let mut operands: Vec<(usize, usize, Expr, usize)> = Vec::new();
+    let mut operands: Vec<(usize, usize, Expr<'src>, usize)> = Vec::new();
     let mut negations = 0usize;
     let mut neg_start: Option<usize> = None;
     for part in parts {
@@ -962,7 +933,7 @@ fn build_power(pair: Pair<Rule>, offset: usize) -> Result<(Expr, usize), SyntaxE
 }
 
 /// `expr` under an odd number of minus signs starting at `start`.
-fn negate(expr: Expr, negations: usize, start: usize) -> Expr {
+fn negate(expr: Expr<'_>, negations: usize, start: usize) -> Expr<'_> {
     if negations % 2 == 1 {
         let span = Span {
             start: start.min(expr.span.start),

@@ -83,7 +83,7 @@ fn print_quantity(quantity: &Quantity) -> String {
 /// Prints a number literal exactly (`492e-1`).
 pub fn print_number(number: &NumberLit) -> String {
     if number.exponent == 0 {
-        number.digits.clone()
+        number.digits.to_string()
     } else {
         format!("{}e{}", number.digits, number.exponent)
     }
@@ -96,7 +96,7 @@ pub fn print_unit(unit: &Unit) -> String {
         if i > 0 {
             out.push(if factor.divide { '/' } else { '*' });
         }
-        out.push_str(&factor.name);
+        out.push_str(factor.name);
         if factor.power != 1 {
             out.push_str(&format!("^{}", factor.power));
         }
@@ -177,7 +177,7 @@ fn write_expr(expr: &Expr, out: &mut String) {
             }
         }
         ExprKind::Call(name, arg) => {
-            out.push_str(&name.text);
+            out.push_str(name.text);
             write_paren(arg, out);
         }
     }

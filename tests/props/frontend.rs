@@ -72,7 +72,7 @@ proptest! {
         let file = File {
             statements: vec![Statement {
                 kind: StatementKind::Let {
-                    name: Name { text: "a".into(), span: Span::default() },
+                    name: Name { text: "a", span: Span::default() },
                     expr,
                 },
                 span: Span::default(),
@@ -87,17 +87,20 @@ proptest! {
     }
 }
 
-fn leaf() -> impl Strategy<Value = Expr> {
+fn leaf() -> impl Strategy<Value = Expr<'static>> {
     let number = (0u32..100_000, -5i64..5).prop_map(|(n, e)| {
         let digits = n.to_string();
         let exponent = if n == 0 { 0 } else { e };
-        ExprKind::Number(NumberLit { digits, exponent })
+        ExprKind::Number(NumberLit {
+            digits: digits.into(),
+            exponent,
+        })
     });
     let name = prop::sample::select(vec!["x", "θ1", "m_s", "ω", "k"]);
     prop_oneof![
         number,
-        name.clone().prop_map(|n| ExprKind::Ident(n.to_string())),
-        name.prop_map(|n| ExprKind::Primed(n.to_string())),
+        name.clone().prop_map(ExprKind::Ident),
+        name.prop_map(ExprKind::Primed),
     ]
     .prop_map(|kind| Expr {
         kind,
@@ -105,11 +108,11 @@ fn leaf() -> impl Strategy<Value = Expr> {
     })
 }
 
-fn boxed(e: Expr) -> Box<Expr> {
+fn boxed(e: Expr<'static>) -> Box<Expr<'static>> {
     Box::new(e)
 }
 
-fn expression() -> impl Strategy<Value = Expr> {
+fn expression() -> impl Strategy<Value = Expr<'static>> {
     leaf().prop_recursive(5, 40, 4, |inner| {
         let add = prop_oneof![Just(AddOp::Add), Just(AddOp::Sub)];
         let mul = prop_oneof![Just(MulOp::Mul), Just(MulOp::Div)];
@@ -129,7 +132,7 @@ fn expression() -> impl Strategy<Value = Expr> {
             (inner.clone(), inner.clone()).prop_map(|(a, b)| ExprKind::Pow(boxed(a), boxed(b))),
             (func, inner).prop_map(|(f, a)| ExprKind::Call(
                 Name {
-                    text: f.to_string(),
+                    text: f,
                     span: Span::default()
                 },
                 boxed(a)
@@ -142,7 +145,7 @@ fn expression() -> impl Strategy<Value = Expr> {
     })
 }
 
-fn strip_file(file: &mut File) {
+fn strip_file(file: &mut File<'_>) {
     for statement in &mut file.statements {
         statement.span = Span::default();
         if let StatementKind::Let { name, expr } = &mut statement.kind {
@@ -152,7 +155,7 @@ fn strip_file(file: &mut File) {
     }
 }
 
-fn strip(expr: &mut Expr) {
+fn strip(expr: &mut Expr<'_>) {
     expr.span = Span::default();
     match &mut expr.kind {
         ExprKind::Neg(a) => strip(a),

@@ -172,7 +172,7 @@ impl Checker<'_> {
                 self.power(base, exponent, span)
             }
             ast::ExprKind::Call(name, arg) => {
-                let func = function(&name.text);
+                let func = function(name.text);
                 if func.is_none() {
                     let problem = self.unknown_function(name);
                     self.error(problem);

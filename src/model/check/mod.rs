@@ -103,7 +103,7 @@ struct Checker<'a> {
 /// source and the numeric work still to do.
 pub(crate) fn check_file<'a>(
     source: &'a str,
-    file: &'a ast::File,
+    file: &ast::File<'a>,
 ) -> Result<(Model, Deferred), Vec<CheckProblem>> {
     // Sized up front: growing these one statement at a time reallocates
     // large blocks over and over in big files.
@@ -140,10 +140,7 @@ pub(crate) fn check_file<'a>(
     };
     for statement in &file.statements {
         if let Some(name) = declared_name(statement) {
-            checker
-                .declarations
-                .entry(name.text.as_str())
-                .or_insert(name.span);
+            checker.declarations.entry(name.text).or_insert(name.span);
         }
     }
     for statement in &file.statements {
@@ -189,7 +186,7 @@ impl StatementCounts {
     }
 }
 
-fn declared_name(statement: &ast::Statement) -> Option<&ast::Name> {
+fn declared_name<'s, 'a>(statement: &'s ast::Statement<'a>) -> Option<&'s ast::Name<'a>> {
     match &statement.kind {
         ast::StatementKind::Param { name, .. }
         | ast::StatementKind::Let { name, .. }
@@ -202,7 +199,7 @@ fn file_has_dimensioned_unit(file: &ast::File) -> bool {
     let dimensioned = |unit: &Option<ast::Unit>| {
         unit.as_ref().is_some_and(|u| {
             u.factors.iter().any(|f| {
-                units::lookup(&f.name).is_none_or(|info| !info.dimension.is_dimensionless())
+                units::lookup(f.name).is_none_or(|info| !info.dimension.is_dimensionless())
             })
         })
     };
@@ -240,8 +237,8 @@ impl<'a> Checker<'a> {
     }
 
     /// Checks a name being declared; returns false when it cannot be used.
-    fn declare(&mut self, name: &'a ast::Name) -> bool {
-        if let Some(why) = reserved(&name.text) {
+    fn declare(&mut self, name: &ast::Name<'a>) -> bool {
+        if let Some(why) = reserved(name.text) {
             self.error(CheckProblem::ReservedWord {
                 name: name.text.to_string(),
                 why,
@@ -249,8 +246,8 @@ impl<'a> Checker<'a> {
             });
             return false;
         }
-        if self.scope.contains_key(name.text.as_str()) {
-            let first = self.declarations.get(name.text.as_str()).copied();
+        if self.scope.contains_key(name.text) {
+            let first = self.declarations.get(name.text).copied();
             self.error(CheckProblem::DeclaredTwice {
                 name: name.text.to_string(),
                 span: name.span,

@@ -11,8 +11,8 @@ use crate::syntax::{KEYWORDS, ast};
 impl Checker<'_> {
     pub(super) fn unknown_coordinate(&self, name: &ast::Name) -> CheckProblem {
         let coords: Vec<&str> = self.model.coords.iter().map(|c| c.name.as_str()).collect();
-        let suggestion = suggest_name(&name.text, coords.iter().copied());
-        match self.declarations.get(name.text.as_str()) {
+        let suggestion = suggest_name(name.text, coords.iter().copied());
+        match self.declarations.get(name.text) {
             Some(declared) => CheckProblem::CoordinateUsedBeforeDeclaration {
                 name: name.text.to_string(),
                 span: name.span,
@@ -28,7 +28,7 @@ impl Checker<'_> {
     }
 
     pub(super) fn unknown_function(&self, name: &ast::Name) -> CheckProblem {
-        if self.scope.contains_key(name.text.as_str()) {
+        if self.scope.contains_key(name.text) {
             return CheckProblem::NotAFunction {
                 name: name.text.to_string(),
                 span: name.span,
@@ -37,7 +37,7 @@ impl Checker<'_> {
         CheckProblem::UnknownFunction {
             name: name.text.to_string(),
             span: name.span,
-            suggestion: suggest(&name.text, Func::ALL.iter().map(|f| f.name())),
+            suggestion: suggest(name.text, Func::ALL.iter().map(|f| f.name())),
         }
     }
 

@@ -11,7 +11,7 @@ use crate::syntax::ast;
 use crate::units::{Dimension, Unit, describe};
 
 impl<'a> Checker<'a> {
-    pub(super) fn statement(&mut self, statement: &'a ast::Statement) {
+    pub(super) fn statement(&mut self, statement: &ast::Statement<'a>) {
         match &statement.kind {
             ast::StatementKind::Model { title } => {
                 if let Some(first) = self.title_span {
@@ -21,7 +21,7 @@ impl<'a> Checker<'a> {
                     });
                 } else {
                     self.title_span = Some(statement.span);
-                    self.model.title = Some(title.clone());
+                    self.model.title = Some(title.to_string());
                 }
             }
             ast::StatementKind::Param {
@@ -55,7 +55,7 @@ impl<'a> Checker<'a> {
 
     pub(super) fn param(
         &mut self,
-        name: &'a ast::Name,
+        name: &ast::Name<'a>,
         negative: bool,
         number: &ast::NumberLit,
         number_span: Span,
@@ -82,7 +82,7 @@ impl<'a> Checker<'a> {
             None => (None, 1.0),
         };
         self.model.params.push(Param {
-            name: name.text.clone(),
+            name: name.text.to_string(),
             value: value.unwrap_or(0.0) * scale,
             dimension: dimension.unwrap_or(Dimension::NONE),
             unit: unit
@@ -93,10 +93,10 @@ impl<'a> Checker<'a> {
             span: name.span,
         });
         self.param_dims.push(dimension);
-        self.scope.insert(&name.text, Symbol::Param(index));
+        self.scope.insert(name.text, Symbol::Param(index));
     }
 
-    pub(super) fn let_statement(&mut self, name: &'a ast::Name, expr: &ast::Expr) {
+    pub(super) fn let_statement(&mut self, name: &ast::Name<'a>, expr: &ast::Expr) {
         let usable = self.declare(name);
         let lowered = self.lower_top(expr, Some(name));
         if !usable {
@@ -108,7 +108,7 @@ impl<'a> Checker<'a> {
             None => (placeholder(name.span), None, Deps::default()),
         };
         self.model.lets.push(Let {
-            name: name.text.clone(),
+            name: name.text.to_string(),
             expr,
             constant: deps.is_constant(),
             value: None,
@@ -120,12 +120,12 @@ impl<'a> Checker<'a> {
             span: name.span,
         });
         self.lets.push(LetInfo { deps, dim });
-        self.scope.insert(&name.text, Symbol::Let(index));
+        self.scope.insert(name.text, Symbol::Let(index));
     }
 
     pub(super) fn coord(
         &mut self,
-        name: &'a ast::Name,
+        name: &ast::Name<'a>,
         unit: Option<&ast::Unit>,
         range: Option<&(ast::Quantity, ast::Quantity)>,
     ) {
@@ -162,7 +162,7 @@ impl<'a> Checker<'a> {
             describe(resolved.dimension)
         };
         self.model.coords.push(Coord {
-            name: name.text.clone(),
+            name: name.text.to_string(),
             unit: unit
                 .and_then(|u| self.source.get(u.span.start..u.span.end))
                 .unwrap_or("")
@@ -176,7 +176,7 @@ impl<'a> Checker<'a> {
         });
         self.coord_scales.push(resolved.scale);
         self.coord_dim_known.push(dim_known);
-        self.scope.insert(&name.text, Symbol::Coord(index));
+        self.scope.insert(name.text, Symbol::Coord(index));
     }
 
     /// A constant quantity meant to have dimension `target`. Without a unit,
@@ -267,7 +267,7 @@ impl<'a> Checker<'a> {
     }
 
     pub(super) fn force(&mut self, coord: &ast::Name, expr: &ast::Expr) {
-        let target = match self.scope.get(coord.text.as_str()) {
+        let target = match self.scope.get(coord.text) {
             Some(Symbol::Coord(i)) => Some(*i),
             Some(_) => {
                 self.error(CheckProblem::ForceOnNonCoordinate {
@@ -314,7 +314,7 @@ impl<'a> Checker<'a> {
             self.model.init = Some(Vec::new());
         }
         for item in items {
-            let index = match self.scope.get(item.name.text.as_str()) {
+            let index = match self.scope.get(item.name.text) {
                 Some(Symbol::Coord(i)) => Some(*i),
                 Some(_) => {
                     self.error(CheckProblem::InitOfNonCoordinate {

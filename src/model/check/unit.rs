@@ -13,7 +13,7 @@ pub fn resolve(unit: &ast::Unit) -> Result<Unit, Vec<CheckProblem>> {
     let single_angle = unit.factors.len() == 1;
     let mut angle = false;
     for factor in &unit.factors {
-        let Some(info) = units::lookup(&factor.name) else {
+        let Some(info) = units::lookup(factor.name) else {
             errors.push(CheckProblem::UnknownUnit {
                 name: factor.name.to_string(),
                 span: factor.span,
