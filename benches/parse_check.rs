@@ -5,7 +5,12 @@
 //! load average of ~9 (four builds at once; a quiet machine is faster):
 //! parse_check 165 ms, parse_only 158 ms, long line parse_check 2.46 s and
 //! parse_only 1.82 s wall; the long-line library test took 0.83–1.08 s of
-//! CPU (2.7–3.7 s wall under that load).
+//! CPU (2.7–3.7 s wall under that load). After the AST borrows its names
+//! from the source (no allocation per token), 2026-12-20 18:00 under a load
+//! of 8 → 5: parse_check 165 ms, parse_only 121 ms, long line parse_check
+//! 2.18 s and parse_only 1.67 s wall; `vib check` of the long line 1.12 s
+//! CPU best of 7 (was 1.20 s), 272 MB peak (was 324 MB), 96 k page faults
+//! (was 109 k).
 //! `cargo bench --bench parse_check -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{Criterion, criterion_group, criterion_main};
