@@ -3,23 +3,9 @@
 //! when no equilibrium is stable, and the Bode SVG (well-formed, both
 //! panels). The report snapshots are in `tests/output/frf.rs`.
 
-use crate::common::{scratch_file, vib};
+use crate::common::{run_vib, scratch_file, vib_json};
 
 use serde_json::Value;
-
-/// Runs vib with `args` from the crate root: (status, stdout, stderr).
-fn run(args: &[&str]) -> (i32, String, String) {
-    let output = vib()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap_or_else(|error| panic!("vib did not run: {error}"));
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
 
 fn keys(value: &Value) -> Vec<String> {
     value
@@ -30,15 +16,13 @@ fn keys(value: &Value) -> Vec<String> {
 
 #[test]
 fn json_has_the_keys_of_the_spec_in_order() {
-    let (status, stdout, stderr) = run(&[
+    let json = vib_json(&[
         "frf",
         "examples/forced_oscillator.vib",
         "--param",
         "w=1:40:0.5",
         "--json",
     ]);
-    assert_eq!(status, 0, "{stderr}");
-    let json: Value = serde_json::from_str(&stdout).expect("JSON");
     assert_eq!(
         keys(&json),
         [
@@ -75,9 +59,7 @@ fn param_values_without_a_unit_are_in_the_declared_unit() {
                   dissipation 1/2*c*x'^2\nforce x = F*cos(2*pi*f*t)\n";
     let path = scratch_file("frf-units", "hz.vib", source);
     let path = path.to_string_lossy().into_owned();
-    let (status, stdout, stderr) = run(&["frf", &path, "--param", "f=1:5:1", "--json"]);
-    assert_eq!(status, 0, "{stderr}");
-    let json: Value = serde_json::from_str(&stdout).expect("JSON");
+    let json = vib_json(&["frf", &path, "--param", "f=1:5:1", "--json"]);
     // Hz is 1/s: the SI value equals the number; Ω = 2π f drives it.
     let row = &json["rows"][2];
     assert_eq!(row["omega"].as_f64(), Some(3.0));
@@ -85,13 +67,13 @@ fn param_values_without_a_unit_are_in_the_declared_unit() {
     let expected = 1.0 / ((400.0 - w * w).powi(2) + (4.0 * w).powi(2)).sqrt();
     let found = row["amplitude"]["x"].as_f64().unwrap_or(f64::NAN);
     assert!((found - expected).abs() < 1e-12 * expected);
-    let (status, _, stderr) = run(&["frf", &path, "--param", "f=1 kg:5 kg:1 kg"]);
+    let (status, _, stderr) = run_vib(&["frf", &path, "--param", "f=1 kg:5 kg:1 kg"]);
     assert_eq!(status, 2, "{stderr}");
 }
 
 #[test]
 fn output_keeps_one_coordinate() {
-    let (status, stdout, stderr) = run(&[
+    let json = vib_json(&[
         "frf",
         "examples/shear_building.vib",
         "--input",
@@ -102,8 +84,6 @@ fn output_keeps_one_coordinate() {
         "x3",
         "--json",
     ]);
-    assert_eq!(status, 0, "{stderr}");
-    let json: Value = serde_json::from_str(&stdout).expect("JSON");
     assert_eq!(json["input"], "x1");
     assert_eq!(keys(&json["rows"][0]["amplitude"]), ["x3"]);
     let peaks = json["peaks"].as_array().map(Vec::len);
@@ -176,7 +156,7 @@ fn usage_errors_exit_2_with_a_suggestion() {
         ),
     ];
     for (args, message) in cases {
-        let (status, stdout, stderr) = run(args);
+        let (status, stdout, stderr) = run_vib(args);
         assert_eq!(status, 2, "{args:?}: {stderr}");
         assert!(stderr.contains(message), "{args:?}: {stderr}");
         assert!(stdout.is_empty());
@@ -185,7 +165,7 @@ fn usage_errors_exit_2_with_a_suggestion() {
 
 #[test]
 fn no_stable_equilibrium_exits_1() {
-    let (status, _, stderr) = run(&[
+    let (status, _, stderr) = run_vib(&[
         "frf",
         "examples/divergent.vib",
         "--input",
@@ -232,7 +212,7 @@ fn the_bode_plot_has_both_panels() {
     let dir = scratch_file("frf-plot", "placeholder", "");
     let path = dir.with_file_name("bode.svg");
     let target = path.to_string_lossy().into_owned();
-    let (status, _, stderr) = run(&[
+    let (status, _, stderr) = run_vib(&[
         "frf",
         "examples/tuned_absorber.vib",
         "--param",

@@ -5,28 +5,9 @@
 //! with its reason, and the plot's structure (two panels, legend right of
 //! the data, a marker per sample, the 1× line of a Campbell diagram).
 
-use crate::common::{example_model, scratch_file, value, vib};
+use crate::common::{example_model, run_vib, scratch_file, value, vib_json};
 
 use serde_json::Value;
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let output = vib()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap_or_else(|error| panic!("vib did not run: {error}"));
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
-
-fn json(args: &[&str]) -> Value {
-    let (status, stdout, stderr) = run(args);
-    assert_eq!(status, 0, "vib {args:?}: {stderr}");
-    serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
-}
 
 fn array(value: &Value) -> Vec<Value> {
     value.as_array().cloned().unwrap_or_default()
@@ -49,7 +30,7 @@ fn transitions(json: &Value, kind: &str) -> Vec<Value> {
 fn rotating_frame_frequencies_are_sqrt_k_over_m_plus_and_minus_w() {
     let model = example_model("rotating_frame.vib", &[]);
     let omega0 = (value(&model, "k") / value(&model, "m")).sqrt();
-    let json = json(&[
+    let json = vib_json(&[
         "sweep",
         "examples/rotating_frame.vib",
         "--param",
@@ -108,7 +89,7 @@ fn rotating_frame_frequencies_are_sqrt_k_over_m_plus_and_minus_w() {
 #[test]
 fn critical_damping_is_snapped_to_two_sqrt_k_m_and_stability_to_c_zero() {
     // k = 200 N/m, m = 100 kg: c_cr = 2√(km) = 282.84… N·s/m.
-    let json = json(&[
+    let json = vib_json(&[
         "--set",
         "k=200",
         "sweep",
@@ -146,7 +127,7 @@ fn critical_damping_is_snapped_to_two_sqrt_k_m_and_stability_to_c_zero() {
         && t["to"] == "underdamped"
         && number(&t["value"]) == 0.0));
 
-    let (status, text, _) = run(&[
+    let (status, text, _) = run_vib(&[
         "--set",
         "k=200",
         "sweep",
@@ -177,7 +158,7 @@ fn jeffcott_rotor_whirls_unstably_above_omega_n_times_one_plus_c_over_ci() {
         value(&model, "ci"),
     );
     let threshold = (k / m).sqrt() * (1.0 + c / ci);
-    let json = json(&[
+    let json = vib_json(&[
         "sweep",
         "examples/jeffcott_rotor.vib",
         "--param",
@@ -217,7 +198,7 @@ fn a_pitchfork_keeps_every_branch_label() {
     let path = scratch_file("sweep-hoop", "hoop.vib", HOOP);
     let file = path.display().to_string();
     let critical = (9.81_f64 / 0.5).sqrt();
-    let json = json(&["sweep", &file, "--param", "W=2:8:0.5", "--json"]);
+    let json = vib_json(&["sweep", &file, "--param", "W=2:8:0.5", "--json"]);
     let mut labels: Vec<String> = Vec::new();
     for row in array(&json["rows"]) {
         let w = number(&row["value"]);
@@ -277,7 +258,7 @@ potential 1/2*k*x^2
 ";
     let path = scratch_file("sweep-failing", "failing.vib", source);
     let file = path.display().to_string();
-    let json = json(&["sweep", &file, "--param", "a=0:4:1", "--json"]);
+    let json = vib_json(&["sweep", &file, "--param", "a=0:4:1", "--json"]);
     let rows = array(&json["rows"]);
     assert_eq!(rows.len(), 5, "the sweep goes on past a = 2");
     let failed: Vec<&Value> = rows.iter().filter(|r| r["error"].is_string()).collect();
@@ -287,7 +268,7 @@ potential 1/2*k*x^2
     for row in rows.iter().filter(|r| number(&r["value"]) > 2.0) {
         assert_eq!(array(&row["equilibria"]).len(), 1);
     }
-    let (status, text, stderr) = run(&["sweep", &file, "--param", "a=0:4:1"]);
+    let (status, text, stderr) = run_vib(&["sweep", &file, "--param", "a=0:4:1"]);
     assert_eq!(status, 0, "{stderr}");
     let line = text
         .lines()
@@ -298,14 +279,15 @@ potential 1/2*k*x^2
 
 #[test]
 fn an_unknown_or_mistyped_parameter_names_the_param_flag() {
-    let (status, _, stderr) = run(&["sweep", "examples/overdamped.vib", "--param", "cc=1:2:1"]);
+    let (status, _, stderr) = run_vib(&["sweep", "examples/overdamped.vib", "--param", "cc=1:2:1"]);
     assert_eq!(status, 2);
     assert!(
         stderr.contains("--param cc=1:2:1: 'cc' is not a parameter"),
         "{stderr}"
     );
     assert!(stderr.contains("did you mean 'c'?"), "{stderr}");
-    let (status, _, stderr) = run(&["sweep", "examples/overdamped.vib", "--param", "c=1s:2s:1s"]);
+    let (status, _, stderr) =
+        run_vib(&["sweep", "examples/overdamped.vib", "--param", "c=1s:2s:1s"]);
     assert_eq!(status, 2);
     assert!(
         stderr.starts_with("error: --param c=1s:2s:1s: 'c' is "),
@@ -334,7 +316,7 @@ fn the_campbell_plot_has_two_panels_markers_and_the_legend_outside_the_data() {
     let path = scratch_file("sweep-plot", "placeholder", "");
     let svg_path = path.with_file_name("campbell.svg");
     let svg_text = svg_path.display().to_string();
-    let (status, _, stderr) = run(&[
+    let (status, _, stderr) = run_vib(&[
         "sweep",
         "examples/rotating_frame.vib",
         "--param",

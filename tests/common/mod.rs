@@ -61,3 +61,32 @@ pub fn scratch_file(tag: &str, name: &str, contents: &str) -> PathBuf {
         .unwrap_or_else(|error| panic!("cannot write {}: {error}", path.display()));
     path
 }
+
+/// Runs vib with `args` from the crate root: (exit status, stdout, stderr).
+pub fn run_vib(args: &[&str]) -> (i32, String, String) {
+    let output = vib()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .unwrap_or_else(|error| panic!("vib did not run: {error}"));
+    (
+        output.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+/// The stdout of vib run with `args` from the crate root; the test fails
+/// unless vib succeeds.
+pub fn vib_stdout(args: &[&str]) -> String {
+    let (status, stdout, stderr) = run_vib(args);
+    assert_eq!(status, 0, "vib {args:?} failed: {stderr}");
+    stdout
+}
+
+/// The JSON on the stdout of vib run with `args` from the crate root; the
+/// test fails unless vib succeeds and prints JSON.
+pub fn vib_json(args: &[&str]) -> serde_json::Value {
+    let stdout = vib_stdout(args);
+    serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
+}

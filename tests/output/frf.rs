@@ -1,18 +1,7 @@
 //! `vib frf` on the forced examples, text and `--json`, as reviewed insta
 //! snapshots.
 
-use crate::common::vib;
-
-fn frf(args: &[&str]) -> String {
-    let output = vib()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap_or_else(|error| panic!("cannot run vib: {error}"));
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert!(output.status.success(), "vib {args:?} failed: {stderr}");
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
+use crate::common::vib_stdout;
 
 #[test]
 fn frf_reports_match_their_snapshots() {
@@ -60,7 +49,7 @@ fn frf_reports_match_their_snapshots() {
         ),
     ];
     for (name, args) in cases {
-        let stdout = frf(args);
+        let stdout = vib_stdout(args);
         insta::assert_snapshot!(name, stdout);
     }
 }

@@ -3,18 +3,7 @@
 //! ωn and ζ, the changes snapped to c = 2√(km)) and a Campbell sweep of the
 //! rotating frame (whirl per mode).
 
-use crate::common::vib;
-
-fn sweep(args: &[&str]) -> String {
-    let output = vib()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap_or_else(|error| panic!("cannot run vib: {error}"));
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert!(output.status.success(), "vib {args:?} failed: {stderr}");
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
+use crate::common::vib_stdout;
 
 #[test]
 fn sweep_reports_match_their_snapshots() {
@@ -24,10 +13,10 @@ fn sweep_reports_match_their_snapshots() {
         "--param",
         "c=200:400:100",
     ];
-    insta::assert_snapshot!("overdamped_text", sweep(&damping));
+    insta::assert_snapshot!("overdamped_text", vib_stdout(&damping));
     let mut json = damping.to_vec();
     json.push("--json");
-    insta::assert_snapshot!("overdamped_json", sweep(&json));
+    insta::assert_snapshot!("overdamped_json", vib_stdout(&json));
     let campbell = ["sweep", "examples/rotating_frame.vib", "--param", "W=0:8:2"];
-    insta::assert_snapshot!("rotating_frame_text", sweep(&campbell));
+    insta::assert_snapshot!("rotating_frame_text", vib_stdout(&campbell));
 }
