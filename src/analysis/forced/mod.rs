@@ -90,74 +90,105 @@ impl DynamicStiffness {
         if force.len() != n || x.len() != n {
             return false;
         }
-        let w = n + 1;
-        let a = &mut self.work;
-        let omega_sq = omega * omega;
-        for i in 0..n {
-            for j in 0..n {
-                let ij = i * n + j;
-                a[i * w + j] = Complex64::new(
-                    self.stiffness[ij] - omega_sq * self.mass[ij],
-                    omega * self.damping[ij],
-                );
-            }
-            a[i * w + n] = force[i];
+        let matrices = (&self.mass[..], &self.damping[..], &self.stiffness[..]);
+        let zero = Complex64::new(0.0, 0.0);
+        // Small systems work on the stack with their size known to the
+        // compiler (unrolled, no bounds checks): the same operations in the
+        // same order as any other size, so the same bits.
+        match n {
+            1 => solve_into(1, matrices, &mut [zero; 2], omega, force, x),
+            2 => solve_into(2, matrices, &mut [zero; 6], omega, force, x),
+            3 => solve_into(3, matrices, &mut [zero; 12], omega, force, x),
+            4 => solve_into(4, matrices, &mut [zero; 20], omega, force, x),
+            _ => solve_into(n, matrices, &mut self.work, omega, force, x),
         }
-        // |z|² orders the pivots as |z| does without a hypot per entry; a
-        // square that overflows or underflows falls back to |z| itself.
-        let largest_sq = a.iter().fold(0.0f64, |s, v| s.max(v.norm_sqr()));
-        let scale = if largest_sq.is_finite() && largest_sq > 1e-290 {
-            largest_sq.sqrt()
-        } else {
-            a.iter().fold(0.0f64, |s, v| s.max(v.norm()))
-        };
-        let squares_exact = largest_sq.is_finite() && largest_sq > 1e-290;
-        for col in 0..n {
-            let mut pivot = col;
-            let size = |z: Complex64| {
-                if squares_exact {
-                    z.norm_sqr()
-                } else {
-                    z.norm()
-                }
-            };
-            let mut best = size(a[col * w + col]);
-            for row in (col + 1)..n {
-                let candidate = size(a[row * w + col]);
-                if candidate > best {
-                    best = candidate;
-                    pivot = row;
-                }
-            }
-            if !usable_pivot(a[pivot * w + col], squares_exact, scale) {
-                return false;
-            }
-            if pivot != col {
-                for j in col..w {
-                    a.swap(col * w + j, pivot * w + j);
-                }
-            }
-            let inverse = a[col * w + col].inv();
-            for row in (col + 1)..n {
-                let factor = a[row * w + col] * inverse;
-                if factor == Complex64::new(0.0, 0.0) {
-                    continue;
-                }
-                for j in col..w {
-                    let upper = a[col * w + j];
-                    a[row * w + j] -= factor * upper;
-                }
-            }
-        }
-        for i in (0..n).rev() {
-            let mut sum = a[i * w + n];
-            for j in (i + 1)..n {
-                sum -= a[i * w + j] * x[j];
-            }
-            x[i] = sum / a[i * w + i];
-        }
-        x.iter().all(|v| v.re.is_finite() && v.im.is_finite())
     }
+}
+
+/// M, C, K row-major.
+type Matrices<'a> = (&'a [f64], &'a [f64], &'a [f64]);
+
+/// [`DynamicStiffness::solve`] with `a` (n·(n + 1) entries) as the
+/// augmented matrix [K − Ω²M + iΩC | F].
+#[inline(always)]
+fn solve_into(
+    n: usize,
+    (mass, damping, stiffness): Matrices,
+    a: &mut [Complex64],
+    omega: f64,
+    force: &[Complex64],
+    x: &mut [Complex64],
+) -> bool {
+    if a.len() != n * (n + 1)
+        || mass.len() != n * n
+        || damping.len() != n * n
+        || stiffness.len() != n * n
+    {
+        return false;
+    }
+    let w = n + 1;
+    let omega_sq = omega * omega;
+    for i in 0..n {
+        for j in 0..n {
+            let ij = i * n + j;
+            a[i * w + j] = Complex64::new(stiffness[ij] - omega_sq * mass[ij], omega * damping[ij]);
+        }
+        a[i * w + n] = force[i];
+    }
+    // |z|² orders the pivots as |z| does without a hypot per entry; a
+    // square that overflows or underflows falls back to |z| itself.
+    let largest_sq = a.iter().fold(0.0f64, |s, v| s.max(v.norm_sqr()));
+    let scale = if largest_sq.is_finite() && largest_sq > 1e-290 {
+        largest_sq.sqrt()
+    } else {
+        a.iter().fold(0.0f64, |s, v| s.max(v.norm()))
+    };
+    let squares_exact = largest_sq.is_finite() && largest_sq > 1e-290;
+    for col in 0..n {
+        let mut pivot = col;
+        let size = |z: Complex64| {
+            if squares_exact {
+                z.norm_sqr()
+            } else {
+                z.norm()
+            }
+        };
+        let mut best = size(a[col * w + col]);
+        for row in (col + 1)..n {
+            let candidate = size(a[row * w + col]);
+            if candidate > best {
+                best = candidate;
+                pivot = row;
+            }
+        }
+        if !usable_pivot(a[pivot * w + col], squares_exact, scale) {
+            return false;
+        }
+        if pivot != col {
+            for j in col..w {
+                a.swap(col * w + j, pivot * w + j);
+            }
+        }
+        let inverse = a[col * w + col].inv();
+        for row in (col + 1)..n {
+            let factor = a[row * w + col] * inverse;
+            if factor == Complex64::new(0.0, 0.0) {
+                continue;
+            }
+            for j in col..w {
+                let upper = a[col * w + j];
+                a[row * w + j] -= factor * upper;
+            }
+        }
+    }
+    for i in (0..n).rev() {
+        let mut sum = a[i * w + n];
+        for j in (i + 1)..n {
+            sum -= a[i * w + j] * x[j];
+        }
+        x[i] = sum / a[i * w + i];
+    }
+    x.iter().all(|v| v.re.is_finite() && v.im.is_finite())
 }
 
 /// |z| > 10⁻³⁰⁰ and |z| > scale·ε: the pivot is not zero against the

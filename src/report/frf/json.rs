@@ -38,16 +38,42 @@ pub fn write_sweep_json(sink: &mut dyn Write, sweep: &FrequencySweep) -> io::Res
     let rows = &sweep.rows;
     let outputs: Vec<&str> = rows.outputs().iter().map(String::as_str).collect();
     let keys = map_keys(&outputs, 6);
+    // What goes between the numbers of a row, each piece written at once:
+    // `"amplitude": {` and its first key, the next keys, the close of the
+    // amplitudes with `"phase_lag": {` and its first key, and so on.
+    let amplitude = [
+        ",\n      \"amplitude\": ".as_bytes(),
+        keys.entries.first().map_or(&keys.close, |e| e),
+    ]
+    .concat();
+    let phase_lag = [
+        keys.entries.first().map_or(&[][..], |_| &keys.close[..]),
+        b",\n      \"phase_lag\": ",
+        keys.entries.first().map_or(&keys.close, |e| e),
+    ]
+    .concat();
     let columns: Vec<(&[f64], &[f64])> = (0..outputs.len())
         .map(|j| (rows.amplitude(j), rows.phase_lag(j)))
         .collect();
+    let last = keys.entries.first().map_or(&[][..], |_| &keys.close[..]);
     out.array(rows.omega(), |out, i, &omega| {
         out.raw("{\n      \"omega\": ");
         out.number(omega);
-        out.raw(",\n      \"amplitude\": ");
-        out.scalar_map(&keys, |k| columns.get(k).and_then(|c| c.0.get(i)).copied());
-        out.raw(",\n      \"phase_lag\": ");
-        out.scalar_map(&keys, |k| columns.get(k).and_then(|c| c.1.get(i)).copied());
+        out.bytes.extend_from_slice(&amplitude);
+        for (k, (a, _)) in columns.iter().enumerate() {
+            if let Some(key) = keys.entries.get(k).filter(|_| k > 0) {
+                out.bytes.extend_from_slice(key);
+            }
+            out.optional_number(a.get(i).copied());
+        }
+        out.bytes.extend_from_slice(&phase_lag);
+        for (k, (_, p)) in columns.iter().enumerate() {
+            if let Some(key) = keys.entries.get(k).filter(|_| k > 0) {
+                out.bytes.extend_from_slice(key);
+            }
+            out.optional_number(p.get(i).copied());
+        }
+        out.bytes.extend_from_slice(last);
         out.raw("\n    }");
         out.flush_chunk()
     })?;
