@@ -1,6 +1,7 @@
 //! `vib export` of the pendulum and the double pendulum in each language,
 //! as reviewed insta snapshots (readable, named, commented). That the code
-//! runs and agrees with `vib simulate` is `tests/cli/export_run.rs`.
+//! runs and agrees with `vib simulate` is `tests/cli/export_run.rs`. Every
+//! example's C export is also kept byte for byte.
 
 use crate::common::vib;
 
@@ -51,4 +52,17 @@ fn double_pendulum_in_python() {
 #[test]
 fn double_pendulum_in_rust() {
     insta::assert_snapshot!(export("double_pendulum.vib", "rust"));
+}
+
+/// Every example's C export, byte for byte: the printed term order follows
+/// the store's node order, which the numeric run tests cannot see.
+#[test]
+fn c_export_of_every_example() {
+    insta::glob!("../../examples", "*.vib", |path| {
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_else(|| panic!("no file name in {}", path.display()));
+        insta::assert_snapshot!(export(name, "c"));
+    });
 }
