@@ -70,6 +70,7 @@ pub mod model;
 pub mod numeric;
 pub mod rational;
 pub mod report;
+pub mod setting;
 pub mod span;
 #[doc(hidden)]
 pub mod stack;

@@ -12,6 +12,7 @@ use crate::numeric::{
     ContactHistory, Method, NumericError, Options, default_fixed_step, integrate_contacts,
     integrate_mechanical,
 };
+use crate::setting::Naming;
 
 /// What the user asked for.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,6 +86,17 @@ pub enum SimulateError {
     /// The integration stopped.
     #[error("{0}")]
     Numeric(#[from] NumericError),
+}
+
+impl SimulateError {
+    /// The message, with each setting it names spelled by `name` (`Display`
+    /// uses the library's names, `cli` its flags).
+    pub fn describe(&self, name: Naming) -> String {
+        match self {
+            SimulateError::Model(text) => text.clone(),
+            SimulateError::Numeric(error) => error.describe(name),
+        }
+    }
 }
 
 /// The largest step not above `dt` that divides `every` exactly (a whole

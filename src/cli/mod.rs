@@ -17,6 +17,7 @@ pub mod args;
 mod check;
 mod eom;
 mod export;
+mod flags;
 mod frf;
 mod identify;
 mod simulate;

@@ -9,6 +9,7 @@
 use std::io::{BufWriter, Write};
 
 use super::analyze::point_to_si;
+use super::flags::flag;
 use super::{CliError, CommandOutput, ModelInput, OutputFile, SimulateArgs, StagedFile};
 use crate::analysis::simulation::{RowSink, Settings, simulate};
 use crate::report::csv::CsvWriter;
@@ -125,7 +126,7 @@ fn run_into<W: Write>(
     };
     // The binary runs on a large stack already (`cli::main`).
     let run = simulate(model, settings, &mut rows)
-        .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
+        .map_err(|e| CliError::Failed(format!("{}: {}", input.file_name, e.describe(flag))))?;
     let write_error = |e: std::io::Error| CliError::Failed(format!("cannot write the CSV: {e}"));
     if let Some(e) = rows.error {
         return Err(write_error(e));

@@ -1,7 +1,9 @@
 //! The error type of the numeric integrators: every failure names the time
-//! and, where there is one, the state at which it happened.
+//! and, where there is one, the state at which it happened, and the
+//! settings to change as [`Setting`] values (no flag names: `cli` spells
+//! them).
 
-use thiserror::Error;
+use crate::setting::{Naming, Setting};
 
 /// Formats a state vector compactly for error messages (at most 8 entries).
 fn format_state(state: &[f64]) -> String {
@@ -20,15 +22,13 @@ fn format_state(state: &[f64]) -> String {
     text
 }
 
-/// Why an integration could not be completed.
-#[derive(Debug, Clone, PartialEq, Error)]
+/// Why an integration could not be completed. The messages name the
+/// settings they suggest changing as [`Setting`]s: `Display` calls them by
+/// their library names (`dt`), [`NumericError::describe`] as the caller
+/// names them (`cli` passes its flags).
+#[derive(Debug, Clone, PartialEq)]
 pub enum NumericError {
     /// The mass matrix is not symmetric positive definite (or is numerically singular).
-    #[error(
-        "the mass matrix is singular or not positive definite at t = {t} s (state {}); \
-         check that every coordinate has inertia there",
-        format_state(.state)
-    )]
     SingularMassMatrix {
         /// Time of the evaluation.
         t: f64,
@@ -36,12 +36,6 @@ pub enum NumericError {
         state: Vec<f64>,
     },
     /// The adaptive step fell below what double precision can resolve.
-    #[error(
-        "step size underflow at t = {t} s (state {}): the solution changes too fast to \
-         follow (a singularity, a discontinuity or a very stiff system); try a fixed-step \
-         method with a small --dt, looser --rtol/--atol, or check the model",
-        format_state(.state)
-    )]
     StepSizeUnderflow {
         /// Time at which the step became too small.
         t: f64,
@@ -49,29 +43,32 @@ pub enum NumericError {
         state: Vec<f64>,
     },
     /// A state or derivative became NaN or infinite.
-    #[error(
-        "the state or its derivative is not finite (NaN or infinite) at t = {t} s \
-         (state {}); the solution diverged or an expression is undefined there \
-         (division by zero, sqrt or ln of a negative number); try a smaller --dt",
-        format_state(.state)
-    )]
     NonFinite {
         /// Time of the evaluation.
         t: f64,
         /// State at which it happened.
         state: Vec<f64>,
     },
-    /// The options are inconsistent or out of range.
-    #[error("invalid simulation options: {0}")]
+    /// The options are inconsistent or out of range (in words that name no setting).
     InvalidOptions(String),
+    /// A setting is out of its range: `atol` must be zero or positive, the
+    /// others positive (and finite).
+    OutOfRange {
+        /// Which setting.
+        setting: Setting,
+        /// The value given.
+        value: f64,
+    },
+    /// The row interval would give more rows than the step bound.
+    TooManyRows {
+        /// The requested output interval.
+        every: f64,
+        /// The bound on the number of rows.
+        limit: u64,
+    },
     /// A fixed-step method was called without a step.
-    #[error("the fixed-step method needs a step size --dt")]
     MissingStep,
     /// The output interval is not a whole multiple of the fixed step.
-    #[error(
-        "--every {every} s is not a whole multiple of --dt {dt} s; choose --every = k*--dt \
-         for a whole number k"
-    )]
     EveryNotMultiple {
         /// The requested output interval.
         every: f64,
@@ -79,10 +76,6 @@ pub enum NumericError {
         dt: f64,
     },
     /// The step bound was reached.
-    #[error(
-        "too many steps: the bound of {limit} steps was reached at t = {t} s; shorten \
-         --t-end, enlarge --dt or loosen --rtol/--atol"
-    )]
     TooManySteps {
         /// Time reached.
         t: f64,
@@ -90,10 +83,6 @@ pub enum NumericError {
         limit: u64,
     },
     /// The bound on stick/slip switches was reached (chattering friction).
-    #[error(
-        "too many stick/slip switches: {limit} friction switches by t = {t} s; the \
-         friction chatters — check the friction and stiffness values"
-    )]
     TooManySwitches {
         /// Time reached.
         t: f64,
@@ -101,12 +90,8 @@ pub enum NumericError {
         limit: u64,
     },
     /// Coulomb friction was combined with a fixed-step method.
-    #[error(
-        "Coulomb friction (sign of a velocity) needs --method rk45, which locates the stick/slip switches"
-    )]
     FrictionNeedsRk45,
     /// The system could not evaluate its equations.
-    #[error("the equations cannot be evaluated at t = {t} s: {message}")]
     Evaluation {
         /// Time of the evaluation.
         t: f64,
@@ -114,6 +99,84 @@ pub enum NumericError {
         message: String,
     },
 }
+
+impl NumericError {
+    /// The message, with each setting it names spelled by `name`.
+    pub fn describe(&self, name: Naming) -> String {
+        let (dt, rtol, atol) = (name(Setting::Dt), name(Setting::Rtol), name(Setting::Atol));
+        match self {
+            NumericError::SingularMassMatrix { t, state } => format!(
+                "the mass matrix is singular or not positive definite at t = {t} s (state {}); \
+                 check that every coordinate has inertia there",
+                format_state(state)
+            ),
+            NumericError::StepSizeUnderflow { t, state } => format!(
+                "step size underflow at t = {t} s (state {}): the solution changes too fast to \
+                 follow (a singularity, a discontinuity or a very stiff system); try a fixed-step \
+                 method with a small {dt}, looser {rtol}/{atol}, or check the model",
+                format_state(state)
+            ),
+            NumericError::NonFinite { t, state } => format!(
+                "the state or its derivative is not finite (NaN or infinite) at t = {t} s \
+                 (state {}); the solution diverged or an expression is undefined there \
+                 (division by zero, sqrt or ln of a negative number); try a smaller {dt}",
+                format_state(state)
+            ),
+            NumericError::InvalidOptions(text) => format!("invalid simulation options: {text}"),
+            NumericError::OutOfRange { setting, value } => {
+                let range = match setting {
+                    Setting::Atol => "zero or positive",
+                    _ => "a positive number",
+                };
+                format!(
+                    "invalid simulation options: {} must be {range}, not {value}",
+                    name(*setting)
+                )
+            }
+            NumericError::TooManyRows { every, limit } => format!(
+                "invalid simulation options: {} {every} s would give more than {limit} rows; \
+                 choose a larger interval",
+                name(Setting::Every)
+            ),
+            NumericError::MissingStep => format!("the fixed-step method needs a step size {dt}"),
+            NumericError::EveryNotMultiple {
+                every: value,
+                dt: step,
+            } => {
+                let every = name(Setting::Every);
+                format!(
+                    "{every} {value} s is not a whole multiple of {dt} {step} s; choose {every} = \
+                     k*{dt} for a whole number k"
+                )
+            }
+            NumericError::TooManySteps { t, limit } => format!(
+                "too many steps: the bound of {limit} steps was reached at t = {t} s; shorten \
+                 {}, enlarge {dt} or loosen {rtol}/{atol}",
+                name(Setting::TEnd)
+            ),
+            NumericError::TooManySwitches { t, limit } => format!(
+                "too many stick/slip switches: {limit} friction switches by t = {t} s; the \
+                 friction chatters — check the friction and stiffness values"
+            ),
+            NumericError::FrictionNeedsRk45 => format!(
+                "Coulomb friction (sign of a velocity) needs {} rk45, which locates the \
+                 stick/slip switches",
+                name(Setting::Method)
+            ),
+            NumericError::Evaluation { t, message } => {
+                format!("the equations cannot be evaluated at t = {t} s: {message}")
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for NumericError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(Setting::name))
+    }
+}
+
+impl std::error::Error for NumericError {}
 
 #[cfg(test)]
 mod tests {

@@ -18,6 +18,7 @@ mod friction;
 mod mechanical;
 mod roots;
 mod rows;
+use crate::setting::Setting;
 pub use contact::Contact;
 pub use error::NumericError;
 pub use friction::{ContactHistory, integrate_contacts, integrate_mechanical};
@@ -223,31 +224,38 @@ fn validate(t0: f64, y0: &[f64], dim: usize, options: &Options) -> Result<(), Nu
     if let Some(dt) = options.dt
         && !(dt.is_finite() && dt > 0.0)
     {
-        return invalid(format!("--dt must be a positive number, not {dt}"));
+        return Err(NumericError::OutOfRange {
+            setting: Setting::Dt,
+            value: dt,
+        });
     }
     if let Some(every) = options.every
         && !(every.is_finite() && every > 0.0)
     {
-        return invalid(format!("--every must be a positive number, not {every}"));
+        return Err(NumericError::OutOfRange {
+            setting: Setting::Every,
+            value: every,
+        });
     }
     if let Some(every) = options.every
         && (options.t_end - t0) / every > MAX_STEPS as f64
     {
-        return invalid(format!(
-            "--every {every} s would give more than {MAX_STEPS} rows; choose a larger interval"
-        ));
+        return Err(NumericError::TooManyRows {
+            every,
+            limit: MAX_STEPS,
+        });
     }
     if !(options.rtol.is_finite() && options.rtol > 0.0) {
-        return invalid(format!(
-            "--rtol must be a positive number, not {}",
-            options.rtol
-        ));
+        return Err(NumericError::OutOfRange {
+            setting: Setting::Rtol,
+            value: options.rtol,
+        });
     }
     if !(options.atol.is_finite() && options.atol >= 0.0) {
-        return invalid(format!(
-            "--atol must be zero or positive, not {}",
-            options.atol
-        ));
+        return Err(NumericError::OutOfRange {
+            setting: Setting::Atol,
+            value: options.atol,
+        });
     }
     if options.method == Method::Verlet && !dim.is_multiple_of(2) {
         return invalid(format!(

@@ -363,7 +363,12 @@ fn invalid_options_are_reported() {
     for options in cases {
         let result = run(&mut oscillator, &[1.0, 0.0], &options);
         assert!(
-            matches!(result, Err(NumericError::InvalidOptions(_))),
+            matches!(
+                result,
+                Err(NumericError::InvalidOptions(_)
+                    | NumericError::OutOfRange { .. }
+                    | NumericError::TooManyRows { .. })
+            ),
             "{options:?}: {result:?}"
         );
     }

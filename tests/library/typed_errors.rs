@@ -1,6 +1,7 @@
 //! The typed errors of the library: `check_source_detailed` gives each
 //! error as a `ModelError` (a `SyntaxError` or a `CheckProblem`) with its
-//! data, and the diagnostic of each carries the same stable code.
+//! data, and the diagnostic of each carries the same stable code. The
+//! integrators' option errors name the setting as a value, not a flag.
 
 use vib::Diagnostic;
 use vib::model::{
@@ -118,4 +119,76 @@ fn diagnostics_render_the_typed_errors_and_carry_their_codes() {
         assert_eq!(diagnostic.message, error.to_string());
         assert_eq!(diagnostic.span, error.span());
     }
+}
+
+/// A caller's own spelling of the integration settings.
+fn shouted(setting: vib::setting::Setting) -> &'static str {
+    use vib::setting::Setting;
+    match setting {
+        Setting::Dt => "--DT",
+        Setting::Every => "--EVERY",
+        Setting::Rtol => "--RTOL",
+        Setting::Atol => "--ATOL",
+        _ => "--OTHER",
+    }
+}
+
+#[test]
+fn a_numeric_option_error_names_the_setting_as_a_value_not_a_flag() {
+    use vib::setting::Setting;
+    use vib::{CompiledSystem, NumericError, Options, derive, integrate};
+    let source = format!("{HEAD}potential 1/2*k*x^2\ninit x = 1 m\n");
+    let model = check_source(&source, &[]).expect("a valid model");
+    let derived = derive(&model).expect("derivable");
+    let mut system = CompiledSystem::new(&derived, &model).expect("compilable");
+    let start = system.initial_state();
+    let cases = [
+        (Setting::Dt, -1.0, "dt must be a positive number, not -1"),
+        (
+            Setting::Every,
+            0.0,
+            "every must be a positive number, not 0",
+        ),
+        (
+            Setting::Rtol,
+            f64::NAN,
+            "rtol must be a positive number, not NaN",
+        ),
+        (Setting::Atol, -2.0, "atol must be zero or positive, not -2"),
+    ];
+    for (setting, value, text) in cases {
+        let mut options = Options::new(1.0);
+        match setting {
+            Setting::Dt => options.dt = Some(value),
+            Setting::Every => options.every = Some(value),
+            Setting::Rtol => options.rtol = value,
+            _ => options.atol = value,
+        }
+        let error = integrate(&mut system, 0.0, &start, &options, &mut |_, _| {})
+            .expect_err("invalid options");
+        match &error {
+            NumericError::OutOfRange {
+                setting: s,
+                value: v,
+            } => {
+                assert_eq!(*s, setting);
+                assert!(v.to_bits() == value.to_bits(), "{v} for {value}");
+            }
+            other => panic!("{other:?}"),
+        }
+        let message = error.to_string();
+        assert_eq!(message, format!("invalid simulation options: {text}"));
+        assert!(!message.contains("--"), "{message}");
+        let flagged = error.describe(shouted);
+        let name = format!("--{} must be", setting.name().to_uppercase());
+        assert!(flagged.contains(&name), "{flagged}");
+    }
+    let fixed = NumericError::EveryNotMultiple {
+        every: 0.3,
+        dt: 0.2,
+    };
+    assert_eq!(
+        fixed.to_string(),
+        "every 0.3 s is not a whole multiple of dt 0.2 s; choose every = k*dt for a whole number k"
+    );
 }
