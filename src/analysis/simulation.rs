@@ -5,6 +5,7 @@
 //! they are produced so that a run of any length holds one row at a time.
 
 use super::driver::{Linearized, analyze_derived};
+use crate::format::format_number;
 use crate::mechanics::system::LinearSystem;
 use crate::mechanics::{CompiledSystem, derive};
 use crate::model::Model;
@@ -12,7 +13,7 @@ use crate::numeric::{
     ContactHistory, Method, NumericError, Options, default_fixed_step, integrate_contacts,
     integrate_mechanical,
 };
-use crate::setting::Naming;
+use crate::setting::{Naming, Setting};
 
 /// What the user asked for.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,13 +69,110 @@ impl RowSink for CollectedRows {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
     /// Defaults that were chosen, for the user's information.
-    pub notes: Vec<String>,
+    pub notes: Vec<Note>,
     /// Steps, rejections, evaluations, switches.
     pub stats: crate::numeric::Stats,
     /// Each Coulomb contact's relative velocity (`x1' - x2'`) and what it did.
     pub contacts: Vec<(String, ContactHistory)>,
     /// The `sign(·)` terms that are no contacts (integrated as plain functions).
     pub contact_notes: Vec<String>,
+}
+
+/// A default the simulation chose, for the user's information.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Note {
+    /// The end time, ten periods of the slowest oscillating mode at the
+    /// equilibrium nearest the initial state (`slowest`: its ω_n in
+    /// rad/s), or 10 s when there is none.
+    TEnd {
+        /// The end time chosen, s.
+        t_end: f64,
+        /// The slowest ω_n it was taken from.
+        slowest: Option<f64>,
+    },
+    /// The fixed step.
+    Dt {
+        /// The step chosen, s.
+        dt: f64,
+        /// What it was taken from.
+        from: StepFrom,
+        /// The row interval and the number of steps per row, when the
+        /// step was shortened to divide it.
+        shortened: Option<(f64, f64)>,
+    },
+}
+
+/// What a default fixed step was taken from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepFrom {
+    /// 1/100 of the shortest period (s) of the modes at the equilibrium
+    /// nearest the initial state.
+    ShortestPeriod(f64),
+    /// 1/100 of the end time, shorter than 1/100 of the shortest period.
+    EndTime,
+    /// 1/10000 of the end time: no oscillating mode.
+    NoMode,
+}
+
+impl Note {
+    /// The note (what was used and why), with each setting it names spelled
+    /// by `name` (`Display` uses the library's names, `cli` its flags).
+    pub fn describe(&self, name: Naming) -> String {
+        let t_end = name(Setting::TEnd);
+        match self {
+            Note::TEnd {
+                t_end: value,
+                slowest: Some(slow),
+            } => format!(
+                "{t_end} {} s (ten periods of the slowest oscillating mode at the equilibrium \
+                 nearest the initial state, ω_n = {} rad/s)",
+                format_number(*value),
+                format_number(*slow)
+            ),
+            Note::TEnd { slowest: None, .. } => format!(
+                "{t_end} 10 s (no oscillating mode at the equilibrium nearest the initial \
+                 state to take ten periods of)"
+            ),
+            Note::Dt {
+                dt,
+                from,
+                shortened,
+            } => {
+                let why = match from {
+                    StepFrom::ShortestPeriod(period) => format!(
+                        "1/100 of the shortest period, {} s, of the modes at the equilibrium \
+                         nearest the initial state",
+                        format_number(*period)
+                    ),
+                    StepFrom::EndTime => {
+                        format!("1/100 of {t_end}, shorter than 1/100 of the shortest period")
+                    }
+                    StepFrom::NoMode => {
+                        format!("1/10000 of {t_end}: no oscillating mode to take it from")
+                    }
+                };
+                let shortened = match shortened {
+                    Some((every, steps)) => format!(
+                        ", shortened to divide {} {} into {steps} steps",
+                        name(Setting::Every),
+                        format_number(*every)
+                    ),
+                    None => String::new(),
+                };
+                format!(
+                    "{} {} s ({why}{shortened})",
+                    name(Setting::Dt),
+                    format_number(*dt)
+                )
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Note {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(Setting::name))
+    }
 }
 
 /// Why a simulation failed.
@@ -86,6 +184,14 @@ pub enum SimulateError {
     /// The integration stopped.
     #[error("{0}")]
     Numeric(#[from] NumericError),
+    /// The linearised model was asked for about a point that is no equilibrium.
+    #[error("{}", self.describe(Setting::name))]
+    NotAnEquilibrium {
+        /// The coordinates' names.
+        names: Vec<String>,
+        /// The point (SI).
+        point: Vec<f64>,
+    },
 }
 
 impl SimulateError {
@@ -95,6 +201,12 @@ impl SimulateError {
         match self {
             SimulateError::Model(text) => text.clone(),
             SimulateError::Numeric(error) => error.describe(name),
+            SimulateError::NotAnEquilibrium { names, point } => format!(
+                "{}: {} is not an equilibrium (give one with {}; `vib analyze` lists them)",
+                name(Setting::Linear),
+                crate::analysis::driver::describe_point(names, point),
+                name(Setting::At)
+            ),
         }
     }
 }
@@ -171,20 +283,17 @@ pub fn simulate(
         None => match modes {
             Some((slow, _)) => {
                 let t = 10.0 * std::f64::consts::TAU / slow;
-                notes.push(format!(
-                    "--t-end {} s (ten periods of the slowest oscillating mode at the equilibrium \
-                     nearest the initial state, ω_n = {} rad/s)",
-                    crate::analysis::format_number(t),
-                    crate::analysis::format_number(slow)
-                ));
+                notes.push(Note::TEnd {
+                    t_end: t,
+                    slowest: Some(slow),
+                });
                 t
             }
             None => {
-                notes.push(
-                    "--t-end 10 s (no oscillating mode at the equilibrium nearest the initial \
-                     state to take ten periods of)"
-                        .to_string(),
-                );
+                notes.push(Note::TEnd {
+                    t_end: 10.0,
+                    slowest: None,
+                });
                 10.0
             }
         },
@@ -193,33 +302,24 @@ pub fn simulate(
         (None, true) => {
             let first = default_fixed_step(modes.map(|m| m.1), t_end);
             let dt = divide_every(first, settings.every);
-            let why = match modes {
+            let from = match modes {
                 Some((_, fast))
                     if first >= std::f64::consts::TAU / fast / 100.0 * (1.0 - 1e-12) =>
                 {
-                    format!(
-                        "1/100 of the shortest period, {} s, of the modes at the equilibrium \
-                         nearest the initial state",
-                        crate::analysis::format_number(std::f64::consts::TAU / fast)
-                    )
+                    StepFrom::ShortestPeriod(std::f64::consts::TAU / fast)
                 }
-                Some(_) => {
-                    "1/100 of --t-end, shorter than 1/100 of the shortest period".to_string()
-                }
-                None => "1/10000 of --t-end: no oscillating mode to take it from".to_string(),
+                Some(_) => StepFrom::EndTime,
+                None => StepFrom::NoMode,
             };
             let shortened = match settings.every {
-                Some(every) if dt < first => format!(
-                    ", shortened to divide --every {} into {} steps",
-                    crate::analysis::format_number(every),
-                    (every / dt).round()
-                ),
-                _ => String::new(),
+                Some(every) if dt < first => Some((every, (every / dt).round())),
+                _ => None,
             };
-            notes.push(format!(
-                "--dt {} s ({why}{shortened})",
-                crate::analysis::format_number(dt)
-            ));
+            notes.push(Note::Dt {
+                dt,
+                from,
+                shortened,
+            });
             Some(dt)
         }
         (dt, _) => dt,
@@ -269,17 +369,10 @@ pub fn simulate(
             let mut lin =
                 Linearized::new(&mut derived).map_err(|e| SimulateError::Model(e.to_string()))?;
             if !lin.is_equilibrium(point) {
-                return Err(SimulateError::Model(format!(
-                    "--linear: {} is not an equilibrium (give one with --at; `vib analyze` lists them)",
-                    crate::analysis::driver::describe_point(
-                        &model
-                            .coords
-                            .iter()
-                            .map(|c| c.name.clone())
-                            .collect::<Vec<_>>(),
-                        point
-                    )
-                )));
+                return Err(SimulateError::NotAnEquilibrium {
+                    names: model.coords.iter().map(|c| c.name.clone()).collect(),
+                    point: point.clone(),
+                });
             }
             let (m, c, k) = lin.matrices(point);
             let to_rows = |x: &nalgebra::DMatrix<f64>| -> Vec<f64> {

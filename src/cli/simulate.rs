@@ -261,7 +261,9 @@ pub fn run_simulate(
         );
     }
     for note in &run.notes {
-        output.stderr.push_str(&format!("note: using {note}\n"));
+        output
+            .stderr
+            .push_str(&format!("note: using {}\n", note.describe(flag)));
     }
     for note in &run.contact_notes {
         output.stderr.push_str(&format!("note: {note}\n"));

@@ -192,3 +192,57 @@ fn a_numeric_option_error_names_the_setting_as_a_value_not_a_flag() {
         "every 0.3 s is not a whole multiple of dt 0.2 s; choose every = k*dt for a whole number k"
     );
 }
+
+#[test]
+fn simulation_notes_and_errors_name_settings_as_values() {
+    use vib::analysis::simulation::{
+        CollectedRows, Note, Settings, SimulateError, StepFrom, simulate,
+    };
+    let source = format!("{HEAD}potential 1/2*k*x^2\ninit x = 1 m\n");
+    let model = check_source(&source, &[]).expect("a valid model");
+    let mut settings = Settings {
+        method: vib::Method::Rk4,
+        dt: None,
+        rtol: 1e-8,
+        atol: 1e-10,
+        t_end: None,
+        every: None,
+        linear_about: None,
+        backend: vib::symbolic::Backend::Interpreter,
+    };
+    let run = simulate(&model, &settings, &mut CollectedRows::default()).expect("runs");
+    let period = std::f64::consts::TAU;
+    match run.notes.as_slice() {
+        [
+            Note::TEnd {
+                t_end,
+                slowest: Some(slow),
+            },
+            Note::Dt {
+                dt,
+                from: StepFrom::ShortestPeriod(p),
+                shortened: None,
+            },
+        ] => {
+            assert!((t_end - 10.0 * period).abs() < 1e-9 && (slow - 1.0).abs() < 1e-9);
+            assert!((dt - period / 100.0).abs() < 1e-12 && (p - period).abs() < 1e-9);
+        }
+        other => panic!("{other:?}"),
+    }
+    for note in &run.notes {
+        let text = note.to_string();
+        assert!(
+            text.starts_with("t_end ") || text.starts_with("dt "),
+            "{text}"
+        );
+        assert!(!text.contains("--"), "{text}");
+    }
+    settings.linear_about = Some(vec![0.5]);
+    let error =
+        simulate(&model, &settings, &mut CollectedRows::default()).expect_err("no equilibrium");
+    assert!(
+        matches!(error, SimulateError::NotAnEquilibrium { .. }),
+        "{error:?}"
+    );
+    assert!(!error.to_string().contains("--"), "{error}");
+}
