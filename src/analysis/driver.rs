@@ -13,6 +13,7 @@ use super::{
 use crate::mechanics::linearize::TimeTerms;
 use crate::mechanics::{Derived, MechanicsError, derive};
 use crate::model::Model;
+use crate::setting::{Naming, Setting};
 use crate::symbolic::{Fun, FxMap, Id, Num, SymId, Tape};
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -76,6 +77,52 @@ pub struct Equilibrium {
     pub requested: bool,
 }
 
+/// A note of an analysis: words that name no setting, or a point given to
+/// linearise about that is no equilibrium (named as a [`Setting::At`] value).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Note {
+    /// A note in words.
+    Text(String),
+    /// A requested point (described, `θ = 1`) that is not an equilibrium.
+    NotAnEquilibrium {
+        /// The point, as [`describe_point`] writes it.
+        point: String,
+    },
+}
+
+impl Note {
+    /// The note, with the setting it names spelled by `name` (`Display` uses
+    /// the library's names, `cli` its flags).
+    pub fn describe(&self, name: Naming) -> String {
+        match self {
+            Note::Text(text) => text.clone(),
+            Note::NotAnEquilibrium { point } => format!(
+                "the point {point} given with {} is not an equilibrium: the linearisation there \
+                 ignores the static force",
+                name(Setting::At)
+            ),
+        }
+    }
+
+    /// Whether the note's library wording contains `pattern`.
+    pub fn contains(&self, pattern: &str) -> bool {
+        self.to_string().contains(pattern)
+    }
+}
+
+impl std::fmt::Display for Note {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(Setting::name))
+    }
+}
+
+/// Serialized in the library's wording (`report` renders the flags).
+impl Serialize for Note {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.to_string())
+    }
+}
+
 /// Everything `vib analyze` reports.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Analysis {
@@ -96,7 +143,7 @@ pub struct Analysis {
     /// The steady state of a driven model (spec §3.6).
     pub steady_state: Option<super::forced::SteadyState>,
     /// What the reader should know: terms left out, a search cut short, …
-    pub notes: Vec<String>,
+    pub notes: Vec<Note>,
     /// Why there is no free response although the model has `init`.
     #[serde(skip)]
     pub no_free_response: Option<String>,
@@ -317,14 +364,19 @@ pub fn analyze_derived(
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     check_inertia(model, derived)?;
     let mut lin = Linearized::new(derived)?;
-    let mut notes = linearisation_notes(model, &lin);
+    let mut notes: Vec<Note> = linearisation_notes(model, &lin)
+        .into_iter()
+        .map(Note::Text)
+        .collect();
     let search = lin.search_equilibria(model);
     notes.extend(search_notes(&search).into_iter().map(|note| {
-        if search.not_isolated && note.starts_with("the equilibria are not isolated") {
-            format!("{note}, its stability undetermined")
-        } else {
-            note
-        }
+        Note::Text(
+            if search.not_isolated && note.starts_with("the equilibria are not isolated") {
+                format!("{note}, its stability undetermined")
+            } else {
+                note
+            },
+        )
     }));
     let mut equilibria = Vec::new();
     for point in &search.points {
@@ -342,31 +394,34 @@ pub fn analyze_derived(
         e.requested = true;
         e.not_an_equilibrium = !lin.is_equilibrium(point);
         if e.not_an_equilibrium {
-            notes.push(format!(
-                "the point {} given with --at is not an equilibrium: the linearisation there ignores the static force",
-                describe_point(&names, point)
-            ));
+            notes.push(Note::NotAnEquilibrium {
+                point: describe_point(&names, point),
+            });
         }
         equilibria.push(e);
     }
     for (index, e) in equilibria.iter().enumerate() {
         let label = if e.requested { "point" } else { "equilibrium" };
         if !e.singular_coordinates.is_empty() {
-            notes.push(format!(
+            notes.push(Note::Text(format!(
                 "the mass matrix is singular at {label} {} ({}): the coordinates are singular there along {}, so its stability is undetermined",
                 index + 1,
                 describe_point(&names, &e.values),
                 e.singular_coordinates.join(", ")
-            ));
+            )));
         }
         if e.gyroscopic_stabilisation {
-            notes.push(format!(
+            notes.push(Note::Text(format!(
                 "{label} {} is stable by gyroscopic stabilisation: its stiffness matrix is not positive definite, the gyroscopic terms keep the motion bounded",
                 index + 1
-            ));
+            )));
         }
     }
-    notes.extend(friction_notes(model, derived, &lin, &equilibria[..found]));
+    notes.extend(
+        friction_notes(model, derived, &lin, &equilibria[..found])
+            .into_iter()
+            .map(Note::Text),
+    );
     let (free, no_free_response) = free_response_of(model, &equilibria[..found]);
     let mut forced_notes = Vec::new();
     let steady_state = super::forced::analyze_steady_state(
@@ -381,7 +436,7 @@ pub fn analyze_derived(
     {
         notes.retain(|n| !n.contains("parametric excitation"));
     }
-    notes.extend(forced_notes);
+    notes.extend(forced_notes.into_iter().map(Note::Text));
     Ok(Analysis {
         model: model.title.clone(),
         coordinates: model

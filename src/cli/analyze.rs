@@ -2,6 +2,7 @@
 //! stability and the free response, as text or the JSON of §4.1.
 
 use super::args::Point;
+use super::flags::flag;
 use super::{AnalyzeArgs, CliError, CommandOutput, ModelInput};
 use crate::analysis::driver::analyze;
 use crate::model::{Model, resolve_unit_text};
@@ -56,11 +57,11 @@ pub fn run_analyze(input: &ModelInput, args: &AnalyzeArgs) -> Result<CommandOutp
     let analysis = analyze(model, &points)
         .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
     let mut output = if args.json {
-        let text = serde_json::to_string_pretty(&analysis)
+        let text = crate::report::json::analysis(&analysis, flag)
             .map_err(|e| CliError::Failed(format!("cannot write JSON: {e}")))?;
         CommandOutput::text(format!("{text}\n"))
     } else {
-        CommandOutput::text(crate::report::text::analysis(&analysis, model))
+        CommandOutput::text(crate::report::text::analysis(&analysis, model, flag))
     };
     for e in analysis.equilibria.iter().filter(|e| e.not_an_equilibrium) {
         let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();

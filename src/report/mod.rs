@@ -5,6 +5,7 @@ pub mod envelope;
 pub mod export;
 pub mod frf;
 pub mod identify;
+pub mod json;
 pub mod plot;
 pub mod svg;
 pub mod sweep;

@@ -430,7 +430,7 @@ fn equilibrium_text(
 }
 
 /// The analysis report of `vib analyze`.
-pub fn analysis(analysis: &Analysis, model: &Model) -> String {
+pub fn analysis(analysis: &Analysis, model: &Model, naming: crate::setting::Naming) -> String {
     let mut out = String::new();
     if let Some(title) = &analysis.model {
         let _ = writeln!(out, "{title}");
@@ -510,7 +510,7 @@ pub fn analysis(analysis: &Analysis, model: &Model) -> String {
         super::frf::steady_state_text(&mut out, state, model);
     }
     for note in &analysis.notes {
-        let _ = writeln!(out, "\nnote: {note}");
+        let _ = writeln!(out, "\nnote: {}", note.describe(naming));
     }
     out
 }

@@ -246,3 +246,23 @@ fn simulation_notes_and_errors_name_settings_as_values() {
     );
     assert!(!error.to_string().contains("--"), "{error}");
 }
+
+#[test]
+fn a_requested_point_that_is_no_equilibrium_is_a_typed_note() {
+    use vib::analysis::driver::Note;
+    let source = format!("{HEAD}potential 1/2*k*x^2\n");
+    let model = check_source(&source, &[]).expect("a valid model");
+    let analysis = vib::analyze(&model, &[vec![0.5]]).expect("analysable");
+    let notes: Vec<&Note> = analysis
+        .notes
+        .iter()
+        .filter(|n| matches!(n, Note::NotAnEquilibrium { .. }))
+        .collect();
+    assert_eq!(notes.len(), 1, "{:?}", analysis.notes);
+    let text = notes[0].to_string();
+    assert!(
+        text.contains("given with at is not an equilibrium"),
+        "{text}"
+    );
+    assert!(!text.contains("--"), "{text}");
+}

@@ -251,7 +251,8 @@ pub(crate) fn analyze_at(
         Ok(analysis) => Point {
             si,
             equilibria: Ok(analysis.equilibria),
-            notes: analysis.notes,
+            // No point is requested here, so every note is in words.
+            notes: analysis.notes.iter().map(ToString::to_string).collect(),
         },
         Err(error) => Point {
             si,
