@@ -6,6 +6,7 @@
 //! diagram.
 
 use super::args::SweepSpec;
+use super::flags::flag;
 use std::io::Write;
 
 use super::{CliError, CommandOutput, FrfArgs, ModelInput, StagedFile};
@@ -119,8 +120,8 @@ pub fn run_frf(
         .map_err(|e| SweepFailure::Analyze(e.to_string()))
         .and_then(|mut derived| frequency_sweep(model, &mut derived, &drive, &values, output))
         .map_err(|e| match e {
-            SweepFailure::Usage(message) => CliError::Usage(message),
-            other => CliError::Failed(format!("{}: {other}", input.file_name)),
+            e if e.is_usage() => CliError::Usage(e.describe(flag)),
+            other => CliError::Failed(format!("{}: {}", input.file_name, other.describe(flag))),
         })?;
     let mut out = CommandOutput::default();
     if let Some(path) = &args.plot {

@@ -266,3 +266,35 @@ fn a_requested_point_that_is_no_equilibrium_is_a_typed_note() {
     );
     assert!(!text.contains("--"), "{text}");
 }
+
+#[test]
+fn a_frequency_sweep_of_a_parameter_that_is_no_frequency_is_typed() {
+    use vib::analysis::forced::{Drive, SweepFailure, frequency_sweep};
+    let source = format!(
+        "{HEAD}param F = 1 N\nparam w = 2 rad/s\nparam c = 0.1 N*s/m\npotential 1/2*k*x^2\ndissipation 1/2*c*x'^2\nforce x = F*cos(w*t)\n"
+    );
+    let model = check_source(&source, &[]).expect("a valid model");
+    let mut derived = vib::derive(&model).expect("derivable");
+    let k = model.params.iter().position(|p| p.name == "k").expect("k");
+    let error = frequency_sweep(
+        &model,
+        &mut derived,
+        &Drive::Parameter(k),
+        &[1.0, 2.0],
+        None,
+    )
+    .expect_err("k is no frequency");
+    match &error {
+        SweepFailure::NotAFrequency {
+            name, suggestion, ..
+        } => {
+            assert_eq!(name, "k");
+            assert_eq!(suggestion.as_deref(), Some("w"));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(error.is_usage());
+    let text = error.to_string();
+    assert!(text.starts_with("param: 'k' is not a frequency"), "{text}");
+    assert!(!text.contains("--"), "{text}");
+}

@@ -7,6 +7,7 @@ use crate::analysis::{Named, Stability};
 use crate::mechanics::Derived;
 use crate::mechanics::forcing::harmonic_forcing;
 use crate::model::Model;
+use crate::setting::{Naming, Setting};
 use crate::symbolic::Tape;
 use num_complex::Complex64;
 use serde::Serialize;
@@ -51,18 +52,84 @@ impl FrequencySweep {
     }
 }
 
-/// Why a frequency sweep could not be made.
+/// Why a frequency sweep could not be made. The usage errors name the
+/// settings they are about as [`Setting`]s (`param`, `input`, `omega`);
+/// [`SweepFailure::describe`] spells them as the caller names them.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepFailure {
     /// A usage error (exit status 2).
     #[error("{0}")]
     Usage(String),
+    /// The time terms multiply a coordinate: no harmonic forcing to sweep (usage).
+    #[error("{}", self.describe(Setting::name))]
+    Parametric,
+    /// The model has no harmonic forcing to sweep with a parameter (usage).
+    #[error("{}", self.describe(Setting::name))]
+    NoHarmonicForcing,
+    /// The swept parameter is not a frequency of the forcing (usage).
+    #[error("{}", self.describe(Setting::name))]
+    NotAFrequency {
+        /// The parameter's name.
+        name: String,
+        /// The forcing's frequencies, as printed.
+        frequencies: Vec<String>,
+        /// A parameter among them, for a did-you-mean.
+        suggestion: Option<String>,
+    },
     /// No equilibrium is stable (exit status 1).
     #[error("no equilibrium is stable: there is no steady-state response to sweep")]
     NoStableEquilibrium,
     /// The analysis failed.
     #[error("{0}")]
     Analyze(String),
+}
+
+impl SweepFailure {
+    /// Whether the failure is a usage error (exit status 2).
+    pub fn is_usage(&self) -> bool {
+        matches!(
+            self,
+            SweepFailure::Usage(_)
+                | SweepFailure::Parametric
+                | SweepFailure::NoHarmonicForcing
+                | SweepFailure::NotAFrequency { .. }
+        )
+    }
+
+    /// The message, with each setting it names spelled by `name` (`Display`
+    /// uses the library's names, `cli` its flags).
+    pub fn describe(&self, name: Naming) -> String {
+        let use_input = format!(
+            "use {} NAME {} START:STOP:STEP",
+            name(Setting::Input),
+            name(Setting::Omega)
+        );
+        match self {
+            SweepFailure::Parametric => format!(
+                "the model's time terms multiply a coordinate (parametric excitation): it has \
+                 no harmonic forcing to sweep; {use_input}"
+            ),
+            SweepFailure::NoHarmonicForcing => format!(
+                "the model has no harmonic forcing (a*cos(Ω*t) + b*sin(Ω*t)) to sweep with {}; \
+                 {use_input}",
+                name(Setting::Param)
+            ),
+            SweepFailure::NotAFrequency {
+                name: parameter,
+                frequencies,
+                suggestion,
+            } => format!(
+                "{}: '{parameter}' is not a frequency of the forcing (its frequencies are {}){}",
+                name(Setting::Param),
+                frequencies.join(", "),
+                suggestion
+                    .as_ref()
+                    .map(|f| format!("; did you mean '{f}'?"))
+                    .unwrap_or_default()
+            ),
+            other => other.to_string(),
+        }
+    }
 }
 
 /// Evaluates the harmonic loads of a driving parameter at each of its values.
@@ -250,14 +317,10 @@ fn parameter_drive(
     let equations: Vec<_> = derived.derivations.iter().map(|d| d.equation).collect();
     let forcing = harmonic_forcing(&mut derived.store, &equations, point);
     if forcing.parametric {
-        return Err(SweepFailure::Usage(
-            "the model's time terms multiply a coordinate (parametric excitation): it has no harmonic forcing to sweep; use --input NAME --omega START:STOP:STEP".to_string(),
-        ));
+        return Err(SweepFailure::Parametric);
     }
     if forcing.components.is_empty() {
-        return Err(SweepFailure::Usage(
-            "the model has no harmonic forcing (a*cos(Ω*t) + b*sin(Ω*t)) to sweep with --param; use --input NAME --omega START:STOP:STEP".to_string(),
-        ));
+        return Err(SweepFailure::NoHarmonicForcing);
     }
     let store = &derived.store;
     let (driven, others): (Vec<_>, Vec<_>) = forcing
@@ -270,21 +333,18 @@ fn parameter_drive(
             .iter()
             .map(|c| store.text(c.omega))
             .collect();
-        let hint = frequencies
-            .iter()
-            .find_map(|f| {
-                model
-                    .params
-                    .iter()
-                    .find(|p| p.name == *f)
-                    .map(|p| p.name.clone())
-            })
-            .map(|f| format!("; did you mean '{f}'?"))
-            .unwrap_or_default();
-        return Err(SweepFailure::Usage(format!(
-            "--param: '{name}' is not a frequency of the forcing (its frequencies are {}){hint}",
-            frequencies.join(", ")
-        )));
+        let suggestion = frequencies.iter().find_map(|f| {
+            model
+                .params
+                .iter()
+                .find(|p| p.name == *f)
+                .map(|p| p.name.clone())
+        });
+        return Err(SweepFailure::NotAFrequency {
+            name,
+            frequencies,
+            suggestion,
+        });
     };
     if driven.len() > 1 || !others.is_empty() {
         notes.push(format!(
