@@ -9,3 +9,13 @@ pub struct Span {
     /// One past the last byte.
     pub end: usize,
 }
+
+impl Span {
+    /// The smallest span holding both.
+    pub fn cover(self, other: Span) -> Span {
+        Span {
+            start: self.start.min(other.start),
+            end: self.end.max(other.end),
+        }
+    }
+}

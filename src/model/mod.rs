@@ -11,7 +11,6 @@ mod problem;
 pub mod types;
 
 pub use crate::syntax::KEYWORDS;
-pub use check::MAX_EXPR_DEPTH;
 pub use eval::{apply_func, eval_constant, sign};
 pub use overrides::{
     Override, OverrideError, apply_overrides, override_value, parse_override, resolve_unit_text,

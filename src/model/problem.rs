@@ -7,7 +7,7 @@
 
 use std::fmt;
 
-use super::check::MAX_EXPR_DEPTH;
+use super::types::MAX_EXPR_DEPTH;
 use crate::diagnostics::Diagnostic;
 use crate::function::Func;
 use crate::rational::Ratio;

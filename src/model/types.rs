@@ -17,6 +17,9 @@ pub struct Number {
     pub exact: Option<Ratio>,
 }
 
+/// Deepest [`Expr`] the checker hands on; downstream recursion may rely on it.
+pub const MAX_EXPR_DEPTH: usize = 512;
+
 /// Binary operators.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum BinOp {

@@ -5,7 +5,7 @@
 
 use std::fmt;
 
-use super::parser::{MAX_AST_DEPTH, MAX_NESTING};
+use super::limits::{MAX_AST_DEPTH, MAX_NESTING};
 use crate::diagnostics::Diagnostic;
 use crate::span::Span;
 

@@ -5,11 +5,13 @@
 
 pub mod ast;
 mod error;
+mod limits;
 mod number;
 mod parser;
 mod printer;
 
 pub use error::{Expected, FoundHint, StatementEnd, SyntaxError};
-pub use parser::{KEYWORDS, MAX_AST_DEPTH, MAX_NESTING, parse, parse_unit};
+pub use limits::{MAX_AST_DEPTH, MAX_NESTING};
+pub use parser::{KEYWORDS, parse, parse_unit};
 pub(crate) use parser::{Scanned, parse_scanned, scan};
 pub use printer::{print_expr, print_file, print_number, print_statement, print_unit};

@@ -11,10 +11,7 @@ use super::error::{Expected, FoundHint, StatementEnd, SyntaxError};
 use super::number::build_number;
 use crate::span::Span;
 
-/// Deepest nesting of `(`/`[` accepted before pest runs.
-pub const MAX_NESTING: usize = 200;
-/// Deepest AST accepted (a power chain `x^x^x^…` nests without parentheses).
-pub const MAX_AST_DEPTH: usize = 1000;
+use super::limits::{MAX_AST_DEPTH, MAX_NESTING};
 
 #[derive(pest_derive::Parser)]
 #[grammar = "../grammar/vib.pest"]

@@ -2,7 +2,7 @@
 //! (same value) when long, so that trees stay shallow.
 
 use super::deps::Deps;
-use super::{Lowered, join, placeholder};
+use super::{Lowered, placeholder};
 use crate::model::types::*;
 use crate::rational::Ratio;
 use crate::units::Dimension;
@@ -69,7 +69,7 @@ pub(super) fn build_chain(items: &mut [ChainItem], flipped: bool) -> (Expr, Opti
                 _ => None,
             };
             depth = depth.max(item_depth) + 1;
-            let span = join(expr.span, item.span);
+            let span = expr.span.cover(item.span);
             expr = Expr {
                 kind: ExprKind::Binary(op, Box::new(expr), Box::new(item)),
                 span,
@@ -90,7 +90,7 @@ pub(super) fn build_chain(items: &mut [ChainItem], flipped: bool) -> (Expr, Opti
         (Some(a), Some(b)) => exact_binary(join_op, a, b),
         _ => None,
     };
-    let span = join(left_expr.span, right_expr.span);
+    let span = left_expr.span.cover(right_expr.span);
     (
         Expr {
             kind: ExprKind::Binary(join_op, Box::new(left_expr), Box::new(right_expr)),

@@ -1,7 +1,6 @@
 //! The numeric work left for after the overrides: constant lets, ranges and
 //! the initial state, computed from the final parameters.
 
-use super::join;
 use crate::diagnostics::Diagnostic;
 use crate::model::eval::eval_constant;
 use crate::model::problem::{CheckProblem, CheckWarning};
@@ -71,7 +70,7 @@ pub(crate) fn finalize(model: &mut Model, deferred: &Deferred) -> Result<(), Vec
                 errors.push(CheckProblem::RangeReversed {
                     lo: l,
                     hi: h,
-                    span: join(lo.span, hi.span),
+                    span: lo.span.cover(hi.span),
                 });
             }
         }

@@ -11,9 +11,6 @@ use crate::model::types::*;
 use crate::syntax::ast;
 use crate::units::Dimension;
 
-/// Deepest [`Expr`] the checker hands on; downstream recursion may rely on it.
-pub const MAX_EXPR_DEPTH: usize = 512;
-
 impl Checker<'_> {
     /// Lowers a statement's expression and checks its depth.
     pub(super) fn lower_top(

@@ -30,7 +30,6 @@ use crate::units::{self, Dimension};
 use deps::Deps;
 
 pub(crate) use finalize::{Deferred, finalize};
-pub use lower::MAX_EXPR_DEPTH;
 
 fn function(name: &str) -> Option<Func> {
     Func::from_name(name)
@@ -214,13 +213,6 @@ fn file_has_dimensioned_unit(file: &ast::File) -> bool {
         ast::StatementKind::Init(items) => items.iter().any(|i| dimensioned(&i.value.unit)),
         _ => false,
     })
-}
-
-fn join(a: Span, b: Span) -> Span {
-    Span {
-        start: a.start.min(b.start),
-        end: a.end.max(b.end),
-    }
 }
 
 impl<'a> Checker<'a> {
