@@ -233,14 +233,7 @@ fn draw(
         Some(p) => format!("{p} = ω [rad/s]"),
         None => "ω [rad/s]".to_string(),
     };
-    let unit = |name: &str| {
-        model
-            .coords
-            .iter()
-            .find(|c| c.name == name)
-            .map(|c| c.si_unit.clone())
-            .unwrap_or_default()
-    };
+    let unit = |name: &str| super::coordinate_si_unit(model, name);
     let amplitude_label = if sweep.input.is_some() {
         "|X| per unit force (log)".to_string()
     } else {

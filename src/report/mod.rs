@@ -11,3 +11,16 @@ pub mod svg;
 pub mod sweep;
 pub mod sweep_plot;
 pub mod text;
+
+use crate::model::Model;
+
+/// The SI unit of the coordinate `name` ("" for none or an unknown name):
+/// what amplitudes in frf tables and Bode plots are given in.
+pub(crate) fn coordinate_si_unit(model: &Model, name: &str) -> String {
+    model
+        .coords
+        .iter()
+        .find(|c| c.name == name)
+        .map(|c| c.si_unit.clone())
+        .unwrap_or_default()
+}

@@ -130,14 +130,7 @@ pub fn write_sweep_text(
     if let Some(title) = &model.title {
         let _ = writeln!(out, "{title}");
     }
-    let unit_of = |name: &str| {
-        model
-            .coords
-            .iter()
-            .find(|c| c.name == name)
-            .map(|c| c.si_unit.clone())
-            .unwrap_or_default()
-    };
+    let unit_of = |name: &str| super::coordinate_si_unit(model, name);
     let (drive, axis, amplitude_unit): (String, String, UnitOf) =
         match (&sweep.input, &sweep.parameter) {
             (Some(input), _) => {
