@@ -264,8 +264,10 @@ mod tests {
                 let in_column = &points[start..end];
                 let low = in_column.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
                 let high = in_column.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-                let kept_here: Vec<&(f64, f64)> =
-                    kept.iter().filter(|p| p.0 >= in_column[0].0 && p.0 <= in_column[end - start - 1].0).collect();
+                // Kept points are in x order: the column's are one slice.
+                let from = kept.partition_point(|p| p.0 < in_column[0].0);
+                let to = kept.partition_point(|p| p.0 <= in_column[end - start - 1].0);
+                let kept_here: Vec<&(f64, f64)> = kept[from..to].iter().collect();
                 prop_assert!(kept_here.contains(&&in_column[0]) && kept_here.contains(&&in_column[end - start - 1]));
                 prop_assert!(kept_here.iter().any(|p| p.1 == low) && kept_here.iter().any(|p| p.1 == high));
                 prop_assert!(kept_here.len() <= 4);

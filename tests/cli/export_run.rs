@@ -10,8 +10,10 @@
 
 use crate::common::{example, vib};
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// The step: a power of two, so the step times are exact.
 const DT: f64 = 1.0 / 1024.0;
@@ -100,8 +102,30 @@ fn parse_rows(text: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Rows `t, state…, T, V` of the reference integration.
-fn reference(name: &str) -> Vec<Vec<f64>> {
+/// Rows `t, state…, T, V` of the reference integration, computed once per
+/// model for all three languages (the tests run in parallel; a model two
+/// tests reach at once is integrated twice, with the same result).
+fn reference(name: &str) -> Arc<Rows> {
+    static DONE: OnceLock<Mutex<HashMap<String, Arc<Rows>>>> = OnceLock::new();
+    let done = DONE.get_or_init(Default::default);
+    let cached = done
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+        .get(name)
+        .cloned();
+    if let Some(rows) = cached {
+        return rows;
+    }
+    let rows = Arc::new(integrate_reference(name));
+    done.lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+        .insert(name.to_string(), Arc::clone(&rows));
+    rows
+}
+
+type Rows = Vec<Vec<f64>>;
+
+fn integrate_reference(name: &str) -> Rows {
     let source = std::fs::read_to_string(model_path(name))
         .unwrap_or_else(|e| panic!("cannot read {name}: {e}"));
     let model = vib::model::check_source(&source, &[])
@@ -171,7 +195,7 @@ fn compare(name: &str, language: &str, exported: &[Vec<f64>]) {
         exported.len(),
         expected.len()
     );
-    for (row, (mine, theirs)) in exported.iter().zip(&expected).enumerate() {
+    for (row, (mine, theirs)) in exported.iter().zip(expected.iter()).enumerate() {
         assert_eq!(
             mine.len(),
             theirs.len(),
@@ -327,7 +351,8 @@ fn main() {
             "2021".as_ref(),
             "-D".as_ref(),
             "warnings".as_ref(),
-            "-O".as_ref(),
+            // Unoptimised: overflow and debug checks on, and 2 s to build
+            // instead of 7 s; 512 steps of 42 models run in 0.1 s either way.
             main_path.as_os_str(),
             "-o".as_ref(),
             binary.as_os_str(),
