@@ -1,5 +1,9 @@
 //! Eigenvalues and eigenvectors of a general real square matrix (the state
-//! matrix of a linearisation), by faer's Hessenberg–QR eigendecomposition.
+//! matrix of a linearisation), by the classic EISPACK/JAMA route: balancing
+//! (`balance`), Householder reduction to Hessenberg form (`hessenberg`),
+//! the Francis double-shift QR iteration to real Schur form (`schur`) and
+//! back-substitution for the eigenvectors (`vectors`), on a small row-major
+//! matrix type (`square`).
 //! The solver does not give up on a well-posed matrix: where the QR
 //! iteration does not converge it is retried on the matrix scaled to unit
 //! size and then on a shifted copy (the eigenvalues shifted back exactly,
@@ -7,6 +11,14 @@
 
 use nalgebra::DMatrix;
 use num_complex::Complex64;
+
+use square::Square;
+
+mod balance;
+mod hessenberg;
+mod schur;
+mod square;
+mod vectors;
 
 /// The eigenvalues of a matrix and, column by column, its eigenvectors
 /// (each of unit Euclidean norm).
@@ -29,14 +41,30 @@ pub enum EigenError {
     NoConvergence,
 }
 
-fn faer_eigen(a: &DMatrix<f64>) -> Option<(Vec<Complex64>, DMatrix<Complex64>)> {
+/// The eigenvalues (in Schur-form order, a complex pair with its positive
+/// imaginary part first) and eigenvectors of `a`, not yet normalised;
+/// `None` where the QR iteration does not converge or the result is not
+/// finite.
+fn decompose(a: &DMatrix<f64>) -> Option<(Vec<Complex64>, DMatrix<Complex64>)> {
     let n = a.nrows();
-    let matrix = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
-    let decomposition = matrix.eigen().ok()?;
-    let s = decomposition.S();
-    let u = decomposition.U();
-    let values: Vec<Complex64> = (0..n).map(|k| s.column_vector()[k]).collect();
-    let vectors = DMatrix::from_fn(n, n, |i, j| u[(i, j)]);
+    if a.iter().all(|&value| value == 0.0) {
+        let values = vec![Complex64::new(0.0, 0.0); n];
+        return Some((values, DMatrix::identity(n, n)));
+    }
+    let mut h = Square::from_matrix(a);
+    let balanced = balance::balance(&mut h);
+    let (low, high) = (balanced.low, balanced.high);
+    let mut v = hessenberg::reduce(&mut h, low, high);
+    let schur = schur::real_schur(&mut h, &mut v, low, high)?;
+    vectors::schur_vectors(&mut h, &mut v, &schur, low, high);
+    balanced.back_transform(&mut v);
+    let values: Vec<Complex64> = schur
+        .re
+        .iter()
+        .zip(&schur.im)
+        .map(|(&re, &im)| Complex64::new(re, im))
+        .collect();
+    let vectors = vectors::complex_columns(&v, &schur.im);
     let finite = values.iter().all(|v| v.re.is_finite() && v.im.is_finite())
         && vectors.iter().all(|v| v.re.is_finite() && v.im.is_finite());
     finite.then_some((values, vectors))
@@ -68,7 +96,7 @@ pub fn eigensystem(a: &DMatrix<f64>) -> Result<Eigensystem, EigenError> {
         for i in 0..n {
             trial[(i, i)] += shift;
         }
-        if let Some((values, mut vectors)) = faer_eigen(&trial) {
+        if let Some((values, mut vectors)) = decompose(&trial) {
             let values = values
                 .into_iter()
                 .map(|v| (v - Complex64::new(shift, 0.0)) * scale)
@@ -86,51 +114,4 @@ pub fn eigensystem(a: &DMatrix<f64>) -> Result<Eigensystem, EigenError> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    #[test]
-    fn rotation_generator_has_imaginary_pair() {
-        let a = DMatrix::from_row_slice(2, 2, &[0.0, -2.0, 2.0, 0.0]);
-        let e = eigensystem(&a).unwrap();
-        let mut ims: Vec<f64> = e.values.iter().map(|v| v.im).collect();
-        ims.sort_by(f64::total_cmp);
-        assert!((ims[0] + 2.0).abs() < 1e-14 && (ims[1] - 2.0).abs() < 1e-14);
-        assert!(e.values.iter().all(|v| v.re.abs() < 1e-14));
-    }
-
-    #[test]
-    fn jordan_block_is_answered() {
-        // Defective: one eigenvector for the double eigenvalue 3.
-        let a = DMatrix::from_row_slice(2, 2, &[3.0, 1.0, 0.0, 3.0]);
-        let e = eigensystem(&a).unwrap();
-        assert!(
-            e.values
-                .iter()
-                .all(|v| (v - Complex64::new(3.0, 0.0)).norm() < 1e-7)
-        );
-    }
-
-    proptest! {
-        /// A v = λ v for every pair, to rounding relative to the matrix size.
-        #[test]
-        fn pairs_satisfy_the_definition(
-            n in 1usize..8,
-            entries in proptest::collection::vec(-5.0f64..5.0, 64),
-        ) {
-            let a = DMatrix::from_fn(n, n, |i, j| entries[i * 8 + j]);
-            let e = eigensystem(&a).unwrap();
-            let ac = a.map(|x| Complex64::new(x, 0.0));
-            let size = a.amax().max(1.0);
-            for k in 0..n {
-                let v = e.vectors.column(k);
-                let residual = &ac * v - v * e.values[k];
-                prop_assert!(residual.camax() <= 1e-10 * size, "residual {}", residual.camax());
-            }
-            let trace: f64 = (0..n).map(|i| a[(i, i)]).sum();
-            let sum: Complex64 = e.values.iter().sum();
-            prop_assert!((sum.re - trace).abs() <= 1e-10 * size * n as f64 && sum.im.abs() <= 1e-10 * size * n as f64);
-        }
-    }
-}
+mod tests;
