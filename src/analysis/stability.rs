@@ -201,8 +201,8 @@ fn nullity_of_real(k: &DMatrix<f64>) -> usize {
 /// Eigenvalues, eigenvectors (columns) and the state matrix they belong to.
 type RawEigen = (Vec<Complex64>, DMatrix<Complex64>, DMatrix<f64>);
 
-/// Eigenvalues and state eigenvectors of the state matrix by faer's general
-/// eigensolver, with the unscaled state matrix. Time is rescaled by a
+/// Eigenvalues and state eigenvectors of the state matrix by the general
+/// eigensolver `numeric::eigen`, with the unscaled state matrix. Time is rescaled by a
 /// typical frequency first so that the blocks are balanced.
 fn state_matrix_eigen(
     lower: &DMatrix<f64>,
