@@ -9,7 +9,7 @@ mod number;
 use std::fmt::Write;
 
 pub use json::{sweep_json, write_sweep_json};
-use number::{NumberWriter, push_padded};
+use number::{push_number, push_padded};
 
 use crate::analysis::Named;
 use crate::analysis::forced::{FrequencySweep, SteadyState};
@@ -201,10 +201,9 @@ pub fn write_sweep_text(
     let columns: Vec<(&[f64], &[f64])> = (0..rows.outputs().len())
         .map(|j| (rows.amplitude(j), rows.phase_lag(j)))
         .collect();
-    let mut numbers = NumberWriter::new();
     let mut chunk: Vec<u8> = Vec::with_capacity(CHUNK + 1024);
     for (i, &omega) in rows.omega().iter().enumerate() {
-        numbers.push(&mut chunk, omega, 14);
+        push_number(&mut chunk, omega, 14);
         for (amplitude, phase_lag) in &columns {
             let a = amplitude.get(i).copied().unwrap_or(f64::NAN);
             let lag = phase_lag.get(i).copied().unwrap_or(f64::NAN);
@@ -212,10 +211,10 @@ pub fn write_sweep_text(
             if a.is_nan() {
                 push_padded(&mut chunk, b"inf", 16);
             } else {
-                numbers.push(&mut chunk, a, 16);
+                push_number(&mut chunk, a, 16);
             }
             chunk.extend_from_slice(b"  ");
-            numbers.push(&mut chunk, lag.to_degrees(), 14);
+            push_number(&mut chunk, lag.to_degrees(), 14);
         }
         chunk.push(b'\n');
         if chunk.len() >= CHUNK {

@@ -4,14 +4,29 @@
 //! [`format_significant`] (any count: six in free-response expressions) and
 //! [`format_round_trip`] (exact floats in printed equations). Trailing zeros
 //! trimmed, plain decimals for magnitudes in [1e-4, 1e6) and scientific
-//! notation (`1.2346e-7`) outside.
+//! notation (`1.2346e-7`) outside. [`number_text`] is [`format_number`]
+//! without allocating (`five.rs`: exact integer arithmetic, falling back to
+//! [`format_significant`] for exact ties and extreme magnitudes).
+
+mod five;
+
+pub use five::NumberText;
 
 /// Significant digits kept by [`format_number`].
 const SIGNIFICANT_DIGITS: usize = 5;
 
 /// Formats `x` with 5 significant digits ([`format_significant`]).
 pub fn format_number(x: f64) -> String {
-    format_significant(x, SIGNIFICANT_DIGITS)
+    number_text(x).as_str().to_string()
+}
+
+/// [`format_number`] of `x` in a fixed buffer.
+pub fn number_text(x: f64) -> NumberText {
+    let mut text = NumberText::new();
+    if !five::write_five_digits(&mut text, x) {
+        text.push(format_significant(x, SIGNIFICANT_DIGITS).as_bytes());
+    }
+    text
 }
 
 /// Formats `x` with `digits` significant digits (at least 1), trailing zeros
