@@ -1,29 +1,14 @@
 //! The `vib` command: every example checks, exit statuses 0/1/2, unreadable
 //! files, invalid UTF-8 and `--set`.
 
-use crate::common::{example, scratch_file, vib};
+use crate::common::{example, example_files, scratch_file, vib};
 
 use predicates::prelude::*;
 use std::path::PathBuf;
 
-fn examples() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map(|entries| {
-            entries
-                .filter_map(Result::ok)
-                .map(|e| e.path())
-                .filter(|p| p.extension().is_some_and(|x| x == "vib"))
-                .collect()
-        })
-        .unwrap_or_default();
-    files.sort();
-    files
-}
-
 #[test]
 fn every_example_passes_check() {
-    let files = examples();
+    let files = example_files();
     assert!(
         files.len() >= 20,
         "expected the course examples, found {}",

@@ -8,7 +8,7 @@
 //! simulate` brings sticking contacts to rest (events) and the export does
 //! not. A missing `cc`, `rustc` or `python3` fails the test.
 
-use crate::common::{example, vib};
+use crate::common::{example, example_names, vib};
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -22,13 +22,7 @@ const TOLERANCE: f64 = 1e-6;
 
 /// Every example, then the model of names the export must change.
 fn examples() -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(example(""))
-        .unwrap_or_else(|e| panic!("cannot list examples/: {e}"))
-        .filter_map(|entry| entry.ok())
-        .map(|entry| entry.file_name().to_string_lossy().into_owned())
-        .filter(|name| name.ends_with(".vib"))
-        .collect();
-    names.sort();
+    let mut names = example_names();
     names.push(NAMES_MODEL.to_string());
     names
 }

@@ -20,6 +20,28 @@ pub fn example(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// Every `examples/*.vib`, sorted by name (the test fails when the folder
+/// cannot be read).
+pub fn example_files() -> Vec<PathBuf> {
+    let dir = example("");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|error| panic!("cannot list {}: {error}", dir.display()))
+        .filter_map(Result::ok)
+        .map(|entry| entry.path())
+        .filter(|path| path.extension().is_some_and(|x| x == "vib"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The file names (`bolt.vib`) of [`example_files`], sorted.
+pub fn example_names() -> Vec<String> {
+    example_files()
+        .iter()
+        .filter_map(|path| Some(path.file_name()?.to_string_lossy().into_owned()))
+        .collect()
+}
+
 /// The text of `examples/NAME`.
 pub fn example_source(name: &str) -> String {
     let path = example(name);

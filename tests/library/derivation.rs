@@ -791,14 +791,7 @@ fn every_example_has_a_hand_derivation() {
     let mut covered: Vec<&str> = cases().iter().map(|c| c.file).collect();
     covered.sort();
     covered.dedup();
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let mut examples: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("examples: {e}"))
-        .filter_map(Result::ok)
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|name| name.ends_with(".vib"))
-        .collect();
-    examples.sort();
+    let examples = crate::common::example_names();
     assert_eq!(
         covered, examples,
         "add a hand derivation for each new example"

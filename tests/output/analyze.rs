@@ -92,14 +92,7 @@ fn printed_expressions(text: &str) -> Vec<String> {
 #[test]
 fn printed_expressions_hold_no_trivial_factors() {
     // Spec §3.1: no `1*`, `+ -`, `0*` or `x^1` in printed equations.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("examples: {e}"))
-        .filter_map(Result::ok)
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "vib"))
-        .collect();
-    files.sort();
+    let files = crate::common::example_files();
     let mut bad = Vec::new();
     for path in &files {
         for expression in printed_expressions(&analyze(path, &[])) {

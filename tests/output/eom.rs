@@ -135,13 +135,8 @@ fn double_pendulum_is_simplified_with_angle_differences() {
 #[test]
 fn printed_equations_hold_no_trivial_forms() {
     // Spec §3.1: no `1*`, `+ -`, `0*` or `x^1`.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
     let mut checked = 0;
-    for entry in std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("examples: {e}")) {
-        let path = entry.unwrap_or_else(|e| panic!("examples: {e}")).path();
-        if path.extension().is_none_or(|x| x != "vib") {
-            continue;
-        }
+    for path in crate::common::example_files() {
         for line in eom(&path, &[]).lines() {
             assert!(line.ends_with(" = 0"), "{}: {line}", path.display());
             let lhs = format!(" {}", line.trim_end_matches(" = 0"));

@@ -95,19 +95,13 @@ fn systems(source: &str) -> (CompiledSystem, CompiledSystem) {
 }
 
 fn sources() -> Vec<(String, String)> {
-    let mut sources: Vec<(String, String)> = std::fs::read_dir(crate::common::example(""))
-        .map(|dir| {
-            dir.filter_map(|e| e.ok())
-                .map(|e| e.path())
-                .filter(|p| p.extension().is_some_and(|x| x == "vib"))
-                .filter_map(|p| {
-                    let name = p.file_name()?.to_string_lossy().into_owned();
-                    Some((name.clone(), crate::common::example_source(&name)))
-                })
-                .collect()
+    let mut sources: Vec<(String, String)> = crate::common::example_names()
+        .into_iter()
+        .map(|name| {
+            let source = crate::common::example_source(&name);
+            (name, source)
         })
-        .unwrap_or_default();
-    sources.sort();
+        .collect();
     assert!(sources.len() > 10, "the examples are found");
     for links in [1, 5, 10] {
         sources.push((
