@@ -127,8 +127,8 @@ pub struct AnalyzeArgs {
 }
 
 /// Integration method of `simulate`: the one enum is [`crate::numeric::Method`];
-/// `numeric` knows nothing of clap, so its command-line face (names, help,
-/// order) is this `ValueEnum` implementation.
+/// `numeric` knows nothing of clap, so its command-line face (help, order;
+/// the names are [`Method::name`]) is this `ValueEnum` implementation.
 pub use crate::numeric::Method;
 
 impl ValueEnum for Method {
@@ -137,13 +137,13 @@ impl ValueEnum for Method {
     }
 
     fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        let (name, help) = match self {
-            Method::Rk45 => ("rk45", "Dormand–Prince 5(4) with error control"),
-            Method::Rk4 => ("rk4", "Classical Runge–Kutta, fixed step"),
-            Method::Euler => ("euler", "Explicit Euler, fixed step"),
-            Method::Verlet => ("verlet", "Velocity Verlet, fixed step"),
+        let help = match self {
+            Method::Rk45 => "Dormand–Prince 5(4) with error control",
+            Method::Rk4 => "Classical Runge–Kutta, fixed step",
+            Method::Euler => "Explicit Euler, fixed step",
+            Method::Verlet => "Velocity Verlet, fixed step",
         };
-        Some(clap::builder::PossibleValue::new(name).help(help))
+        Some(clap::builder::PossibleValue::new(self.name()).help(help))
     }
 }
 

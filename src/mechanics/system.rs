@@ -20,7 +20,7 @@
 use super::contacts::{Contact, find_contacts, substitute_contacts};
 use super::derive::{Derived, MechanicsError};
 use crate::model::Model;
-use crate::numeric::{MechanicalSystem, NumericError, OdeSystem, check_state_length};
+use crate::numeric::{MechanicalSystem, NumericError, OdeSystem, OptionsError, check_state_length};
 use crate::symbolic::{Backend, Evaluator, NativeRhs, RhsOutputs, SymId, Tape, solve_mass_force};
 
 /// A model compiled for numeric integration.
@@ -408,11 +408,11 @@ impl MechanicalSystem for CompiledSystem {
         g: &mut [f64],
     ) -> Result<(), NumericError> {
         if g.len() != self.contact_force.tape().outputs() {
-            return Err(NumericError::InvalidOptions(format!(
-                "{} contact force entries for {} contacts",
-                g.len(),
-                self.contacts.len()
-            )));
+            return Err(OptionsError::ContactForces {
+                entries: g.len(),
+                contacts: self.contacts.len(),
+            }
+            .into());
         }
         self.load(t, q, v, None);
         self.contact_force.eval(&self.inputs, g);

@@ -3,6 +3,7 @@
 //! settings to change as [`Setting`] values (no flag names: `cli` spells
 //! them).
 
+use super::Method;
 use crate::setting::{Naming, Setting};
 
 /// Formats a state vector compactly for error messages (at most 8 entries).
@@ -49,8 +50,9 @@ pub enum NumericError {
         /// State at which it happened.
         state: Vec<f64>,
     },
-    /// The options are inconsistent or out of range (in words that name no setting).
-    InvalidOptions(String),
+    /// The options, the initial state or the system's sizes do not fit
+    /// together (in words that name no setting).
+    InvalidOptions(OptionsError),
     /// A setting is out of its range: `atol` must be zero or positive, the
     /// others positive (and finite).
     OutOfRange {
@@ -122,7 +124,7 @@ impl NumericError {
                  (division by zero, sqrt or ln of a negative number); try a smaller {dt}",
                 format_state(state)
             ),
-            NumericError::InvalidOptions(text) => format!("invalid simulation options: {text}"),
+            NumericError::InvalidOptions(error) => format!("invalid simulation options: {error}"),
             NumericError::OutOfRange { setting, value } => {
                 let range = match setting {
                     Setting::Atol => "zero or positive",
@@ -176,7 +178,110 @@ impl std::fmt::Display for NumericError {
     }
 }
 
-impl std::error::Error for NumericError {}
+impl std::error::Error for NumericError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            NumericError::InvalidOptions(error) => Some(error),
+            _ => None,
+        }
+    }
+}
+
+impl From<OptionsError> for NumericError {
+    fn from(error: OptionsError) -> Self {
+        NumericError::InvalidOptions(error)
+    }
+}
+
+/// What does not fit together in a call of an integrator: the times, the
+/// method, or the lengths of the state, a contact or a caller's buffer
+/// against the system's size. [`NumericError::InvalidOptions`] carries it;
+/// its `Display` is the part after "invalid simulation options: ".
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OptionsError {
+    /// The initial state does not have the system's dimension.
+    #[error("the initial state has {entries} entries, the system has {dim}")]
+    InitialState {
+        /// Entries given.
+        entries: usize,
+        /// The system's state dimension.
+        dim: usize,
+    },
+    /// The initial positions or velocities do not number the coordinates.
+    #[error(
+        "the initial state has {positions} positions and {velocities} velocities, the system \
+         has {coordinates} coordinates"
+    )]
+    InitialPositions {
+        /// Positions given.
+        positions: usize,
+        /// Velocities given.
+        velocities: usize,
+        /// The system's number of coordinates.
+        coordinates: usize,
+    },
+    /// A state `[q, v]` handed to the system is not `2 n` long.
+    #[error("a state of length {length} for a system of {coordinates} coordinates")]
+    StateLength {
+        /// The state's length.
+        length: usize,
+        /// The system's number of coordinates n.
+        coordinates: usize,
+    },
+    /// The start or end time is not finite.
+    #[error("start time {t0} and end time {t_end} must be finite")]
+    NonFiniteTimes {
+        /// The start time.
+        t0: f64,
+        /// The end time.
+        t_end: f64,
+    },
+    /// The end time is not after the start time.
+    #[error("the end time {t_end} s must be after the start time {t0} s")]
+    EndBeforeStart {
+        /// The start time.
+        t0: f64,
+        /// The end time.
+        t_end: f64,
+    },
+    /// Velocity Verlet was given a state that is no `[q, v]` pair.
+    #[error("velocity Verlet needs a [q, v] state of even length, not {dim}")]
+    OddVerletState {
+        /// The state's length.
+        dim: usize,
+    },
+    /// An adaptive method was handed to the fixed-step integrator.
+    #[error("{} is not a fixed-step method", method.name())]
+    NotFixedStep {
+        /// The method.
+        method: Method,
+    },
+    /// A contact's direction does not have one coefficient per coordinate.
+    #[error(
+        "the system has {coordinates} coordinates but contact sign({label}) has {coefficients} \
+         coefficients"
+    )]
+    ContactDirection {
+        /// The system's number of coordinates.
+        coordinates: usize,
+        /// The contact's label (its relative velocity).
+        label: String,
+        /// The coefficients its direction has.
+        coefficients: usize,
+    },
+    /// The buffer for the contact forces is not `contacts × n` long.
+    #[error("{entries} contact force entries for {contacts} contacts")]
+    ContactForces {
+        /// Entries of the buffer.
+        entries: usize,
+        /// The system's number of contacts.
+        contacts: usize,
+    },
+    /// A stick problem named a contact the system does not have, or a
+    /// state of the wrong length.
+    #[error("a stick problem of an unknown contact or state")]
+    StickProblem,
+}
 
 #[cfg(test)]
 mod tests {

@@ -3,7 +3,7 @@
 //! step is shortened to end at t_end exactly.
 
 use super::rows::RowSchedule;
-use super::{MAX_STEPS, Method, NumericError, OdeSystem, Options, Stats};
+use super::{MAX_STEPS, Method, NumericError, OdeSystem, OptionsError, Options, Stats};
 
 /// Relative tolerance for "whole multiple" and "ends on a step" decisions.
 const MULTIPLE_TOLERANCE: f64 = 1e-9;
@@ -118,9 +118,10 @@ pub(crate) fn integrate_fixed(
             Method::Rk4 => rk4_step(sys, t, h, &mut work, &mut stats)?,
             Method::Verlet => verlet_step(sys, t, h, &mut work, &mut stats)?,
             Method::Rk45 => {
-                return Err(NumericError::InvalidOptions(
-                    "rk45 is not a fixed-step method".to_string(),
-                ));
+                return Err(OptionsError::NotFixedStep {
+                    method: options.method,
+                }
+                .into());
             }
         }
         check_finite(t_next, &work.next, &work.next)?;

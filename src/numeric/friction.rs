@@ -33,7 +33,7 @@ use super::mechanical::{ContactMode, MechanicalOde};
 use super::roots::illinois;
 use super::rows::RowSchedule;
 use super::{
-    MAX_SWITCHES, MechanicalSystem, Method, NumericError, Options, Stats, integrate, validate,
+    MAX_SWITCHES, MechanicalSystem, Method, NumericError, Options, OptionsError, Stats, integrate, validate,
 };
 use stick_set::{StickProblem, decide};
 
@@ -83,11 +83,12 @@ pub fn integrate_contacts(
     let mut ode = MechanicalOde::new(sys)?;
     let n = ode.n();
     if q0.len() != n || v0.len() != n {
-        return Err(NumericError::InvalidOptions(format!(
-            "the initial state has {} positions and {} velocities, the system has {n} coordinates",
-            q0.len(),
-            v0.len()
-        )));
+        return Err(OptionsError::InitialPositions {
+            positions: q0.len(),
+            velocities: v0.len(),
+            coordinates: n,
+        }
+        .into());
     }
     let y0: Vec<f64> = q0.iter().chain(v0).copied().collect();
     let count = ode.contacts().len();

@@ -9,7 +9,7 @@
 //! through their Schur complement, one small solve per evaluation; no
 //! storage is allocated per evaluation.
 
-use super::{Contact, MechanicalSystem, NumericError, OdeSystem, check_state_length};
+use super::{Contact, MechanicalSystem, NumericError, OdeSystem, OptionsError, check_state_length};
 
 /// A pivot whose square is below this fraction of its diagonal entry of M
 /// marks the mass matrix as numerically singular.
@@ -104,17 +104,19 @@ pub struct MechanicalOde<'s> {
 
 impl<'s> MechanicalOde<'s> {
     /// Wraps `sys`; every contact starts stuck. Fails with
-    /// [`NumericError::InvalidOptions`] when a contact's direction does not
+    /// [`OptionsError::ContactDirection`] (in
+    /// [`NumericError::InvalidOptions`]) when a contact's direction does not
     /// have `sys.n()` entries.
     pub fn new(sys: &'s mut dyn MechanicalSystem) -> Result<Self, NumericError> {
         let n = sys.n();
         let contacts = sys.contacts().to_vec();
         if let Some(bad) = contacts.iter().find(|c| c.direction.len() != n) {
-            return Err(NumericError::InvalidOptions(format!(
-                "the system has {n} coordinates but contact sign({}) has {} coefficients",
-                bad.label,
-                bad.direction.len()
-            )));
+            return Err(OptionsError::ContactDirection {
+                coordinates: n,
+                label: bad.label.clone(),
+                coefficients: bad.direction.len(),
+            }
+            .into());
         }
         let count = contacts.len();
         Ok(MechanicalOde {
@@ -350,10 +352,11 @@ impl<'s> MechanicalOde<'s> {
     pub(crate) fn evaluate(&mut self, t: f64, y: &[f64]) -> Result<(), NumericError> {
         let n = self.n;
         if y.len() != 2 * n {
-            return Err(NumericError::InvalidOptions(format!(
-                "a state of length {} for a system of {n} coordinates",
-                y.len()
-            )));
+            return Err(OptionsError::StateLength {
+                length: y.len(),
+                coordinates: n,
+            }
+            .into());
         }
         let (q, v) = y.split_at(n);
         self.solve_accelerations(t, q, v)
@@ -371,9 +374,7 @@ impl<'s> MechanicalOde<'s> {
     ) -> Result<(Vec<f64>, Vec<f64>), NumericError> {
         let n = self.n;
         if y.len() != 2 * n || zero.iter().any(|&k| k >= self.contacts.len()) {
-            return Err(NumericError::InvalidOptions(
-                "a stick problem of an unknown contact or state".to_string(),
-            ));
+            return Err(OptionsError::StickProblem.into());
         }
         let (q, v) = y.split_at(n);
         let saved = self.signs.clone();

@@ -20,7 +20,7 @@ mod roots;
 mod rows;
 use crate::setting::Setting;
 pub use contact::Contact;
-pub use error::NumericError;
+pub use error::{NumericError, OptionsError};
 pub use friction::{ContactHistory, integrate_contacts, integrate_mechanical};
 pub use mechanical::MechanicalOde;
 
@@ -43,10 +43,11 @@ pub trait OdeSystem {
 /// Checks that a state `[q, v]` and its derivative both hold `2 n` numbers.
 pub(crate) fn check_state_length(n: usize, y: &[f64], dy: &[f64]) -> Result<(), NumericError> {
     if y.len() != 2 * n || dy.len() != 2 * n {
-        return Err(NumericError::InvalidOptions(format!(
-            "a state of length {} for a system of {n} coordinates",
-            y.len()
-        )));
+        return Err(OptionsError::StateLength {
+            length: y.len(),
+            coordinates: n,
+        }
+        .into());
     }
     Ok(())
 }
@@ -97,9 +98,12 @@ pub trait MechanicalSystem {
         self.forces(t, q, v, &signs, &mut base)?;
         for k in 0..count {
             signs[k] = 1.0;
-            let column = g.get_mut(k * n..(k + 1) * n).ok_or_else(|| {
-                NumericError::InvalidOptions(format!("{entries} contact force entries"))
-            })?;
+            let column = g
+                .get_mut(k * n..(k + 1) * n)
+                .ok_or(OptionsError::ContactForces {
+                    entries,
+                    contacts: count,
+                })?;
             self.forces(t, q, v, &signs, column)?;
             for (value, at_zero) in column.iter_mut().zip(&base) {
                 *value -= at_zero;
@@ -127,6 +131,16 @@ impl Method {
     /// True for the methods with a fixed step (all but [`Method::Rk45`]).
     pub fn is_fixed_step(self) -> bool {
         !matches!(self, Method::Rk45)
+    }
+
+    /// The method's name (the spec's: `rk45`, `rk4`, `euler`, `verlet`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Euler => "euler",
+            Method::Rk4 => "rk4",
+            Method::Rk45 => "rk45",
+            Method::Verlet => "verlet",
+        }
     }
 }
 
@@ -202,24 +216,19 @@ pub fn integrate(
 
 /// Checks the options and the initial state shared by every method.
 fn validate(t0: f64, y0: &[f64], dim: usize, options: &Options) -> Result<(), NumericError> {
-    let invalid = |text: String| Err(NumericError::InvalidOptions(text));
+    let t_end = options.t_end;
     if y0.len() != dim {
-        return invalid(format!(
-            "the initial state has {} entries, the system has {dim}",
-            y0.len()
-        ));
+        return Err(OptionsError::InitialState {
+            entries: y0.len(),
+            dim,
+        }
+        .into());
     }
-    if !t0.is_finite() || !options.t_end.is_finite() {
-        return invalid(format!(
-            "start time {t0} and end time {} must be finite",
-            options.t_end
-        ));
+    if !t0.is_finite() || !t_end.is_finite() {
+        return Err(OptionsError::NonFiniteTimes { t0, t_end }.into());
     }
-    if options.t_end <= t0 {
-        return invalid(format!(
-            "the end time {} s must be after the start time {t0} s",
-            options.t_end
-        ));
+    if t_end <= t0 {
+        return Err(OptionsError::EndBeforeStart { t0, t_end }.into());
     }
     if let Some(dt) = options.dt
         && !(dt.is_finite() && dt > 0.0)
@@ -258,9 +267,7 @@ fn validate(t0: f64, y0: &[f64], dim: usize, options: &Options) -> Result<(), Nu
         });
     }
     if options.method == Method::Verlet && !dim.is_multiple_of(2) {
-        return invalid(format!(
-            "velocity Verlet needs a [q, v] state of even length, not {dim}"
-        ));
+        return Err(OptionsError::OddVerletState { dim }.into());
     }
     if y0.iter().any(|value| !value.is_finite()) {
         return Err(NumericError::NonFinite {
