@@ -7,7 +7,7 @@
 use super::driver::{Linearized, analyze_derived};
 use crate::format::format_number;
 use crate::mechanics::system::LinearSystem;
-use crate::mechanics::{CompiledSystem, derive};
+use crate::mechanics::{CompiledSystem, MechanicsError, derive};
 use crate::model::Model;
 use crate::numeric::{
     ContactHistory, Method, NumericError, Options, default_fixed_step, integrate_contacts,
@@ -175,12 +175,20 @@ impl std::fmt::Display for Note {
     }
 }
 
-/// Why a simulation failed.
+/// Why a simulation failed: the stage that failed, with its error.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulateError {
-    /// The model could not be derived or compiled.
+    /// The model's equations could not be derived ([`derive`]).
     #[error("{0}")]
-    Model(String),
+    Derive(#[source] MechanicsError),
+    /// The derived equations could not be compiled for evaluation
+    /// ([`CompiledSystem`]).
+    #[error("{0}")]
+    Compile(#[source] MechanicsError),
+    /// The linearisation could not be compiled ([`Linearized::new`], for
+    /// [`Settings::linear_about`]).
+    #[error("{0}")]
+    Linearize(#[source] MechanicsError),
     /// The integration stopped.
     #[error("{0}")]
     Numeric(#[from] NumericError),
@@ -199,7 +207,9 @@ impl SimulateError {
     /// uses the library's names, `cli` its flags).
     pub fn describe(&self, name: Naming) -> String {
         match self {
-            SimulateError::Model(text) => text.clone(),
+            SimulateError::Derive(error)
+            | SimulateError::Compile(error)
+            | SimulateError::Linearize(error) => error.to_string(),
             SimulateError::Numeric(error) => error.describe(name),
             SimulateError::NotAnEquilibrium { names, point } => format!(
                 "{}: {} is not an equilibrium (give one with {}; `vib analyze` lists them)",
@@ -265,10 +275,10 @@ pub fn simulate(
     settings: &Settings,
     sink: &mut dyn RowSink,
 ) -> Result<Run, SimulateError> {
-    let mut derived = derive(model).map_err(|e| SimulateError::Model(e.to_string()))?;
+    let mut derived = derive(model).map_err(SimulateError::Derive)?;
     let n = model.coords.len();
     let mut system = CompiledSystem::with_backend(&derived, model, settings.backend)
-        .map_err(|e| SimulateError::Model(e.to_string()))?;
+        .map_err(SimulateError::Compile)?;
     let start = system.initial_state();
     let mut notes = Vec::new();
     let needs_modes =
@@ -366,8 +376,7 @@ pub fn simulate(
             }
         }
         Some(point) => {
-            let mut lin =
-                Linearized::new(&mut derived).map_err(|e| SimulateError::Model(e.to_string()))?;
+            let mut lin = Linearized::new(&mut derived).map_err(SimulateError::Linearize)?;
             if !lin.is_equilibrium(point) {
                 return Err(SimulateError::NotAnEquilibrium {
                     names: model.coords.iter().map(|c| c.name.clone()).collect(),
