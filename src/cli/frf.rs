@@ -117,7 +117,7 @@ pub fn run_frf(
         }
     };
     let sweep = derive(model)
-        .map_err(|e| SweepFailure::Analyze(e.to_string()))
+        .map_err(SweepFailure::Derive)
         .and_then(|mut derived| frequency_sweep(model, &mut derived, &drive, &values, output))
         .map_err(|e| match e {
             e if e.is_usage() => CliError::Usage(e.describe(flag)),

@@ -3,7 +3,7 @@
 //! step is shortened to end at t_end exactly.
 
 use super::rows::RowSchedule;
-use super::{MAX_STEPS, Method, NumericError, OdeSystem, OptionsError, Options, Stats};
+use super::{MAX_STEPS, Method, NumericError, OdeSystem, Options, OptionsError, Stats};
 
 /// Relative tolerance for "whole multiple" and "ends on a step" decisions.
 const MULTIPLE_TOLERANCE: f64 = 1e-9;

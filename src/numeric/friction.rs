@@ -33,7 +33,8 @@ use super::mechanical::{ContactMode, MechanicalOde};
 use super::roots::illinois;
 use super::rows::RowSchedule;
 use super::{
-    MAX_SWITCHES, MechanicalSystem, Method, NumericError, Options, OptionsError, Stats, integrate, validate,
+    MAX_SWITCHES, MechanicalSystem, Method, NumericError, Options, OptionsError, Stats, integrate,
+    validate,
 };
 use stick_set::{StickProblem, decide};
 

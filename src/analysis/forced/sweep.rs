@@ -3,9 +3,9 @@
 //! solve per frequency, with the peaks and antiresonances of each output.
 
 use super::*;
-use crate::analysis::{Named, Stability};
-use crate::mechanics::Derived;
+use crate::analysis::{AnalyzeError, Named, Stability};
 use crate::mechanics::forcing::harmonic_forcing;
+use crate::mechanics::{Derived, MechanicsError};
 use crate::model::Model;
 use crate::setting::{Naming, Setting};
 use crate::symbolic::Tape;
@@ -54,12 +54,18 @@ impl FrequencySweep {
 
 /// Why a frequency sweep could not be made. The usage errors name the
 /// settings they are about as [`Setting`]s (`param`, `input`, `omega`);
-/// [`SweepFailure::describe`] spells them as the caller names them.
+/// [`SweepFailure::describe`] spells them as the caller names them. The
+/// failures of an earlier stage carry its error.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepFailure {
-    /// A usage error (exit status 2).
-    #[error("{0}")]
-    Usage(String),
+    /// [`Drive::Parameter`] names no parameter of the derived model (usage).
+    #[error("'{name}' is not a parameter")]
+    NotAParameter {
+        /// The index given.
+        index: usize,
+        /// The model's parameter of that index (empty when it has none).
+        name: String,
+    },
     /// The time terms multiply a coordinate: no harmonic forcing to sweep (usage).
     #[error("{}", self.describe(Setting::name))]
     Parametric,
@@ -79,9 +85,22 @@ pub enum SweepFailure {
     /// No equilibrium is stable (exit status 1).
     #[error("no equilibrium is stable: there is no steady-state response to sweep")]
     NoStableEquilibrium,
-    /// The analysis failed.
+    /// The model's equations could not be derived (a caller's
+    /// [`crate::mechanics::derive`] before the sweep; `cli` reports it so).
     #[error("{0}")]
-    Analyze(String),
+    Derive(#[source] MechanicsError),
+    /// The analysis of the model failed.
+    #[error("{0}")]
+    Analyze(#[from] AnalyzeError),
+    /// The linearisation at the stable equilibrium has a non-finite entry.
+    #[error("the linearisation is not finite")]
+    NonFiniteLinearisation,
+    /// The forcing depends on a symbol that has no value.
+    #[error("the forcing depends on '{symbol}'")]
+    UnboundForcing {
+        /// The symbol's name.
+        symbol: String,
+    },
 }
 
 impl SweepFailure {
@@ -89,7 +108,7 @@ impl SweepFailure {
     pub fn is_usage(&self) -> bool {
         matches!(
             self,
-            SweepFailure::Usage(_)
+            SweepFailure::NotAParameter { .. }
                 | SweepFailure::Parametric
                 | SweepFailure::NoHarmonicForcing
                 | SweepFailure::NotAFrequency { .. }
@@ -175,8 +194,7 @@ pub fn frequency_sweep(
     values: &[f64],
     output: Option<usize>,
 ) -> Result<FrequencySweep, SweepFailure> {
-    let analysis = crate::analysis::analyze_derived(model, derived, &[])
-        .map_err(|e| SweepFailure::Analyze(e.to_string()))?;
+    let analysis = crate::analysis::analyze_derived(model, derived, &[])?;
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let n = names.len();
     let index = analysis
@@ -192,7 +210,7 @@ pub fn frequency_sweep(
     let e = &analysis.equilibria[index];
     let mut system =
         DynamicStiffness::from_rows(&e.mass_matrix, &e.damping_matrix, &e.stiffness_matrix)
-            .ok_or_else(|| SweepFailure::Analyze("the linearisation is not finite".to_string()))?;
+            .ok_or(SweepFailure::NonFiniteLinearisation)?;
     let undamped = e.damping_matrix.iter().flatten().all(|&c| c == 0.0);
     let mut notes = Vec::new();
     let mut parameter_drive = match drive {
@@ -313,7 +331,10 @@ fn parameter_drive(
     let symbol = *derived
         .params
         .get(p)
-        .ok_or_else(|| SweepFailure::Usage(format!("'{name}' is not a parameter")))?;
+        .ok_or_else(|| SweepFailure::NotAParameter {
+            index: p,
+            name: name.clone(),
+        })?;
     let equations: Vec<_> = derived.derivations.iter().map(|d| d.equation).collect();
     let forcing = harmonic_forcing(&mut derived.store, &equations, point);
     if forcing.parametric {
@@ -365,9 +386,7 @@ fn parameter_drive(
     let mut outputs = vec![component.omega];
     outputs.extend(&component.cos);
     outputs.extend(&component.sin);
-    let unbound = |e: crate::symbolic::UnboundSymbol| {
-        SweepFailure::Analyze(format!("the forcing depends on '{}'", e.0))
-    };
+    let unbound = |e: crate::symbolic::UnboundSymbol| SweepFailure::UnboundForcing { symbol: e.0 };
     let forcing_tape = Tape::compile(store, &outputs, &[symbol]).map_err(unbound)?;
     let lin = derived.linearize();
     let store = &derived.store;
