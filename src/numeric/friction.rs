@@ -577,10 +577,20 @@ mod tests {
         for (t, y) in &rows {
             assert!((y[0] - (2.0 * t).cos()).abs() < 1e-8);
         }
-        assert!(matches!(
-            run(&mut spring, &[1.0, 2.0], &[0.0], &options),
-            Err(NumericError::InvalidOptions(_))
-        ));
+        let error = run(&mut spring, &[1.0, 2.0], &[0.0], &options).expect_err("2 positions");
+        assert_eq!(
+            error,
+            NumericError::InvalidOptions(OptionsError::InitialPositions {
+                positions: 2,
+                velocities: 1,
+                coordinates: 1
+            })
+        );
+        assert_eq!(
+            error.to_string(),
+            "invalid simulation options: the initial state has 2 positions and 1 velocities, the \
+             system has 1 coordinates"
+        );
         Ok(())
     }
 }

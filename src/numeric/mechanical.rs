@@ -558,4 +558,62 @@ mod tests {
         let mut singular = [1.0, 2.0, 2.0, 4.0];
         assert!(!solve_dense(&mut singular, &mut [1.0, 2.0], 2));
     }
+
+    #[test]
+    fn size_mismatches_are_typed_option_errors() {
+        let prefix = "invalid simulation options: ";
+        let mut crooked = ConstantMass::new(&[1.0], &[&[1.0, 0.0]], |_q, _signs, f| f[0] = 0.0);
+        let error = MechanicalOde::new(&mut crooked)
+            .err()
+            .expect("a direction of 2 coefficients for 1 coordinate");
+        assert_eq!(
+            error,
+            NumericError::InvalidOptions(OptionsError::ContactDirection {
+                coordinates: 1,
+                label: "w0".to_string(),
+                coefficients: 2
+            })
+        );
+        assert_eq!(
+            error.to_string(),
+            format!("{prefix}the system has 1 coordinates but contact sign(w0) has 2 coefficients")
+        );
+        let mut g = [0.0; 1];
+        let error = coupled([2.0, 1.0, 1.0, 3.0])
+            .contact_forces(0.0, &[0.0; 2], &[0.0; 2], &mut g)
+            .expect_err("one entry for a contact of two coordinates");
+        assert_eq!(
+            error,
+            NumericError::InvalidOptions(OptionsError::ContactForces {
+                entries: 1,
+                contacts: 1
+            })
+        );
+        assert_eq!(
+            error.to_string(),
+            format!("{prefix}1 contact force entries for 1 contacts")
+        );
+        let mut system = coupled([2.0, 1.0, 1.0, 3.0]);
+        let Ok(mut ode) = MechanicalOde::new(&mut system) else {
+            panic!("a valid system");
+        };
+        assert_eq!(
+            ode.evaluate(0.0, &[0.0; 3]),
+            Err(NumericError::InvalidOptions(OptionsError::StateLength {
+                length: 3,
+                coordinates: 2
+            }))
+        );
+        let error = ode
+            .stick_problem(0.0, &[0.0; 4], &[1])
+            .expect_err("contact 1 of one contact");
+        assert_eq!(
+            error,
+            NumericError::InvalidOptions(OptionsError::StickProblem)
+        );
+        assert_eq!(
+            error.to_string(),
+            format!("{prefix}a stick problem of an unknown contact or state")
+        );
+    }
 }

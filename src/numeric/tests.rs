@@ -382,6 +382,116 @@ fn invalid_options_are_reported() {
     ));
 }
 
+/// The option error of `options` for `sys` from `y0`, with its message.
+fn options_error(sys: &mut dyn OdeSystem, y0: &[f64], options: &Options) -> (OptionsError, String) {
+    match run(sys, y0, options) {
+        Err(error @ NumericError::InvalidOptions(_)) => {
+            let source = std::error::Error::source(&error)
+                .and_then(|s| s.downcast_ref::<OptionsError>())
+                .cloned();
+            match (error.clone(), source) {
+                (NumericError::InvalidOptions(typed), Some(source)) if typed == source => {
+                    (typed, error.to_string())
+                }
+                other => panic!("the source is not the option error: {other:?}"),
+            }
+        }
+        other => panic!("{options:?}: {other:?}"),
+    }
+}
+
+#[test]
+fn option_errors_carry_their_data() {
+    let mut oscillator = Oscillator {
+        m: 1.0,
+        c: 0.0,
+        k: 1.0,
+    };
+    let base = Options::new(1.0);
+    let prefix = "invalid simulation options: ";
+    let cases = [
+        (
+            &[1.0, 0.0][..],
+            Options {
+                t_end: 0.0,
+                ..base.clone()
+            },
+            OptionsError::EndBeforeStart {
+                t0: 0.0,
+                t_end: 0.0,
+            },
+            "the end time 0 s must be after the start time 0 s",
+        ),
+        (
+            &[1.0, 0.0],
+            Options {
+                t_end: f64::INFINITY,
+                ..base.clone()
+            },
+            OptionsError::NonFiniteTimes {
+                t0: 0.0,
+                t_end: f64::INFINITY,
+            },
+            "start time 0 and end time inf must be finite",
+        ),
+        (
+            &[1.0],
+            base.clone(),
+            OptionsError::InitialState { entries: 1, dim: 2 },
+            "the initial state has 1 entries, the system has 2",
+        ),
+    ];
+    for (y0, options, expected, text) in cases {
+        let (error, message) = options_error(&mut oscillator, y0, &options);
+        assert_eq!(error, expected);
+        assert_eq!(message, format!("{prefix}{text}"));
+    }
+    let mut scalar = Scalar(|_, x| -x);
+    let (error, message) = options_error(&mut scalar, &[1.0], &fixed(Method::Verlet, 0.1, 1.0));
+    assert_eq!(error, OptionsError::OddVerletState { dim: 1 });
+    assert_eq!(
+        message,
+        format!("{prefix}velocity Verlet needs a [q, v] state of even length, not 1")
+    );
+    let rk45 = Options {
+        dt: Some(0.1),
+        ..base.clone()
+    };
+    let error = fixed::integrate_fixed(&mut oscillator, 0.0, &[1.0, 0.0], &rk45, &mut |_, _| {})
+        .expect_err("rk45 has no fixed step");
+    assert_eq!(
+        error,
+        NumericError::InvalidOptions(OptionsError::NotFixedStep {
+            method: Method::Rk45
+        })
+    );
+    assert_eq!(
+        error.to_string(),
+        format!("{prefix}rk45 is not a fixed-step method")
+    );
+    let error = check_state_length(2, &[0.0; 3], &[0.0; 4]).expect_err("3 is not 2 n");
+    assert_eq!(
+        error,
+        NumericError::InvalidOptions(OptionsError::StateLength {
+            length: 3,
+            coordinates: 2
+        })
+    );
+    assert_eq!(
+        error.to_string(),
+        format!("{prefix}a state of length 3 for a system of 2 coordinates")
+    );
+}
+
+#[test]
+fn method_names_are_the_spec_names() {
+    let names: Vec<&str> = [Method::Rk45, Method::Rk4, Method::Euler, Method::Verlet]
+        .iter()
+        .map(|m| m.name())
+        .collect();
+    assert_eq!(names, ["rk45", "rk4", "euler", "verlet"]);
+}
+
 #[test]
 fn non_finite_derivatives_are_errors_for_every_method() {
     // x' = −1/sqrt(x) from x = 1 reaches x = 0 at t = 2/3; past it the
