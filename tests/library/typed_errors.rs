@@ -1,7 +1,9 @@
 //! The typed errors of the library: `check_source_detailed` gives each
 //! error as a `ModelError` (a `SyntaxError` or a `CheckProblem`) with its
 //! data, and the diagnostic of each carries the same stable code. The
-//! integrators' option errors name the setting as a value, not a flag.
+//! integrators' option errors name the setting as a value, not a flag; a
+//! simulation's or a frequency sweep's failure carries the error of the
+//! stage that failed.
 
 use vib::Diagnostic;
 use vib::model::{
@@ -297,4 +299,158 @@ fn a_frequency_sweep_of_a_parameter_that_is_no_frequency_is_typed() {
     let text = error.to_string();
     assert!(text.starts_with("param: 'k' is not a frequency"), "{text}");
     assert!(!text.contains("--"), "{text}");
+}
+
+/// A model whose constant let `a` has lost its value: [`vib::derive`]
+/// refuses it (the checker never gives one, so the test removes it).
+fn model_without_a_constant() -> vib::Model {
+    let source = format!("{HEAD}let a = 2*k\npotential 1/2*a*x^2\ninit x = 1 m\n");
+    let mut model = check_source(&source, &[]).expect("a valid model");
+    for l in &mut model.lets {
+        l.value = None;
+    }
+    model
+}
+
+#[test]
+fn a_simulation_names_the_stage_that_failed_with_its_error() {
+    use std::error::Error;
+    use vib::MechanicsError;
+    use vib::analysis::simulation::{CollectedRows, Settings, SimulateError, simulate};
+    let settings = Settings {
+        method: vib::Method::Rk45,
+        dt: None,
+        rtol: 1e-8,
+        atol: 1e-10,
+        t_end: Some(1.0),
+        every: None,
+        linear_about: None,
+        backend: vib::symbolic::Backend::Interpreter,
+    };
+    let error = simulate(
+        &model_without_a_constant(),
+        &settings,
+        &mut CollectedRows::default(),
+    )
+    .expect_err("no value for a");
+    let message = "the constant 'a' has no finite value";
+    match &error {
+        SimulateError::Derive(MechanicsError { message: m }) => assert_eq!(m, message),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(error.to_string(), message);
+    let source = error.source().map(|s| s.to_string());
+    assert_eq!(source.as_deref(), Some(message));
+    for stage in [SimulateError::Compile, SimulateError::Linearize] {
+        let error = stage(MechanicsError {
+            message: "cannot evaluate 'z' numerically".to_string(),
+        });
+        assert_eq!(error.to_string(), "cannot evaluate 'z' numerically");
+        assert_eq!(error.describe(shouted), error.to_string());
+        assert!(error.source().is_some(), "{error:?}");
+    }
+}
+
+#[test]
+fn a_frequency_sweep_carries_the_error_of_the_stage_that_failed() {
+    use std::error::Error;
+    use vib::analysis::AnalysisError;
+    use vib::analysis::forced::{Drive, SweepFailure, frequency_sweep};
+    // y's kinetic terms cancel: the checker passes it, the analysis finds no inertia.
+    let source = format!(
+        "{HEAD}coord y m\nkinetic 1/2*m*y'^2 - 1/2*m*y'^2\npotential 1/2*k*x^2 + 1/2*k*y^2\n"
+    );
+    let model = check_source(&source, &[]).expect("a valid model");
+    let mut derived = vib::derive(&model).expect("derivable");
+    let error = frequency_sweep(&model, &mut derived, &Drive::Input(0), &[1.0, 2.0], None)
+        .expect_err("y has no inertia");
+    match &error {
+        SweepFailure::Analyze(vib::AnalyzeError::Numeric(AnalysisError::NoInertia {
+            coordinate,
+        })) => assert_eq!(coordinate, "y"),
+        other => panic!("{other:?}"),
+    }
+    assert!(!error.is_usage());
+    let message = "coordinate 'y' has no inertia: the mass matrix is not positive definite";
+    assert_eq!(error.to_string(), message);
+    assert_eq!(error.describe(shouted), message);
+    assert_eq!(
+        error.source().map(|s| s.to_string()).as_deref(),
+        Some(message)
+    );
+
+    let forced = format!(
+        "{HEAD}param F = 1 N\nparam w = 2 rad/s\nparam c = 0.1 N*s/m\npotential 1/2*k*x^2\ndissipation 1/2*c*x'^2\nforce x = F*cos(w*t)\n"
+    );
+    let model = check_source(&forced, &[]).expect("a valid model");
+    let mut derived = vib::derive(&model).expect("derivable");
+    let error = frequency_sweep(&model, &mut derived, &Drive::Parameter(99), &[1.0], None)
+        .expect_err("no parameter 99");
+    assert_eq!(
+        error,
+        SweepFailure::NotAParameter {
+            index: 99,
+            name: String::new()
+        }
+    );
+    assert!(error.is_usage());
+    assert_eq!(error.to_string(), "'' is not a parameter");
+
+    let failed = vib::derive(&model_without_a_constant()).expect_err("no value for a");
+    let error = SweepFailure::Derive(failed);
+    assert!(!error.is_usage());
+    assert_eq!(error.to_string(), "the constant 'a' has no finite value");
+    let rest = [
+        (
+            SweepFailure::NonFiniteLinearisation,
+            "the linearisation is not finite",
+        ),
+        (
+            SweepFailure::UnboundForcing {
+                symbol: "z".to_string(),
+            },
+            "the forcing depends on 'z'",
+        ),
+    ];
+    for (error, message) in rest {
+        assert!(!error.is_usage());
+        assert_eq!(error.to_string(), message);
+        assert_eq!(error.describe(shouted), message);
+    }
+}
+
+#[test]
+fn a_compiled_system_reports_wrong_sizes_as_typed_option_errors() {
+    use vib::NumericError;
+    use vib::numeric::{MechanicalSystem, OptionsError};
+    let source = format!(
+        "{HEAD}param mu = 0.1 N\npotential 1/2*k*x^2\nforce x = -mu*sign(x')\ninit x = 1 m\n"
+    );
+    let model = check_source(&source, &[]).expect("a valid model");
+    let derived = vib::derive(&model).expect("derivable");
+    let mut system = vib::CompiledSystem::new(&derived, &model).expect("compiles");
+    assert_eq!(system.contacts().len(), 1);
+    let error = system
+        .contact_forces(0.0, &[0.0], &[0.0], &mut [0.0; 3])
+        .expect_err("3 entries for 1 contact of 1 coordinate");
+    assert_eq!(
+        error,
+        NumericError::InvalidOptions(OptionsError::ContactForces {
+            entries: 3,
+            contacts: 1
+        })
+    );
+    assert_eq!(
+        error.to_string(),
+        "invalid simulation options: 3 contact force entries for 1 contacts"
+    );
+    let error = vib::OdeSystem::rhs(&mut system, 0.0, &[0.0; 3], &mut [0.0; 3])
+        .expect_err("a state of 3 for 1 coordinate");
+    assert_eq!(
+        error,
+        NumericError::InvalidOptions(OptionsError::StateLength {
+            length: 3,
+            coordinates: 1
+        })
+    );
 }
