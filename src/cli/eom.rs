@@ -23,15 +23,7 @@ fn render(model: &crate::model::Model, steps: bool, format: EomFormat) -> Result
     let mut derived = derive(model).map_err(|e| e.to_string())?;
     let text = match format {
         EomFormat::Json => {
-            let mut value = text::equations_json(model, &mut derived);
-            if steps && let Some(object) = value.as_object_mut() {
-                object.insert(
-                    "steps".to_string(),
-                    serde_json::Value::String(text::steps(model, &mut derived, Syntax::Text)),
-                );
-            }
-            let s = serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?;
-            format!("{s}\n")
+            text::equations_json_text(model, &mut derived, steps).map_err(|e| e.to_string())?
         }
         EomFormat::Text | EomFormat::Latex => {
             let syntax = if format == EomFormat::Latex {

@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use super::{CliError, CommandOutput, ModelInput, OutputFile, SweepArgs};
 use crate::analysis::sweep::{Sweep, SweepError, SweepParameter, sweep};
 use crate::diagnostics::render;
-use crate::report::sweep::{sweep_json, sweep_text};
+use crate::report::sweep::{sweep_json_text, sweep_text};
 use crate::report::sweep_plot::sweep_plot;
 
 /// The progress bar appears only once a sweep has run this long.
@@ -34,10 +34,9 @@ pub fn run_sweep(input: &ModelInput, args: &SweepArgs) -> Result<CommandOutput, 
     let result = result.map_err(|error| sweep_error(input, &parameter, error))?;
 
     let mut output = if args.json {
-        let text = sweep_json(&result)
-            .and_then(|json| serde_json::to_string_pretty(&json))
+        let text = sweep_json_text(&result)
             .map_err(|e| CliError::Failed(format!("cannot write JSON: {e}")))?;
-        CommandOutput::text(format!("{text}\n"))
+        CommandOutput::text(text)
     } else {
         CommandOutput::text(sweep_text(&result))
     };

@@ -252,6 +252,15 @@ fn number(x: f64) -> Value {
     serde_json::Number::from_f64(clean).map_or(Value::Null, Value::Number)
 }
 
+/// The `vib sweep --json` text: [`sweep_json`] pretty-printed, ending in a
+/// newline.
+pub fn sweep_json_text(result: &Sweep) -> Result<String, serde_json::Error> {
+    Ok(format!(
+        "{}\n",
+        serde_json::to_string_pretty(&sweep_json(result)?)?
+    ))
+}
+
 /// The JSON of spec §4.1.
 pub fn sweep_json(result: &Sweep) -> Result<Value, serde_json::Error> {
     let mut rows = Vec::with_capacity(result.rows.len());

@@ -53,6 +53,23 @@ pub fn equations_json(model: &Model, derived: &mut Derived) -> Value {
     })
 }
 
+/// The `vib eom --json` text: [`equations_json`], with the derivation in
+/// `"steps"` when `steps` is set, pretty-printed and ending in a newline.
+pub fn equations_json_text(
+    model: &Model,
+    derived: &mut Derived,
+    steps: bool,
+) -> Result<String, serde_json::Error> {
+    let mut value = equations_json(model, derived);
+    if steps && let Some(object) = value.as_object_mut() {
+        object.insert(
+            "steps".to_string(),
+            Value::String(self::steps(model, derived, Syntax::Text)),
+        );
+    }
+    Ok(format!("{}\n", serde_json::to_string_pretty(&value)?))
+}
+
 /// The derivation a student can follow (`vib eom --steps`); in LaTeX each
 /// block is an `aligned` environment and headings are `%` comments.
 pub fn steps(model: &Model, derived: &mut Derived, syntax: Syntax) -> String {
