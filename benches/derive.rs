@@ -72,7 +72,7 @@ fn bench_family(c: &mut Criterion, family: &str, sizes: &[usize], generate: fn(u
         let model = checked(&generate(n));
         let derived = match vib::mechanics::derive(&model) {
             Ok(derived) => derived,
-            Err(e) => panic!("{family} {n}: derive failed: {}", e.message),
+            Err(e) => panic!("{family} {n}: derive failed: {e}"),
         };
         assert_eq!(
             derived.equations.len(),

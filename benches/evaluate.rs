@@ -52,11 +52,11 @@ fn compiled(source: &str, backend: Backend) -> CompiledSystem {
     };
     let derived = match vib::mechanics::derive(&model) {
         Ok(derived) => derived,
-        Err(e) => panic!("derive failed: {}", e.message),
+        Err(e) => panic!("derive failed: {e}"),
     };
     match CompiledSystem::with_backend(&derived, &model, backend) {
         Ok(system) => system,
-        Err(e) => panic!("compile failed: {}", e.message),
+        Err(e) => panic!("compile failed: {e}"),
     }
 }
 

@@ -182,8 +182,8 @@ impl Linearized {
     pub fn new(derived: &mut Derived) -> Result<Linearized, MechanicsError> {
         let lin = derived.linearize();
         let inputs: Vec<SymId> = derived.coordinates.iter().map(|c| c[0]).collect();
-        let err = |e: crate::symbolic::UnboundSymbol| MechanicsError {
-            message: format!("the equilibrium conditions depend on '{}'", e.0),
+        let err = |e: crate::symbolic::UnboundSymbol| MechanicsError::EquilibriumDependsOn {
+            symbol: e.0,
         };
         let residual = Tape::compile(&derived.store, &lin.residual, &inputs).map_err(err)?;
         let jacobian = Tape::compile(&derived.store, &lin.jacobian, &inputs).map_err(err)?;

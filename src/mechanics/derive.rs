@@ -12,12 +12,42 @@ use crate::symbolic::{Id, Num, Store, SymId};
 /// nesting; lets can stack further).
 pub const MAX_DEPTH: usize = 2_000;
 
-/// Why a model could not be turned into equations.
+/// Why a model could not be turned into equations, or its equations into
+/// numbers.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{message}")]
-pub struct MechanicsError {
-    /// What went wrong, in words.
-    pub message: String,
+pub enum MechanicsError {
+    /// An expression is nested deeper than derivation recurses.
+    #[error("an expression is nested more than {limit} levels deep")]
+    TooDeep {
+        /// The deepest nesting derived.
+        limit: usize,
+    },
+    /// A constant `let` has no finite value.
+    #[error("the constant '{name}' has no finite value")]
+    ConstantWithoutValue {
+        /// The let's name.
+        name: String,
+    },
+    /// An expression to be evaluated numerically still holds a symbol that
+    /// has no number (a parameter override left unbound, say).
+    #[error("cannot evaluate '{symbol}' numerically")]
+    NotNumeric {
+        /// The symbol's name.
+        symbol: String,
+    },
+    /// The equilibrium conditions hold a symbol that has no number.
+    #[error("the equilibrium conditions depend on '{symbol}'")]
+    EquilibriumDependsOn {
+        /// The symbol's name.
+        symbol: String,
+    },
+    /// The checked model broke one of its own invariants (an index out of
+    /// range): a bug in vib, reported instead of a panic.
+    #[error("internal error: bad {what}")]
+    Internal {
+        /// Which index.
+        what: &'static str,
+    },
 }
 
 /// The symbolic form of a model.
@@ -52,9 +82,7 @@ struct Converter<'m> {
 impl Converter<'_> {
     fn convert(&mut self, s: &mut Store, e: &Expr, depth: usize) -> Result<Id, MechanicsError> {
         if depth > MAX_DEPTH {
-            return Err(MechanicsError {
-                message: format!("an expression is nested more than {MAX_DEPTH} levels deep"),
-            });
+            return Err(MechanicsError::TooDeep { limit: MAX_DEPTH });
         }
         let d = depth + 1;
         Ok(match &e.kind {
@@ -131,10 +159,8 @@ impl Converter<'_> {
     }
 }
 
-fn internal(what: &str) -> MechanicsError {
-    MechanicsError {
-        message: format!("internal error: bad {what}"),
-    }
+fn internal(what: &'static str) -> MechanicsError {
+    MechanicsError::Internal { what }
 }
 
 /// Builds the symbolic energies of a model and derives its equations of motion.
@@ -148,9 +174,11 @@ pub fn derive(model: &Model) -> Result<Derived, MechanicsError> {
     let mut lets = Vec::with_capacity(model.lets.len());
     for l in &model.lets {
         if l.constant {
-            let value = l.value.ok_or_else(|| MechanicsError {
-                message: format!("the constant '{}' has no finite value", l.name),
-            })?;
+            let value = l
+                .value
+                .ok_or_else(|| MechanicsError::ConstantWithoutValue {
+                    name: l.name.clone(),
+                })?;
             lets.push(Some(s.constant(&l.name, value)));
         } else {
             lets.push(None);

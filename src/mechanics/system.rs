@@ -62,9 +62,7 @@ pub struct CompiledSystem {
 pub const NATIVE_AFTER: u32 = 4096;
 
 fn compile_error(e: crate::symbolic::UnboundSymbol) -> MechanicsError {
-    MechanicsError {
-        message: format!("cannot evaluate '{}' numerically", e.0),
-    }
+    MechanicsError::NotNumeric { symbol: e.0 }
 }
 
 impl CompiledSystem {

@@ -335,15 +335,17 @@ fn a_simulation_names_the_stage_that_failed_with_its_error() {
     .expect_err("no value for a");
     let message = "the constant 'a' has no finite value";
     match &error {
-        SimulateError::Derive(MechanicsError { message: m }) => assert_eq!(m, message),
+        SimulateError::Derive(MechanicsError::ConstantWithoutValue { name }) => {
+            assert_eq!(name, "a")
+        }
         other => panic!("{other:?}"),
     }
     assert_eq!(error.to_string(), message);
     let source = error.source().map(|s| s.to_string());
     assert_eq!(source.as_deref(), Some(message));
     for stage in [SimulateError::Compile, SimulateError::Linearize] {
-        let error = stage(MechanicsError {
-            message: "cannot evaluate 'z' numerically".to_string(),
+        let error = stage(MechanicsError::NotNumeric {
+            symbol: "z".to_string(),
         });
         assert_eq!(error.to_string(), "cannot evaluate 'z' numerically");
         assert_eq!(error.describe(shouted), error.to_string());
@@ -452,5 +454,35 @@ fn a_compiled_system_reports_wrong_sizes_as_typed_option_errors() {
             length: 3,
             coordinates: 1
         })
+    );
+}
+
+#[test]
+fn derivation_and_export_errors_are_typed() {
+    use vib::MechanicsError;
+    use vib::report::export::{ExportError, Language, export};
+    // 2 100 lets each adding to the last: deeper than derivation recurses.
+    let mut source = String::from("param m = 1 kg\nparam k = 1 N/m\ncoord x m\nlet a0 = x\n");
+    for i in 1..2100 {
+        source.push_str(&format!("let a{i} = a{} + x\n", i - 1));
+    }
+    source.push_str("kinetic 1/2*m*x'^2\npotential 1/2*k*a2099^2\n");
+    // Deep input runs on the large stack, as the binary runs it.
+    let (derived, exported) = vib::stack::with_large_stack(|| {
+        let model = check_source(&source, &[]).expect("a valid model");
+        let derived = vib::derive(&model).err();
+        (derived, export(&model, "deep.vib", Language::C))
+    });
+    assert!(
+        matches!(derived, Some(MechanicsError::TooDeep { limit: 2000 })),
+        "{derived:?}"
+    );
+    match &exported {
+        Err(ExportError::Derive(MechanicsError::TooDeep { limit })) => assert_eq!(*limit, 2000),
+        other => panic!("{:?}", other.as_ref().err()),
+    }
+    assert_eq!(
+        exported.err().map(|e| e.to_string()).as_deref(),
+        Some("an expression is nested more than 2000 levels deep")
     );
 }

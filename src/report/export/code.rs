@@ -109,8 +109,21 @@ pub struct Block {
 }
 
 /// Why an expression cannot be exported.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Unexportable(pub String);
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Unexportable {
+    /// A symbol that is neither state, parameter nor derived constant.
+    #[error("'{symbol}' cannot be computed from the state and the parameters")]
+    Uncomputable {
+        /// The symbol as printed.
+        symbol: String,
+    },
+    /// The writer lost a subterm it had planned: a bug in vib.
+    #[error("internal error: a {what} was not written")]
+    NotWritten {
+        /// `root` or `subterm`.
+        what: &'static str,
+    },
+}
 
 fn children(store: &Store, id: Id) -> Vec<Id> {
     match store.node(id) {
@@ -209,7 +222,7 @@ pub fn block(
         let root_code = code
             .get(&root)
             .map(|c| c.text.clone())
-            .ok_or_else(|| Unexportable("internal error: a root was not written".into()))?;
+            .ok_or(Unexportable::NotWritten { what: "root" })?;
         out.roots.push(root_code);
     }
     Ok(out)
@@ -235,7 +248,7 @@ fn local_name(
 
 fn child(code: &FxMap<Id, Code>, id: Id) -> Result<&Code, Unexportable> {
     code.get(&id)
-        .ok_or_else(|| Unexportable("internal error: a subterm was not written".into()))
+        .ok_or(Unexportable::NotWritten { what: "subterm" })
 }
 
 fn number(syntax: &dyn Syntax, n: Num) -> Code {
@@ -410,11 +423,8 @@ fn write_node(
         Node::Num(n) => number(syntax, *n),
         Node::Sym(s) => {
             out.symbols.insert(*s);
-            let name = symbol(*s).ok_or_else(|| {
-                Unexportable(format!(
-                    "'{}' cannot be computed from the state and the parameters",
-                    store.symbol_display_name(*s)
-                ))
+            let name = symbol(*s).ok_or_else(|| Unexportable::Uncomputable {
+                symbol: store.symbol_display_name(*s).to_string(),
             })?;
             Code::new(name, Prec::Atom)
         }

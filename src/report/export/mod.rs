@@ -175,8 +175,7 @@ pub(crate) fn body(
             _ => idents.by_symbol.get(&s).cloned(),
         }
     };
-    let unexportable = |e: code::Unexportable| ExportError(e.0);
-    let main: Block = block(store, roots, syntax, &mut names, &lookup).map_err(unexportable)?;
+    let main: Block = block(store, roots, syntax, &mut names, &lookup)?;
     let mut symbols: BTreeSet<SymId> = main.symbols.clone();
     let mut uses_sign = main.uses_sign;
     // The derived constants used, with those their definitions use.
@@ -185,16 +184,14 @@ pub(crate) fn body(
         if symbols.contains(&l.symbol) {
             needed[i] = true;
             let mut inner = names.clone();
-            let b =
-                block(store, &[l.definition], syntax, &mut inner, &lookup).map_err(unexportable)?;
+            let b = block(store, &[l.definition], syntax, &mut inner, &lookup)?;
             symbols.extend(b.symbols.iter().copied());
         }
     }
     let mut lets = Vec::new();
     for (i, l) in plan.lets.iter().enumerate() {
         if needed[i] {
-            let b =
-                block(store, &[l.definition], syntax, &mut names, &lookup).map_err(unexportable)?;
+            let b = block(store, &[l.definition], syntax, &mut names, &lookup)?;
             uses_sign |= b.uses_sign;
             let value = b.roots.first().cloned().unwrap_or_default();
             lets.push(LetCode {

@@ -4,17 +4,37 @@
 //! M(q) q'' = f(q, q', t), T and V, the initial state, and M, C, K at each
 //! equilibrium found at the default parameter values.
 
+use super::code::Unexportable;
 use crate::analysis::driver::Linearized;
 use crate::analysis::driver::search_notes;
-use crate::mechanics::derive;
+use crate::mechanics::{MechanicsError, derive};
 use crate::model::{BinOp, Expr, ExprKind, Model};
 use crate::symbolic::{Id, Num, Store, SymId};
 use crate::units::describe;
 
 /// Why a model cannot be exported.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{0}")]
-pub struct ExportError(pub String);
+pub enum ExportError {
+    /// The model could not be derived.
+    #[error("{0}")]
+    Derive(#[from] MechanicsError),
+    /// A derived constant is nested deeper than the exporter recurses.
+    #[error("a derived constant is nested more than {limit} levels deep")]
+    TooDeep {
+        /// The deepest nesting exported.
+        limit: usize,
+    },
+    /// A derived constant's definition broke the checked model's invariants
+    /// (it names no constant, or depends on the state): a bug in vib.
+    #[error("internal error: a derived constant {what}")]
+    BadConstant {
+        /// What is wrong with it.
+        what: &'static str,
+    },
+    /// An expression cannot be written in the target language.
+    #[error("{0}")]
+    Code(#[from] Unexportable),
+}
 
 /// A parameter.
 #[derive(Debug, Clone)]
@@ -132,12 +152,12 @@ fn constant_definition(
     depth: usize,
 ) -> Result<Id, ExportError> {
     if depth > MAX_DEPTH {
-        return Err(ExportError(format!(
-            "a derived constant is nested more than {MAX_DEPTH} levels deep"
-        )));
+        return Err(ExportError::TooDeep { limit: MAX_DEPTH });
     }
     let d = depth + 1;
-    let missing = || ExportError("internal error: a derived constant refers to no constant".into());
+    let missing = || ExportError::BadConstant {
+        what: "refers to no constant",
+    };
     Ok(match &e.kind {
         ExprKind::Number(n) => match n.exact {
             Some(r) => store.rational(r.num(), r.den()),
@@ -169,9 +189,9 @@ fn constant_definition(
             }
         }
         ExprKind::LetRate(_) | ExprKind::Coord(_) | ExprKind::Velocity(_) | ExprKind::Time => {
-            return Err(ExportError(
-                "internal error: a derived constant depends on the state".into(),
-            ));
+            return Err(ExportError::BadConstant {
+                what: "depends on the state",
+            });
         }
     })
 }
@@ -187,7 +207,7 @@ fn si_unit(dimension: crate::units::Dimension) -> String {
 
 /// Derives the model and gathers what an exported file holds.
 pub fn plan(model: &Model, source_name: &str) -> Result<Plan, ExportError> {
-    let mut derived = derive(model).map_err(|e| ExportError(e.message))?;
+    let mut derived = derive(model)?;
     let n = model.coords.len();
     // Equilibria and their M, C, K at the default parameter values; a model
     // whose equilibrium conditions cannot be formed is exported without them.
@@ -219,7 +239,7 @@ pub fn plan(model: &Model, source_name: &str) -> Result<Plan, ExportError> {
                 });
             }
         }
-        Err(e) => equilibrium_notes.push(format!("no equilibria are given: {}", e.message)),
+        Err(e) => equilibrium_notes.push(format!("no equilibria are given: {e}")),
     }
     let equations = derived.equation_texts();
     let mut store = derived.store;
