@@ -375,3 +375,30 @@ proptest! {
         }
     }
 }
+
+/// The classic stalls of an unshifted or plainly shifted QR iteration:
+/// cyclic permutations (every Wilkinson shift is zero) and the exchange
+/// matrix. Their eigenvalues are the n-th roots of unity and ±1; only the
+/// exceptional shifts get the iteration moving.
+#[test]
+fn permutation_matrices_that_stall_plain_qr_are_answered() {
+    for n in 2..9 {
+        let cyclic = DMatrix::from_fn(n, n, |i, j| if (i + 1) % n == j { 1.0 } else { 0.0 });
+        let found = check_decomposition(&cyclic).unwrap();
+        let roots: Vec<Complex64> = (0..n)
+            .map(|k| Complex64::from_polar(1.0, std::f64::consts::TAU * k as f64 / n as f64))
+            .collect();
+        let distance = matched_distance(&found.values, &roots).unwrap();
+        assert!(distance < 1e-12, "n = {n}: {:?}", found.values);
+        let exchange = DMatrix::from_fn(n, n, |i, j| if i + j == n - 1 { 1.0 } else { 0.0 });
+        let found = check_decomposition(&exchange).unwrap();
+        assert!(
+            found
+                .values
+                .iter()
+                .all(|v| v.im.abs() < 1e-12 && (v.re.abs() - 1.0).abs() < 1e-12),
+            "n = {n}: {:?}",
+            found.values
+        );
+    }
+}
