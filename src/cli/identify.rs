@@ -47,5 +47,5 @@ fn located(file_name: &str, error: &IdentifyError) -> CliError {
         .as_ref()
         .map(|c| format!("column '{c}': "))
         .unwrap_or_default();
-    CliError::Model(format!("{place}: error: {column}{}\n", error.message))
+    CliError::Model(format!("{place}: error: {column}{}\n", error.kind))
 }

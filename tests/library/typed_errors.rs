@@ -486,3 +486,106 @@ fn derivation_and_export_errors_are_typed() {
         Some("an expression is nested more than 2000 levels deep")
     );
 }
+
+#[test]
+fn identify_errors_are_located_kinds_with_their_data() {
+    use vib::analysis::identify::{IdentifyProblem, identify};
+    let error_of = |text: &str, column: Option<&str>| match identify(text, column) {
+        Ok(found) => panic!("expected an error, got {found:?}"),
+        Err(error) => error,
+    };
+    let error = error_of("t,x\n0,1\n0.2,2\n0.1,3\n", None);
+    assert_eq!((error.line, error.column.as_deref()), (Some(4), Some("t")));
+    assert_eq!(
+        error.kind,
+        IdentifyProblem::TimeNotIncreasing {
+            time: 0.1,
+            previous: 0.2,
+            previous_line: 3
+        }
+    );
+    assert_eq!(
+        error.to_string(),
+        "line 4, column 't': time 0.1 is not after 0.2 on line 3; time must be strictly increasing"
+    );
+    let error = error_of("t;x\n0;1\n", None);
+    assert_eq!(
+        error.kind,
+        IdentifyProblem::TooFewColumns {
+            columns: 1,
+            semicolons: true
+        }
+    );
+    let error = error_of("t,x,y\n0,1,2\n0.1,2,3\n", Some("xx"));
+    match &error.kind {
+        IdentifyProblem::NoSuchColumn {
+            signal_columns,
+            suggestion,
+        } => {
+            assert_eq!(signal_columns, &["x", "y"]);
+            assert_eq!(suggestion.as_deref(), Some("x"));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        error.to_string(),
+        "column 'xx': no such column; the signal columns are 'x', 'y'; did you mean 'x'?"
+    );
+    let error = error_of("t [kg],x\n0,1\n", None);
+    assert_eq!(
+        error.kind,
+        IdentifyProblem::NotATimeUnit {
+            unit: "kg".to_string()
+        }
+    );
+    let error = error_of("t,x\n0,1\n0.1,2,3\n", None);
+    assert_eq!(
+        error.kind,
+        IdentifyProblem::FieldCount {
+            fields: 3,
+            header: 2
+        }
+    );
+    assert_eq!(
+        error.to_string(),
+        "line 3: 3 field(s), but the header has 2"
+    );
+    let flat: String = std::iter::once("t,x\n".to_string())
+        .chain((0..100).map(|i| format!("{},1\n", i as f64 * 0.01)))
+        .collect();
+    assert_eq!(
+        error_of(&flat, None).kind,
+        IdentifyProblem::TooFewPeaks { found: 0 }
+    );
+}
+
+#[test]
+fn identify_problems_that_no_csv_reaches_keep_their_words() {
+    use vib::analysis::identify::{IdentifyError, IdentifyProblem};
+    let cases = [
+        (IdentifyProblem::BadHeader, "bad header"),
+        (
+            IdentifyProblem::MalformedCsv {
+                detail: "invalid UTF-8".to_string(),
+            },
+            "malformed CSV: invalid UTF-8",
+        ),
+        (
+            IdentifyProblem::TooLarge,
+            "the values are too large to process",
+        ),
+        (
+            IdentifyProblem::NotProcessable,
+            "the values are too large or too close together to process",
+        ),
+    ];
+    for (kind, words) in cases {
+        assert_eq!(kind.to_string(), words);
+        let located = IdentifyError {
+            line: Some(2),
+            column: Some("x".to_string()),
+            kind,
+        };
+        assert_eq!(located.to_string(), format!("line 2, column 'x': {words}"));
+    }
+}

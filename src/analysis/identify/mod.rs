@@ -6,6 +6,7 @@
 
 mod compare;
 mod peaks;
+mod problem;
 mod samples;
 #[cfg(test)]
 mod tests;
@@ -14,6 +15,7 @@ use serde::Serialize;
 
 pub use compare::{CompareError, ModelComparison, compare_with_model};
 use peaks::find_peaks;
+pub use problem::{IdentifyError, IdentifyProblem};
 use samples::read_samples;
 
 /// Peaks whose height is below this fraction of the tallest peak are
@@ -34,37 +36,6 @@ const VERDICT_RATIO: f64 = 4.0;
 /// Crests falling by less than this fraction from first to last cannot tell
 /// an exponential from a straight line.
 const MIN_VERDICT_FALL: f64 = 0.15;
-
-/// A refusal to identify, located in the CSV where possible.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{}", locate(*.line, .column.as_deref(), .message))]
-pub struct IdentifyError {
-    /// 1-based line of the CSV text the problem is on, if it is on one.
-    pub line: Option<usize>,
-    /// Name of the column the problem is in, if it is in one.
-    pub column: Option<String>,
-    /// What is wrong, in words.
-    pub message: String,
-}
-
-impl IdentifyError {
-    fn new(line: Option<usize>, column: Option<&str>, message: impl Into<String>) -> Self {
-        IdentifyError {
-            line,
-            column: column.map(str::to_owned),
-            message: message.into(),
-        }
-    }
-}
-
-fn locate(line: Option<usize>, column: Option<&str>, message: &str) -> String {
-    match (line, column) {
-        (Some(line), Some(column)) => format!("line {line}, column '{column}': {message}"),
-        (Some(line), None) => format!("line {line}: {message}"),
-        (None, Some(column)) => format!("column '{column}': {message}"),
-        (None, None) => message.to_owned(),
-    }
-}
 
 /// Minimum, maximum and standard deviation of a set of per-cycle estimates.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -146,7 +117,7 @@ pub fn identify(csv_text: &str, column: Option<&str>) -> Result<Identification, 
         return Err(IdentifyError::new(
             None,
             Some(&samples.column),
-            "the values are too large to process",
+            IdentifyProblem::TooLarge,
         ));
     }
     let (peaks, offset) = find_peaks(&samples.time, &centred);
@@ -154,11 +125,7 @@ pub fn identify(csv_text: &str, column: Option<&str>) -> Result<Identification, 
         return Err(IdentifyError::new(
             None,
             Some(&samples.column),
-            format!(
-                "found {} peak(s) standing above the noise; at least two are needed \
-                 (is this a free decay?)",
-                peaks.len()
-            ),
+            IdentifyProblem::TooFewPeaks { found: peaks.len() },
         ));
     }
     let mut result = from_peaks(peaks, samples.column, mean + offset);
@@ -178,7 +145,7 @@ pub fn identify(csv_text: &str, column: Option<&str>) -> Result<Identification, 
         return Err(IdentifyError::new(
             None,
             Some(&result.column),
-            "the values are too large or too close together to process",
+            IdentifyProblem::NotProcessable,
         ));
     }
     Ok(result)

@@ -1,7 +1,7 @@
 //! Reading a free-decay CSV: the time column in its declared unit, the
 //! signal column chosen by name (with a did-you-mean), every value checked.
 
-use super::IdentifyError;
+use super::{IdentifyError, IdentifyProblem};
 
 /// The two columns that matter, parsed and checked; time in seconds.
 pub(super) struct Samples {
@@ -14,7 +14,7 @@ pub(super) struct Samples {
 pub(super) fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Samples, IdentifyError> {
     let text = csv_text.strip_prefix('\u{feff}').unwrap_or(csv_text);
     if text.trim().is_empty() {
-        return Err(IdentifyError::new(None, None, "the file is empty"));
+        return Err(IdentifyError::new(None, None, IdentifyProblem::Empty));
     }
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
@@ -33,27 +33,26 @@ pub(super) fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Sampl
         return Err(IdentifyError::new(
             Some(header_line),
             None,
-            format!(
-                "the header has {} column(s); need time in the first column and at \
-                 least one signal column{}",
-                header.len(),
-                if semicolons {
-                    "; the file looks ';'-separated: vib reads comma-separated values \
-                     (replace ';' by ',', and a decimal comma by '.')"
-                } else {
-                    ""
-                }
-            ),
+            IdentifyProblem::TooFewColumns {
+                columns: header.len(),
+                semicolons,
+            },
         ));
     }
     let signal_index = select_column(&header, column)?;
     let (time_name, signal_name) = match (header.first(), header.get(signal_index)) {
         (Some(t), Some(x)) => (t.clone(), x.clone()),
-        _ => return Err(IdentifyError::new(Some(header_line), None, "bad header")),
+        _ => {
+            return Err(IdentifyError::new(
+                Some(header_line),
+                None,
+                IdentifyProblem::BadHeader,
+            ));
+        }
     };
 
     let (time_unit, time_scale) = time_unit_of(&time_name)
-        .map_err(|message| IdentifyError::new(Some(header_line), Some(&time_name), message))?;
+        .map_err(|kind| IdentifyError::new(Some(header_line), Some(&time_name), kind))?;
     let mut time = Vec::new();
     let mut signal = Vec::new();
     let mut previous_time: Option<(f64, usize)> = None;
@@ -64,11 +63,10 @@ pub(super) fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Sampl
             return Err(IdentifyError::new(
                 line,
                 None,
-                format!(
-                    "{} field(s), but the header has {}",
-                    record.len(),
-                    header.len()
-                ),
+                IdentifyProblem::FieldCount {
+                    fields: record.len(),
+                    header: header.len(),
+                },
             ));
         }
         let t = parse_value(record.get(0), line, &time_name)?;
@@ -79,10 +77,11 @@ pub(super) fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Sampl
             return Err(IdentifyError::new(
                 line,
                 Some(&time_name),
-                format!(
-                    "time {t} is not after {t_prev} on line {line_prev}; time must be \
-                     strictly increasing"
-                ),
+                IdentifyProblem::TimeNotIncreasing {
+                    time: t,
+                    previous: t_prev,
+                    previous_line: line_prev,
+                },
             ));
         }
         previous_time = Some((t, line.unwrap_or(0)));
@@ -90,11 +89,7 @@ pub(super) fn read_samples(csv_text: &str, column: Option<&str>) -> Result<Sampl
         signal.push(x);
     }
     if time.is_empty() {
-        return Err(IdentifyError::new(
-            None,
-            None,
-            "the file has a header but no data rows",
-        ));
+        return Err(IdentifyError::new(None, None, IdentifyProblem::NoDataRows));
     }
     Ok(Samples {
         column: signal_name,
@@ -120,7 +115,7 @@ const TIME_UNITS: [(&str, f64); 8] = [
 /// `time [ms]`, `t (ms)`, `t/ms`, `t_ms`, `t in ms`; seconds when it names
 /// none. A bracketed unit that is no time unit is an error; a suffix that is
 /// none is part of the name (`t_sample`).
-pub(super) fn time_unit_of(header: &str) -> Result<(String, f64), String> {
+pub(super) fn time_unit_of(header: &str) -> Result<(String, f64), IdentifyProblem> {
     let header = header.trim();
     let known = |unit: &str| {
         TIME_UNITS
@@ -134,8 +129,8 @@ pub(super) fn time_unit_of(header: &str) -> Result<(String, f64), String> {
         Some(inner[at + open.len_utf8()..].trim())
     });
     if let Some(unit) = bracketed {
-        return known(unit).ok_or_else(|| {
-            format!("the time column's unit '{unit}' is not a time unit (s, ms, us, ns, min)")
+        return known(unit).ok_or_else(|| IdentifyProblem::NotATimeUnit {
+            unit: unit.to_owned(),
         });
     }
     let suffix = header
@@ -150,7 +145,13 @@ fn csv_error(error: csv::Error) -> IdentifyError {
     let line = error
         .position()
         .and_then(|p| usize::try_from(p.line()).ok());
-    IdentifyError::new(line, None, format!("malformed CSV: {error}"))
+    IdentifyError::new(
+        line,
+        None,
+        IdentifyProblem::MalformedCsv {
+            detail: error.to_string(),
+        },
+    )
 }
 
 fn record_line(record: &csv::StringRecord) -> Option<usize> {
@@ -169,7 +170,7 @@ fn parse_value(
         return Err(IdentifyError::new(
             line,
             Some(column),
-            "the value is missing",
+            IdentifyProblem::MissingValue,
         ));
     }
     match field.parse::<f64>() {
@@ -177,12 +178,16 @@ fn parse_value(
         Ok(_) => Err(IdentifyError::new(
             line,
             Some(column),
-            format!("'{}' is not a finite number", shorten(field)),
+            IdentifyProblem::NotFinite {
+                field: shorten(field),
+            },
         )),
         Err(_) => Err(IdentifyError::new(
             line,
             Some(column),
-            format!("'{}' is not a number", shorten(field)),
+            IdentifyProblem::NotANumber {
+                field: shorten(field),
+            },
         )),
     }
 }
@@ -213,30 +218,26 @@ fn select_column(header: &[String], column: Option<&str>) -> Result<usize, Ident
         [0] => Err(IdentifyError::new(
             Some(1),
             Some(name),
-            "this is the time column; name a signal column",
+            IdentifyProblem::TimeColumnChosen,
         )),
         [index] => Ok(*index),
         [] => {
-            let list = header
-                .iter()
-                .skip(1)
-                .map(|h| format!("'{}'", shorten(h)))
-                .collect::<Vec<_>>()
-                .join(", ");
+            let signal_columns = header.iter().skip(1).map(|h| shorten(h)).collect();
             let columns = header.get(1..).unwrap_or(&[]).iter().map(String::as_str);
-            let hint = crate::diagnostics::suggest(name, columns)
-                .map(|s| format!("; did you mean '{s}'?"))
-                .unwrap_or_default();
+            let suggestion = crate::diagnostics::suggest(name, columns);
             Err(IdentifyError::new(
                 None,
                 Some(&shorten(name)),
-                format!("no such column; the signal columns are {list}{hint}"),
+                IdentifyProblem::NoSuchColumn {
+                    signal_columns,
+                    suggestion,
+                },
             ))
         }
         _ => Err(IdentifyError::new(
             Some(1),
             Some(name),
-            "the header names this column more than once",
+            IdentifyProblem::DuplicateColumn,
         )),
     }
 }

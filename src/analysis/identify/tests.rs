@@ -198,21 +198,21 @@ fn empty_file_is_refused() {
     for text in ["", "  \n\n", "\u{feff}"] {
         let error = error_of(text, None);
         assert_eq!(error.line, None);
-        assert!(error.message.contains("empty"), "{error}");
+        assert!(error.kind.to_string().contains("empty"), "{error}");
     }
 }
 
 #[test]
 fn header_only_is_refused() {
     let error = error_of("t,x\n", None);
-    assert!(error.message.contains("no data rows"), "{error}");
+    assert!(error.kind.to_string().contains("no data rows"), "{error}");
 }
 
 #[test]
 fn one_column_is_refused_at_the_header() {
     let error = error_of("t\n0\n1\n", None);
     assert_eq!(error.line, Some(1));
-    assert!(error.message.contains("1 column"), "{error}");
+    assert!(error.kind.to_string().contains("1 column"), "{error}");
 }
 
 #[test]
@@ -232,15 +232,21 @@ fn text_in_a_number_is_located() {
 fn non_finite_and_missing_values_are_located() {
     let error = error_of("t,x\n0,1\n0.1,NaN\n", None);
     assert_eq!(error.line, Some(3));
-    assert!(error.message.contains("not a finite number"), "{error}");
+    assert!(
+        error.kind.to_string().contains("not a finite number"),
+        "{error}"
+    );
     let error = error_of("t,x\n0,1\n0.1,inf\n", None);
-    assert!(error.message.contains("not a finite number"), "{error}");
+    assert!(
+        error.kind.to_string().contains("not a finite number"),
+        "{error}"
+    );
     let error = error_of("t,x\n0,1\n0.1,\n", None);
     assert_eq!(error.line, Some(3));
-    assert!(error.message.contains("missing"), "{error}");
+    assert!(error.kind.to_string().contains("missing"), "{error}");
     let error = error_of("t,x\n0,1\n0.1\n", None);
     assert_eq!(error.line, Some(3));
-    assert!(error.message.contains("1 field"), "{error}");
+    assert!(error.kind.to_string().contains("1 field"), "{error}");
 }
 
 #[test]
@@ -248,7 +254,7 @@ fn decreasing_time_names_the_line() {
     let error = error_of("t,x\n0,1\n0.2,2\n0.1,3\n", None);
     assert_eq!(error.line, Some(4));
     assert_eq!(error.column.as_deref(), Some("t"));
-    assert!(error.message.contains("line 3"), "{error}");
+    assert!(error.kind.to_string().contains("line 3"), "{error}");
     let error = error_of("t,x\n0,1\n0,2\n", None);
     assert_eq!(error.line, Some(3));
 }
@@ -261,25 +267,28 @@ fn a_single_peak_is_refused() {
         writeln!(text, "{t},{}", (PI * t).sin()).unwrap();
     }
     let error = error_of(&text, None);
-    assert!(error.message.contains("found 1 peak"), "{error}");
+    assert!(error.kind.to_string().contains("found 1 peak"), "{error}");
 }
 
 #[test]
 fn a_flat_signal_has_no_peaks() {
     let error = error_of("t,x\n0,1\n1,1\n2,1\n3,1\n", None);
-    assert!(error.message.contains("found 0 peak"), "{error}");
+    assert!(error.kind.to_string().contains("found 0 peak"), "{error}");
 }
 
 #[test]
 fn unknown_column_lists_the_columns_and_suggests() {
     let error = error_of("t,theta,x\n0,1,2\n", Some("tehta"));
     assert_eq!(error.column.as_deref(), Some("tehta"));
-    assert!(error.message.contains("'theta', 'x'"), "{error}");
-    assert!(error.message.contains("did you mean 'theta'?"), "{error}");
+    assert!(error.kind.to_string().contains("'theta', 'x'"), "{error}");
+    assert!(
+        error.kind.to_string().contains("did you mean 'theta'?"),
+        "{error}"
+    );
     let error = error_of("t,theta,x\n0,1,2\n", Some("velocity"));
-    assert!(!error.message.contains("did you mean"), "{error}");
+    assert!(!error.kind.to_string().contains("did you mean"), "{error}");
     let error = error_of("t,x\n0,1\n", Some("t"));
-    assert!(error.message.contains("time column"), "{error}");
+    assert!(error.kind.to_string().contains("time column"), "{error}");
 }
 
 #[test]
@@ -349,4 +358,36 @@ proptest::proptest! {
         }
         let _ = identify(&text, None);
     }
+}
+
+#[test]
+fn the_problems_carry_their_data() {
+    use super::IdentifyProblem;
+    assert_eq!(
+        error_of("t,x\n0,1\n0.1,NaN\n", None).kind,
+        IdentifyProblem::NotFinite {
+            field: "NaN".to_string()
+        }
+    );
+    assert_eq!(
+        error_of("t,x\n0,1\n0.1,\n", None).kind,
+        IdentifyProblem::MissingValue
+    );
+    assert_eq!(error_of("", None).kind, IdentifyProblem::Empty);
+    assert_eq!(error_of("t,x\n", None).kind, IdentifyProblem::NoDataRows);
+    assert_eq!(
+        error_of("t,x,y\n0,1,2\n", Some("t")).kind,
+        IdentifyProblem::TimeColumnChosen
+    );
+    assert_eq!(
+        error_of("t,x,x\n0,1,2\n", Some("x")).kind,
+        IdentifyProblem::DuplicateColumn
+    );
+    let long = "a".repeat(60);
+    let error = error_of(&format!("t,x\n0,1\n0.1,{long}\n"), None);
+    let IdentifyProblem::NotANumber { field } = &error.kind else {
+        panic!("{error:?}")
+    };
+    assert_eq!(field.chars().count(), 41);
+    assert!(field.ends_with('…'));
 }
