@@ -1,7 +1,8 @@
 //! The error type of the numeric integrators: every failure names the time
 //! and, where there is one, the state at which it happened, and the
 //! settings to change as [`Setting`] values (no flag names: `cli` spells
-//! them).
+//! them). [`OptionsError`] and [`EvaluationError`] are the data of the
+//! invalid options and of a failed evaluation.
 
 use super::Method;
 use crate::setting::{Naming, Setting};
@@ -97,8 +98,8 @@ pub enum NumericError {
     Evaluation {
         /// Time of the evaluation.
         t: f64,
-        /// What went wrong, in words.
-        message: String,
+        /// What went wrong.
+        cause: EvaluationError,
     },
 }
 
@@ -165,8 +166,8 @@ impl NumericError {
                  stick/slip switches",
                 name(Setting::Method)
             ),
-            NumericError::Evaluation { t, message } => {
-                format!("the equations cannot be evaluated at t = {t} s: {message}")
+            NumericError::Evaluation { t, cause } => {
+                format!("the equations cannot be evaluated at t = {t} s: {cause}")
             }
         }
     }
@@ -299,4 +300,33 @@ mod tests {
         let long = format_state(&[0.0; 10]);
         assert!(long.contains("2 more"), "{long}");
     }
+}
+
+/// Why a system could not evaluate its equations at some time
+/// ([`NumericError::Evaluation`] carries it); its `Display` is the part
+/// after "the equations cannot be evaluated at t = … s: ".
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum EvaluationError {
+    /// The friction forces of the stuck contacts do not act on their
+    /// relative velocities independently (their Schur complement is
+    /// singular), so no multipliers hold them all stuck.
+    #[error(
+        "the stuck contacts {} cannot be held: their friction forces do not act \
+         on their relative velocities independently",
+        signs_of(.contacts)
+    )]
+    StuckContactsDependent {
+        /// The labels of the stuck contacts (the written relative velocity
+        /// of each), in the contacts' order.
+        contacts: Vec<String>,
+    },
+}
+
+/// `sign(a), sign(b)`: the stuck contacts as the message names them.
+fn signs_of(labels: &[String]) -> String {
+    labels
+        .iter()
+        .map(|label| format!("sign({label})"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

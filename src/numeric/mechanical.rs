@@ -9,7 +9,10 @@
 //! through their Schur complement, one small solve per evaluation; no
 //! storage is allocated per evaluation.
 
-use super::{Contact, MechanicalSystem, NumericError, OdeSystem, OptionsError, check_state_length};
+use super::{
+    Contact, EvaluationError, MechanicalSystem, NumericError, OdeSystem, OptionsError,
+    check_state_length,
+};
 
 /// A pivot whose square is below this fraction of its diagonal entry of M
 /// marks the mass matrix as numerically singular.
@@ -313,18 +316,14 @@ impl<'s> MechanicalOde<'s> {
             self.multiplier_work[i] = -self.along(ki, &self.acceleration);
         }
         if !solve_dense(&mut self.schur[..m * m], &mut self.multiplier_work[..m], m) {
-            let labels: Vec<String> = self
+            let contacts = self
                 .stuck
                 .iter()
-                .map(|&k| format!("sign({})", self.contacts[k].label))
+                .map(|&k| self.contacts[k].label.clone())
                 .collect();
             return Err(NumericError::Evaluation {
                 t,
-                message: format!(
-                    "the stuck contacts {} cannot be held: their friction forces do not act \
-                     on their relative velocities independently",
-                    labels.join(", ")
-                ),
+                cause: EvaluationError::StuckContactsDependent { contacts },
             });
         }
         for j in 0..m {

@@ -20,7 +20,7 @@ mod roots;
 mod rows;
 use crate::setting::Setting;
 pub use contact::Contact;
-pub use error::{NumericError, OptionsError};
+pub use error::{EvaluationError, NumericError, OptionsError};
 pub use friction::{ContactHistory, integrate_contacts, integrate_mechanical};
 pub use mechanical::MechanicalOde;
 

@@ -535,7 +535,9 @@ fn system_errors_propagate() {
         fn rhs(&mut self, t: f64, _y: &[f64], _dy: &mut [f64]) -> Result<(), NumericError> {
             Err(NumericError::Evaluation {
                 t,
-                message: "division by zero in x/(t - t)".to_string(),
+                cause: EvaluationError::StuckContactsDependent {
+                    contacts: vec!["x'".to_string()],
+                },
             })
         }
     }
@@ -545,10 +547,17 @@ fn system_errors_propagate() {
             dt: Some(0.1),
             ..Options::new(1.0)
         };
-        assert!(matches!(
-            run(&mut Failing, &[0.0], &options),
-            Err(NumericError::Evaluation { .. })
-        ));
+        let error = run(&mut Failing, &[0.0], &options);
+        assert!(
+            matches!(
+                &error,
+                Err(NumericError::Evaluation {
+                    cause: EvaluationError::StuckContactsDependent { contacts },
+                    ..
+                }) if contacts == &["x'"]
+            ),
+            "{error:?}"
+        );
     }
 }
 

@@ -589,3 +589,26 @@ fn identify_problems_that_no_csv_reaches_keep_their_words() {
         assert_eq!(located.to_string(), format!("line 2, column 'x': {words}"));
     }
 }
+
+#[test]
+fn an_evaluation_failure_carries_its_cause_as_data() {
+    use vib::numeric::{EvaluationError, NumericError};
+    let error = NumericError::Evaluation {
+        t: 0.25,
+        cause: EvaluationError::StuckContactsDependent {
+            contacts: vec!["x'".to_string(), "x' - y'".to_string()],
+        },
+    };
+    let NumericError::Evaluation { t, cause } = &error else {
+        panic!("{error:?}")
+    };
+    assert_eq!(*t, 0.25);
+    let EvaluationError::StuckContactsDependent { contacts } = cause;
+    assert_eq!(contacts, &["x'", "x' - y'"]);
+    assert_eq!(
+        error.to_string(),
+        "the equations cannot be evaluated at t = 0.25 s: the stuck contacts sign(x'), \
+         sign(x' - y') cannot be held: their friction forces do not act on their relative \
+         velocities independently"
+    );
+}
