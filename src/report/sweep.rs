@@ -293,7 +293,7 @@ pub fn sweep_json(result: &Sweep) -> Result<Value, serde_json::Error> {
             }
             RowOutcome::Failed(reason) => {
                 object.insert("equilibria".into(), Value::Array(Vec::new()));
-                object.insert("error".into(), json!(reason));
+                object.insert("error".into(), json!(reason.to_string()));
             }
         }
         rows.push(Value::Object(object));

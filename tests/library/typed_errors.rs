@@ -612,3 +612,69 @@ fn an_evaluation_failure_carries_its_cause_as_data() {
          velocities independently"
     );
 }
+
+#[test]
+fn a_sweep_row_that_fails_carries_the_error_of_its_stage() {
+    use vib::analysis::sweep::{RowFailure, RowOutcome, SweepParameter, sweep};
+    use vib::analysis::{AnalysisError, AnalyzeError};
+    let source = "model \"Two lets of 1/(a - 2)\"
+param m = 1 kg
+param a = 1
+param k0 = 100 N/m
+let k = k0/(a - 2)
+let k2 = k0/(a - 2)
+coord x m
+kinetic 1/2*m*x'^2
+potential 1/2*k*x^2 + 1/2*k2*x^2
+";
+    let parameter = SweepParameter {
+        name: "a".to_string(),
+        values: vec![1.0, 2.0, 3.0],
+        unit: None,
+        text: "a=1:3:1".to_string(),
+    };
+    let result = match sweep(source, &[], &parameter, &|| {}) {
+        Ok(result) => result,
+        Err(error) => panic!("{error}"),
+    };
+    let failed: Vec<&RowFailure> = result
+        .rows
+        .iter()
+        .filter_map(|row| match &row.outcome {
+            RowOutcome::Failed(failure) => Some(failure),
+            RowOutcome::Analysed(_) => None,
+        })
+        .collect();
+    let [failure] = failed.as_slice() else {
+        panic!("{failed:?}")
+    };
+    let RowFailure::Model(errors) = failure else {
+        panic!("{failure:?}")
+    };
+    let names: Vec<&str> = errors
+        .iter()
+        .map(|error| match error {
+            ModelError::Check(CheckProblem::LetNotFinite { name, .. }) => name.as_str(),
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    assert_eq!(names, ["k", "k2"]);
+    assert_eq!(
+        failure.to_string(),
+        "the model has errors: 'k' does not evaluate to a finite number; \
+         'k2' does not evaluate to a finite number"
+    );
+    // The other stages' errors are the reason as they word themselves.
+    let analyze = RowFailure::Analyze(AnalyzeError::Numeric(AnalysisError::NoInertia {
+        coordinate: "x".to_string(),
+    }));
+    assert_eq!(
+        analyze.to_string(),
+        "coordinate 'x' has no inertia: the mass matrix is not positive definite"
+    );
+    let unknown = RowFailure::Override(vib::model::OverrideError::UnknownParameter {
+        name: "b".to_string(),
+        detail: String::new(),
+    });
+    assert_eq!(unknown.to_string(), "'b' is not a parameter of this model");
+}

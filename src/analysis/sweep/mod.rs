@@ -5,7 +5,7 @@
 //! branch's stability label or of a mode's damping class located by
 //! bisection and snapped to the exact value where a symbolic condition gives
 //! one ([`transitions`], [`snap`]). A value where the analysis fails is a row
-//! with the reason. Typed results only: the text, JSON and plot are in
+//! with the reason ([`RowFailure`]). Typed results only: the text, JSON and plot are in
 //! `report::sweep` and `report::sweep_plot`. No I/O: progress is reported
 //! through a callback.
 
@@ -15,11 +15,11 @@ pub mod transitions;
 
 use rayon::prelude::*;
 
-use super::driver::{Equilibrium, analyze};
+use super::driver::{AnalyzeError, Equilibrium, analyze};
 use super::{DampingClass, Stability};
 use crate::diagnostics::Diagnostic;
 use crate::model::{
-    CheckError, Model, Override, OverrideError, check_source_detailed, override_value,
+    CheckError, Model, ModelError, Override, OverrideError, check_source_detailed, override_value,
     resolve_unit_text,
 };
 
@@ -70,8 +70,34 @@ pub enum RowOutcome {
     /// The equilibria, exactly as `vib analyze` reports them, each with the
     /// index of its branch in [`Sweep::branches`] and the whirl of each mode.
     Analysed(Vec<BranchPoint>),
-    /// The analysis failed here; the reason, one line.
-    Failed(String),
+    /// The analysis failed here, and why.
+    Failed(RowFailure),
+}
+
+/// Why the analysis at one sweep value failed: the error of the stage that
+/// failed. `Display` is the reason as one line (`report::sweep` puts it in
+/// the row).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RowFailure {
+    /// Re-checking the model with the value gave errors (a constant let
+    /// that does not evaluate to a finite number, …), in source order.
+    #[error("the model has errors: {}", joined(.0))]
+    Model(Vec<ModelError>),
+    /// The value could not be applied as an override.
+    #[error("{0}")]
+    Override(OverrideError),
+    /// The analysis of the re-checked model failed.
+    #[error("{0}")]
+    Analyze(AnalyzeError),
+}
+
+/// The model's errors, each on one line, separated by `; `.
+fn joined(errors: &[ModelError]) -> String {
+    errors
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// One equilibrium of a row, on its branch.
@@ -188,8 +214,8 @@ pub enum SweepError {
 pub(crate) struct Point {
     /// The parameter in SI.
     pub(crate) si: f64,
-    /// The equilibria, or the reason the analysis failed.
-    pub(crate) equilibria: Result<Vec<Equilibrium>, String>,
+    /// The equilibria, or why the analysis failed.
+    pub(crate) equilibria: Result<Vec<Equilibrium>, RowFailure>,
     pub(crate) notes: Vec<String>,
 }
 
@@ -223,21 +249,16 @@ pub(crate) fn analyze_at(
     let model = match check_at(source, overrides, parameter, written) {
         Ok(model) => model,
         Err(CheckError::Model(errors)) => {
-            let reason = errors
-                .iter()
-                .map(ToString::to_string)
-                .collect::<Vec<_>>()
-                .join("; ");
             return Point {
                 si: fallback,
-                equilibria: Err(format!("the model has errors: {reason}")),
+                equilibria: Err(RowFailure::Model(errors)),
                 notes: Vec::new(),
             };
         }
-        Err(CheckError::Usage(message)) => {
+        Err(CheckError::Usage(error)) => {
             return Point {
                 si: fallback,
-                equilibria: Err(message.to_string()),
+                equilibria: Err(RowFailure::Override(error)),
                 notes: Vec::new(),
             };
         }
@@ -256,7 +277,7 @@ pub(crate) fn analyze_at(
         },
         Err(error) => Point {
             si,
-            equilibria: Err(error.to_string()),
+            equilibria: Err(RowFailure::Analyze(error)),
             notes: Vec::new(),
         },
     }
