@@ -13,10 +13,11 @@ use super::{
 use crate::mechanics::linearize::TimeTerms;
 use crate::mechanics::{Derived, MechanicsError, derive};
 use crate::model::Model;
-use crate::setting::{Naming, Setting};
 use crate::symbolic::{Fun, FxMap, Id, Num, SymId, Tape};
 use nalgebra::DMatrix;
 use serde::Serialize;
+
+pub use super::note::Note;
 
 /// A coordinate as listed in the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -75,52 +76,6 @@ pub struct Equilibrium {
     /// True for a point given with `--at`.
     #[serde(skip)]
     pub requested: bool,
-}
-
-/// A note of an analysis: words that name no setting, or a point given to
-/// linearise about that is no equilibrium (named as a [`Setting::At`] value).
-#[derive(Debug, Clone, PartialEq)]
-pub enum Note {
-    /// A note in words.
-    Text(String),
-    /// A requested point (described, `θ = 1`) that is not an equilibrium.
-    NotAnEquilibrium {
-        /// The point, as [`describe_point`] writes it.
-        point: String,
-    },
-}
-
-impl Note {
-    /// The note, with the setting it names spelled by `name` (`Display` uses
-    /// the library's names, `cli` its flags).
-    pub fn describe(&self, name: Naming) -> String {
-        match self {
-            Note::Text(text) => text.clone(),
-            Note::NotAnEquilibrium { point } => format!(
-                "the point {point} given with {} is not an equilibrium: the linearisation there \
-                 ignores the static force",
-                name(Setting::At)
-            ),
-        }
-    }
-
-    /// Whether the note's library wording contains `pattern`.
-    pub fn contains(&self, pattern: &str) -> bool {
-        self.to_string().contains(pattern)
-    }
-}
-
-impl std::fmt::Display for Note {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.describe(Setting::name))
-    }
-}
-
-/// Serialized in the library's wording (`report` renders the flags).
-impl Serialize for Note {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        serializer.serialize_str(&self.to_string())
-    }
 }
 
 /// Everything `vib analyze` reports.
@@ -285,36 +240,32 @@ pub fn analyze(model: &Model, extra_points: &[Vec<f64>]) -> Result<Analysis, Ana
 fn time_statements(model: &Model, terms: &TimeTerms) -> Vec<String> {
     let mut names = Vec::new();
     if terms.kinetic {
-        names.push("`kinetic`".to_string());
+        names.push("kinetic".to_string());
     }
     if terms.potential {
-        names.push("`potential`".to_string());
+        names.push("potential".to_string());
     }
     if terms.dissipation {
-        names.push("`dissipation`".to_string());
+        names.push("dissipation".to_string());
     }
     for (coordinate, _) in terms.forces.iter().enumerate().filter(|(_, f)| **f) {
         if let Some(c) = model.coords.get(coordinate) {
-            names.push(format!("`force {}`", c.name));
+            names.push(format!("force {}", c.name));
         }
     }
     names
 }
 
 /// The notes on what the linearisation leaves out (time terms, friction).
-fn linearisation_notes(model: &Model, lin: &Linearized) -> Vec<String> {
+fn linearisation_notes(model: &Model, lin: &Linearized) -> Vec<Note> {
     let mut notes = Vec::new();
     if lin.time_terms.any() {
-        notes.push(format!(
-            "the terms of {} that depend on t are left out of the equilibria and the linearisation",
-            time_statements(model, &lin.time_terms).join(", ")
-        ));
+        notes.push(Note::TimeTermsLeftOut {
+            statements: time_statements(model, &lin.time_terms),
+        });
     }
     if lin.time_terms.parametric {
-        notes.push(
-            "some time-dependent terms multiply the coordinates (parametric excitation): that is no harmonic forcing, and the linearisation leaves it out"
-                .to_string(),
-        );
+        notes.push(Note::ParametricLeftOut);
     }
     notes
 }
@@ -337,20 +288,17 @@ fn check_inertia(model: &Model, derived: &Derived) -> Result<(), AnalyzeError> {
 }
 
 /// What a search leaves unsaid, as notes: its budget reached, equilibria
-/// that are not isolated.
-pub fn search_notes(search: &EquilibriumSearch) -> Vec<String> {
+/// that are not isolated (`stability_undetermined`: the note says the
+/// reported point's stability is undetermined, as `analyze` leaves it).
+pub fn search_notes(search: &EquilibriumSearch, stability_undetermined: bool) -> Vec<Note> {
     let mut notes = Vec::new();
     if search.truncated {
-        notes.push(
-            "the equilibrium search reached its budget: there may be equilibria it did not find"
-                .to_string(),
-        );
+        notes.push(Note::SearchBudget);
     }
     if search.not_isolated {
-        notes.push(
-            "the equilibria are not isolated (a coordinate has no restoring force): one point is reported"
-                .to_string(),
-        );
+        notes.push(Note::NotIsolated {
+            stability_undetermined,
+        });
     }
     notes
 }
@@ -364,20 +312,9 @@ pub fn analyze_derived(
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     check_inertia(model, derived)?;
     let mut lin = Linearized::new(derived)?;
-    let mut notes: Vec<Note> = linearisation_notes(model, &lin)
-        .into_iter()
-        .map(Note::Text)
-        .collect();
+    let mut notes: Vec<Note> = linearisation_notes(model, &lin);
     let search = lin.search_equilibria(model);
-    notes.extend(search_notes(&search).into_iter().map(|note| {
-        Note::Text(
-            if search.not_isolated && note.starts_with("the equilibria are not isolated") {
-                format!("{note}, its stability undetermined")
-            } else {
-                note
-            },
-        )
-    }));
+    notes.extend(search_notes(&search, true));
     let mut equilibria = Vec::new();
     for point in &search.points {
         let mut e = linearize_at(model, derived, &mut lin, point, &names)?;
@@ -401,27 +338,22 @@ pub fn analyze_derived(
         equilibria.push(e);
     }
     for (index, e) in equilibria.iter().enumerate() {
-        let label = if e.requested { "point" } else { "equilibrium" };
         if !e.singular_coordinates.is_empty() {
-            notes.push(Note::Text(format!(
-                "the mass matrix is singular at {label} {} ({}): the coordinates are singular there along {}, so its stability is undetermined",
-                index + 1,
-                describe_point(&names, &e.values),
-                e.singular_coordinates.join(", ")
-            )));
+            notes.push(Note::SingularMass {
+                requested: e.requested,
+                number: index + 1,
+                point: describe_point(&names, &e.values),
+                coordinates: e.singular_coordinates.clone(),
+            });
         }
         if e.gyroscopic_stabilisation {
-            notes.push(Note::Text(format!(
-                "{label} {} is stable by gyroscopic stabilisation: its stiffness matrix is not positive definite, the gyroscopic terms keep the motion bounded",
-                index + 1
-            )));
+            notes.push(Note::GyroscopicStabilisation {
+                requested: e.requested,
+                number: index + 1,
+            });
         }
     }
-    notes.extend(
-        friction_notes(model, derived, &lin, &equilibria[..found])
-            .into_iter()
-            .map(Note::Text),
-    );
+    notes.extend(friction_notes(model, derived, &lin, &equilibria[..found]));
     let (free, no_free_response) = free_response_of(model, &equilibria[..found]);
     let mut forced_notes = Vec::new();
     let steady_state = super::forced::analyze_steady_state(
@@ -430,13 +362,11 @@ pub fn analyze_derived(
         &equilibria[..found],
         &mut forced_notes,
     );
-    if forced_notes
-        .iter()
-        .any(|n| n.contains("parametric excitation"))
-    {
-        notes.retain(|n| !n.contains("parametric excitation"));
+    // The steady state's parametric note says more than the linearisation's.
+    if forced_notes.contains(&super::forced::SteadyNote::Parametric) {
+        notes.retain(|n| *n != Note::ParametricLeftOut);
     }
-    notes.extend(forced_notes.into_iter().map(Note::Text));
+    notes.extend(forced_notes.into_iter().map(Note::SteadyState));
     Ok(Analysis {
         model: model.title.clone(),
         coordinates: model
@@ -474,15 +404,17 @@ fn friction_notes(
     derived: &Derived,
     lin: &Linearized,
     equilibria: &[Equilibrium],
-) -> Vec<String> {
+) -> Vec<Note> {
     if !lin.friction.iter().any(|&f| f) {
         return Vec::new();
     }
-    let general = "the linearisation leaves out the Coulomb friction (`sign` terms)".to_string();
+    let general = Note::FrictionLeftOut;
     if model.coords.len() != 1 {
-        return vec![format!("{general}; the simulation includes it")];
+        return vec![Note::FrictionLeftOutSimulated];
     }
-    let coordinate = &model.coords[0];
+    let Some(coordinate) = model.coords.first() else {
+        return vec![general];
+    };
     let Some(e) = equilibria.first() else {
         return vec![general];
     };
@@ -497,19 +429,13 @@ fn friction_notes(
     {
         return vec![general];
     }
-    let unit = if coordinate.si_unit.is_empty() {
-        String::new()
-    } else {
-        format!(" {}", coordinate.si_unit)
-    };
-    vec![format!(
-        "{general}: with the friction force F = {} at rest the amplitude falls by 4F/K = {}{unit} per cycle, and the motion ends within |{} - {}| <= F/K = {}{unit}",
-        super::format_number(force),
-        super::format_number(4.0 * force / k),
-        coordinate.name,
-        super::format_number(e.values[0]),
-        super::format_number(force / k),
-    )]
+    vec![Note::FrictionBand {
+        force,
+        stiffness: k,
+        coordinate: coordinate.name.clone(),
+        rest: e.values[0],
+        unit: coordinate.si_unit.clone(),
+    }]
 }
 
 /// F, the coefficient of `sign(q')` in the one equation at rest, at q.

@@ -12,6 +12,7 @@ pub mod free_response;
 pub mod identify;
 pub mod modes;
 pub mod named;
+mod note;
 pub mod simulation;
 pub mod stability;
 pub mod sweep;

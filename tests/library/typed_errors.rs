@@ -3,7 +3,9 @@
 //! data, and the diagnostic of each carries the same stable code. The
 //! integrators' option errors name the setting as a value, not a flag; a
 //! simulation's or a frequency sweep's failure carries the error of the
-//! stage that failed.
+//! stage that failed; so do an identification's refusal, a failed
+//! evaluation, a sweep row's failure, and the notes of an analysis carry
+//! their data.
 
 use vib::Diagnostic;
 use vib::model::{
@@ -677,4 +679,135 @@ potential 1/2*k*x^2 + 1/2*k2*x^2
         detail: String::new(),
     });
     assert_eq!(unknown.to_string(), "'b' is not a parameter of this model");
+}
+
+fn analysis_notes(source: &str) -> Vec<vib::analysis::driver::Note> {
+    let model = match check_source(source, &[]) {
+        Ok(model) => model,
+        Err(error) => panic!("{error:?}"),
+    };
+    match vib::analyze(&model, &[]) {
+        Ok(analysis) => analysis.notes,
+        Err(error) => panic!("{error}"),
+    }
+}
+
+#[test]
+fn the_notes_of_an_analysis_are_typed_with_their_data() {
+    use vib::analysis::driver::Note;
+    use vib::analysis::forced::SteadyNote;
+    let driven = format!(
+        "{HEAD}potential 1/2*k*x^2\nparam F0 = 1 N\nparam w = 2 rad/s\nforce x = F0*cos(w*t)\n"
+    );
+    assert_eq!(
+        analysis_notes(&driven),
+        [
+            Note::TimeTermsLeftOut {
+                statements: vec!["force x".to_string()]
+            },
+            Note::SteadyState(SteadyNote::NotAsymptoticallyStable { number: 1 }),
+        ]
+    );
+    let friction = format!("{HEAD}potential 1/2*k*x^2\nparam F = 1 N\nforce x = -F*sign(x')\n");
+    let notes = analysis_notes(&friction);
+    let [
+        Note::FrictionBand {
+            force,
+            stiffness,
+            coordinate,
+            unit,
+            ..
+        },
+    ] = notes.as_slice()
+    else {
+        panic!("{notes:?}")
+    };
+    assert_eq!((*force, *stiffness), (1.0, 1.0));
+    assert_eq!((coordinate.as_str(), unit.as_str()), ("x", "m"));
+    assert_eq!(
+        notes[0].to_string(),
+        "the linearisation leaves out the Coulomb friction (`sign` terms): with the friction \
+         force F = 1 at rest the amplitude falls by 4F/K = 4 m per cycle, and the motion ends \
+         within |x - 0| <= F/K = 1 m"
+    );
+    let free =
+        "param m = 1 kg\nparam k = 0 N/m\ncoord x m\nkinetic 1/2*m*x'^2\npotential 1/2*k*x^2\n";
+    assert_eq!(
+        analysis_notes(free),
+        [Note::NotIsolated {
+            stability_undetermined: true
+        }]
+    );
+}
+
+#[test]
+fn notes_no_example_reaches_keep_their_words() {
+    use vib::analysis::driver::Note;
+    use vib::analysis::forced::SteadyNote;
+    let cases = [
+        (
+            Note::TimeTermsLeftOut {
+                statements: vec!["potential".to_string(), "force x".to_string()],
+            },
+            "the terms of `potential`, `force x` that depend on t are left out of the equilibria \
+             and the linearisation",
+        ),
+        (
+            Note::ParametricLeftOut,
+            "some time-dependent terms multiply the coordinates (parametric excitation): that is \
+             no harmonic forcing, and the linearisation leaves it out",
+        ),
+        (
+            Note::SearchBudget,
+            "the equilibrium search reached its budget: there may be equilibria it did not find",
+        ),
+        (
+            Note::NotIsolated {
+                stability_undetermined: false,
+            },
+            "the equilibria are not isolated (a coordinate has no restoring force): one point is \
+             reported",
+        ),
+        (
+            Note::GyroscopicStabilisation {
+                requested: true,
+                number: 2,
+            },
+            "point 2 is stable by gyroscopic stabilisation: its stiffness matrix is not positive \
+             definite, the gyroscopic terms keep the motion bounded",
+        ),
+        (
+            Note::SingularMass {
+                requested: false,
+                number: 1,
+                point: "θ = 0, φ = 0".to_string(),
+                coordinates: vec!["φ".to_string()],
+            },
+            "the mass matrix is singular at equilibrium 1 (θ = 0, φ = 0): the coordinates are \
+             singular there along φ, so its stability is undetermined",
+        ),
+        (
+            Note::FrictionLeftOut,
+            "the linearisation leaves out the Coulomb friction (`sign` terms)",
+        ),
+        (
+            Note::FrictionBand {
+                force: 0.5,
+                stiffness: 2.0,
+                coordinate: "θ".to_string(),
+                rest: 0.0,
+                unit: String::new(),
+            },
+            "the linearisation leaves out the Coulomb friction (`sign` terms): with the friction \
+             force F = 0.5 at rest the amplitude falls by 4F/K = 1 per cycle, and the motion ends \
+             within |θ - 0| <= F/K = 0.25",
+        ),
+        (
+            Note::SteadyState(SteadyNote::SingularDynamicStiffness),
+            "no steady-state response: the dynamic stiffness is singular",
+        ),
+    ];
+    for (note, words) in cases {
+        assert_eq!(note.to_string(), words);
+    }
 }

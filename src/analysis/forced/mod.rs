@@ -16,7 +16,9 @@ mod table;
 mod tests;
 
 pub use peaks::{Antiresonance, Peak, peaks_of};
-pub use steady::{HarmonicLoad, SteadyState, analyze_steady_state, numeric_loads, steady_state};
+pub use steady::{
+    HarmonicLoad, SteadyNote, SteadyState, analyze_steady_state, numeric_loads, steady_state,
+};
 pub use sweep::{Drive, FrequencySweep, SweepFailure, frequency_sweep};
 pub use table::ResponseTable;
 

@@ -182,23 +182,72 @@ fn driven_equilibrium(model: &Model, equilibria: &[Equilibrium]) -> Option<usize
     }
 }
 
+/// What the steady state of `analyze` leaves out or cannot give (its
+/// notes, as `analysis::driver::Note::SteadyState`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SteadyNote {
+    /// Terms in t multiply a coordinate: no harmonic forcing, no steady state.
+    Parametric,
+    /// Terms in t that are no a·cos(Ω t) + b·sin(Ω t) are left out.
+    Unrecognised,
+    /// A forcing component whose Ω is not a positive finite number is left
+    /// out; `omega` is its Ω as the expression store writes it.
+    NoPositiveFrequency {
+        /// The Ω as written by the store (`w`).
+        omega: String,
+    },
+    /// The driven equilibrium (1-based `number`) is not asymptotically
+    /// stable, so there is no steady state.
+    NotAsymptoticallyStable {
+        /// The equilibrium's 1-based number.
+        number: usize,
+    },
+    /// The dynamic stiffness is singular at a forcing frequency.
+    SingularDynamicStiffness,
+}
+
+impl std::fmt::Display for SteadyNote {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SteadyNote::Parametric => f.write_str(
+                "terms in t multiply a coordinate (parametric excitation): they are no harmonic \
+                 forcing, and there is no steady state",
+            ),
+            SteadyNote::Unrecognised => f.write_str(
+                "terms in t that are no a*cos(Ω*t) + b*sin(Ω*t) with constant a, b, Ω are left \
+                 out of the steady state",
+            ),
+            SteadyNote::NoPositiveFrequency { omega } => write!(
+                f,
+                "the forcing term at Ω = {omega} has no positive frequency and is left out"
+            ),
+            SteadyNote::NotAsymptoticallyStable { number } => write!(
+                f,
+                "no steady-state response: equilibrium {number} is not asymptotically stable"
+            ),
+            SteadyNote::SingularDynamicStiffness => {
+                f.write_str("no steady-state response: the dynamic stiffness is singular")
+            }
+        }
+    }
+}
+
 /// The numeric harmonic loads of a symbolic forcing (constants at their
 /// values), ascending in Ω; components whose Ω is not a positive finite
 /// number are left out with a note.
 pub fn numeric_loads(
     store: &Store,
     forcing: &Forcing,
-    notes: &mut Vec<String>,
+    notes: &mut Vec<SteadyNote>,
 ) -> Vec<HarmonicLoad> {
     let values = FxMap::default();
     let mut loads = Vec::new();
     for component in &forcing.components {
         let omega = store.eval(component.omega, &values);
         if !(omega.is_finite() && omega > 0.0) {
-            notes.push(format!(
-                "the forcing term at Ω = {} has no positive frequency and is left out",
-                store.text(component.omega)
-            ));
+            notes.push(SteadyNote::NoPositiveFrequency {
+                omega: store.text(component.omega),
+            });
             continue;
         }
         let force: Vec<Complex64> = component
@@ -219,7 +268,7 @@ pub fn analyze_steady_state(
     model: &Model,
     derived: &mut Derived,
     equilibria: &[Equilibrium],
-    notes: &mut Vec<String>,
+    notes: &mut Vec<SteadyNote>,
 ) -> Option<SteadyState> {
     derived.store.time_if_used()?;
     let index = driven_equilibrium(model, equilibria)?;
@@ -227,34 +276,25 @@ pub fn analyze_steady_state(
     let equations: Vec<_> = derived.derivations.iter().map(|d| d.equation).collect();
     let forcing = harmonic_forcing(&mut derived.store, &equations, &e.values);
     if forcing.parametric {
-        notes.push(
-            "terms in t multiply a coordinate (parametric excitation): they are no harmonic forcing, and there is no steady state"
-                .to_string(),
-        );
+        notes.push(SteadyNote::Parametric);
         return None;
     }
     if forcing.unrecognised {
-        notes.push(
-            "terms in t that are no a*cos(Ω*t) + b*sin(Ω*t) with constant a, b, Ω are left out of the steady state"
-                .to_string(),
-        );
+        notes.push(SteadyNote::Unrecognised);
     }
     let loads = numeric_loads(&derived.store, &forcing, notes);
     if loads.is_empty() {
         return None;
     }
     if e.stability != Stability::AsymptoticallyStable {
-        notes.push(format!(
-            "no steady-state response: equilibrium {} is not asymptotically stable",
-            index + 1
-        ));
+        notes.push(SteadyNote::NotAsymptoticallyStable { number: index + 1 });
         return None;
     }
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let mut system =
         DynamicStiffness::from_rows(&e.mass_matrix, &e.damping_matrix, &e.stiffness_matrix)?;
     let Some(mut state) = steady_state(&mut system, &names, &loads, index) else {
-        notes.push("no steady-state response: the dynamic stiffness is singular".to_string());
+        notes.push(SteadyNote::SingularDynamicStiffness);
         return None;
     };
     if let (1, Some(init)) = (names.len(), model.init.as_ref().and_then(|i| i.first())) {

@@ -216,7 +216,7 @@ pub fn plan(model: &Model, source_name: &str) -> Result<Plan, ExportError> {
     match Linearized::new(&mut derived) {
         Ok(mut lin) => {
             let search = lin.search_equilibria(model);
-            equilibrium_notes.extend(search_notes(&search));
+            equilibrium_notes.extend(search_notes(&search, false).iter().map(ToString::to_string));
             if lin.time_terms.any() {
                 equilibrium_notes.push(
                     "terms that depend on t are left out of the equilibria and of M, C, K"

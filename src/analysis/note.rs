@@ -1,0 +1,191 @@
+//! The notes of an analysis ([`Note`], re-exported as
+//! `analysis::driver::Note`): what the linearisation, the equilibrium search
+//! and the steady state leave out or cannot decide, each with the data its
+//! words need. `describe` words them with a caller's setting names;
+//! `report` prints them.
+
+use serde::Serialize;
+
+use super::forced::SteadyNote;
+use crate::format::format_number;
+use crate::setting::{Naming, Setting};
+
+/// A note of an analysis: what was left out or could not be decided, with
+/// its data; a point given to linearise about that is no equilibrium names
+/// the setting as a [`Setting::At`] value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Note {
+    /// Terms that depend on t were left out of the equilibria and the
+    /// linearisation; `statements` names the statements they are in
+    /// (`potential`, `force x`), in the order kinetic, potential,
+    /// dissipation, forces.
+    TimeTermsLeftOut {
+        /// The statements, as written (`force x`).
+        statements: Vec<String>,
+    },
+    /// Time-dependent terms multiply the coordinates (parametric
+    /// excitation), which the linearisation leaves out.
+    ParametricLeftOut,
+    /// The equilibrium search reached its budget.
+    SearchBudget,
+    /// The equilibria are not isolated (a coordinate has no restoring
+    /// force): one point is reported; `stability_undetermined` when the
+    /// analysis gives that point no stability (the exporter does not say).
+    NotIsolated {
+        /// Whether the note adds that the point's stability is undetermined.
+        stability_undetermined: bool,
+    },
+    /// The mass matrix is singular at an equilibrium (or a requested point),
+    /// so its stability is undetermined.
+    SingularMass {
+        /// True for a point given with `at`, false for a found equilibrium.
+        requested: bool,
+        /// The 1-based number of the equilibrium or point in the analysis.
+        number: usize,
+        /// The point, as `describe_point` writes it (`x = 0`).
+        point: String,
+        /// The coordinates along which it is singular.
+        coordinates: Vec<String>,
+    },
+    /// An equilibrium (or requested point) is stable by gyroscopic
+    /// stabilisation although its stiffness matrix is not positive definite.
+    GyroscopicStabilisation {
+        /// True for a point given with `at`.
+        requested: bool,
+        /// The 1-based number of the equilibrium or point.
+        number: usize,
+    },
+    /// The linearisation leaves out the Coulomb friction (of a model with
+    /// one coordinate whose friction band cannot be given).
+    FrictionLeftOut,
+    /// The linearisation leaves out the Coulomb friction of a model with
+    /// several coordinates; the simulation includes it.
+    FrictionLeftOutSimulated,
+    /// The linearisation leaves out the Coulomb friction of the one
+    /// coordinate; with the friction force F at rest and the stiffness K,
+    /// the amplitude falls by 4F/K per cycle and the motion ends within F/K
+    /// of the first equilibrium.
+    FrictionBand {
+        /// The friction force F at rest (N, or the coordinate's force unit).
+        force: f64,
+        /// The stiffness K at the equilibrium.
+        stiffness: f64,
+        /// The coordinate's name.
+        coordinate: String,
+        /// The coordinate's value at the equilibrium (SI).
+        rest: f64,
+        /// The coordinate's SI unit (empty for a dimensionless one).
+        unit: String,
+    },
+    /// What the steady state of a driven model leaves out or cannot give.
+    SteadyState(SteadyNote),
+    /// A requested point (described, `θ = 1`) that is not an equilibrium.
+    NotAnEquilibrium {
+        /// The point, as `describe_point` writes it.
+        point: String,
+    },
+}
+
+impl Note {
+    /// The note, with the setting it names spelled by `name` (`Display` uses
+    /// the library's names, `cli` its flags).
+    pub fn describe(&self, name: Naming) -> String {
+        let label = |requested: bool| if requested { "point" } else { "equilibrium" };
+        match self {
+            Note::TimeTermsLeftOut { statements } => format!(
+                "the terms of {} that depend on t are left out of the equilibria and the linearisation",
+                statements
+                    .iter()
+                    .map(|s| format!("`{s}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            Note::ParametricLeftOut => "some time-dependent terms multiply the coordinates \
+                 (parametric excitation): that is no harmonic forcing, and the linearisation \
+                 leaves it out"
+                .to_string(),
+            Note::SearchBudget => "the equilibrium search reached its budget: there may be \
+                 equilibria it did not find"
+                .to_string(),
+            Note::NotIsolated {
+                stability_undetermined,
+            } => format!(
+                "the equilibria are not isolated (a coordinate has no restoring force): one \
+                 point is reported{}",
+                if *stability_undetermined {
+                    ", its stability undetermined"
+                } else {
+                    ""
+                }
+            ),
+            Note::SingularMass {
+                requested,
+                number,
+                point,
+                coordinates,
+            } => format!(
+                "the mass matrix is singular at {} {number} ({point}): the coordinates are \
+                 singular there along {}, so its stability is undetermined",
+                label(*requested),
+                coordinates.join(", ")
+            ),
+            Note::GyroscopicStabilisation { requested, number } => format!(
+                "{} {number} is stable by gyroscopic stabilisation: its stiffness matrix is not \
+                 positive definite, the gyroscopic terms keep the motion bounded",
+                label(*requested)
+            ),
+            Note::FrictionLeftOut => FRICTION_LEFT_OUT.to_string(),
+            Note::FrictionLeftOutSimulated => {
+                format!("{FRICTION_LEFT_OUT}; the simulation includes it")
+            }
+            Note::FrictionBand {
+                force,
+                stiffness,
+                coordinate,
+                rest,
+                unit,
+            } => {
+                let unit = if unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {unit}")
+                };
+                format!(
+                    "{FRICTION_LEFT_OUT}: with the friction force F = {} at rest the amplitude \
+                     falls by 4F/K = {}{unit} per cycle, and the motion ends within |{coordinate} \
+                     - {}| <= F/K = {}{unit}",
+                    format_number(*force),
+                    format_number(4.0 * force / stiffness),
+                    format_number(*rest),
+                    format_number(force / stiffness),
+                )
+            }
+            Note::SteadyState(note) => note.to_string(),
+            Note::NotAnEquilibrium { point } => format!(
+                "the point {point} given with {} is not an equilibrium: the linearisation there \
+                 ignores the static force",
+                name(Setting::At)
+            ),
+        }
+    }
+
+    /// Whether the note's library wording contains `pattern`.
+    pub fn contains(&self, pattern: &str) -> bool {
+        self.to_string().contains(pattern)
+    }
+}
+
+const FRICTION_LEFT_OUT: &str = "the linearisation leaves out the Coulomb friction (`sign` terms)";
+
+impl std::fmt::Display for Note {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(Setting::name))
+    }
+}
+
+/// Serialized in the library's wording (`report` renders the flags).
+impl Serialize for Note {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.to_string())
+    }
+}
