@@ -223,10 +223,19 @@ pub fn write_sweep_text(
         }
     }
     sink.write_all(&chunk)?;
-    let omega_name = if sweep.parameter.is_some() && !axis.ends_with("[rad/s]") {
+    // A swept parameter that is not in rad/s is named and printed as itself.
+    let own_axis = sweep.parameter.is_some() && !axis.ends_with("[rad/s]");
+    let omega_name = if own_axis {
         axis.split(' ').next().unwrap_or("ω").to_string()
     } else {
         "ω".to_string()
+    };
+    let at = |omega: f64| {
+        if own_axis {
+            format_number(omega)
+        } else {
+            frequency(omega)
+        }
     };
     let _ = writeln!(out, "\nresonance peaks:");
     if sweep.peaks.is_empty() {
@@ -256,11 +265,7 @@ pub fn write_sweep_text(
             out,
             "  {}: {omega_name} = {}, {height}{band}",
             p.output,
-            if sweep.parameter.is_some() && !axis.ends_with("[rad/s]") {
-                format_number(p.omega)
-            } else {
-                frequency(p.omega)
-            },
+            at(p.omega),
         );
     }
     let _ = writeln!(out, "\nantiresonances:");
@@ -273,11 +278,7 @@ pub fn write_sweep_text(
             out,
             "  {}: {omega_name} = {}, |{}| = {}{}",
             a.output,
-            if sweep.parameter.is_some() && !axis.ends_with("[rad/s]") {
-                format_number(a.omega)
-            } else {
-                frequency(a.omega)
-            },
+            at(a.omega),
             a.output,
             format_number(a.amplitude),
             unit_suffix(&unit)
