@@ -18,6 +18,7 @@ mod friction;
 mod mechanical;
 mod roots;
 mod rows;
+pub mod variational;
 use crate::setting::Setting;
 pub use contact::Contact;
 pub use error::{EvaluationError, NumericError, OptionsError};

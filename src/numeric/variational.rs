@@ -1,0 +1,656 @@
+//! The flow of y' = f(t, y) over a fixed interval together with its
+//! sensitivity to the initial state, Φ(t) = ∂y(t)/∂y(t0) (the variational
+//! equations Φ' = J Φ). Over one period of a periodic system Φ is the
+//! monodromy matrix whose eigenvalues are the Floquet multipliers; in
+//! shooting it is the Jacobian of the boundary conditions.
+//!
+//! The method is the three-stage Gauss–Legendre collocation (order 6) with
+//! fixed steps: symplectic, so the multipliers of an undamped system keep
+//! their pairing (det Φ = 1 to round-off for a Hamiltonian linear system),
+//! and A-stable. Φ is the exact derivative of the discrete map, so Newton
+//! iterations built on it converge quadratically. The error is controlled
+//! by step doubling: the interval is integrated with N and 2N steps, and N
+//! doubles until the two agree to the requested tolerance (the finer result
+//! is returned, with its estimated error).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::NumericError;
+
+/// A system y' = f(t, y) that also gives its Jacobian J = ∂f/∂y.
+pub trait JacobianSystem {
+    /// Length of the state vector.
+    fn dim(&self) -> usize;
+    /// Writes f(t, y) into `dy`.
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError>;
+    /// Writes J(t, y) row-major (dim × dim) into `jacobian`.
+    fn jacobian(&mut self, t: f64, y: &[f64], jacobian: &mut [f64]) -> Result<(), NumericError>;
+}
+
+/// How accurately to integrate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlowOptions {
+    /// Relative tolerance on the end state and on Φ.
+    pub rtol: f64,
+    /// Absolute floor of the state's scale (where the state passes near 0).
+    pub atol: f64,
+    /// The first N tried (the number of steps of the coarse pass).
+    pub min_steps: usize,
+    /// The largest number of steps of one pass before giving up.
+    pub max_steps: usize,
+    /// Keep the state after every step of the returned pass.
+    pub keep_states: bool,
+}
+
+impl Default for FlowOptions {
+    fn default() -> Self {
+        FlowOptions {
+            rtol: 1e-11,
+            atol: 1e-12,
+            min_steps: 16,
+            max_steps: 1 << 20,
+            keep_states: false,
+        }
+    }
+}
+
+/// The flow over [t0, t1].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flow {
+    /// y(t1).
+    pub end: Vec<f64>,
+    /// Φ(t1) = ∂y(t1)/∂y(t0).
+    pub sensitivity: DMatrix<f64>,
+    /// The number of steps of the returned pass.
+    pub steps: usize,
+    /// The estimated relative error of `end` and `sensitivity`.
+    pub error: f64,
+    /// With [`FlowOptions::keep_states`]: (t, y) at t0 and after each step.
+    pub states: Vec<(f64, Vec<f64>)>,
+}
+
+/// Why a flow could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FlowError {
+    /// The system's evaluation failed.
+    #[error(transparent)]
+    Evaluation(#[from] NumericError),
+    /// The state, the interval or the options are not usable.
+    #[error("invalid flow request: {0}")]
+    Invalid(&'static str),
+    /// A state or Jacobian became NaN or infinite at time `t`.
+    #[error("the state became non-finite at t = {t}")]
+    NonFinite {
+        /// Where it happened.
+        t: f64,
+    },
+    /// The tolerance was not met within the step bound.
+    #[error(
+        "the flow did not reach the tolerance {rtol:e} within {steps} steps (estimated error {error:e})"
+    )]
+    Tolerance {
+        /// The requested tolerance.
+        rtol: f64,
+        /// The steps of the last pass.
+        steps: usize,
+        /// The error estimate reached.
+        error: f64,
+    },
+}
+
+const SQRT15: f64 = 3.872_983_346_207_417;
+/// Gauss–Legendre nodes.
+const C: [f64; 3] = [0.5 - SQRT15 / 10.0, 0.5, 0.5 + SQRT15 / 10.0];
+/// Gauss–Legendre weights.
+const B: [f64; 3] = [5.0 / 18.0, 4.0 / 9.0, 5.0 / 18.0];
+/// Gauss–Legendre coefficients.
+const A: [[f64; 3]; 3] = [
+    [
+        5.0 / 36.0,
+        2.0 / 9.0 - SQRT15 / 15.0,
+        5.0 / 36.0 - SQRT15 / 30.0,
+    ],
+    [
+        5.0 / 36.0 + SQRT15 / 24.0,
+        2.0 / 9.0,
+        5.0 / 36.0 - SQRT15 / 24.0,
+    ],
+    [
+        5.0 / 36.0 + SQRT15 / 30.0,
+        2.0 / 9.0 + SQRT15 / 15.0,
+        5.0 / 36.0,
+    ],
+];
+/// The error of the finer of two passes is about (coarse − fine)/(2⁶ − 1).
+const RICHARDSON: f64 = 63.0;
+/// Newton iterations of one step's stage equations.
+const MAX_NEWTON: usize = 40;
+
+/// Integrates y and Φ from `t0` to `t1` (t1 > t0) starting at `y0`.
+pub fn flow(
+    system: &mut dyn JacobianSystem,
+    t0: f64,
+    t1: f64,
+    y0: &[f64],
+    options: &FlowOptions,
+) -> Result<Flow, FlowError> {
+    let d = system.dim();
+    if y0.len() != d || d == 0 {
+        return Err(FlowError::Invalid(
+            "the initial state does not fit the system",
+        ));
+    }
+    if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
+        return Err(FlowError::Invalid(
+            "the interval must be finite and increasing",
+        ));
+    }
+    if !(options.rtol > 0.0 && options.atol >= 0.0) || y0.iter().any(|v| !v.is_finite()) {
+        return Err(FlowError::Invalid(
+            "tolerances must be positive and the state finite",
+        ));
+    }
+    let mut work = Work::new(d);
+    let mut steps = options.min_steps.max(1);
+    let mut coarse = loop {
+        match integrate(system, &mut work, t0, t1, y0, steps, options.keep_states) {
+            Ok(pass) => break pass,
+            // The stage equations did not converge: the step is too long.
+            Err(PassError::Stages) if steps * 2 <= options.max_steps => steps *= 2,
+            Err(PassError::Stages) => {
+                return Err(FlowError::Tolerance {
+                    rtol: options.rtol,
+                    steps,
+                    error: f64::INFINITY,
+                });
+            }
+            Err(PassError::Failed(e)) => return Err(e),
+        }
+    };
+    loop {
+        if steps * 2 > options.max_steps {
+            return Err(FlowError::Tolerance {
+                rtol: options.rtol,
+                steps,
+                error: f64::INFINITY,
+            });
+        }
+        steps *= 2;
+        let fine = match integrate(system, &mut work, t0, t1, y0, steps, options.keep_states) {
+            Ok(pass) => pass,
+            Err(PassError::Stages) => continue,
+            Err(PassError::Failed(e)) => return Err(e),
+        };
+        let error = difference(&coarse, &fine, options.atol) / RICHARDSON;
+        if error <= options.rtol {
+            return Ok(Flow {
+                end: fine.end,
+                sensitivity: fine.sensitivity,
+                steps,
+                error,
+                states: fine.states,
+            });
+        }
+        if steps * 2 > options.max_steps {
+            return Err(FlowError::Tolerance {
+                rtol: options.rtol,
+                steps,
+                error,
+            });
+        }
+        coarse = fine;
+    }
+}
+
+/// The largest relative difference of two passes' end states and Φ.
+fn difference(coarse: &Pass, fine: &Pass, atol: f64) -> f64 {
+    let scale = fine.end.iter().fold(atol, |s, v| s.max(v.abs()));
+    let state = coarse
+        .end
+        .iter()
+        .zip(&fine.end)
+        .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+    let phi_scale = fine.sensitivity.amax().max(1.0);
+    let phi = (&coarse.sensitivity - &fine.sensitivity).amax();
+    let mut error = (state / scale.max(f64::MIN_POSITIVE)).max(phi / phi_scale);
+    if error.is_nan() {
+        error = f64::INFINITY;
+    }
+    error
+}
+
+struct Pass {
+    end: Vec<f64>,
+    sensitivity: DMatrix<f64>,
+    states: Vec<(f64, Vec<f64>)>,
+}
+
+enum PassError {
+    Stages,
+    Failed(FlowError),
+}
+
+impl From<NumericError> for PassError {
+    fn from(e: NumericError) -> Self {
+        PassError::Failed(FlowError::Evaluation(e))
+    }
+}
+
+/// Scratch space of one step.
+struct Work {
+    d: usize,
+    jacobian: Vec<f64>,
+    stage_jacobians: [DMatrix<f64>; 3],
+    z: DVector<f64>,
+    f: Vec<f64>,
+    point: Vec<f64>,
+}
+
+impl Work {
+    fn new(d: usize) -> Work {
+        Work {
+            d,
+            jacobian: vec![0.0; d * d],
+            stage_jacobians: [
+                DMatrix::zeros(d, d),
+                DMatrix::zeros(d, d),
+                DMatrix::zeros(d, d),
+            ],
+            z: DVector::zeros(3 * d),
+            f: vec![0.0; 3 * d],
+            point: vec![0.0; d],
+        }
+    }
+}
+
+/// One pass of `steps` equal steps.
+fn integrate(
+    system: &mut dyn JacobianSystem,
+    work: &mut Work,
+    t0: f64,
+    t1: f64,
+    y0: &[f64],
+    steps: usize,
+    keep: bool,
+) -> Result<Pass, PassError> {
+    let d = work.d;
+    let h = (t1 - t0) / steps as f64;
+    let mut y = y0.to_vec();
+    let mut phi = DMatrix::<f64>::identity(d, d);
+    let mut states = Vec::new();
+    if keep {
+        states.push((t0, y.clone()));
+    }
+    for k in 0..steps {
+        // t by multiplication, never by accumulation.
+        let t = if k + 1 == steps {
+            t1 - h
+        } else {
+            t0 + k as f64 * h
+        };
+        let step = step(system, work, t, h, &y)?;
+        for (yi, dyi) in y.iter_mut().zip(&step.0) {
+            *yi += dyi;
+        }
+        phi = &step.1 * phi;
+        if y.iter().any(|v| !v.is_finite()) || phi.iter().any(|v| !v.is_finite()) {
+            return Err(PassError::Failed(FlowError::NonFinite { t: t + h }));
+        }
+        if keep {
+            let time = if k + 1 == steps {
+                t1
+            } else {
+                t0 + (k + 1) as f64 * h
+            };
+            states.push((time, y.clone()));
+        }
+    }
+    Ok(Pass {
+        end: y,
+        sensitivity: phi,
+        states,
+    })
+}
+
+/// One Gauss–Legendre step from (t, y): the increment of y and the step's
+/// derivative ∂y₁/∂y₀.
+fn step(
+    system: &mut dyn JacobianSystem,
+    work: &mut Work,
+    t: f64,
+    h: f64,
+    y: &[f64],
+) -> Result<(Vec<f64>, DMatrix<f64>), PassError> {
+    let d = work.d;
+    system.jacobian(t, y, &mut work.jacobian)?;
+    if work.jacobian.iter().any(|v| !v.is_finite()) {
+        return Err(PassError::Failed(FlowError::NonFinite { t }));
+    }
+    let j0 = DMatrix::from_row_slice(d, d, &work.jacobian);
+    // Simplified Newton on Z_i = h Σ_j a_ij f(t + c_j h, y + Z_j), with the
+    // Jacobian frozen at the step's start.
+    let newton = block_matrix(d, h, |_, _| &j0).lu();
+    work.z.fill(0.0);
+    let scale = y.iter().fold(1e-300f64, |s, v| s.max(v.abs()));
+    let mut converged = false;
+    let mut previous = f64::INFINITY;
+    for _ in 0..MAX_NEWTON {
+        evaluate_stages(system, work, t, h, y)?;
+        let mut residual = DVector::<f64>::zeros(3 * d);
+        for i in 0..3 {
+            for r in 0..d {
+                let mut sum = 0.0;
+                for (j, a) in A[i].iter().enumerate() {
+                    sum += a * work.f[j * d + r];
+                }
+                residual[i * d + r] = h * sum - work.z[i * d + r];
+            }
+        }
+        let Some(delta) = newton.solve(&residual) else {
+            return Err(PassError::Stages);
+        };
+        work.z += &delta;
+        let size = delta.amax();
+        if !size.is_finite() {
+            return Err(PassError::Stages);
+        }
+        if size <= 1e-15 * scale || (size >= previous && size <= 1e-13 * scale) {
+            converged = true;
+            break;
+        }
+        previous = size;
+    }
+    if !converged {
+        return Err(PassError::Stages);
+    }
+    evaluate_stages(system, work, t, h, y)?;
+    let mut increment = vec![0.0; d];
+    for (i, b) in B.iter().enumerate() {
+        for r in 0..d {
+            increment[r] += h * b * work.f[i * d + r];
+        }
+    }
+    // The step's derivative: D_i = ∂Z_i/∂y solves
+    // D_i − h Σ_j a_ij J_j D_j = h Σ_j a_ij J_j, J_j at the converged stages.
+    for i in 0..3 {
+        for r in 0..d {
+            work.point[r] = y[r] + work.z[i * d + r];
+        }
+        system.jacobian(t + C[i] * h, &work.point, &mut work.jacobian)?;
+        work.stage_jacobians[i] = DMatrix::from_row_slice(d, d, &work.jacobian);
+    }
+    let jacobians = work.stage_jacobians.clone();
+    let matrix = block_matrix(d, h, |_, j| &jacobians[j]);
+    let mut right = DMatrix::<f64>::zeros(3 * d, d);
+    for i in 0..3 {
+        let mut block = DMatrix::<f64>::zeros(d, d);
+        for (j, a) in A[i].iter().enumerate() {
+            block += &jacobians[j] * (h * a);
+        }
+        right.view_mut((i * d, 0), (d, d)).copy_from(&block);
+    }
+    let Some(stages) = matrix.lu().solve(&right) else {
+        return Err(PassError::Stages);
+    };
+    let mut derivative = DMatrix::<f64>::identity(d, d);
+    for (i, b) in B.iter().enumerate() {
+        let through = DMatrix::<f64>::identity(d, d) + stages.view((i * d, 0), (d, d));
+        derivative += &jacobians[i] * through * (h * b);
+    }
+    Ok((increment, derivative))
+}
+
+/// f at the three stage points into `work.f`.
+fn evaluate_stages(
+    system: &mut dyn JacobianSystem,
+    work: &mut Work,
+    t: f64,
+    h: f64,
+    y: &[f64],
+) -> Result<(), PassError> {
+    let d = work.d;
+    for i in 0..3 {
+        for r in 0..d {
+            work.point[r] = y[r] + work.z[i * d + r];
+        }
+        let (_, rest) = work.f.split_at_mut(i * d);
+        system.rhs(t + C[i] * h, &work.point, &mut rest[..d])?;
+    }
+    if work.f.iter().any(|v| !v.is_finite()) {
+        return Err(PassError::Stages);
+    }
+    Ok(())
+}
+
+/// The 3d × 3d matrix with blocks δ_ij I − h a_ij J(i, j).
+fn block_matrix<'j>(
+    d: usize,
+    h: f64,
+    jacobian: impl Fn(usize, usize) -> &'j DMatrix<f64>,
+) -> DMatrix<f64> {
+    let mut matrix = DMatrix::<f64>::identity(3 * d, 3 * d);
+    for i in 0..3 {
+        for (j, a) in A[i].iter().enumerate() {
+            let block = jacobian(i, j) * (-h * a);
+            let mut view = matrix.view_mut((i * d, j * d), (d, d));
+            view += block;
+        }
+    }
+    matrix
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = A(t) y with a closure for A.
+    struct Linear<F: Fn(f64) -> DMatrix<f64>>(usize, F);
+
+    impl<F: Fn(f64) -> DMatrix<f64>> JacobianSystem for Linear<F> {
+        fn dim(&self) -> usize {
+            self.0
+        }
+        fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
+            let a = (self.1)(t);
+            for (r, out) in dy.iter_mut().enumerate() {
+                *out = (0..self.0).map(|c| a[(r, c)] * y[c]).sum();
+            }
+            Ok(())
+        }
+        fn jacobian(&mut self, t: f64, _y: &[f64], j: &mut [f64]) -> Result<(), NumericError> {
+            let a = (self.1)(t);
+            for r in 0..self.0 {
+                for c in 0..self.0 {
+                    j[r * self.0 + c] = a[(r, c)];
+                }
+            }
+            Ok(())
+        }
+    }
+
+    /// The pendulum θ'' = −sin θ.
+    struct Pendulum;
+
+    impl JacobianSystem for Pendulum {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
+            dy[0] = y[1];
+            dy[1] = -y[0].sin();
+            Ok(())
+        }
+        fn jacobian(&mut self, _t: f64, y: &[f64], j: &mut [f64]) -> Result<(), NumericError> {
+            j.copy_from_slice(&[0.0, 1.0, -y[0].cos(), 0.0]);
+            Ok(())
+        }
+    }
+
+    /// Classical RK4 with many steps on y and Φ together: the slow,
+    /// obvious method.
+    fn rk4_reference(
+        system: &mut dyn JacobianSystem,
+        t0: f64,
+        t1: f64,
+        y0: &[f64],
+        steps: usize,
+    ) -> (Vec<f64>, DMatrix<f64>) {
+        let d = system.dim();
+        let rate = |system: &mut dyn JacobianSystem, t: f64, s: &[f64]| -> Vec<f64> {
+            let mut out = vec![0.0; d + d * d];
+            let mut j = vec![0.0; d * d];
+            system.rhs(t, &s[..d], &mut out[..d]).ok();
+            system.jacobian(t, &s[..d], &mut j).ok();
+            for r in 0..d {
+                for c in 0..d {
+                    out[d + r * d + c] = (0..d).map(|k| j[r * d + k] * s[d + k * d + c]).sum();
+                }
+            }
+            out
+        };
+        let mut s = y0.to_vec();
+        for r in 0..d {
+            for c in 0..d {
+                s.push(if r == c { 1.0 } else { 0.0 });
+            }
+        }
+        let h = (t1 - t0) / steps as f64;
+        for k in 0..steps {
+            let t = t0 + k as f64 * h;
+            let k1 = rate(system, t, &s);
+            let p: Vec<f64> = s.iter().zip(&k1).map(|(a, b)| a + 0.5 * h * b).collect();
+            let k2 = rate(system, t + 0.5 * h, &p);
+            let p: Vec<f64> = s.iter().zip(&k2).map(|(a, b)| a + 0.5 * h * b).collect();
+            let k3 = rate(system, t + 0.5 * h, &p);
+            let p: Vec<f64> = s.iter().zip(&k3).map(|(a, b)| a + h * b).collect();
+            let k4 = rate(system, t + h, &p);
+            for i in 0..s.len() {
+                s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        (s[..d].to_vec(), DMatrix::from_row_slice(d, d, &s[d..]))
+    }
+
+    #[test]
+    fn harmonic_oscillator_matches_its_closed_form() -> Result<(), FlowError> {
+        let w = 3.0;
+        let mut system = Linear(2, |_| {
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, 0.0])
+        });
+        let t1 = 1.7;
+        let flow = flow(&mut system, 0.0, t1, &[1.0, 0.0], &FlowOptions::default())?;
+        let (c, s) = ((w * t1).cos(), (w * t1).sin());
+        let exact = DMatrix::from_row_slice(2, 2, &[c, s / w, -w * s, c]);
+        assert!(
+            (&flow.sensitivity - &exact).amax() < 1e-10,
+            "{}",
+            flow.sensitivity
+        );
+        assert!((flow.end[0] - c).abs() < 1e-10);
+        // Symplectic: det Φ = 1 to round-off.
+        assert!((flow.sensitivity.determinant() - 1.0).abs() < 1e-12);
+        Ok(())
+    }
+
+    #[test]
+    fn mathieu_monodromy_agrees_with_fine_rk4_and_keeps_det_one() -> Result<(), FlowError> {
+        // x'' + (δ + ε cos t) x = 0 over T = 2π.
+        let (delta, eps) = (0.8, 0.4);
+        let a =
+            move |t: f64| DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -(delta + eps * t.cos()), 0.0]);
+        let period = 2.0 * std::f64::consts::PI;
+        let mut system = Linear(2, a);
+        let flow = flow(
+            &mut system,
+            0.0,
+            period,
+            &[0.0, 0.0],
+            &FlowOptions::default(),
+        )?;
+        let (_, reference) = rk4_reference(&mut Linear(2, a), 0.0, period, &[0.0, 0.0], 20_000);
+        assert!((&flow.sensitivity - &reference).amax() < 1e-10 * reference.amax());
+        assert!((flow.sensitivity.determinant() - 1.0).abs() < 1e-12);
+        assert!(flow.error <= 1e-11);
+        Ok(())
+    }
+
+    #[test]
+    fn pendulum_half_period_from_the_elliptic_integral() -> Result<(), FlowError> {
+        // From θ = 90° at rest, θ reaches −90° after T/2 = 2 K(sin 45°).
+        // K(1/√2) = 1.854074677301372 (complete elliptic integral, m = 1/2).
+        let half = 2.0 * 1.854_074_677_301_372;
+        let options = FlowOptions {
+            rtol: 1e-12,
+            ..FlowOptions::default()
+        };
+        let start = [std::f64::consts::FRAC_PI_2, 0.0];
+        let flow = flow(&mut Pendulum, 0.0, half, &start, &options)?;
+        assert!((flow.end[0] + std::f64::consts::FRAC_PI_2).abs() < 1e-10);
+        assert!(flow.end[1].abs() < 1e-10);
+        let (_, reference) = rk4_reference(&mut Pendulum, 0.0, half, &start, 40_000);
+        assert!((&flow.sensitivity - &reference).amax() < 1e-9 * reference.amax());
+        Ok(())
+    }
+
+    #[test]
+    fn damped_constant_system_matches_its_eigen_solution() -> Result<(), FlowError> {
+        // x'' + 2ζω x' + ω² x = 0: det Φ(t) = exp(tr A t) = exp(−2ζω t).
+        let (w, z) = (2.0, 0.1);
+        let mut system = Linear(2, |_| {
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w])
+        });
+        let flow = flow(&mut system, 0.0, 3.0, &[1.0, 0.0], &FlowOptions::default())?;
+        let expected = (-2.0 * z * w * 3.0f64).exp();
+        assert!((flow.sensitivity.determinant() - expected).abs() < 1e-10 * expected);
+        Ok(())
+    }
+
+    #[test]
+    fn bad_requests_are_errors_not_panics() {
+        let options = FlowOptions::default();
+        assert!(matches!(
+            flow(&mut Pendulum, 0.0, 1.0, &[1.0], &options),
+            Err(FlowError::Invalid(_))
+        ));
+        assert!(matches!(
+            flow(&mut Pendulum, 1.0, 1.0, &[1.0, 0.0], &options),
+            Err(FlowError::Invalid(_))
+        ));
+        assert!(matches!(
+            flow(&mut Pendulum, 0.0, f64::NAN, &[1.0, 0.0], &options),
+            Err(FlowError::Invalid(_))
+        ));
+        // An explosive system runs out of steps or goes non-finite, never hangs.
+        let mut blow_up = Linear(1, |_| DMatrix::from_element(1, 1, 1e4));
+        let tight = FlowOptions {
+            max_steps: 1 << 12,
+            ..options
+        };
+        assert!(flow(&mut blow_up, 0.0, 10.0, &[1.0], &tight).is_err());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// Random periodic 2×2 and 3×3 systems A(t) = A0 + A1 cos(t): Φ over
+        /// a period agrees with fine RK4.
+        #[test]
+        fn random_periodic_systems_agree_with_fine_rk4(
+            entries in proptest::collection::vec(-1.5f64..1.5, 18),
+            three in proptest::bool::ANY,
+        ) {
+            let d = if three { 3 } else { 2 };
+            let a0 = DMatrix::from_row_slice(d, d, &entries[..d * d]);
+            let a1 = DMatrix::from_row_slice(d, d, &entries[9..9 + d * d]);
+            let a = move |t: f64| &a0 + &a1 * t.cos();
+            let period = 2.0 * std::f64::consts::PI;
+            let start = vec![0.0; d];
+            let flow = flow(&mut Linear(d, a.clone()), 0.0, period, &start, &FlowOptions::default());
+            proptest::prop_assert!(flow.is_ok());
+            let (_, reference) = rk4_reference(&mut Linear(d, a), 0.0, period, &start, 8_000);
+            if let Ok(flow) = flow {
+                let scale = reference.amax().max(1.0);
+                proptest::prop_assert!((&flow.sensitivity - &reference).amax() < 1e-8 * scale);
+            }
+        }
+    }
+}
