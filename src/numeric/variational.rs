@@ -13,6 +13,9 @@
 //! doubles until the two agree to the requested tolerance (the finer result
 //! is returned, with its estimated error).
 
+// Stage and block indices are the tableau's: loops over them read as the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{DMatrix, DVector};
 
 use super::NumericError;
