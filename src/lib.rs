@@ -2,7 +2,8 @@
 //!
 //! A `.vib` file describes a system by its kinetic energy, potential energy,
 //! Rayleigh dissipation and generalized forces. The pipeline, one module per
-//! stage, does no I/O:
+//! stage, lives in the `vib-core` crate (re-exported here under the same
+//! names) and does no I/O:
 //!
 //! - [`syntax`] parses (pest) into an AST with byte spans; [`units`] holds
 //!   dimensions and the unit table; [`model`] resolves names, checks
@@ -16,7 +17,9 @@
 //! - [`analysis`] finds equilibria, modes, damping, stability and its
 //!   condition, the free response, sweeps and identification.
 //! - [`numeric`] integrates (Euler, RK4, Dormand–Prince, Verlet, stick–slip
-//!   friction); [`report`] prints text, JSON and SVG; [`cli`] is the command.
+//!   friction); [`report`] (this crate) prints text, JSON and SVG; [`cli`]
+//!   (this crate) is the command. With the default feature `jit` the
+//!   `vib-jit` crate generates machine code with Cranelift ([`install_jit`]).
 //!
 //! The library API is the crate root: check a model, derive its equations,
 //! analyse it, and integrate the compiled system with any integrator. The
@@ -58,28 +61,29 @@
 
 #![warn(missing_docs)]
 
-pub mod analysis;
 #[doc(hidden)]
 pub mod cli;
-pub mod diagnostics;
-pub mod format;
-pub mod function;
-mod fxhash;
-pub mod mechanics;
-pub mod model;
-pub mod numeric;
-pub mod rational;
 pub mod report;
-pub mod setting;
-pub mod span;
-#[doc(hidden)]
-pub mod stack;
-pub mod symbolic;
-pub mod syntax;
-pub mod units;
 
-pub use analysis::{Analysis, AnalyzeError, Equilibrium, Mode, Stability, analyze};
-pub use diagnostics::{Diagnostic, render as render_diagnostics};
-pub use mechanics::{CompiledSystem, Derived, MechanicsError, derive};
-pub use model::{Model, Override, check_source};
-pub use numeric::{Method, NumericError, OdeSystem, Options, Stats, integrate};
+pub use vib_core::{
+    analysis, diagnostics, format, function, mechanics, model, numeric, rational, setting, span,
+    stack, symbolic, syntax, units,
+};
+
+pub use vib_core::{
+    Analysis, AnalyzeError, CompiledSystem, Derived, Diagnostic, Equilibrium, MechanicsError,
+    Method, Mode, Model, NumericError, OdeSystem, Options, Override, Stability, Stats, analyze,
+    check_source, derive, integrate, render_diagnostics,
+};
+
+/// Installs the Cranelift code generator (feature `jit`, on by default), so
+/// that `Backend::Native` evaluators run machine code; without the feature
+/// the tape interpreter, which gives the same numbers to the bit, runs
+/// instead. True when the generator is installed after the call.
+pub fn install_jit() -> bool {
+    #[cfg(feature = "jit")]
+    {
+        vib_jit::install();
+    }
+    vib_core::symbolic::code_generator().is_some()
+}

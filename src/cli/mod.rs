@@ -127,23 +127,32 @@ pub struct AnalyzeArgs {
 }
 
 /// Integration method of `simulate`: the one enum is [`crate::numeric::Method`];
-/// `numeric` knows nothing of clap, so its command-line face (help, order;
-/// the names are [`Method::name`]) is this `ValueEnum` implementation.
+/// the core knows nothing of clap, so its command-line face (help, order;
+/// the names are [`Method::name`]) is this `ValueEnum` newtype.
 pub use crate::numeric::Method;
 
-impl ValueEnum for Method {
+/// A [`Method`] as a command-line value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MethodArg(pub Method);
+
+impl ValueEnum for MethodArg {
     fn value_variants<'a>() -> &'a [Self] {
-        &[Method::Rk45, Method::Rk4, Method::Euler, Method::Verlet]
+        &[
+            MethodArg(Method::Rk45),
+            MethodArg(Method::Rk4),
+            MethodArg(Method::Euler),
+            MethodArg(Method::Verlet),
+        ]
     }
 
     fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        let help = match self {
+        let help = match self.0 {
             Method::Rk45 => "Dormand–Prince 5(4) with error control",
             Method::Rk4 => "Classical Runge–Kutta, fixed step",
             Method::Euler => "Explicit Euler, fixed step",
             Method::Verlet => "Velocity Verlet, fixed step",
         };
-        Some(clap::builder::PossibleValue::new(self.name()).help(help))
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(help))
     }
 }
 
@@ -153,8 +162,8 @@ pub struct SimulateArgs {
     /// The model file (`-` reads standard input).
     pub file: PathBuf,
     /// Integration method.
-    #[arg(long, value_enum, default_value_t = Method::Rk45)]
-    pub method: Method,
+    #[arg(long, value_enum, default_value_t = MethodArg(Method::Rk45))]
+    pub method: MethodArg,
     /// Step of the fixed-step methods; first step of rk45.
     #[arg(long, value_parser = args::parse_positive)]
     pub dt: Option<f64>,
@@ -433,6 +442,8 @@ pub fn run_with_args(
     stdout: &mut dyn Write,
     stderr: &mut dyn Write,
 ) -> i32 {
+    // Machine code for the integrators where the build has it (idempotent).
+    crate::install_jit();
     let cli = match Cli::try_parse_from(arguments) {
         Ok(cli) => cli,
         Err(error) => {

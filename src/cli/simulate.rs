@@ -203,7 +203,7 @@ pub fn run_simulate(
     if let Some(path) = &args.phase_plot {
         check_svg_name("--phase-plot", path)?;
     }
-    let fixed_step = args.method.is_fixed_step();
+    let fixed_step = args.method.0.is_fixed_step();
     if let (true, Some(dt), Some(every)) = (fixed_step, args.dt, args.every)
         && !crate::analysis::simulation::divides(dt, every)
     {
@@ -224,7 +224,7 @@ pub fn run_simulate(
         None
     };
     let settings = Settings {
-        method: args.method,
+        method: args.method.0,
         dt: args.dt,
         rtol: args.rtol,
         atol: args.atol,

@@ -74,6 +74,9 @@ fn sweep_error(input: &ModelInput, parameter: &SweepParameter, error: SweepError
 /// Runs the sweep on a helper thread while this thread draws the progress
 /// bar: the caller holds the stderr lock (reentrant, so only this thread
 /// may write to stderr).
+// The error comes back once per run (the core's own `sweep` returns it
+// unboxed too); boxing it here would buy nothing.
+#[allow(clippy::result_large_err)]
 fn sweep_with_progress(
     input: &ModelInput,
     parameter: &SweepParameter,

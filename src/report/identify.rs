@@ -1,7 +1,5 @@
 //! The plain-text report of `vib identify`.
 
-use std::fmt;
-
 use serde_json::{Map, Value};
 
 use crate::analysis::driver::describe_point;
@@ -114,12 +112,6 @@ fn number(value: f64) -> String {
         let digits_before = magnitude.log10().floor() as i32 + 1;
         let decimals = usize::try_from(6 - digits_before).unwrap_or(0);
         format!("{value:.decimals$}")
-    }
-}
-
-impl fmt::Display for Spread {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&spread_text(self))
     }
 }
 

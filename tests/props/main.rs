@@ -13,6 +13,7 @@ mod models;
 
 mod contacts;
 mod frontend;
+#[cfg(feature = "jit")]
 mod native;
 mod statements;
 mod store;

@@ -25,6 +25,7 @@ fn assert_all_agree(what: &str, native: &[f64], interpreted: &[f64]) {
 
 /// Both evaluations of one tape.
 fn both(tape: &Tape, inputs: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    assert!(vib::install_jit(), "the jit feature installs Cranelift");
     let native = NativeTape::compile(tape).unwrap_or_else(|e| panic!("{e}"));
     let mut by_code = vec![0.0; tape.outputs()];
     native.eval(inputs, &mut by_code);
@@ -73,6 +74,7 @@ fn too_short_slices_give_nan_not_a_read_past_the_end() {
     let [x, _, _] = store.coordinate("x");
     let xs = store.sym(x);
     let tape = Tape::compile(&store, &[xs], &[x]).unwrap_or_else(|e| panic!("{e:?}"));
+    assert!(vib::install_jit(), "the jit feature installs Cranelift");
     let native = NativeTape::compile(&tape).unwrap_or_else(|e| panic!("{e}"));
     let mut out = [0.0];
     native.eval(&[], &mut out);
@@ -83,6 +85,7 @@ fn too_short_slices_give_nan_not_a_read_past_the_end() {
 /// native one generated at once (the energies and the contact driver's
 /// tapes are otherwise interpreted until they prove hot).
 fn systems(source: &str) -> (CompiledSystem, CompiledSystem) {
+    assert!(vib::install_jit(), "the jit feature installs Cranelift");
     let model = vib::model::check_source(source, &[])
         .unwrap_or_else(|errors| panic!("does not check: {errors:?}"));
     let derived = derive(&model).unwrap_or_else(|e| panic!("{e}"));

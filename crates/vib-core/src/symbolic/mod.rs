@@ -2,11 +2,12 @@
 //! canonical forms over exact rationals, calculus (∂, d/dt, substitution,
 //! expansion), simplification (trigonometric identities, collection,
 //! factoring), printing (text, LaTeX), parsing of the printed form, and
-//! compilation to a fast f64 evaluator.
+//! compilation to a fast f64 evaluator (and, through an installed
+//! [`CodeGenerator`], to machine code).
 
 mod calculus;
+mod codegen;
 mod compile;
-mod native;
 mod number;
 mod parse;
 mod print;
@@ -14,10 +15,11 @@ mod simplify;
 mod store;
 
 pub use calculus::EXPANSION_LIMIT;
-pub use compile::{Tape, UnboundSymbol};
-pub use native::{
-    Backend, Evaluator, NativeError, NativeRhs, NativeTape, RhsOutputs, solve_mass_force,
+pub use codegen::{
+    Backend, CodeGenerator, Evaluator, NativeError, NativeRhs, NativeTape, RhsCode, RhsOutputs,
+    TapeCode, code_generator, install_code_generator, solve_mass_force,
 };
+pub use compile::{Op, Tape, UnboundSymbol};
 pub use number::Num;
 pub use parse::ParseError;
 pub use print::{Syntax, format_float, latex_decorated, latex_name};

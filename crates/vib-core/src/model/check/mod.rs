@@ -23,11 +23,11 @@ use std::collections::BTreeSet;
 
 use super::problem::{CheckProblem, Reserved};
 use super::types::*;
-use crate::fxhash::FxMap;
 use crate::rational::Ratio;
 use crate::syntax::{KEYWORDS, ast};
 use crate::units::{self, Dimension};
 use deps::Deps;
+use rustc_hash::FxHashMap as FxMap;
 
 pub(crate) use finalize::{Deferred, finalize};
 

@@ -2,11 +2,11 @@
 //! ready for any integrator. State layout `[q_0..q_{n-1}, q_0'..q_{n-1}']`.
 //!
 //! ```
-//! use vib::mechanics::{derive, CompiledSystem};
-//! use vib::numeric::OdeSystem;
+//! use vib_core::mechanics::{derive, CompiledSystem};
+//! use vib_core::numeric::OdeSystem;
 //! let source = "param m = 2 kg\nparam k = 8 N/m\ncoord x m\n\
 //!               kinetic 1/2*m*x'^2\npotential 1/2*k*x^2\ninit x = 0.1\n";
-//! let model = vib::model::check_source(source, &[]).expect("valid");
+//! let model = vib_core::model::check_source(source, &[]).expect("valid");
 //! let derived = derive(&model).expect("derivable");
 //! let mut system = CompiledSystem::new(&derived, &model).expect("compiles");
 //! let state = system.initial_state();

@@ -5,10 +5,10 @@
 //! node in canonical form.
 
 use super::number::Num;
-use crate::fxhash::FxHasher;
+use rustc_hash::FxHasher;
 use std::hash::{Hash, Hasher};
 
-pub use crate::fxhash::FxMap;
+pub use rustc_hash::FxHashMap as FxMap;
 
 mod canonical;
 

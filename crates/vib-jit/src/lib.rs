@@ -6,8 +6,9 @@
 //! the same numbers. The interpreter stays the reference and the fallback
 //! where Cranelift has no backend for the host.
 //!
-//! It lives in the symbolic layer beside the tape because it is another way
-//! to evaluate a tape and knows nothing of mechanics; `mechanics` picks it.
+//! The crate implements `vib_core::symbolic::CodeGenerator`; [`install`]
+//! makes it the process's generator, so that `Backend::Native` evaluators
+//! of the core run machine code. It knows tapes only, nothing of mechanics.
 
 use std::fmt;
 use std::sync::Arc;
@@ -19,17 +20,47 @@ use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{Linkage, Module};
 
-use super::compile::{Op, Tape};
-use super::store::Fun;
+use vib_core::symbolic::{
+    CodeGenerator, Fun, NativeError, Op, RhsCode, RhsOutputs, Tape, TapeCode,
+};
 
-/// Why a tape could not be turned into machine code (the caller falls back
-/// to the interpreter).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct NativeError(pub String);
+/// Cranelift as vib's code generator.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Cranelift;
 
-impl fmt::Display for NativeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "native code generation failed: {}", self.0)
+/// The generator [`install`] installs.
+pub static CRANELIFT: Cranelift = Cranelift;
+
+/// Installs Cranelift as the process's code generator; false when a
+/// generator was installed already.
+pub fn install() -> bool {
+    vib_core::symbolic::install_code_generator(&CRANELIFT)
+}
+
+impl CodeGenerator for Cranelift {
+    fn tape(&self, tape: &Tape) -> Result<Arc<dyn TapeCode>, NativeError> {
+        Ok(Arc::new(NativeTape::compile(tape)?))
+    }
+
+    fn rhs(
+        &self,
+        tape: &Tape,
+        n: usize,
+        outputs: RhsOutputs,
+    ) -> Result<Arc<dyn RhsCode>, NativeError> {
+        Ok(Arc::new(NativeRhs::compile(tape, n, outputs)?))
+    }
+}
+
+impl TapeCode for NativeTape {
+    fn eval(&self, inputs: &[f64], out: &mut [f64]) {
+        NativeTape::eval(self, inputs, out)
+    }
+}
+
+impl RhsCode for NativeRhs {
+    fn eval(&self, y: &[f64], t: f64, extra: &[f64], dy: &mut [f64]) -> bool {
+        NativeRhs::eval(self, y, t, extra, dy)
     }
 }
 
@@ -175,23 +206,12 @@ impl NativeTape {
     }
 }
 
-/// What the outputs of a right-hand side's tape are.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RhsOutputs {
-    /// The n accelerations themselves.
-    Accelerations,
-    /// An n×n symmetric positive definite matrix M (row-major; its lower
-    /// triangle is read) and then n forces f: the accelerations solve
-    /// M a = f, as [`solve_mass_force`] solves it.
-    MassAndForce,
-}
-
 /// The right-hand side y' = [v, a] of a second-order system with the
 /// state y = [q, v] (2n entries) as one machine-code function: tape input
 /// k < 2n is y[k], input 2n is t and input 2n + 1 + j is `extra[j]`; the
 /// velocities are copied and the accelerations are the tape's outputs or
 /// M⁻¹ f, factored straight-line on the output registers with the same
-/// operations in the same order as [`solve_mass_force`].
+/// operations in the same order as [`vib_core::symbolic::solve_mass_force`].
 #[derive(Clone)]
 pub struct NativeRhs {
     /// Owns the code `entry` points into.
@@ -251,56 +271,6 @@ impl NativeRhs {
         // lengths were checked above.
         unsafe { (self.entry)(y.as_ptr(), t, extra.as_ptr(), dy.as_mut_ptr()) != 0 }
     }
-}
-
-/// M a = f for `values` = [M (n×n row-major), f (n)], the reference of the
-/// generated solve: Cholesky M = L Lᵀ in place in the lower triangle (with
-/// 1/L_jj on the diagonal), L z = f and Lᵀ a = z into `out`. False when a
-/// pivot is not above 1e-300 or not finite (M is not positive definite);
-/// n = 1 is a = f/m, false unless m > 0 is finite.
-pub fn solve_mass_force(n: usize, values: &mut [f64], out: &mut [f64]) -> bool {
-    if values.len() < n * n + n || out.len() < n {
-        return false;
-    }
-    let (l, force) = values.split_at_mut(n * n);
-    if n == 1 {
-        let m = l[0];
-        out[0] = force[0] / m;
-        return m > 0.0 && m < f64::INFINITY;
-    }
-    for j in 0..n {
-        let mut d = l[j * n + j];
-        for k in 0..j {
-            d -= l[j * n + k] * l[j * n + k];
-        }
-        if !(d > 1e-300 && d < f64::INFINITY) {
-            return false;
-        }
-        let reciprocal = 1.0 / d.sqrt();
-        l[j * n + j] = reciprocal;
-        for i in (j + 1)..n {
-            let mut s = l[i * n + j];
-            for k in 0..j {
-                s -= l[i * n + k] * l[j * n + k];
-            }
-            l[i * n + j] = s * reciprocal;
-        }
-    }
-    for i in 0..n {
-        let mut s = force[i];
-        for k in 0..i {
-            s -= l[i * n + k] * out[k];
-        }
-        out[i] = s * l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = out[i];
-        for k in (i + 1)..n {
-            s -= l[k * n + i] * out[k];
-        }
-        out[i] = s * l[i * n + i];
-    }
-    true
 }
 
 /// The imported functions, declared in the function being built.
@@ -601,94 +571,7 @@ fn integer_power(b: &mut FunctionBuilder, x: Value, k: i32) -> Value {
     }
 }
 
-/// How a tape is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Backend {
-    /// Machine code (the interpreter where code generation fails).
-    #[default]
-    Native,
-    /// The tape interpreter, the reference.
-    Interpreter,
-}
-
-/// A tape with its evaluator. With [`Backend::Native`] the machine code is
-/// generated at the first evaluation, or for a tiered evaluator once the
-/// interpreter has evaluated it a given number of times (generating code
-/// costs about as much as a thousand evaluations of a short tape, so a tape
-/// evaluated a few times never pays it), and shared by clones.
-#[derive(Debug, Clone)]
-pub struct Evaluator {
-    tape: Tape,
-    backend: Backend,
-    native: Option<NativeTape>,
-    generated: bool,
-    scratch: Vec<f64>,
-    /// Interpreted evaluations before the machine code is generated.
-    native_after: u32,
-    interpreted: u32,
-}
-
-impl Evaluator {
-    /// An evaluator of `tape` with `backend`.
-    pub fn new(tape: Tape, backend: Backend) -> Evaluator {
-        Evaluator::tiered(tape, backend, 0)
-    }
-
-    /// An evaluator that interprets the first `native_after` evaluations.
-    pub fn tiered(tape: Tape, backend: Backend, native_after: u32) -> Evaluator {
-        Evaluator {
-            scratch: match (backend, native_after) {
-                (Backend::Native, 0) => Vec::new(),
-                _ => tape.scratch(),
-            },
-            tape,
-            backend,
-            native: None,
-            generated: false,
-            native_after,
-            interpreted: 0,
-        }
-    }
-
-    /// Generates the machine code now (with [`Backend::Native`]; a no-op
-    /// once generated or with the interpreter).
-    pub fn generate(&mut self) {
-        if self.backend == Backend::Native && !self.generated {
-            self.generated = true;
-            self.native = NativeTape::compile(&self.tape).ok();
-            if self.native.is_none() && self.scratch.is_empty() {
-                self.scratch = self.tape.scratch();
-            }
-        }
-    }
-
-    /// The tape.
-    pub fn tape(&self) -> &Tape {
-        &self.tape
-    }
-
-    /// True once machine code evaluates the tape.
-    pub fn is_native(&self) -> bool {
-        self.native.is_some()
-    }
-
-    /// Evaluates every output (see [`Tape::eval`]).
-    pub fn eval(&mut self, inputs: &[f64], out: &mut [f64]) {
-        if self.backend == Backend::Native && !self.generated {
-            if self.interpreted >= self.native_after {
-                self.generate();
-            } else {
-                self.interpreted += 1;
-            }
-        }
-        match &self.native {
-            Some(native) => native.eval(inputs, out),
-            None => self.tape.eval(inputs, &mut self.scratch, out),
-        }
-    }
-}
-
-/// The straight-line [`solve_mass_force`] on SSA values: the accelerations
+/// The straight-line [`vib_core::symbolic::solve_mass_force`] on SSA values: the accelerations
 /// and the flag (i8, 1 when every pivot was above 1e-300 and finite).
 fn emit_solve(b: &mut FunctionBuilder, n: usize, outputs: &[Value]) -> (Vec<Value>, Value) {
     let (l, force) = outputs.split_at(n * n);

@@ -6,8 +6,6 @@
 //! their stages (`syntax::SyntaxError`, `model::CheckProblem`); this module
 //! knows none of them.
 
-use codespan_reporting::files::{Files, SimpleFile};
-
 use crate::span::Span;
 
 /// Whether a diagnostic is about the model or about how vib was called.
@@ -131,16 +129,25 @@ impl Diagnostic {
 /// a character or past the end are clamped.
 pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
     let offset = clamp_to_char_boundary(source, offset);
-    let file = SimpleFile::new("", source);
-    let line_index = file.line_index((), offset).unwrap_or(0);
-    let line_start = file
-        .line_range((), line_index)
-        .map(|r| r.start)
-        .unwrap_or(0);
+    let (line_index, line) = line_of(source, offset);
+    let line_start = line.start;
     let column = source
         .get(line_start..offset)
         .map_or(0, |text| text.chars().count());
     (line_index + 1, column + 1)
+}
+
+/// The 0-based index of the line holding byte `offset` (a char boundary)
+/// and its byte range, its `\n` included.
+fn line_of(source: &str, offset: usize) -> (usize, std::ops::Range<usize>) {
+    let before = source.get(..offset).unwrap_or(source);
+    let index = before.bytes().filter(|&b| b == b'\n').count();
+    let start = before.rfind('\n').map_or(0, |i| i + 1);
+    let end = source
+        .get(offset..)
+        .and_then(|rest| rest.find('\n'))
+        .map_or(source.len(), |i| offset + i + 1);
+    (index, start..end)
 }
 
 fn clamp_to_char_boundary(source: &str, offset: usize) -> usize {
@@ -182,8 +189,7 @@ fn render_one(file_name: &str, source: &str, diagnostic: &Diagnostic) -> String 
         "{file_name}:{line}:{column}: {severity}: {}\n",
         diagnostic.message
     );
-    let file = SimpleFile::new(file_name, source);
-    let line_range = file.line_range((), line - 1).unwrap_or(start..source.len());
+    let (_, line_range) = line_of(source, start);
     let line_text = source
         .get(line_range.start..line_range.end)
         .unwrap_or("")

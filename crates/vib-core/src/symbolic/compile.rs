@@ -9,8 +9,12 @@
 use super::number::Num;
 use super::store::{Fun, FxMap, Id, Node, Store, SymId, SymKind};
 
+/// One instruction of a [`Tape`]; register `r` holds the value of
+/// instruction `r`. Public for code generators (see [`super::codegen`]),
+/// which must give each instruction the interpreter's rounding.
 #[derive(Debug, Clone, Copy)]
-pub(super) enum Op {
+#[allow(missing_docs)]
+pub enum Op {
     Const(f64),
     Input(u32),
     Add2(u32, u32),
@@ -400,20 +404,20 @@ impl Tape {
         }
     }
 
-    /// The instructions, for the native code generator.
-    pub(super) fn ops(&self) -> &[Op] {
+    /// The instructions, for code generators.
+    pub fn ops(&self) -> &[Op] {
         &self.ops
     }
 
     /// The registers summed or multiplied by an `AddN`/`MulN`; empty when out of range.
-    pub(super) fn operand_slice(&self, start: u32, len: u32) -> &[u32] {
+    pub fn operand_slice(&self, start: u32, len: u32) -> &[u32] {
         self.operands
             .get(start as usize..(start as usize).saturating_add(len as usize))
             .unwrap_or(&[])
     }
 
     /// The register of each output.
-    pub(super) fn output_registers(&self) -> &[u32] {
+    pub fn output_registers(&self) -> &[u32] {
         &self.outputs
     }
 
