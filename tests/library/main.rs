@@ -17,4 +17,5 @@ mod linear_systems;
 mod model;
 mod readme_example;
 mod symbolic_derive;
+mod tidy;
 mod typed_errors;
