@@ -216,15 +216,15 @@ fn readme_links_stay_inside_the_repository_and_reach_the_language_reference() {
         );
     }
     let reference = std::fs::read_to_string(root.join("docs/language.md")).unwrap_or_default();
+    // Every statement of the one table, by its form as the section heads it.
+    for statement in &vib::syntax::STATEMENTS {
+        assert!(
+            reference.contains(&format!("`{}`", statement.form)),
+            "docs/language.md lacks the statement `{}`",
+            statement.form
+        );
+    }
     for needed in [
-        "param",
-        "let",
-        "coord",
-        "kinetic",
-        "potential",
-        "dissipation",
-        "force",
-        "init",
         "GPa",
         "deg",
         "φᵀCφ",

@@ -27,10 +27,20 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 #[test]
 fn no_source_file_is_over_a_thousand_lines() {
     let mut files = Vec::new();
-    for dir in ["src", "crates/vib-core/src", "crates/vib-jit/src", "tests", "benches"] {
+    for dir in [
+        "src",
+        "crates/vib-core/src",
+        "crates/vib-jit/src",
+        "tests",
+        "benches",
+    ] {
         rust_files(&Path::new(ROOT).join(dir), &mut files);
     }
-    assert!(files.len() > 100, "found the sources ({} files)", files.len());
+    assert!(
+        files.len() > 100,
+        "found the sources ({} files)",
+        files.len()
+    );
     let long: Vec<String> = files
         .iter()
         .filter_map(|path| {
@@ -116,7 +126,11 @@ fn the_core_modules_import_no_circle() {
     assert!(circles.is_empty(), "import circles: {circles:#?}");
     // The bottom depends on nothing.
     for bottom in ["span", "stack", "rational", "function", "format", "setting"] {
-        assert!(graph[bottom].is_empty(), "{bottom} imports {:?}", graph[bottom]);
+        assert!(
+            graph[bottom].is_empty(),
+            "{bottom} imports {:?}",
+            graph[bottom]
+        );
     }
 }
 
@@ -160,15 +174,27 @@ fn the_core_has_no_command_plot_or_code_generator_dependency() {
     let manifest = std::fs::read_to_string(Path::new(ROOT).join("crates/vib-core/Cargo.toml"))
         .unwrap_or_default();
     let names = dependencies(&manifest);
-    assert!(names.contains(&"pest".to_string()), "read the table: {names:?}");
+    assert!(
+        names.contains(&"pest".to_string()),
+        "read the table: {names:?}"
+    );
     let forbidden: Vec<&String> = names
         .iter()
         .filter(|name| {
-            ["clap", "clap_complete", "plotters", "indicatif", "codespan-reporting"]
-                .contains(&name.as_str())
+            [
+                "clap",
+                "clap_complete",
+                "plotters",
+                "indicatif",
+                "codespan-reporting",
+            ]
+            .contains(&name.as_str())
                 || name.starts_with("cranelift")
                 || name.starts_with("vib")
         })
         .collect();
-    assert!(forbidden.is_empty(), "vib-core must not depend on {forbidden:?}");
+    assert!(
+        forbidden.is_empty(),
+        "vib-core must not depend on {forbidden:?}"
+    );
 }

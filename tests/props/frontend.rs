@@ -8,56 +8,26 @@ use vib::span::Span;
 use vib::syntax::ast::*;
 use vib::syntax::{parse, print_file};
 
-const TOKENS: [&str; 40] = [
-    "param",
-    "let",
-    "coord",
-    "kinetic",
-    "potential",
-    "dissipation",
-    "force",
-    "init",
-    "model",
-    "in",
-    "x",
-    "θ",
-    "m",
-    "k",
-    "x'",
-    "θ'",
-    "=",
-    "+",
-    "-",
-    "*",
-    "/",
-    "^",
-    "(",
-    ")",
-    "[",
-    "]",
-    ",",
-    "1",
-    "0.5",
-    "1e-3",
-    "1e99999",
-    "\"t\"",
-    "sin",
-    "sqrt",
-    "N/m",
-    "kg",
-    "mm",
-    "deg",
-    "#c\n",
-    "\n",
+/// The tokens of random streams: the one table's reserved words, then these.
+fn tokens() -> Vec<&'static str> {
+    vib::syntax::KEYWORDS
+        .iter()
+        .copied()
+        .chain(OTHER_TOKENS)
+        .collect()
+}
+
+const OTHER_TOKENS: [&str; 30] = [
+    "x", "θ", "m", "k", "x'", "θ'", "=", "+", "-", "*", "/", "^", "(", ")", "[", "]", ",", "1",
+    "0.5", "1e-3", "1e99999", "\"t\"", "sin", "sqrt", "N/m", "kg", "mm", "deg", "#c\n", "\n",
 ];
 
 proptest! {
     #![proptest_config(crate::config(256))]
 
     #[test]
-    fn random_token_streams_never_panic(tokens in prop::collection::vec(0..TOKENS.len(), 0..60)) {
-        let source: Vec<&str> = tokens.iter().filter_map(|&i| TOKENS.get(i).copied()).collect();
-        let source = source.join(" ");
+    fn random_token_streams_never_panic(stream in prop::collection::vec(prop::sample::select(tokens()), 0..60)) {
+        let source = stream.join(" ");
         let _ = check_source(&source, &[]);
     }
 

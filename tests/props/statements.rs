@@ -133,17 +133,17 @@ const NOISE: [&str; 24] = [
     "^-", "--", "1/s", "5mm", "(", ")", ",", "=", "\u{0C}",
 ];
 
-const KEYWORD_STARTS: [&str; 9] = [
-    "model",
-    "param k =",
-    "let a =",
-    "coord x",
-    "kinetic",
-    "potential",
-    "dissipation",
-    "force x =",
-    "init",
-];
+/// Each statement's start from the one table: its keyword, and for one
+/// that names something next, through the `=` of its example.
+fn keyword_starts() -> Vec<String> {
+    vib::syntax::STATEMENTS
+        .iter()
+        .map(|s| match s.example.split_once('=') {
+            Some((before, _)) if s.names_next => format!("{}=", before),
+            _ => s.keyword.to_string(),
+        })
+        .collect()
+}
 
 const SOUP: [&str; 36] = [
     "x", "θ1", "m", "k", "in", "x'", "=", "+", "-", "*", "/", "^", "(", ")", "[", "]", ",", "1",
@@ -156,7 +156,7 @@ proptest! {
 
     #[test]
     fn token_soups_after_every_keyword_parse_soundly(
-        start in prop::sample::select(&KEYWORD_STARTS[..]),
+        start in prop::sample::select(keyword_starts()),
         tokens in prop::collection::vec((prop::sample::select(&SOUP[..]), space()), 0..24),
     ) {
         let mut text = start.to_string();

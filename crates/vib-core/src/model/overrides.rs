@@ -164,7 +164,7 @@ pub fn parse_override(text: &str) -> Result<Override, OverrideError> {
         return Err(OverrideError::NotAssignment(text.to_string()));
     };
     let name = name.trim();
-    if name.is_empty() || !name.chars().all(|c| c.is_alphanumeric() || c == '_') {
+    if name.is_empty() || !name.chars().all(crate::syntax::is_ident_continue) {
         return Err(OverrideError::BadName {
             name: name.to_string(),
             text: text.to_string(),

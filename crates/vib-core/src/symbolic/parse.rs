@@ -170,10 +170,10 @@ impl Reader<'_> {
         if c.is_ascii_digit() || c == '.' {
             return self.number(s);
         }
-        if c.is_alphabetic() || c == '_' {
+        if crate::syntax::is_ident_start(c) {
             let start = self.pos;
             while let Some(c) = self.peek() {
-                if c.is_alphanumeric() || c == '_' {
+                if crate::syntax::is_ident_continue(c) {
                     self.pos += c.len_utf8();
                 } else {
                     break;

@@ -8,7 +8,11 @@ use pest::iterators::{Pair, Pairs};
 
 use super::ast::*;
 use super::error::{Expected, FoundHint, StatementEnd, SyntaxError};
+#[cfg(test)]
+use super::ident::is_identifier;
+use super::ident::{is_ident_continue, is_ident_start};
 use super::number::build_number;
+use super::statements::{KEYWORDS, Keyword, STATEMENTS, keyword_list, statement};
 use crate::span::Span;
 
 use super::limits::{MAX_AST_DEPTH, MAX_NESTING};
@@ -17,31 +21,45 @@ use super::limits::{MAX_AST_DEPTH, MAX_NESTING};
 #[grammar = "../grammar/vib.pest"]
 struct VibParser;
 
-/// The reserved words: the statement keywords, then `in`.
-pub const KEYWORDS: [&str; 10] = [
-    "model",
-    "param",
-    "let",
-    "coord",
-    "kinetic",
-    "potential",
-    "dissipation",
-    "force",
-    "init",
-    "in",
-];
-/// Words that start a statement: all of [`KEYWORDS`] but `in`.
-const STATEMENT_KEYWORDS: &[&str] = KEYWORDS.split_at(9).0;
-/// Keywords after which the next word is a name being declared, not a new
-/// statement (`let param = 1` is a reserved-word error, not two statements).
-const DECLARING_KEYWORDS: [&str; 4] = ["param", "let", "coord", "force"];
-
-fn is_ident_start(c: char) -> bool {
-    c.is_alphabetic() || c == '_'
+/// True when `word` starts a statement.
+fn is_statement_keyword(word: &str) -> bool {
+    statement(word).is_some()
 }
 
-fn is_ident_continue(c: char) -> bool {
-    c.is_alphanumeric() || c == '_'
+/// True when the word after `word` is a name, not a new statement.
+fn names_next(word: &str) -> bool {
+    statement(word).is_some_and(|s| s.names_next)
+}
+
+/// The grammar's rules of a statement kind: its keyword token, its entry
+/// rule (`NAME_only`) and its statement rule. The one place where the
+/// parser spells out each statement (the compiler checks it is complete).
+fn rules_of(kind: Keyword) -> [Rule; 3] {
+    match kind {
+        Keyword::Model => [Rule::kw_model, Rule::model_only, Rule::model_stmt],
+        Keyword::Param => [Rule::kw_param, Rule::param_only, Rule::param_stmt],
+        Keyword::Let => [Rule::kw_let, Rule::let_only, Rule::let_stmt],
+        Keyword::Coord => [Rule::kw_coord, Rule::coord_only, Rule::coord_stmt],
+        Keyword::Kinetic => [Rule::kw_kinetic, Rule::kinetic_only, Rule::kinetic_stmt],
+        Keyword::Potential => [
+            Rule::kw_potential,
+            Rule::potential_only,
+            Rule::potential_stmt,
+        ],
+        Keyword::Dissipation => [
+            Rule::kw_dissipation,
+            Rule::dissipation_only,
+            Rule::dissipation_stmt,
+        ],
+        Keyword::Force => [Rule::kw_force, Rule::force_only, Rule::force_stmt],
+        Keyword::Init => [Rule::kw_init, Rule::init_only, Rule::init_stmt],
+    }
+}
+
+/// "a statement (model, param, … or init)", for "expected …" messages.
+fn statement_words() -> &'static str {
+    static WORDS: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    WORDS.get_or_init(|| format!("a statement ({})", keyword_list()))
 }
 
 /// A source cut into statements, each with its nesting checked: what
@@ -180,10 +198,10 @@ fn split_statements(source: &str) -> Vec<(usize, usize)> {
                     chars.next();
                 }
                 let word = source.get(index..end).unwrap_or("");
-                if STATEMENT_KEYWORDS.contains(&word) && !after_declaring && index > 0 {
+                if is_statement_keyword(word) && !after_declaring && index > 0 {
                     cuts.push(index);
                 }
-                after_declaring = DECLARING_KEYWORDS.contains(&word);
+                after_declaring = names_next(word);
                 previous = Some(last);
                 continue;
             }
@@ -272,17 +290,9 @@ fn statement_rule(chunk: &str) -> Rule {
         .char_indices()
         .find(|&(_, c)| !is_ident_continue(c))
         .map_or(text.len(), |(i, _)| i);
-    match text.get(..word_end).unwrap_or("") {
-        "model" => Rule::model_only,
-        "param" => Rule::param_only,
-        "let" => Rule::let_only,
-        "coord" => Rule::coord_only,
-        "kinetic" => Rule::kinetic_only,
-        "potential" => Rule::potential_only,
-        "dissipation" => Rule::dissipation_only,
-        "force" => Rule::force_only,
-        "init" => Rule::init_only,
-        _ => Rule::statement_only,
+    match statement(text.get(..word_end).unwrap_or("")) {
+        Some(s) => rules_of(s.kind)[1],
+        None => Rule::statement_only,
     }
 }
 
@@ -308,26 +318,12 @@ fn describe(rule: Rule) -> &'static str {
         Rule::init_item => "an initial value 'NAME = VALUE'",
         Rule::EOI => "the end of the statement",
         Rule::kw_in => "'in [LO, HI]'",
-        Rule::statement_only
-        | Rule::model_only
-        | Rule::param_only
-        | Rule::let_only
-        | Rule::coord_only
-        | Rule::kinetic_only
-        | Rule::potential_only
-        | Rule::dissipation_only
-        | Rule::force_only
-        | Rule::init_only
-        | Rule::model_stmt
-        | Rule::param_stmt
-        | Rule::let_stmt
-        | Rule::coord_stmt
-        | Rule::kinetic_stmt
-        | Rule::potential_stmt
-        | Rule::dissipation_stmt
-        | Rule::force_stmt
-        | Rule::init_stmt => {
-            "a statement (model, param, let, coord, kinetic, potential, dissipation, force or init)"
+        Rule::statement_only => statement_words(),
+        rule if STATEMENTS
+            .iter()
+            .any(|s| rules_of(s.kind)[1..].contains(&rule)) =>
+        {
+            statement_words()
         }
         _ => "something else",
     }
@@ -478,19 +474,20 @@ fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<FoundHint> {
     }
     if statement.starts_with("init")
         && text.chars().next().is_some_and(is_ident_start)
-        && crate::syntax::KEYWORDS.iter().all(|k| *k != text)
+        && KEYWORDS.iter().all(|k| *k != text)
     {
         return Some(FoundHint::InitComma {
             name: text.to_string(),
         });
     }
     if text.chars().next().is_some_and(is_ident_start) {
-        let suggested = crate::diagnostics::suggest(text, STATEMENT_KEYWORDS.iter().copied());
-        if let Some(keyword) = STATEMENT_KEYWORDS
+        let keywords = STATEMENTS.iter().map(|s| s.keyword);
+        let suggested = crate::diagnostics::suggest(text, keywords);
+        if let Some(s) = STATEMENTS
             .iter()
-            .find(|k| suggested.as_deref() == Some(**k))
+            .find(|s| suggested.as_deref() == Some(s.keyword))
         {
-            return Some(FoundHint::Keyword(keyword));
+            return Some(FoundHint::Keyword(s.keyword));
         }
         return Some(FoundHint::Juxtaposition);
     }
@@ -553,19 +550,7 @@ fn internal(span: Span) -> SyntaxError {
 
 /// The keyword tokens, which carry nothing for the AST.
 fn is_keyword(rule: Rule) -> bool {
-    matches!(
-        rule,
-        Rule::kw_model
-            | Rule::kw_param
-            | Rule::kw_let
-            | Rule::kw_coord
-            | Rule::kw_kinetic
-            | Rule::kw_potential
-            | Rule::kw_dissipation
-            | Rule::kw_force
-            | Rule::kw_init
-            | Rule::kw_in
-    )
+    rule == Rule::kw_in || STATEMENTS.iter().any(|s| rules_of(s.kind)[0] == rule)
 }
 
 fn build_name<'src>(pair: Pair<'src, Rule>, offset: usize) -> Name<'src> {
@@ -944,3 +929,7 @@ fn negate(expr: Expr<'_>, negations: usize, start: usize) -> Expr<'_> {
         expr
     }
 }
+
+#[cfg(test)]
+#[path = "parser_tests.rs"]
+mod tests;
