@@ -59,9 +59,9 @@ fn core_module_graph() -> BTreeMap<String, BTreeSet<String>> {
         .map(|entries| {
             entries
                 .filter_map(|e| e.ok())
-                .filter_map(|e| {
+                .map(|e| {
                     let name = e.file_name().to_string_lossy().into_owned();
-                    Some(name.strip_suffix(".rs").unwrap_or(&name).to_string())
+                    name.strip_suffix(".rs").unwrap_or(&name).to_string()
                 })
                 .filter(|name| name != "lib")
                 .collect()
