@@ -7,7 +7,6 @@ pub mod frf;
 pub mod identify;
 pub mod json;
 pub mod plot;
-pub mod svg;
 pub mod sweep;
 pub mod sweep_plot;
 pub mod text;
