@@ -2,7 +2,7 @@
 
 use super::code::{Code, Syntax};
 use super::{
-    Body, ExportError, Idents, Input, Plan, SIGN_NOTE, body, describe_point, header, literal,
+    ExportError, Idents, Input, Plan, SIGN_NOTE, body, describe_point, header, literal,
     lower_triangle, param_comment,
 };
 use crate::symbolic::Fun;
@@ -144,28 +144,15 @@ fn comment_block(lines: &[String], indent: &str) -> String {
     out
 }
 
-/// The statements that bind a body's inputs and compute its locals.
-fn statements(plan: &Plan, body: &Body, out: &mut String) {
-    for (name, input) in &body.inputs {
-        match input {
-            Input::State(i) => out.push_str(&format!("    const double {name} = state[{i}];\n")),
-            Input::Param(_) => out.push_str(&format!("    const double {name} = p->{name};\n")),
-        }
+impl super::Statements for C {
+    fn bind_state(&self, name: &str, i: usize) -> String {
+        format!("    const double {name} = state[{i}];\n")
     }
-    let _ = plan;
-    for super::LetCode {
-        locals,
-        name,
-        value,
-    } in &body.lets
-    {
-        for (local, v) in locals {
-            out.push_str(&format!("    const double {local} = {v};\n"));
-        }
-        out.push_str(&format!("    const double {name} = {value};\n"));
+    fn bind_param(&self, name: &str, _key: &str) -> String {
+        format!("    const double {name} = p->{name};\n")
     }
-    for (local, v) in &body.locals {
-        out.push_str(&format!("    const double {local} = {v};\n"));
+    fn bind_local(&self, name: &str, value: &str) -> String {
+        format!("    const double {name} = {value};\n")
     }
 }
 
@@ -235,7 +222,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     if !rhs.inputs.iter().any(|(_, i)| matches!(i, Input::Param(_))) {
         out.push_str("    (void)p;\n");
     }
-    statements(plan, &rhs, &mut out);
+    super::statements(&rhs, &idents, &C, &mut out);
     for i in 0..n {
         out.push_str(&format!("    rate[{i}] = state[{}];\n", n + i));
     }
@@ -324,7 +311,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     if with_time && !energy.uses_time {
         out.push_str("    (void)t;\n");
     }
-    statements(plan, &energy, &mut out);
+    super::statements(&energy, &idents, &C, &mut out);
     let t_value = energy.results.first().cloned().unwrap_or_default();
     let v_value = energy.results.get(1).cloned().unwrap_or_default();
     out.push_str(&format!("    *T = {t_value};\n    *V = {v_value};\n}}\n"));

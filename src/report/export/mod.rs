@@ -160,6 +160,59 @@ pub(crate) struct Body {
     pub uses_sign: bool,
 }
 
+/// How a language spells the statements of a function body: binding an
+/// input, and a computed local. The walk over a [`Body`] is [`statements`].
+pub(crate) trait Statements {
+    /// `name = state[i]` for state entry `i`.
+    fn bind_state(&self, name: &str, i: usize) -> String;
+    /// `name = <parameter>`, where `key` is the parameter's exported name.
+    fn bind_param(&self, name: &str, key: &str) -> String;
+    /// `name = value` for a computed local (a derived constant or a shared subterm).
+    fn bind_local(&self, name: &str, value: &str) -> String;
+}
+
+/// The statements that bind a body's inputs (the state, then the
+/// parameters) and compute its derived constants and locals, one a line.
+pub(crate) fn statements(
+    body: &Body,
+    idents: &Idents,
+    language: &dyn Statements,
+    out: &mut String,
+) {
+    for (name, input) in &body.inputs {
+        let line = match input {
+            Input::State(i) => language.bind_state(name, *i),
+            Input::Param(i) => {
+                let key = idents.params.get(*i).map_or(name.as_str(), String::as_str);
+                language.bind_param(name, key)
+            }
+        };
+        out.push_str(&line);
+    }
+    for constant in &body.lets {
+        for (local, value) in &constant.locals {
+            out.push_str(&language.bind_local(local, value));
+        }
+        out.push_str(&language.bind_local(&constant.name, &constant.value));
+    }
+    for (local, value) in &body.locals {
+        out.push_str(&language.bind_local(local, value));
+    }
+}
+
+/// A row-major n×n matrix as nested brackets, `[[a, b], [c, d]]` (Python
+/// lists, Rust arrays), each number spelt by `number`.
+pub(crate) fn bracketed_matrix(values: &[f64], n: usize, number: fn(f64) -> String) -> String {
+    let rows: Vec<String> = values
+        .chunks(n.max(1))
+        .map(|row| {
+            let entries: Vec<String> = row.iter().map(|x| number(*x)).collect();
+            format!("[{}]", entries.join(", "))
+        })
+        .collect();
+    format!("[{}]", rows.join(", "))
+}
+
 /// Writes `roots` as the body of a function.
 pub(crate) fn body(
     plan: &Plan,

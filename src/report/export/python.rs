@@ -3,8 +3,8 @@
 
 use super::code::{Code, Syntax};
 use super::{
-    Body, ExportError, Idents, Input, Plan, SIGN_NOTE, body, describe_point, header, literal,
-    lower_triangle, param_comment,
+    ExportError, Idents, Plan, SIGN_NOTE, body, describe_point, header, literal, lower_triangle,
+    param_comment,
 };
 use crate::symbolic::Fun;
 
@@ -82,29 +82,15 @@ fn number(x: f64) -> String {
     literal(x, "math.nan", "math.inf")
 }
 
-fn statements(body: &Body, idents: &Idents, out: &mut String) {
-    for (name, input) in &body.inputs {
-        match input {
-            Input::State(i) => out.push_str(&format!("    {name} = state[{i}]\n")),
-            Input::Param(i) => {
-                let key = &idents.params[*i];
-                out.push_str(&format!("    {name} = p[\"{key}\"]\n"));
-            }
-        }
+impl super::Statements for Python {
+    fn bind_state(&self, name: &str, i: usize) -> String {
+        format!("    {name} = state[{i}]\n")
     }
-    for super::LetCode {
-        locals,
-        name,
-        value,
-    } in &body.lets
-    {
-        for (local, v) in locals {
-            out.push_str(&format!("    {local} = {v}\n"));
-        }
-        out.push_str(&format!("    {name} = {value}\n"));
+    fn bind_param(&self, name: &str, key: &str) -> String {
+        format!("    {name} = p[\"{key}\"]\n")
     }
-    for (local, v) in &body.locals {
-        out.push_str(&format!("    {local} = {v}\n"));
+    fn bind_local(&self, name: &str, value: &str) -> String {
+        format!("    {name} = {value}\n")
     }
 }
 
@@ -161,7 +147,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     out.push_str(
         "    \"\"\"The rate [q', q''] of the state at time t, with M(q) q'' = f(q, q', t).\"\"\"\n",
     );
-    statements(&rhs, &idents, &mut out);
+    super::statements(&rhs, &idents, &Python, &mut out);
     let (mass_values, force_values) = rhs.results.split_at(triangle.len().min(rhs.results.len()));
     let velocities: Vec<String> = (0..n).map(|i| format!("state[{}]", n + i)).collect();
     if n == 1 {
@@ -220,7 +206,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
         "\n\ndef energy(state, p=PARAMS{}):\n    \"\"\"The kinetic energy T and the potential energy V at a state [J].\"\"\"\n",
         if with_time { ", t=0.0" } else { "" }
     ));
-    statements(&energy, &idents, &mut out);
+    super::statements(&energy, &idents, &Python, &mut out);
     out.push_str(&format!(
         "    T = {}\n    V = {}\n    return (T, V)\n",
         energy.results.first().cloned().unwrap_or_default(),
@@ -230,21 +216,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     for note in &plan.equilibrium_notes {
         out.push_str(&format!("# Note: {note}.\n"));
     }
-    let matrix = |values: &[f64]| -> String {
-        let rows: Vec<String> = values
-            .chunks(n.max(1))
-            .map(|row| {
-                format!(
-                    "[{}]",
-                    row.iter()
-                        .map(|x| number(*x))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })
-            .collect();
-        format!("[{}]", rows.join(", "))
-    };
+    let matrix = |values: &[f64]| super::bracketed_matrix(values, n, number);
     out.push_str("EQUILIBRIA = [\n");
     for e in &plan.equilibria {
         out.push_str(&format!("    {{  # {}\n", describe_point(plan, &e.point)));

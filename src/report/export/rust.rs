@@ -2,7 +2,7 @@
 
 use super::code::{Code, Prec, Syntax};
 use super::{
-    Body, ExportError, Idents, Input, Plan, SIGN_NOTE, body, describe_point, header, literal,
+    ExportError, Idents, Input, Plan, SIGN_NOTE, body, describe_point, header, literal,
     lower_triangle, param_comment,
 };
 use crate::symbolic::Fun;
@@ -90,26 +90,15 @@ fn number(x: f64) -> String {
     literal(x, "f64::NAN", "f64::INFINITY")
 }
 
-fn statements(body: &Body, out: &mut String) {
-    for (name, input) in &body.inputs {
-        match input {
-            Input::State(i) => out.push_str(&format!("    let {name} = state[{i}];\n")),
-            Input::Param(_) => out.push_str(&format!("    let {name} = p.{name};\n")),
-        }
+impl super::Statements for Rust {
+    fn bind_state(&self, name: &str, i: usize) -> String {
+        format!("    let {name} = state[{i}];\n")
     }
-    for super::LetCode {
-        locals,
-        name,
-        value,
-    } in &body.lets
-    {
-        for (local, v) in locals {
-            out.push_str(&format!("    let {local}: f64 = {v};\n"));
-        }
-        out.push_str(&format!("    let {name}: f64 = {value};\n"));
+    fn bind_param(&self, name: &str, _key: &str) -> String {
+        format!("    let {name} = p.{name};\n")
     }
-    for (local, v) in &body.locals {
-        out.push_str(&format!("    let {local}: f64 = {v};\n"));
+    fn bind_local(&self, name: &str, value: &str) -> String {
+        format!("    let {name}: f64 = {value};\n")
     }
 }
 
@@ -176,7 +165,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     if !rhs.inputs.iter().any(|(_, i)| matches!(i, Input::Param(_))) {
         out.push_str("    let _ = p;\n");
     }
-    statements(&rhs, &mut out);
+    super::statements(&rhs, &idents, &Rust, &mut out);
     out.push_str(&format!(
         "    rate[..{n}].copy_from_slice(&state[{n}..{}]);\n",
         2 * n
@@ -268,7 +257,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     if with_time && !energy.uses_time {
         out.push_str("    let _ = t;\n");
     }
-    statements(&energy, &mut out);
+    super::statements(&energy, &idents, &Rust, &mut out);
     out.push_str(&format!(
         "    let kinetic: f64 = {};\n    let potential: f64 = {};\n    (kinetic, potential)\n}}\n\n",
         energy.results.first().cloned().unwrap_or_default(),
@@ -279,21 +268,7 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     for note in &plan.equilibrium_notes {
         out.push_str(&format!("/// Note: {note}.\n"));
     }
-    let matrix = |values: &[f64]| -> String {
-        let rows: Vec<String> = values
-            .chunks(n.max(1))
-            .map(|row| {
-                format!(
-                    "[{}]",
-                    row.iter()
-                        .map(|x| number(*x))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })
-            .collect();
-        format!("[{}]", rows.join(", "))
-    };
+    let matrix = |values: &[f64]| super::bracketed_matrix(values, n, number);
     out.push_str(&format!(
         "pub const EQUILIBRIA: [Equilibrium; {}] = [\n",
         plan.equilibria.len()
