@@ -5,22 +5,58 @@
 //! (the closed form for one coordinate, a Cholesky solve written out for
 //! more), T and V, and M, C, K at each equilibrium as constants.
 //!
-//! [`plan`] gathers the pieces; [`code`] writes expressions as straight-line
+//! The plan (`vib_core::analysis::export_plan`, a stage of the analysis)
+//! gathers the pieces; [`code`] writes expressions as straight-line
 //! code (shared subterms once, sin and cos once, no `pow` for small integer
 //! powers); one module per language prints the file.
 
 mod c;
 pub mod code;
 pub mod names;
-pub mod plan;
 mod python;
 mod rust;
 
 use std::collections::BTreeSet;
 
-use code::{Block, Syntax, block};
+use crate::analysis::export_plan as plan;
+pub use crate::analysis::export_plan::{Plan, PlanError, plan};
+use crate::mechanics::MechanicsError;
+use code::{Block, Syntax, Unexportable, block};
 use names::{Names, Renamed};
-pub use plan::{ExportError, Plan, plan};
+
+/// Why a model cannot be exported.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExportError {
+    /// The model could not be derived.
+    #[error("{0}")]
+    Derive(#[from] MechanicsError),
+    /// A derived constant is nested deeper than the exporter recurses.
+    #[error("a derived constant is nested more than {limit} levels deep")]
+    TooDeep {
+        /// The deepest nesting exported.
+        limit: usize,
+    },
+    /// A derived constant's definition broke the checked model's invariants
+    /// (it names no constant, or depends on the state): a bug in vib.
+    #[error("internal error: a derived constant {what}")]
+    BadConstant {
+        /// What is wrong with it.
+        what: &'static str,
+    },
+    /// An expression cannot be written in the target language.
+    #[error("{0}")]
+    Code(#[from] Unexportable),
+}
+
+impl From<PlanError> for ExportError {
+    fn from(e: PlanError) -> Self {
+        match e {
+            PlanError::Derive(e) => ExportError::Derive(e),
+            PlanError::TooDeep { limit } => ExportError::TooDeep { limit },
+            PlanError::BadConstant { what } => ExportError::BadConstant { what },
+        }
+    }
+}
 
 use crate::model::Model;
 use crate::symbolic::{FxMap, Id, SymId, SymKind};

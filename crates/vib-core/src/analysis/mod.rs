@@ -7,6 +7,7 @@
 
 pub mod driver;
 pub mod equilibria;
+pub mod export_plan;
 pub mod forced;
 pub mod free_response;
 pub mod identify;

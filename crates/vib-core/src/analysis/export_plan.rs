@@ -2,9 +2,10 @@
 //! generators print: the parameters and derived constants (with their
 //! definitions in the store), the coordinates, the mass-matrix form
 //! M(q) q'' = f(q, q', t), T and V, the initial state, and M, C, K at each
-//! equilibrium found at the default parameter values.
+//! equilibrium found at the default parameter values. It derives the model
+//! and searches its equilibria, so it is a stage of the analysis; the
+//! `vib` crate's exporters only spell it in C, Python or Rust.
 
-use super::code::Unexportable;
 use crate::analysis::driver::Linearized;
 use crate::analysis::driver::search_notes;
 use crate::mechanics::{MechanicsError, derive};
@@ -12,9 +13,9 @@ use crate::model::{BinOp, Expr, ExprKind, Model};
 use crate::symbolic::{Id, Num, Store, SymId};
 use crate::units::describe;
 
-/// Why a model cannot be exported.
+/// Why the plan of an exported file could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ExportError {
+pub enum PlanError {
     /// The model could not be derived.
     #[error("{0}")]
     Derive(#[from] MechanicsError),
@@ -31,9 +32,6 @@ pub enum ExportError {
         /// What is wrong with it.
         what: &'static str,
     },
-    /// An expression cannot be written in the target language.
-    #[error("{0}")]
-    Code(#[from] Unexportable),
 }
 
 /// A parameter.
@@ -150,12 +148,12 @@ fn constant_definition(
     params: &[SymId],
     lets: &[Option<SymId>],
     depth: usize,
-) -> Result<Id, ExportError> {
+) -> Result<Id, PlanError> {
     if depth > MAX_DEPTH {
-        return Err(ExportError::TooDeep { limit: MAX_DEPTH });
+        return Err(PlanError::TooDeep { limit: MAX_DEPTH });
     }
     let d = depth + 1;
-    let missing = || ExportError::BadConstant {
+    let missing = || PlanError::BadConstant {
         what: "refers to no constant",
     };
     Ok(match &e.kind {
@@ -189,7 +187,7 @@ fn constant_definition(
             }
         }
         ExprKind::LetRate(_) | ExprKind::Coord(_) | ExprKind::Velocity(_) | ExprKind::Time => {
-            return Err(ExportError::BadConstant {
+            return Err(PlanError::BadConstant {
                 what: "depends on the state",
             });
         }
@@ -206,7 +204,7 @@ fn si_unit(dimension: crate::units::Dimension) -> String {
 }
 
 /// Derives the model and gathers what an exported file holds.
-pub fn plan(model: &Model, source_name: &str) -> Result<Plan, ExportError> {
+pub fn plan(model: &Model, source_name: &str) -> Result<Plan, PlanError> {
     let mut derived = derive(model)?;
     let n = model.coords.len();
     // Equilibria and their M, C, K at the default parameter values; a model
