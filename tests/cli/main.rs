@@ -23,5 +23,6 @@ mod frf;
 mod plots;
 mod simulate;
 mod student;
+mod student2;
 mod sweep;
 mod sweep_identify;

@@ -92,14 +92,24 @@ pub(crate) fn finalize(model: &mut Model, deferred: &Deferred) -> Result<(), Vec
             let (Some(c), Some(start)) = (model.coords.get(*coord), init.get(*coord)) else {
                 continue;
             };
-            if start.position.abs() > std::f64::consts::TAU {
-                let warning = CheckWarning::UnitlessAngleOverTurn {
-                    name: c.name.clone(),
-                    position: start.position,
-                    span: *span,
-                };
-                model.warnings.push(Diagnostic::from(&warning));
-            }
+            let size = start.position.abs();
+            let (name, position, span) = (c.name.clone(), start.position, *span);
+            let warning = if size > std::f64::consts::TAU {
+                CheckWarning::UnitlessAngleOverTurn {
+                    name,
+                    position,
+                    span,
+                }
+            } else if size >= 3.0 && size.fract() == 0.0 {
+                CheckWarning::UnitlessWholeAngle {
+                    name,
+                    position,
+                    span,
+                }
+            } else {
+                continue;
+            };
+            model.warnings.push(Diagnostic::from(&warning));
         }
         model.init = Some(init);
     }

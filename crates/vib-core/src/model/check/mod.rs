@@ -13,6 +13,7 @@
 mod chain;
 mod deps;
 mod finalize;
+mod hertz;
 mod literal;
 mod lower;
 mod names;
@@ -147,7 +148,11 @@ pub(crate) fn check_file<'a>(
     }
     checker.finish_structure();
     if checker.errors.is_empty() {
-        Ok((checker.model, checker.deferred))
+        let mut model = checker.model;
+        for warning in hertz::hertz_as_angular(&model) {
+            model.warnings.push(crate::diagnostics::Diagnostic::from(&warning));
+        }
+        Ok((model, checker.deferred))
     } else {
         Err(checker.errors)
     }
