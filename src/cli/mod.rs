@@ -20,6 +20,7 @@ mod export;
 mod flags;
 mod frf;
 mod identify;
+mod progress;
 mod simulate;
 mod sweep;
 
@@ -459,17 +460,18 @@ pub fn run_with_args(
 
 /// Runs a parsed command line; prints, writes files, returns the exit status.
 pub fn run(cli: &Cli, stdout: &mut dyn Write, stderr: &mut dyn Write) -> i32 {
-    let output = dispatch(cli, stdout);
+    let output = dispatch(cli, stdout, stderr);
     match output.and_then(|mut output| write_files(&mut output).map(|()| output)) {
         Ok(output) => {
             let printed = stdout
                 .write_all(output.stdout.as_bytes())
                 .and_then(|()| stdout.flush());
             let _ = stderr.write_all(output.stderr.as_bytes());
-            if printed.is_err() {
-                return 1;
+            // A reader that closed the pipe (`vib … | head`) has what it wanted.
+            match printed {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => 1,
+                _ => 0,
             }
-            0
         }
         Err(error) => {
             let _ = stderr.write_all(error.message().as_bytes());
@@ -488,13 +490,18 @@ fn on_model(
     Ok(output)
 }
 
-fn dispatch(cli: &Cli, stdout: &mut dyn Write) -> Result<CommandOutput, CliError> {
+fn dispatch(
+    cli: &Cli,
+    stdout: &mut dyn Write,
+    stderr: &mut dyn Write,
+) -> Result<CommandOutput, CliError> {
     let load = |file: &Path| load_model(file, &cli.set);
     match &cli.command {
         Command::Check(args) => on_model(&load(&args.file)?, |m| run_check(m, args)),
         Command::Eom(args) => on_model(&load(&args.file)?, |m| run_eom(m, args)),
         Command::Analyze(args) => on_model(&load(&args.file)?, |m| run_analyze(m, args)),
-        Command::Simulate(args) => on_model(&load(&args.file)?, |m| run_simulate(m, args, stdout)),
+        // simulate prints the model's warnings itself, before it integrates.
+        Command::Simulate(args) => run_simulate(&load(&args.file)?, args, stdout, stderr),
         Command::Sweep(args) => on_model(&load(&args.file)?, |m| run_sweep(m, args)),
         Command::Export(args) => on_model(&load(&args.file)?, |m| run_export(m, args)),
         Command::Completions(args) => Ok(run_completions(args)),

@@ -11,7 +11,10 @@ use std::io::{BufWriter, Write};
 use super::analyze::point_to_si;
 use super::flags::flag;
 use super::{CliError, CommandOutput, ModelInput, OutputFile, SimulateArgs, StagedFile};
-use crate::analysis::simulation::{RowSink, Settings, simulate};
+use super::progress::Progress;
+use crate::analysis::simulation::{
+    Note, PROJECT_AFTER_ROWS, RowSink, Settings, projected_rows, simulate,
+};
 use crate::report::csv::CsvWriter;
 use crate::report::envelope::{Envelope, Thinned};
 use crate::report::plot::PlotError;
@@ -27,9 +30,51 @@ struct Plotted {
     phase: Vec<Thinned>,
 }
 
+/// What the run says on stderr while it lasts (spec §4, "Long runs"): the
+/// model's warnings and the chosen defaults before it integrates, the
+/// projected row count of a long rk45 run, and the progress bar.
+struct Watch<'a> {
+    stderr: &'a mut dyn Write,
+    /// Printed before the notes: the model's warnings, the `init` note.
+    preamble: String,
+    progress: Option<Progress>,
+    t_end: f64,
+    rows: usize,
+    /// True with `--every` (no row count to warn about).
+    every: bool,
+}
+
+/// Parts of the run the progress bar counts.
+const PROGRESS_STEPS: f64 = 1000.0;
+
+impl Watch<'_> {
+    fn say(&mut self, text: &str) {
+        // stderr is best effort: a closed stderr must not stop the run.
+        let _ = self.stderr.write_all(text.as_bytes());
+        let _ = self.stderr.flush();
+    }
+
+    fn row(&mut self, t: f64) {
+        self.rows += 1;
+        if self.rows % 256 == 0
+            && let Some(progress) = &mut self.progress
+        {
+            progress.update((t / self.t_end * PROGRESS_STEPS) as usize);
+        }
+        if !self.every
+            && self.rows == PROJECT_AFTER_ROWS
+            && let Some(rows) = projected_rows(self.rows, t, self.t_end)
+        {
+            let warning = Note::ManyRows { rows };
+            let text = format!("{}{}\n", warning.heading(), warning.describe(flag));
+            self.say(&text);
+        }
+    }
+}
+
 /// Where the rows go while the run lasts: the CSV writer and the plots'
 /// points; the first write error is kept and reported after the run.
-struct Rows<W: Write> {
+struct Rows<'a, W: Write> {
     csv: CsvWriter<W>,
     error: Option<std::io::Error>,
     /// The number of coordinates.
@@ -37,10 +82,21 @@ struct Rows<W: Write> {
     /// Which plots were asked for.
     wanted: (bool, bool),
     plotted: Plotted,
+    watch: Watch<'a>,
 }
 
-impl<W: Write> RowSink for Rows<W> {
+impl<W: Write> RowSink for Rows<'_, W> {
+    fn before_run(&mut self, notes: &[Note]) {
+        let mut text = std::mem::take(&mut self.watch.preamble);
+        for note in notes {
+            text.push_str(&format!("{}{}\n", note.heading(), note.describe(flag)));
+        }
+        self.watch.say(&text);
+    }
+
     fn header(&mut self, columns: &[String], t_end: f64) {
+        self.watch.t_end = t_end;
+        self.watch.progress = Some(Progress::new("simulate", PROGRESS_STEPS as usize));
         let n = self.n;
         if self.wanted.0 {
             self.plotted.time = (0..n + 3).map(|_| Envelope::new(0.0, t_end)).collect();
@@ -58,6 +114,7 @@ impl<W: Write> RowSink for Rows<W> {
     fn row(&mut self, values: &[f64]) {
         // t, the coordinates, the velocities, then T, V, T + V.
         if let Some((&t, rest)) = values.split_first() {
+            self.watch.row(t);
             let (q, rest) = rest.split_at(self.n.min(rest.len()));
             let (v, energies) = rest.split_at(self.n.min(rest.len()));
             let shown = q.iter().chain(energies);
@@ -104,8 +161,14 @@ impl Write for Chunks<'_> {
     }
 }
 
-/// A finished run: its notes, the plots' points, the writer.
-type Finished<W> = (crate::analysis::simulation::Run, Recorded, W);
+/// A finished run: its notes, the plots' points, the writer (`None` when
+/// its reader closed the pipe: `vib simulate … | head`).
+type Finished<W> = (crate::analysis::simulation::Run, Recorded, Option<W>);
+
+/// True for the error of writing into a pipe whose reader has gone.
+fn is_closed_pipe(error: &std::io::Error) -> bool {
+    error.kind() == std::io::ErrorKind::BrokenPipe
+}
 
 /// Runs the simulation into `out`; returns the run's notes, the plots'
 /// points (for the plots in `wanted`: time plot, phase plot) and the writer.
@@ -114,6 +177,7 @@ fn run_into<W: Write>(
     settings: &Settings,
     out: W,
     wanted: (bool, bool),
+    watch: Watch,
 ) -> Result<Finished<W>, CliError> {
     let model = &input.model;
     let n = model.coords.len();
@@ -123,12 +187,20 @@ fn run_into<W: Write>(
         n,
         wanted,
         plotted: Plotted::default(),
+        watch,
     };
     // The binary runs on a large stack already (`cli::main`).
-    let run = simulate(model, settings, &mut rows)
+    let result = simulate(model, settings, &mut rows);
+    if let Some(progress) = &rows.watch.progress {
+        progress.finish();
+    }
+    let run = result
         .map_err(|e| CliError::Failed(format!("{}: {}", input.file_name, e.describe(flag))))?;
     let write_error = |e: std::io::Error| CliError::Failed(format!("cannot write the CSV: {e}"));
-    if let Some(e) = rows.error {
+    let closed = rows.error.as_ref().is_some_and(is_closed_pipe);
+    if let Some(e) = rows.error.take()
+        && !closed
+    {
         return Err(write_error(e));
     }
     let mut time: Vec<Vec<(f64, f64)>> = rows
@@ -154,7 +226,12 @@ fn run_into<W: Write>(
             .map(Thinned::into_points)
             .collect(),
     };
-    let out = rows.csv.finish().map_err(write_error)?;
+    let out = match rows.csv.finish() {
+        Ok(out) if !closed => Some(out),
+        Ok(_) => None,
+        Err(e) if closed || is_closed_pipe(&e) => None,
+        Err(e) => return Err(write_error(e)),
+    };
     Ok((run, recorded, out))
 }
 
@@ -191,10 +268,15 @@ fn backend_from_environment() -> Backend {
 /// Without `--output` the CSV goes to `stdout` as the rows are made, in
 /// chunks of 64 KiB (memory stays flat however long the run); a run that
 /// fails after its first chunk leaves the rows before the failure there.
+///
+/// The model's warnings and the chosen defaults go to `stderr` before the
+/// integration starts (a long run says what it does first); what comes
+/// after the run goes into the returned output.
 pub fn run_simulate(
     input: &ModelInput,
     args: &SimulateArgs,
     stdout: &mut dyn Write,
+    stderr: &mut dyn Write,
 ) -> Result<CommandOutput, CliError> {
     let model = &input.model;
     if let Some(path) = &args.plot {
@@ -235,14 +317,30 @@ pub fn run_simulate(
     };
     let mut output = CommandOutput::default();
     let plot = (args.plot.is_some(), args.phase_plot.is_some());
+    let mut preamble = input.warnings.clone();
+    if model.init.is_none() {
+        preamble
+            .push_str("note: the model has no `init`: the simulation starts at rest at the origin\n");
+    }
+    let watch = Watch {
+        stderr,
+        preamble,
+        progress: None,
+        t_end: 0.0,
+        rows: 0,
+        every: settings.every.is_some(),
+    };
     let (run, recorded) = match &args.output {
         Some(path) => {
             let (staged, file) = StagedFile::create(path)?;
-            let (run, recorded, file) = run_into(input, &settings, BufWriter::new(file), plot)?;
-            file.into_inner().map_err(|e| {
-                let e = e.into_error();
-                CliError::Failed(format!("cannot write '{}': {e}", staged.path().display()))
-            })?;
+            let (run, recorded, file) =
+                run_into(input, &settings, BufWriter::new(file), plot, watch)?;
+            if let Some(file) = file {
+                file.into_inner().map_err(|e| {
+                    let e = e.into_error();
+                    CliError::Failed(format!("cannot write '{}': {e}", staged.path().display()))
+                })?;
+            }
             output.staged.push(staged);
             (run, recorded)
         }
@@ -251,20 +349,10 @@ pub fn run_simulate(
                 buffer: Vec::with_capacity(CHUNK + 4096),
                 out: stdout,
             };
-            let (run, recorded, _) = run_into(input, &settings, out, plot)?;
+            let (run, recorded, _) = run_into(input, &settings, out, plot, watch)?;
             (run, recorded)
         }
     };
-    if model.init.is_none() {
-        output.stderr.push_str(
-            "note: the model has no `init`: the simulation starts at rest at the origin\n",
-        );
-    }
-    for note in &run.notes {
-        output
-            .stderr
-            .push_str(&format!("note: using {}\n", note.describe(flag)));
-    }
     for note in &run.contact_notes {
         output.stderr.push_str(&format!("note: {note}\n"));
     }

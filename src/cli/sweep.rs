@@ -3,20 +3,15 @@
 //! and writes the plot ([`crate::report::sweep_plot`]); a progress bar on a
 //! terminal's stderr when the sweep is slow.
 
-use std::io::IsTerminal;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-
+use super::progress::Progress;
 use super::{CliError, CommandOutput, ModelInput, OutputFile, SweepArgs};
 use crate::analysis::sweep::{Sweep, SweepError, SweepParameter, sweep};
 use crate::diagnostics::render;
 use crate::report::sweep::{sweep_json_text, sweep_text};
 use crate::report::sweep_plot::sweep_plot;
-
-/// The progress bar appears only once a sweep has run this long.
-const PROGRESS_DELAY: Duration = Duration::from_secs(1);
 
 /// How often the progress bar is redrawn.
 const PROGRESS_REFRESH: Duration = Duration::from_millis(100);
@@ -91,7 +86,7 @@ fn sweep_with_progress(
             drawing.unpark();
             result
         });
-        let mut progress = Progress::new(parameter.values.len());
+        let mut progress = Progress::new("sweep", parameter.values.len());
         while !worker.is_finished() {
             std::thread::park_timeout(PROGRESS_REFRESH);
             progress.update(finished.load(Ordering::Relaxed));
@@ -105,44 +100,3 @@ fn sweep_with_progress(
     }
 }
 
-/// A progress bar on stderr, drawn only on a terminal and only once the
-/// sweep has taken longer than [`PROGRESS_DELAY`].
-struct Progress {
-    bar: Option<ProgressBar>,
-    total: usize,
-    started: Instant,
-    terminal: bool,
-}
-
-impl Progress {
-    fn new(total: usize) -> Progress {
-        Progress {
-            bar: None,
-            total,
-            started: Instant::now(),
-            terminal: std::io::stderr().is_terminal(),
-        }
-    }
-
-    fn update(&mut self, finished: usize) {
-        if self.bar.is_none() && self.terminal && self.started.elapsed() > PROGRESS_DELAY {
-            let bar = ProgressBar::with_draw_target(
-                Some(self.total as u64),
-                ProgressDrawTarget::stderr(),
-            );
-            if let Ok(style) = ProgressStyle::with_template("sweep {bar:40} {pos}/{len} {eta}") {
-                bar.set_style(style);
-            }
-            self.bar = Some(bar);
-        }
-        if let Some(bar) = &self.bar {
-            bar.set_position(finished as u64);
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
-    }
-}

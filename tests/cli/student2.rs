@@ -67,3 +67,133 @@ fn a_whole_number_initial_angle_between_3_and_a_turn_gets_the_degrees_warning() 
         assert!(!stderr.contains("warning"), "{start}: {stderr}");
     }
 }
+
+/// Two springs across the motion, anchored at ±a with free length a: their
+/// stiffness at x = 0 is 2k(1 − L0/a) = 0 exactly, which rounding turns into
+/// about 3e-14 unless the cancellation is seen.
+const LATERAL_SPRINGS: &str = "model \"Two lateral springs\"\nparam m = 1 kg\nparam k = 100 N/m\n\
+    param a = 0.1 m\nparam L0 = 0.1 m\ncoord x m in [-0.05, 0.05]\nkinetic 1/2*m*x'^2\n\
+    potential k*(sqrt(x^2 + a^2) - L0)^2\ninit x = 0.01\n";
+
+#[test]
+fn a_stiffness_that_cancels_is_exactly_zero_and_undetermined() {
+    let file = model_file("lateral", LATERAL_SPRINGS);
+    let (text, stderr, status) = run(&["analyze", &file]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(text.contains("  K = [0]\n"), "{text}");
+    assert!(text.contains("stability: undetermined"), "{text}");
+    assert!(!text.contains("ω_n ="), "{text}");
+    let (json, _, _) = run(&["analyze", &file, "--json"]);
+    let value: serde_json::Value = serde_json::from_str(&json).unwrap_or_default();
+    let equilibrium = &value["equilibria"][0];
+    assert_eq!(equilibrium["stiffness_matrix"][0][0].as_f64(), Some(0.0));
+    assert_eq!(equilibrium["stability"], "undetermined");
+    // No oscillating mode: the default end time is 10 s, said on stderr.
+    let (csv, stderr, status) = run(&["simulate", &file, "--every", "1"]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(stderr.contains("--t-end 10 s"), "{stderr}");
+    assert_eq!(csv.lines().count(), 12, "{csv}");
+}
+
+#[test]
+fn the_default_t_end_is_at_most_a_thousand_periods_of_the_fastest_mode() {
+    // ω = 0.01 rad/s and ω = 100 rad/s, uncoupled: ten periods of the slow
+    // one are 6283 s, a thousand of the fast one 62.832 s.
+    let model = "param m = 1 kg\nparam k1 = 0.0001 N/m\nparam k2 = 10000 N/m\ncoord x m\ncoord y m\n\
+                 kinetic 1/2*m*x'^2 + 1/2*m*y'^2\npotential 1/2*k1*x^2 + 1/2*k2*y^2\n\
+                 init x = 0.01, y = 0.01\n";
+    let file = model_file("cap", model);
+    let (csv, stderr, status) = run(&["simulate", &file, "--every", "1"]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(
+        stderr.contains("--t-end 62.832 s (1000 periods of the fastest mode"),
+        "{stderr}"
+    );
+    let last = csv.lines().last().unwrap_or_default();
+    let t: f64 = last.split(',').next().unwrap_or("").parse().unwrap_or(f64::NAN);
+    assert!((t - 20.0 * std::f64::consts::PI).abs() < 1e-9, "{last}");
+}
+
+/// Starts `vib ARGS` with stdout discarded and returns the stderr lines
+/// that arrive before `wanted` has matched them all (or the process ends),
+/// then kills it: what a long run says before it integrates.
+fn stderr_before_the_run(args: &[&str], wanted: &[&str]) -> Vec<String> {
+    use std::io::BufRead;
+    let binary = assert_cmd::cargo::cargo_bin("vib");
+    let mut child = std::process::Command::new(binary)
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|error| panic!("vib did not start: {error}"));
+    let mut lines = Vec::new();
+    if let Some(stderr) = child.stderr.take() {
+        for line in std::io::BufReader::new(stderr).lines() {
+            let Ok(line) = line else { break };
+            lines.push(line);
+            let all = wanted
+                .iter()
+                .all(|w| lines.iter().any(|l| l.contains(w)));
+            if all {
+                break;
+            }
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    lines
+}
+
+#[test]
+fn a_long_run_says_its_end_time_and_its_row_count_before_it_integrates() {
+    let bolt = crate::common::example("bolt.vib").display().to_string();
+    // Ten periods of 0.04759 s at dt = 1e-7 s: 4.76 million rows.
+    let args = ["simulate", &bolt, "--method", "euler", "--dt", "1e-7"];
+    let wanted = ["note: using --t-end 0.47585 s", "rows", "--every"];
+    let lines = stderr_before_the_run(&args, &wanted);
+    let text = lines.join("\n");
+    for w in wanted {
+        assert!(text.contains(w), "missing '{w}' in\n{text}");
+    }
+    assert!(text.contains("475"), "the row count: {text}");
+    // Not a terminal: no progress bar.
+    assert!(!text.contains('█') && !text.contains('\r'), "{text}");
+}
+
+#[test]
+fn simulate_linear_of_a_model_with_friction_says_friction_is_left_out() {
+    let coulomb = crate::common::example("coulomb.vib").display().to_string();
+    let (_, stderr, status) = run(&["simulate", &coulomb, "--linear", "--t-end", "1"]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(
+        stderr.contains("--linear leaves the Coulomb friction out"),
+        "{stderr}"
+    );
+    let (_, stderr, _) = run(&["simulate", &coulomb, "--t-end", "1"]);
+    assert!(!stderr.contains("leaves the Coulomb friction out"), "{stderr}");
+}
+
+#[test]
+fn simulate_into_a_closed_pipe_ends_quietly_with_status_0() {
+    use std::io::Read;
+    let bolt = crate::common::example("bolt.vib").display().to_string();
+    let binary = assert_cmd::cargo::cargo_bin("vib");
+    let mut child = std::process::Command::new(binary)
+        .args(["simulate", &bolt, "--t-end", "5"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|error| panic!("vib did not start: {error}"));
+    // Read a little, then close the pipe as `head` does.
+    if let Some(mut stdout) = child.stdout.take() {
+        let mut start = [0u8; 100];
+        let _ = stdout.read_exact(&mut start);
+    }
+    let mut stderr = String::new();
+    if let Some(mut pipe) = child.stderr.take() {
+        let _ = pipe.read_to_string(&mut stderr);
+    }
+    let status = child.wait().map(|s| s.code()).ok().flatten();
+    assert_eq!(status, Some(0), "{stderr}");
+    assert!(!stderr.contains("error"), "{stderr}");
+}

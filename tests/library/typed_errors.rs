@@ -221,6 +221,7 @@ fn simulation_notes_and_errors_name_settings_as_values() {
             Note::TEnd {
                 t_end,
                 slowest: Some(slow),
+                capped: None,
             },
             Note::Dt {
                 dt,

@@ -194,7 +194,7 @@ impl Linearized {
     pub fn matrices(&mut self, q: &[f64]) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let n = self.n;
         let mut out = vec![0.0; 3 * n * n];
-        self.matrices.eval(q, &mut self.scratch[2], &mut out);
+        self.matrices.eval_cancelling(q, &mut self.scratch[2], &mut out);
         let m = DMatrix::from_row_slice(n, n, &out[..n * n]);
         let c = DMatrix::from_row_slice(n, n, &out[n * n..2 * n * n]);
         let k = DMatrix::from_row_slice(n, n, &out[2 * n * n..]);

@@ -42,6 +42,10 @@ pub trait RowSink {
     /// coordinates, velocities, `kinetic,potential,energy`) and the end
     /// time of the run (the rows' t go from 0 to it).
     fn header(&mut self, columns: &[String], t_end: f64);
+    /// Called once before the integration starts (before [`RowSink::header`])
+    /// with the defaults chosen and the warnings about the run, so that a
+    /// caller can say them before a long run rather than after it.
+    fn before_run(&mut self, _notes: &[Note]) {}
     /// One row, in the header's order; the slice is reused for the next row.
     fn row(&mut self, values: &[f64]);
 }
@@ -83,12 +87,32 @@ pub struct Run {
 pub enum Note {
     /// The end time, ten periods of the slowest oscillating mode at the
     /// equilibrium nearest the initial state (`slowest`: its ω_n in
-    /// rad/s), or 10 s when there is none.
+    /// rad/s), but at most 1000 periods of the fastest (`capped`: its ω_n),
+    /// or 10 s when there is none.
     TEnd {
         /// The end time chosen, s.
         t_end: f64,
         /// The slowest ω_n it was taken from.
         slowest: Option<f64>,
+        /// The fastest ω_n, when 1000 of its periods are shorter.
+        capped: Option<f64>,
+    },
+    /// The run will write more than [`MANY_ROWS`] rows (about `rows`)
+    /// without a row interval.
+    ManyRows {
+        /// The expected number of rows.
+        rows: f64,
+    },
+    /// `linear_about` was asked for a model with Coulomb friction, which
+    /// the linearisation leaves out (§3.2: `sign` terms contribute nothing).
+    LinearWithoutFriction,
+    /// The rows are further apart than 1/8 of the shortest period
+    /// (`period`, s): a plot of them aliases.
+    CoarseRows {
+        /// The row interval, s.
+        every: f64,
+        /// The shortest period of the modes, s.
+        period: f64,
     },
     /// The fixed step.
     Dt {
@@ -123,6 +147,37 @@ impl Note {
             Note::TEnd {
                 t_end: value,
                 slowest: Some(slow),
+                capped: Some(fast),
+            } => format!(
+                "{t_end} {} s (1000 periods of the fastest mode, ω_n = {} rad/s, rather than ten \
+                 periods of the slowest, ω_n = {} rad/s, at the equilibrium nearest the initial \
+                 state)",
+                format_number(*value),
+                format_number(*fast),
+                format_number(*slow)
+            ),
+            Note::LinearWithoutFriction => format!(
+                "{} leaves the Coulomb friction out (its `sign` terms contribute nothing to the \
+                 linearisation); simulate without it to include the friction",
+                name(Setting::Linear)
+            ),
+            Note::ManyRows { rows } => format!(
+                "the run will write about {} rows (over a million); give {} to write one row \
+                 per interval",
+                format_number(rows.round()),
+                name(Setting::Every)
+            ),
+            Note::CoarseRows { every, period } => format!(
+                "{} {} s gives fewer than 8 rows per shortest period ({} s): a plot of the rows \
+                 will alias",
+                name(Setting::Every),
+                format_number(*every),
+                format_number(*period)
+            ),
+            Note::TEnd {
+                t_end: value,
+                slowest: Some(slow),
+                capped: None,
             } => format!(
                 "{t_end} {} s (ten periods of the slowest oscillating mode at the equilibrium \
                  nearest the initial state, ω_n = {} rad/s)",
@@ -167,6 +222,41 @@ impl Note {
             }
         }
     }
+}
+
+impl Note {
+    /// How the note is introduced on stderr: `note: using ` for a default
+    /// chosen, `warning: ` about the rows, `note: ` for what is left out.
+    pub fn heading(&self) -> &'static str {
+        match self {
+            Note::TEnd { .. } | Note::Dt { .. } => "note: using ",
+            Note::ManyRows { .. } | Note::CoarseRows { .. } => "warning: ",
+            Note::LinearWithoutFriction => "note: ",
+        }
+    }
+}
+
+/// More rows than this without `every` get [`Note::ManyRows`] (§4).
+pub const MANY_ROWS: f64 = 1e6;
+
+/// The rows a fixed-step run will write without `every`: one per step.
+/// (rk45's count is known only as it runs: [`projected_rows`].)
+fn expected_rows(settings: &Settings, t_end: f64, dt: Option<f64>) -> Option<f64> {
+    if settings.every.is_some() || !settings.method.is_fixed_step() {
+        return None;
+    }
+    dt.filter(|dt| *dt > 0.0).map(|dt| (t_end / dt).ceil() + 1.0)
+}
+
+/// Rows after which a run without `every` projects its total.
+pub const PROJECT_AFTER_ROWS: usize = 20_000;
+
+/// The rows a run will write in all, projected from `rows` written up to
+/// time `t` of `t_end` (for rk45, whose steps are not known ahead), when
+/// over [`MANY_ROWS`]; asked once, at [`PROJECT_AFTER_ROWS`] rows.
+pub fn projected_rows(rows: usize, t: f64, t_end: f64) -> Option<f64> {
+    let total = rows as f64 * t_end / t;
+    (t > 0.0 && total.is_finite() && total > MANY_ROWS).then_some(total)
 }
 
 impl std::fmt::Display for Note {
@@ -281,8 +371,9 @@ pub fn simulate(
         .map_err(SimulateError::Compile)?;
     let start = system.initial_state();
     let mut notes = Vec::new();
-    let needs_modes =
-        settings.t_end.is_none() || (settings.method.is_fixed_step() && settings.dt.is_none());
+    let needs_modes = settings.t_end.is_none()
+        || settings.every.is_some()
+        || (settings.method.is_fixed_step() && settings.dt.is_none());
     let modes = if needs_modes {
         mode_range(model, &mut derived, &start[..n])
     } else {
@@ -291,11 +382,18 @@ pub fn simulate(
     let t_end = match settings.t_end {
         Some(t) => t,
         None => match modes {
-            Some((slow, _)) => {
-                let t = 10.0 * std::f64::consts::TAU / slow;
+            Some((slow, fast)) => {
+                let ten_slow = 10.0 * std::f64::consts::TAU / slow;
+                let thousand_fast = 1000.0 * std::f64::consts::TAU / fast;
+                let (t, capped) = if thousand_fast < ten_slow {
+                    (thousand_fast, Some(fast))
+                } else {
+                    (ten_slow, None)
+                };
                 notes.push(Note::TEnd {
                     t_end: t,
                     slowest: Some(slow),
+                    capped,
                 });
                 t
             }
@@ -303,6 +401,7 @@ pub fn simulate(
                 notes.push(Note::TEnd {
                     t_end: 10.0,
                     slowest: None,
+                    capped: None,
                 });
                 10.0
             }
@@ -334,6 +433,22 @@ pub fn simulate(
         }
         (dt, _) => dt,
     };
+    let fast = modes.map(|m| m.1);
+    if let Some(rows) = expected_rows(settings, t_end, dt)
+        && rows > MANY_ROWS
+    {
+        notes.push(Note::ManyRows { rows });
+    }
+    if let (Some(every), Some(fast)) = (settings.every, fast) {
+        let period = std::f64::consts::TAU / fast;
+        if every > period / 8.0 {
+            notes.push(Note::CoarseRows { every, period });
+        }
+    }
+    if settings.linear_about.is_some() && system.has_friction() {
+        notes.push(Note::LinearWithoutFriction);
+    }
+    sink.before_run(&notes);
     let options = Options {
         method: settings.method,
         dt,

@@ -483,6 +483,19 @@ impl Tape {
     /// Evaluates every output. `inputs` has one value per input symbol,
     /// `scratch` comes from [`Tape::scratch`], `out` has one slot per output.
     pub fn eval(&self, inputs: &[f64], scratch: &mut [f64], out: &mut [f64]) {
+        self.run::<false>(inputs, scratch, out);
+    }
+
+    /// [`Tape::eval`] with the cancellations made exact: a sum whose
+    /// magnitude is below [`CANCELLATION`] times the largest magnitude of
+    /// its terms is 0 (spec §4, "Numbers that cancel": a stiffness that
+    /// cancels is 0, not 3e-14). For the linearised matrices only; the
+    /// integrators use [`Tape::eval`].
+    pub fn eval_cancelling(&self, inputs: &[f64], scratch: &mut [f64], out: &mut [f64]) {
+        self.run::<true>(inputs, scratch, out);
+    }
+
+    fn run<const CANCEL: bool>(&self, inputs: &[f64], scratch: &mut [f64], out: &mut [f64]) {
         if scratch.len() < self.ops.len() {
             return;
         }
@@ -491,12 +504,30 @@ impl Tape {
             let v = match self.ops[i] {
                 Op::Const(v) => v,
                 Op::Input(k) => inputs.get(k as usize).copied().unwrap_or(f64::NAN),
-                Op::Add2(a, b) => scratch[a as usize] + scratch[b as usize],
-                Op::Sub2(a, b) => scratch[a as usize] - scratch[b as usize],
-                Op::AddConst(a, c) => scratch[a as usize] + c,
-                Op::AddN(s, l, c) => operands[s as usize..(s + l) as usize]
-                    .iter()
-                    .fold(c, |acc, &k| acc + scratch[k as usize]),
+                Op::Add2(a, b) => {
+                    let (x, y) = (scratch[a as usize], scratch[b as usize]);
+                    cancelled::<CANCEL>(x + y, x.abs().max(y.abs()))
+                }
+                Op::Sub2(a, b) => {
+                    let (x, y) = (scratch[a as usize], scratch[b as usize]);
+                    cancelled::<CANCEL>(x - y, x.abs().max(y.abs()))
+                }
+                Op::AddConst(a, c) => {
+                    let x = scratch[a as usize];
+                    cancelled::<CANCEL>(x + c, x.abs().max(c.abs()))
+                }
+                Op::AddN(s, l, c) => {
+                    let terms = &operands[s as usize..(s + l) as usize];
+                    let sum = terms.iter().fold(c, |acc, &k| acc + scratch[k as usize]);
+                    if CANCEL {
+                        let largest = terms
+                            .iter()
+                            .fold(c.abs(), |acc, &k| acc.max(scratch[k as usize].abs()));
+                        cancelled::<true>(sum, largest)
+                    } else {
+                        sum
+                    }
+                }
                 Op::Mul2(a, b) => scratch[a as usize] * scratch[b as usize],
                 Op::MulConst(a, c) => scratch[a as usize] * c,
                 Op::MulN(s, l, c) => operands[s as usize..(s + l) as usize]
@@ -527,6 +558,19 @@ impl Tape {
         for (o, &r) in out.iter_mut().zip(&self.outputs) {
             *o = scratch[r as usize];
         }
+    }
+}
+
+/// A sum below this fraction of its largest term is a cancellation (§4).
+pub const CANCELLATION: f64 = 1e-9;
+
+/// `sum`, or 0 when `CANCEL` and it is below [`CANCELLATION`] of `largest`.
+#[inline(always)]
+fn cancelled<const CANCEL: bool>(sum: f64, largest: f64) -> f64 {
+    if CANCEL && sum.abs() < CANCELLATION * largest {
+        0.0
+    } else {
+        sum
     }
 }
 
