@@ -16,7 +16,7 @@ pub fn render_text(id: &Identification) -> String {
         out.push('\n');
     };
     line(format!(
-        "free decay of column '{}' about equilibrium {}: {} peaks",
+        "free decay of column '{}' about equilibrium {}: {} crests and troughs",
         id.column,
         number(id.equilibrium),
         id.n_peaks
@@ -38,7 +38,7 @@ pub fn render_text(id: &Identification) -> String {
     match (id.verdict, id.drop_per_cycle, id.friction_per_stiffness) {
         (Verdict::Coulomb, Some(drop), Some(per_stiffness)) => {
             line(
-                "verdict: Coulomb friction: the crests fall by equal drops, on a straight line"
+                "verdict: Coulomb friction: the crests and troughs fall by equal drops, on a straight line"
                     .to_string(),
             );
             line(format!("drop per cycle = {}", number(drop)));
@@ -55,10 +55,13 @@ pub fn render_text(id: &Identification) -> String {
         (verdict, ..) => {
             line(format!(
                 "verdict: {}",
-                if verdict == Verdict::Viscous {
-                    "viscous damping: the crests fall by equal ratios (equal δ_i)"
-                } else {
-                    "unclear: neither equal ratios (viscous) nor equal drops (Coulomb) fit clearly better"
+                match verdict {
+                    Verdict::Viscous =>
+                        "viscous damping: the crests and troughs fall by equal ratios (equal δ_i)",
+                    Verdict::Growing =>
+                        "growing: the crests and troughs rise (negative damping, ζ < 0)",
+                    _ =>
+                        "unclear: neither equal ratios (viscous) nor equal drops (Coulomb) fit clearly better",
                 }
             ));
             line(format!("logarithmic decrement δ = {}", number(id.delta)));
@@ -77,11 +80,11 @@ pub fn render_text(id: &Identification) -> String {
     ));
     line(format!("period = {} s", number(id.period)));
     line(format!(
-        "successive δ_i = ln(x_i/x_(i+1)): {} (equal for viscous damping)",
+        "successive δ_i = 2 ln(|x_i|/|x_(i+1)|), per half cycle: {} (equal for viscous damping)",
         spread_text(&id.delta_spread)
     ));
     line(format!(
-        "successive drops x_i - x_(i+1): {} (equal for Coulomb friction)",
+        "successive drops 2(|x_i| - |x_(i+1)|), per half cycle: {} (equal for Coulomb friction)",
         spread_text(&id.drop_spread)
     ));
     out

@@ -197,3 +197,78 @@ fn simulate_into_a_closed_pipe_ends_quietly_with_status_0() {
     assert_eq!(status, Some(0), "{stderr}");
     assert!(!stderr.contains("error"), "{stderr}");
 }
+
+/// `vib identify --json` of a CSV written from `x(t)` at the given times.
+fn identify_closed_form(tag: &str, times: impl Iterator<Item = f64>, x: impl Fn(f64) -> f64) -> serde_json::Value {
+    let mut csv = String::from("t,x\n");
+    for t in times {
+        csv.push_str(&format!("{t},{}\n", x(t)));
+    }
+    let file = scratch_file(tag, "decay.csv", &csv).display().to_string();
+    let (json, stderr, status) = run(&["identify", &file, "--json"]);
+    assert_eq!(status, 0, "{stderr}");
+    serde_json::from_str(&json).unwrap_or_default()
+}
+
+#[test]
+fn identify_recovers_a_heavily_damped_decay_sampled_at_one_millisecond() {
+    // Released from rest at x = 1: x = e^(−ζω t)(cos ω_d t + ζ/√(1−ζ²) sin ω_d t).
+    let (zeta, omega): (f64, f64) = (0.25, std::f64::consts::TAU * 2.0);
+    let omega_d = omega * (1.0 - zeta * zeta).sqrt();
+    let x = |t: f64| {
+        (-zeta * omega * t).exp()
+            * ((omega_d * t).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (omega_d * t).sin())
+    };
+    let id = identify_closed_form("zeta25", (0..3000).map(|i| i as f64 * 1e-3), x);
+    let value = |key: &str| id[key].as_f64().unwrap_or(f64::NAN);
+    assert_eq!(id["verdict"], "viscous", "{id}");
+    assert!((value("zeta") - zeta).abs() < 1e-3 * zeta, "{id}");
+    assert!((value("omega_d") - omega_d).abs() < 1e-3 * omega_d, "{id}");
+    assert!((value("omega_n") - omega).abs() < 1e-3 * omega, "{id}");
+    // The first sample is the first crest (placed by the parabola through
+    // the first three samples, within 1% of a sample of t = 0).
+    let first = id["peaks"][0][0].as_f64().unwrap_or(f64::NAN);
+    assert!(first.abs() < 1e-5, "{id}");
+    assert_eq!(id["n_peaks"].as_u64(), Some(4), "{id}");
+}
+
+#[test]
+fn identify_recovers_a_coulomb_decay() {
+    // Dry friction, x'' + ω² x = −ω² d sign(x'): each half cycle is a cosine
+    // about +d or −d (the side it starts on), the amplitude falling by 2d
+    // until it is within d and sticks. ω = 2π rad/s, d = F/k = 0.02.
+    let (omega, d, start) = (std::f64::consts::TAU, 0.02_f64, 0.3_f64);
+    let x = |t: f64| {
+        let half = std::f64::consts::PI / omega;
+        let mut from = start;
+        let mut t0 = 0.0;
+        while t >= t0 + half && from.abs() > d {
+            from = -(from - 2.0 * d * from.signum());
+            t0 += half;
+        }
+        if from.abs() <= d {
+            return from;
+        }
+        let centre = d * from.signum();
+        centre + (from - centre) * (omega * (t - t0)).cos()
+    };
+    let id = identify_closed_form("coulomb", (0..8000).map(|i| i as f64 * 1e-3), x);
+    assert_eq!(id["verdict"], "coulomb", "{id}");
+    let per_stiffness = id["friction_per_stiffness"].as_f64().unwrap_or(f64::NAN);
+    assert!((per_stiffness - d).abs() < 1e-3 * d, "{id}");
+    let drop = id["drop_per_cycle"].as_f64().unwrap_or(f64::NAN);
+    assert!((drop - 4.0 * d).abs() < 1e-3 * 4.0 * d, "{id}");
+    let omega_d = id["omega_d"].as_f64().unwrap_or(f64::NAN);
+    assert!((omega_d - omega).abs() < 1e-3 * omega, "{id}");
+}
+
+#[test]
+fn identify_calls_a_growing_signal_growing_with_negative_zeta() {
+    let (zeta, omega): (f64, f64) = (0.02, 10.0);
+    let omega_d = omega * (1.0 - zeta * zeta).sqrt();
+    let x = |t: f64| (zeta * omega * t).exp() * (omega_d * t).sin();
+    let id = identify_closed_form("growing", (0..5000).map(|i| i as f64 * 1e-3), x);
+    assert_eq!(id["verdict"], "growing", "{id}");
+    let found = id["zeta"].as_f64().unwrap_or(f64::NAN);
+    assert!((found + zeta).abs() < 2e-3 * zeta, "{found}: {id}");
+}

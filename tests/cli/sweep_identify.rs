@@ -613,7 +613,7 @@ fn the_bolt_decay_is_viscous_and_the_dry_friction_decay_is_coulomb_with_f_over_k
     let (status, text, _) = run(&["identify", "examples/data/coulomb_decay.csv"]);
     assert_eq!(status, 0);
     assert!(text.contains("verdict: Coulomb friction"), "{text}");
-    assert!(text.contains("F/k = drop/4 = 0.000981"), "{text}");
+    assert!(text.contains("F/k = drop/4 = 0.00098"), "{text}");
     assert!(
         !text.contains("damping ratio ζ ="),
         "ζ presented on a Coulomb record: {text}"

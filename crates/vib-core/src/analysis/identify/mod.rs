@@ -18,9 +18,13 @@ use peaks::find_peaks;
 pub use problem::{IdentifyError, IdentifyProblem};
 use samples::read_samples;
 
-/// Peaks whose height is below this fraction of the tallest peak are
-/// ignored: near the end of a decay they are dominated by noise.
-const PEAK_THRESHOLD_FRACTION: f64 = 0.1;
+/// Extremes whose height is below this fraction of the tallest are
+/// ignored: near the end of a decay they are dominated by noise (a ζ = 0.25
+/// decay still gives four crests and troughs above it).
+const PEAK_THRESHOLD_FRACTION: f64 = 0.05;
+
+/// The fewest crests and troughs an identification uses (§4).
+const MIN_EXTREMES: usize = 3;
 
 /// Peaks must also stand this many noise standard deviations above zero.
 const NOISE_THRESHOLD_FACTOR: f64 = 5.0;
@@ -59,6 +63,8 @@ pub enum Verdict {
     Viscous,
     /// Equal successive drops: the crests fall on a straight line.
     Coulomb,
+    /// The extremes grow: negative damping (ζ < 0).
+    Growing,
     /// Neither fits clearly better (too few crests, too little decay, noise).
     Unclear,
 }
@@ -67,14 +73,17 @@ pub enum Verdict {
 /// spec (`peaks`, `delta`, `zeta`, `omega_d`, `omega_n`, `period`) first.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Identification {
-    /// The peaks used, as `[t, x]` with x measured from the signal's mean
-    /// (s, signal units), each refined by a parabola through three samples.
+    /// The crests and troughs used, as `[t, x]` with x measured from the
+    /// equilibrium (s, signal units; troughs negative), each refined by a
+    /// parabola through the samples about it (the first sample as it is,
+    /// where the record starts at an extreme).
     pub peaks: Vec<[f64; 2]>,
-    /// Logarithmic decrement δ = (1/n) ln(x_0/x_n) over the n + 1 peaks.
+    /// Logarithmic decrement per cycle δ = (2/n) ln(|x_0|/|x_n|) over the
+    /// n + 1 extremes (n half cycles).
     pub delta: f64,
     /// Damping ratio ζ = δ/√(4π² + δ²).
     pub zeta: f64,
-    /// Damped angular frequency ω_d = 2π / mean peak spacing (rad/s).
+    /// Damped angular frequency ω_d = π / mean spacing of the extremes (rad/s).
     pub omega_d: f64,
     /// Undamped angular frequency ω_n = ω_d/√(1 − ζ²) (rad/s).
     pub omega_n: f64,
@@ -85,11 +94,13 @@ pub struct Identification {
     /// Equilibrium level the peaks are measured from (signal units): the
     /// signal's mean, refined from the successive crests and troughs.
     pub equilibrium: f64,
-    /// Number of peaks used.
+    /// Number of extremes used.
     pub n_peaks: usize,
-    /// Successive decrements δ_i = ln(x_i/x_{i+1}): equal for viscous damping.
+    /// Successive decrements per cycle δ_i = 2 ln(|x_i|/|x_{i+1}|), one per
+    /// half cycle: equal for viscous damping.
     pub delta_spread: Spread,
-    /// Successive amplitude drops x_i − x_{i+1}: equal for Coulomb friction.
+    /// Successive drops per cycle 2(|x_i| − |x_{i+1}|), one per half cycle:
+    /// equal for Coulomb friction.
     pub drop_spread: Spread,
     /// The unit the time column was written in (`s`, `ms`, …); every time
     /// above is in seconds.
@@ -100,7 +111,7 @@ pub struct Identification {
     /// With a Coulomb verdict, the friction force per unit stiffness F/k =
     /// drop/4 (signal units), else `None`.
     pub friction_per_stiffness: Option<f64>,
-    /// Viscous, Coulomb or unclear, from which decay fits the crests.
+    /// Viscous, Coulomb, growing or unclear, from which decay fits the extremes.
     pub verdict: Verdict,
 }
 
@@ -121,7 +132,7 @@ pub fn identify(csv_text: &str, column: Option<&str>) -> Result<Identification, 
         ));
     }
     let (peaks, offset) = find_peaks(&samples.time, &centred);
-    if peaks.len() < 2 {
+    if peaks.len() < MIN_EXTREMES {
         return Err(IdentifyError::new(
             None,
             Some(&samples.column),
@@ -172,18 +183,23 @@ fn line_fit(values: &[f64]) -> (f64, f64) {
     (ssr, slope)
 }
 
-/// The verdict from the crest heights, and the drop per cycle of the
-/// straight line through them. Viscous damping makes ln x_i a straight line
-/// in i (equal δ_i), Coulomb friction x_i itself (equal drops); each model is
-/// fitted and its residuals compared in x, and the verdict goes to the one
-/// that fits [`VERDICT_RATIO`] times better. With fewer than four crests, or
-/// crests that fall too little to tell the curves apart, it is unclear.
+/// The verdict from the heights |x_i| of successive extremes (half a cycle
+/// apart), and the drop per cycle of the straight line through them.
+/// Viscous damping makes ln |x_i| a straight line in i (equal δ_i), Coulomb
+/// friction |x_i| itself (equal drops); each model is fitted and its
+/// residuals compared in x, and the verdict goes to the one that fits
+/// [`VERDICT_RATIO`] times better. Heights that rise by [`MIN_VERDICT_FALL`]
+/// or more are `growing`. With fewer than four extremes, or extremes that
+/// fall too little to tell the curves apart, it is unclear.
 fn verdict_of(heights: &[f64]) -> (Verdict, f64) {
     let (linear_ssr, slope) = line_fit(heights);
-    let drop = -slope;
+    let drop = -2.0 * slope;
     let (Some(first), Some(last)) = (heights.first(), heights.last()) else {
         return (Verdict::Unclear, drop);
     };
+    if heights.iter().all(|h| *h > 0.0) && last / first - 1.0 >= MIN_VERDICT_FALL {
+        return (Verdict::Growing, drop);
+    }
     if heights.len() < 4
         || heights.iter().any(|h| *h <= 0.0)
         || 1.0 - last / first < MIN_VERDICT_FALL
@@ -223,26 +239,26 @@ fn mean_of(values: &[f64]) -> f64 {
 
 fn from_peaks(peaks: Vec<[f64; 2]>, column: String, equilibrium: f64) -> Identification {
     let n_peaks = peaks.len();
-    let cycles = (n_peaks - 1) as f64;
+    let half_cycles = n_peaks.saturating_sub(1).max(1) as f64;
     let (first, last) = match (peaks.first(), peaks.last()) {
         (Some(f), Some(l)) => (*f, *l),
         _ => ([0.0; 2], [0.0; 2]),
     };
-    let delta = (first[1] / last[1]).ln() / cycles;
+    let delta = 2.0 * (first[1].abs() / last[1].abs()).ln() / half_cycles;
     let zeta = delta / (4.0 * std::f64::consts::PI.powi(2) + delta * delta).sqrt();
-    let mean_spacing = (last[0] - first[0]) / cycles;
-    let omega_d = 2.0 * std::f64::consts::PI / mean_spacing;
+    let mean_spacing = (last[0] - first[0]) / half_cycles;
+    let omega_d = std::f64::consts::PI / mean_spacing;
     let omega_n = omega_d / (1.0 - zeta * zeta).sqrt();
     let period = 2.0 * std::f64::consts::PI / omega_d;
     let decrements = peaks.windows(2).map(|w| match w {
-        [a, b] => (a[1] / b[1]).ln(),
+        [a, b] => 2.0 * (a[1].abs() / b[1].abs()).ln(),
         _ => f64::NAN,
     });
     let drops = peaks.windows(2).map(|w| match w {
-        [a, b] => a[1] - b[1],
+        [a, b] => 2.0 * (a[1].abs() - b[1].abs()),
         _ => f64::NAN,
     });
-    let heights: Vec<f64> = peaks.iter().map(|p| p[1]).collect();
+    let heights: Vec<f64> = peaks.iter().map(|p| p[1].abs()).collect();
     let (verdict, drop) = verdict_of(&heights);
     let coulomb = verdict == Verdict::Coulomb;
     // Dry friction does not change the frequency of the oscillation:

@@ -50,16 +50,48 @@ fn find_extrema(time: &[f64], signal: &[f64]) -> Vec<Extremum> {
 /// Whether a lobe's extreme is a true crest (or trough) of the record: an
 /// interior lobe always; a lobe cut off by the start or end of the record
 /// only if the signal at the cut is at most half the extreme, so the crest
-/// lies well inside and is not an artefact of the cut.
+/// lies well inside and is not an artefact of the cut, or if the record
+/// starts at its extreme (a decay released from rest: the first sample is
+/// the first crest).
 fn holds_its_extreme(signal: &[f64], lobe: &Lobe) -> bool {
     let Some(extreme) = signal.get(lobe.extreme).map(|x| x.abs()) else {
         return false;
     };
+    if lobe.extreme == 0 && starts_at_rest(signal) {
+        return true;
+    }
     let cut_is_low = |index: usize| signal.get(index).is_some_and(|x| x.abs() <= 0.5 * extreme);
     let start_ok = lobe.first > 0 || cut_is_low(0);
     let end_ok = lobe.last + 1 < signal.len() || cut_is_low(lobe.last);
     start_ok && end_ok
 }
+
+/// Whether the record starts at an extreme: the parabola through its first
+/// three samples (equally spaced) has its vertex within a tenth of a
+/// sample of the first (further out, extrapolating the parabola places the
+/// extreme worse than leaving it out does). A record that starts moving does not (its slope at the
+/// start is as large as the next one).
+fn starts_at_rest(signal: &[f64]) -> bool {
+    starting_vertex(signal).is_some()
+}
+
+/// The vertex (u in samples from the first, value) of the parabola through
+/// the first three samples, when it lies within [`START_VERTEX`] samples of
+/// the first and curves back toward zero.
+fn starting_vertex(signal: &[f64]) -> Option<(f64, f64)> {
+    let [a, b, c] = match signal.get(..3) {
+        Some(&[a, b, c]) => [a, b, c],
+        _ => return None,
+    };
+    // y = a + p u + q u² through u = 0, 1, 2.
+    let q = (a - 2.0 * b + c) / 2.0;
+    let p = b - a - q;
+    let u = -p / (2.0 * q);
+    (q * a < 0.0 && u.abs() <= START_VERTEX).then(|| (u, a + p * u + q * u * u))
+}
+
+/// How far (in samples) from the first sample a starting extreme may lie.
+const START_VERTEX: f64 = 0.1;
 
 /// A robust estimate of the standard deviation of white measurement noise:
 /// the median absolute second difference, which a smooth, finely sampled
@@ -128,6 +160,17 @@ fn refine_extremum(time: &[f64], signal: &[f64], lobe: &Lobe, noise: f64) -> Opt
     let centre = lobe.extreme;
     let t_centre = *time.get(centre)?;
     let y_centre = *signal.get(centre)? * sign;
+    if centre == 0 {
+        // The record starts at its extreme: the parabola through the first
+        // three samples places it (the samples are taken as equally spaced).
+        let (u, value) = starting_vertex(signal)?;
+        let step = time.get(1)? - t_centre;
+        return Some(Extremum {
+            time: t_centre + u * step,
+            value,
+            is_crest: lobe.is_crest,
+        });
+    }
     let before = centre.checked_sub(1)?;
     if *signal.get(before)? * sign >= y_centre || *signal.get(centre + 1)? * sign > y_centre {
         return None;
@@ -254,8 +297,9 @@ fn residual_offset(extrema: &[Extremum]) -> f64 {
     }
 }
 
-/// The crests of the centred signal, measured from the refined equilibrium,
-/// as `[t, x]`, and that equilibrium's offset from the mean. The lobes are
+/// The crests and troughs of the centred signal, measured from the refined
+/// equilibrium, as `[t, x]` (troughs negative), and that equilibrium's
+/// offset from the mean. The lobes are
 /// split again about each refined equilibrium, since a mean far from it
 /// (a heavily damped record) can hide the later crests.
 pub(super) fn find_peaks(time: &[f64], signal: &[f64]) -> (Vec<[f64; 2]>, f64) {
@@ -274,10 +318,6 @@ pub(super) fn find_peaks(time: &[f64], signal: &[f64]) -> (Vec<[f64; 2]>, f64) {
         }
         extrema = find_extrema(time, &shifted);
     }
-    let peaks = extrema
-        .iter()
-        .filter(|e| e.is_crest)
-        .map(|e| [e.time, e.value])
-        .collect();
+    let peaks = extrema.iter().map(|e| [e.time, e.value]).collect();
     (peaks, offset)
 }

@@ -136,13 +136,13 @@ pub enum IdentifyProblem {
     /// The signal's mean or the centred signal overflows.
     #[error("the values are too large to process")]
     TooLarge,
-    /// Fewer than two crests stand above the noise.
+    /// Fewer than three crests and troughs stand above the noise.
     #[error(
-        "found {found} peak(s) standing above the noise; at least two are needed \
-         (is this a free decay?)"
+        "found {found} crest(s) and trough(s) standing above the noise; at least three are \
+         needed (is this a free decay?)"
     )]
     TooFewPeaks {
-        /// Number of crests found.
+        /// Number of crests and troughs found.
         found: usize,
     },
     /// The decrements, frequencies or spreads computed from the crests are

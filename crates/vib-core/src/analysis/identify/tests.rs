@@ -90,10 +90,11 @@ fn clean_decay_recovers_zeta_and_omega_d() {
 }
 
 #[test]
-fn clean_peaks_lie_on_the_envelope_one_period_apart() {
+fn clean_peaks_lie_on_the_envelope_half_a_period_apart() {
     let id = identify(&BOLT.csv(0.0, 0), Some("x")).unwrap();
-    let period = 2.0 * PI / BOLT.omega_d();
-    // A crest of A e^(−σt) sin(ω_d t + φ) is where tan(ω_d t + φ) = ω_d/σ.
+    let period = PI / BOLT.omega_d();
+    // A crest or trough of A e^(−σt) sin(ω_d t + φ) is where
+    // tan(ω_d t + φ) = ω_d/σ, every half period.
     let sigma = BOLT.zeta * BOLT.omega_n;
     let first_crest = ((BOLT.omega_d() / sigma).atan() - BOLT.phase) / BOLT.omega_d();
     let mut previous_cycle = None;
@@ -267,13 +268,13 @@ fn a_single_peak_is_refused() {
         writeln!(text, "{t},{}", (PI * t).sin()).unwrap();
     }
     let error = error_of(&text, None);
-    assert!(error.kind.to_string().contains("found 1 peak"), "{error}");
+    assert!(error.kind.to_string().contains("found 1 crest"), "{error}");
 }
 
 #[test]
 fn a_flat_signal_has_no_peaks() {
     let error = error_of("t,x\n0,1\n1,1\n2,1\n3,1\n", None);
-    assert!(error.kind.to_string().contains("found 0 peak"), "{error}");
+    assert!(error.kind.to_string().contains("found 0 crest"), "{error}");
 }
 
 #[test]
