@@ -272,3 +272,29 @@ fn identify_calls_a_growing_signal_growing_with_negative_zeta() {
     let found = id["zeta"].as_f64().unwrap_or(f64::NAN);
     assert!((found + zeta).abs() < 2e-3 * zeta, "{found}: {id}");
 }
+
+#[test]
+fn a_let_of_the_swept_parameter_keeps_the_exact_transitions() {
+    let model = "param m = 1 kg\nparam k = 10000 N/m\nparam c = 10 N*s/m\nlet c_cr = 2*sqrt(k*m)\n\
+                 let zeta = c/c_cr\ncoord x m\nkinetic 1/2*m*x'^2\npotential 1/2*k*x^2\n\
+                 dissipation 1/2*c*x'^2\n";
+    let file = model_file("let-sweep", model);
+    let (text, stderr, status) = run(&["sweep", &file, "--param", "c=-100:400:25"]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(
+        text.contains("stable -> asymptotically_stable at c = 0 N*s/m (exact: c = 0)"),
+        "{text}"
+    );
+    assert!(text.contains("at c = 200 N*s/m (exact: "), "{text}");
+    // No bracket is claimed tighter than the labels' resolution, 1e-3 of the
+    // step (25 N*s/m): every "within" is at least 0.025.
+    for line in text.lines().filter(|l| l.contains("within")) {
+        let within = line
+            .split("within ")
+            .nth(1)
+            .and_then(|rest| rest.split(' ').next())
+            .and_then(|number| number.parse::<f64>().ok())
+            .unwrap_or(f64::NAN);
+        assert!(within >= 0.025, "{line}");
+    }
+}

@@ -18,9 +18,10 @@
 //! R's Jacobian is singular) by Newton's method on the symbolic derivatives, to machine precision
 //! (`c = 0` comes out as 0, `c = 2*sqrt(k*m)` as that number), and kept
 //! only if it lies between the sweep values and within 1e-3 of their
-//! distance from the bisected value. Not used where a constant `let`
-//! depends on the swept parameter (the compiled expressions hold the let's
-//! value, not its formula).
+//! distance from the bisected value. Where a constant `let` depends on the
+//! swept parameter, the lets are substituted by their formulas first (the
+//! derived store otherwise holds each let's value at one end, not its
+//! dependence on the parameter).
 
 use super::check_at;
 use super::{Context, TransitionKind};
@@ -162,8 +163,12 @@ pub(crate) fn exact(context: &Context, kind: TransitionKind, ends: &Ends) -> Opt
         .iter()
         .zip(&high.lets)
         .any(|(a, b)| a.constant && a.value != b.value);
+    let mut low = low;
     if lets_move {
-        return None;
+        // Derived as coordinate-dependent lets are: substituted where used.
+        for item in &mut low.lets {
+            item.constant = false;
+        }
     }
     let index = low.params.iter().position(|p| p.name == parameter.name)?;
     let (p_lo, p_hi) = (low.params.get(index)?.value, high.params.get(index)?.value);

@@ -249,7 +249,7 @@ fn refine(context: &Context, bracket: &Bracket) -> Transition {
                     (lo + (hi - lo) / 2.0) * scale,
                     lo_position.clone(),
                     Snapped::Bisected {
-                        tolerance: ((hi - lo) / 2.0 * scale).abs(),
+                        tolerance: claimed_tolerance(bracket.written, [lo, hi]) * scale.abs(),
                     },
                 ),
             }
@@ -266,6 +266,19 @@ fn refine(context: &Context, bracket: &Bracket) -> Transition {
         position: position.into_iter().map(clean_zero).collect(),
         snapped,
     }
+}
+
+/// The labels of §3.3 change within a tolerance (1e-9 of the largest |λ|,
+/// ζ within 1e-12), which moves a bisected change by up to this fraction of
+/// the sweep step from the true one (as [`snap`]'s reach allows).
+const LABEL_RESOLUTION: f64 = 1e-3;
+
+/// The half-width a bisected value is claimed within: the bisection's
+/// final bracket, but never less than the labels resolve (a change at
+/// c = 0 bisected to c = 2e-7 is not "within 1e-17").
+fn claimed_tolerance(sweep: [f64; 2], bisected: [f64; 2]) -> f64 {
+    let half = ((bisected[1] - bisected[0]) / 2.0).abs();
+    half.max(LABEL_RESOLUTION * (sweep[1] - sweep[0]).abs())
 }
 
 /// −0 as 0.
