@@ -298,3 +298,81 @@ fn a_let_of_the_swept_parameter_keeps_the_exact_transitions() {
         assert!(within >= 0.025, "{line}");
     }
 }
+
+/// `vib check` of a spring–mass model with `extra` appended (and `params`
+/// before it): the stderr (errors and hints) and the status.
+fn check_with(tag: &str, params: &str, extra: &str) -> (String, i32) {
+    let model = format!(
+        "param m = 1 kg\nparam k = 100 N/m\n{params}coord x m\nkinetic 1/2*m*x'^2\n\
+         potential 1/2*k*x^2\n{extra}\n"
+    );
+    let file = model_file(tag, &model);
+    let (_, stderr, status) = run(&["check", &file]);
+    (stderr, status)
+}
+
+#[test]
+fn hints_for_a_unit_in_an_expression_and_for_an_undeclared_name() {
+    let (stderr, status) = check_with("unit-in-expr", "", "force x = 3 N");
+    assert_eq!(status, 1);
+    assert!(
+        stderr.contains(
+            "hint: units are written in `param` and `init` only: declare `param F = 3 N` and use `F`"
+        ),
+        "{stderr}"
+    );
+    // c is one edit from k, but k is one letter: no did-you-mean; the
+    // declaration, with the dimension from a force on x times a velocity.
+    let (stderr, _) = check_with("undeclared-c", "", "force x = -c*x'");
+    assert!(!stderr.contains("did you mean"), "{stderr}");
+    assert!(stderr.contains("`param c = … N*s/m`"), "{stderr}");
+    let (stderr, _) = check_with("undeclared-kk", "", "force x = -kk*x");
+    assert!(!stderr.contains("did you mean"), "{stderr}");
+    assert!(stderr.contains("`param kk = … N/m`"), "{stderr}");
+    // Plausible: one edit from a name of three letters or more, case,
+    // accent, Greek spelt out.
+    for (params, extra, meant) in [
+        ("param damping = 2 N*s/m\n", "force x = -dampng*x'", "damping"),
+        ("param Fo = 2 N\n", "force x = fo", "Fo"),
+        ("param θ0 = 2 N\n", "force x = theta0", "θ0"),
+        ("param café = 2 N\n", "force x = cafe", "café"),
+    ] {
+        let (stderr, _) = check_with("plausible", params, extra);
+        let hint = format!("did you mean '{meant}'?");
+        assert!(stderr.contains(&hint), "{extra}: {stderr}");
+    }
+}
+
+#[test]
+fn the_micro_sign_and_the_greek_mu_are_one_letter() {
+    let (stderr, status) = check_with("micro", "param µ = 0.3\n", "force x = -μ*k*x");
+    assert_eq!(status, 0, "{stderr}");
+    let (stderr, status) = check_with("micro-unit", "param d = 5 µm\nparam e = 5 μm\n", "");
+    assert_eq!(status, 0, "{stderr}");
+}
+
+#[test]
+fn hints_for_the_slips_of_other_languages() {
+    for (extra, hint) in [
+        ("init x = 10°", "`10 deg`"),
+        ("init x = 10 degrees", "deg"),
+        ("force x = -x_dot", "x'"),
+        ("force x = -k*x**2", "'^'"),
+        ("// a comment", "'#'"),
+        ("force x = -k*x;", "';'"),
+        ("kinetic = 1/2*m*x'^2", "no '='"),
+        ("coord y [m]", "coord y m"),
+        ("force x = sin(time)", "`t`"),
+        ("force x = cos(omega*t)", "`param omega = … rad/s`"),
+        ("force x = cos(ω*t)", "`param ω = … rad/s`"),
+    ] {
+        let (stderr, status) = check_with("slips", "", extra);
+        assert_eq!(status, 1, "{extra}: {stderr}");
+        let hint_line = stderr
+            .lines()
+            .find(|l| l.contains("hint:"))
+            .unwrap_or_default();
+        assert!(hint_line.contains(hint), "{extra}: {stderr}");
+        assert!(!hint_line.contains("did you mean 'k'"), "{extra}: {stderr}");
+    }
+}

@@ -235,32 +235,10 @@ fn expand_tabs(text: &str) -> String {
 }
 
 /// Edit distance between two strings, by characters: insertions,
-/// deletions, substitutions and swaps of neighbours each count one.
+/// deletions, substitutions and swaps of neighbours each count one (the
+/// optimal string alignment distance, by `strsim`).
 pub fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let width = b.len() + 1;
-    let mut table = vec![0usize; (a.len() + 1) * width];
-    let at = |i: usize, j: usize| i * width + j;
-    for i in 0..=a.len() {
-        table[at(i, 0)] = i;
-    }
-    for j in 0..=b.len() {
-        table[at(0, j)] = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut best = (table[at(i - 1, j)] + 1)
-                .min(table[at(i, j - 1)] + 1)
-                .min(table[at(i - 1, j - 1)] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                best = best.min(table[at(i - 2, j - 2)] + 1);
-            }
-            table[at(i, j)] = best;
-        }
-    }
-    table[at(a.len(), b.len())]
+    strsim::osa_distance(a, b)
 }
 
 /// The crate's one did-you-mean (names, functions, units, `--set` names,
@@ -360,6 +338,38 @@ pub fn same_name_in_greek_or_latin<'a>(
         .into_iter()
         .find(|candidate| *candidate != word && spelt_out(candidate) == spelt)
         .map(str::to_string)
+}
+
+/// `word` lower-cased with its accents taken off (`Café` → `cafe`): two
+/// names that differ only in case or accent have the same folded form.
+fn folded(word: &str) -> String {
+    use unicode_normalization::UnicodeNormalization;
+    use unicode_normalization::char::is_combining_mark;
+    word.nfd()
+        .filter(|c| !is_combining_mark(*c))
+        .collect::<String>()
+        .to_lowercase()
+}
+
+/// The did-you-mean of an undeclared name, only where it is plausible
+/// (spec §4, "Hints"): a candidate that differs only in case or accent, is
+/// the same Greek letter spelt out (`θ` ↔ `theta`), or is within one edit
+/// and at least three characters long. `c` is not offered `k`.
+pub fn plausible_name<'a>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'a str> + Clone,
+) -> Option<String> {
+    let word_folded = folded(word);
+    let others = || candidates.clone().into_iter().filter(|c| *c != word);
+    others()
+        .find(|c| folded(c) == word_folded)
+        .map(str::to_string)
+        .or_else(|| same_name_in_greek_or_latin(word, candidates.clone()))
+        .or_else(|| {
+            others()
+                .find(|c| c.chars().count() >= 3 && edit_distance(word, c) <= 1)
+                .map(str::to_string)
+        })
 }
 
 /// Did-you-mean for a name: the same name spelt with or without Greek

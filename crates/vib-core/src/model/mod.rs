@@ -68,8 +68,21 @@ fn check_problems(problems: Vec<CheckProblem>) -> CheckError {
 /// Like [`check_source`], with model and usage errors kept apart.
 /// Deep input runs on a large stack ([`crate::stack::for_depth`]).
 pub fn check_source_detailed(source: &str, overrides: &[Override]) -> Result<Model, CheckError> {
+    let source = one_micro(source);
+    let source = source.as_ref();
     let scanned = crate::syntax::scan(source);
     crate::stack::for_depth(scanned.depth, || check_scanned(source, &scanned, overrides))
+}
+
+/// The source with the micro sign `µ` (U+00B5) written as the Greek `μ`
+/// (U+03BC), its NFKC form: one letter in names and unit prefixes (§1).
+/// Both are two bytes in UTF-8, so every span stays where it was.
+fn one_micro(source: &str) -> std::borrow::Cow<'_, str> {
+    if source.contains('\u{B5}') {
+        std::borrow::Cow::Owned(source.replace('\u{B5}', "\u{3BC}"))
+    } else {
+        std::borrow::Cow::Borrowed(source)
+    }
 }
 
 fn check_scanned(

@@ -12,7 +12,7 @@ use crate::diagnostics::Diagnostic;
 use crate::function::Func;
 use crate::rational::Ratio;
 use crate::span::Span;
-use crate::syntax::SyntaxError;
+use crate::syntax::{FoundHint, SyntaxError};
 use crate::units::{self, Dimension, describe, describe_long};
 
 /// Why a name cannot be declared.
@@ -98,6 +98,19 @@ pub enum NameHint {
     Velocity(String),
     /// `ẍ` for a coordinate: accelerations are not written.
     FirstDerivativesOnly(String),
+    /// `time`: time is written `t`.
+    Time,
+    /// An undeclared `omega` or `ω`: a frequency to declare.
+    Frequency(String),
+    /// The declaration the name needs, with the SI unit of the dimension
+    /// its use implies (`N*s/m` for `-c*x'` in a force on `x`), if known.
+    Declare {
+        /// The name.
+        name: String,
+        /// The unit, `None` where the use does not tell (or no unit is
+        /// written anywhere in the model).
+        unit: Option<String>,
+    },
 }
 
 impl fmt::Display for NameHint {
@@ -109,6 +122,18 @@ impl fmt::Display for NameHint {
                 f,
                 "only first derivatives are written: {coord}' is the velocity, and vib derives {coord}'' from the energies"
             ),
+            NameHint::Time => f.write_str("time is written `t`"),
+            NameHint::Frequency(name) => write!(
+                f,
+                "declare the frequency first: `param {name} = … rad/s` (one in Hz, `param f = … Hz`, is written `2*pi*f*t`)"
+            ),
+            NameHint::Declare {
+                name,
+                unit: Some(unit),
+            } => write!(f, "declare it first: `param {name} = … {unit}`"),
+            NameHint::Declare { name, unit: None } => {
+                write!(f, "declare it first: `param {name} = …` (or `let {name} = …`)")
+            }
         }
     }
 }
@@ -856,10 +881,35 @@ impl ModelError {
     /// The located diagnostic that renders it.
     pub fn to_diagnostic(&self) -> Diagnostic {
         match self {
-            ModelError::Syntax(error) => error.to_diagnostic(),
+            ModelError::Syntax(error) => match error {
+                SyntaxError::Unexpected {
+                    hint: Some(FoundHint::NumberThenWord { number, word }),
+                    ..
+                } if units::lookup(word).is_some() => error
+                    .to_diagnostic()
+                    .with_hint(unit_in_expression_hint(number, word)),
+                _ => error.to_diagnostic(),
+            },
             ModelError::Check(problem) => problem.to_diagnostic(),
         }
     }
+}
+
+/// `force x = 3 N`: a unit is written in `param` and `init` only (§4,
+/// "Hints"); the parameter it needs, named after what the unit measures.
+fn unit_in_expression_hint(number: &str, word: &str) -> String {
+    let dimension = units::lookup(word).map(|u| u.dimension);
+    let name = match dimension {
+        Some(Dimension::FORCE) => "F",
+        Some(Dimension::ENERGY) => "E",
+        Some(Dimension::LENGTH) => "d",
+        Some(Dimension::MASS) => "m0",
+        Some(Dimension::TIME) => "T",
+        _ => "p",
+    };
+    format!(
+        "units are written in `param` and `init` only: declare `param {name} = {number} {word}` and use `{name}`"
+    )
 }
 
 impl From<&CheckWarning> for Diagnostic {

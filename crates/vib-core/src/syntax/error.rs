@@ -144,6 +144,34 @@ pub enum FoundHint {
     Keyword(&'static str),
     /// `2 x`: juxtaposition.
     Juxtaposition,
+    /// `3 N` in an expression: a number then a word (a unit, when the
+    /// checker knows the word as one; else juxtaposition).
+    NumberThenWord {
+        /// The number as written.
+        number: String,
+        /// The word after it.
+        word: String,
+    },
+    /// `10°`: the degree sign.
+    DegreeSign {
+        /// The number before it, if any.
+        number: String,
+    },
+    /// `x**2`: Fortran's and Python's power.
+    DoubleStar,
+    /// `// text`: a C++ comment.
+    DoubleSlash,
+    /// `;` at the end of a statement.
+    Semicolon,
+    /// `kinetic = …`: an energy statement written as an assignment.
+    EnergyEquals(&'static str),
+    /// `coord x [m]`: the unit in brackets.
+    CoordUnitBrackets {
+        /// The coordinate's name.
+        name: String,
+        /// The unit inside the brackets.
+        unit: String,
+    },
 }
 
 impl fmt::Display for FoundHint {
@@ -170,9 +198,31 @@ impl fmt::Display for FoundHint {
                 "the items of `init` are separated by commas: put ',' before '{name}'"
             ),
             FoundHint::Keyword(keyword) => write!(f, "did you mean '{keyword}'?"),
-            FoundHint::Juxtaposition => {
+            FoundHint::Juxtaposition | FoundHint::NumberThenWord { .. } => {
                 f.write_str("juxtaposition is not multiplication: write '*'")
             }
+            FoundHint::DegreeSign { number } => {
+                let number = if number.is_empty() { "10" } else { number };
+                write!(
+                    f,
+                    "an angle in degrees is written with the unit deg, in `param` or `init`: `{number} deg`"
+                )
+            }
+            FoundHint::DoubleStar => f.write_str("a power is written with '^': x^2 ('**' is no operator)"),
+            FoundHint::DoubleSlash => {
+                f.write_str("a comment starts with '#' and runs to the end of the line ('//' is no operator)")
+            }
+            FoundHint::Semicolon => f.write_str(
+                "statements end where the next keyword starts: remove the ';'",
+            ),
+            FoundHint::EnergyEquals(keyword) => write!(
+                f,
+                "`{keyword}` is followed by its expression, with no '=': {keyword} 1/2*m*x'^2"
+            ),
+            FoundHint::CoordUnitBrackets { name, unit } => write!(
+                f,
+                "a coordinate's unit follows its name without brackets: coord {name} {unit}"
+            ),
         }
     }
 }

@@ -433,6 +433,9 @@ const LOOKALIKES: [(&str, &str); 14] = [
 fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<FoundHint> {
     let before = chunk.get(..pos).unwrap_or("");
     let after = chunk.get(pos + text.len()..).unwrap_or("");
+    if let Some(hint) = other_language_hint(chunk, before, after, text) {
+        return Some(hint);
+    }
     if let Some((_, fix)) = LOOKALIKES.iter().find(|(c, _)| *c == text) {
         return Some(FoundHint::Lookalike(fix));
     }
@@ -489,9 +492,55 @@ fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<FoundHint> {
         {
             return Some(FoundHint::Keyword(s.keyword));
         }
+        let number = trailing_number(before.trim_end());
+        if !number.is_empty() && before.ends_with(char::is_whitespace) {
+            return Some(FoundHint::NumberThenWord {
+                number: number.to_string(),
+                word: text.to_string(),
+            });
+        }
         return Some(FoundHint::Juxtaposition);
     }
     None
+}
+
+/// The number at the end of `text` (`3`, `2.5`, `1e-3`), or "".
+fn trailing_number(text: &str) -> &str {
+    let start = text
+        .char_indices()
+        .rev()
+        .take_while(|(_, c)| c.is_ascii_digit() || *c == '.')
+        .last()
+        .map_or(text.len(), |(i, _)| i);
+    text.get(start..).unwrap_or("")
+}
+
+/// Hints for what another language or a textbook writes (spec §4,
+/// "Hints"): `10°`, `**`, `//`, `;`, `kinetic = …`, `coord x [m]`.
+fn other_language_hint(chunk: &str, before: &str, after: &str, text: &str) -> Option<FoundHint> {
+    let statement = chunk.trim_start();
+    let keyword = statement.split_whitespace().next().unwrap_or("");
+    match text {
+        "°" => Some(FoundHint::DegreeSign {
+            number: trailing_number(before.trim_end()).to_string(),
+        }),
+        "*" if before.ends_with('*') || after.starts_with('*') => Some(FoundHint::DoubleStar),
+        "/" if before.ends_with('/') || after.starts_with('/') => Some(FoundHint::DoubleSlash),
+        ";" => Some(FoundHint::Semicolon),
+        "=" => ["kinetic", "potential", "dissipation"]
+            .into_iter()
+            .find(|k| *k == keyword)
+            .map(FoundHint::EnergyEquals),
+        "[" if keyword == "coord" => {
+            let name = statement.split_whitespace().nth(1).unwrap_or("x");
+            let unit = after.split(']').next().unwrap_or("m").trim();
+            Some(FoundHint::CoordUnitBrackets {
+                name: name.to_string(),
+                unit: unit.to_string(),
+            })
+        }
+        _ => None,
+    }
 }
 
 /// Byte offset just past the last character that is not white space or a comment.

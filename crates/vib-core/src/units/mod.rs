@@ -314,7 +314,7 @@ pub fn all_names() -> Vec<String> {
 }
 
 /// Names people write that are no units of vib, with the fix.
-const NOT_UNITS: [(&str, &str); 22] = [
+const NOT_UNITS: [(&str, &str); 27] = [
     ("gm", "a gram is 'g'"),
     ("gms", "a gram is 'g'"),
     ("gr", "a gram is 'g'"),
@@ -340,6 +340,11 @@ const NOT_UNITS: [(&str, &str); 22] = [
     ("ft", "vib uses SI units: 1 ft = 0.3048 m"),
     ("inch", "vib uses SI units: 1 inch = 25.4 mm"),
     ("hz", "a hertz is 'Hz' (unit names are case-sensitive)"),
+    ("degrees", "a degree is 'deg': `10 deg`"),
+    ("degree", "a degree is 'deg': `10 deg`"),
+    ("degs", "a degree is 'deg': `10 deg`"),
+    ("radians", "a radian is 'rad'"),
+    ("radian", "a radian is 'rad'"),
 ];
 
 /// The SI prefixes by their symbol, with their names.

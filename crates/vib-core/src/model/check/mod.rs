@@ -14,6 +14,7 @@ mod chain;
 mod deps;
 mod finalize;
 mod hertz;
+mod infer;
 mod literal;
 mod lower;
 mod names;
@@ -147,6 +148,7 @@ pub(crate) fn check_file<'a>(
         checker.statement(statement);
     }
     checker.finish_structure();
+    checker.declaration_hints(file);
     if checker.errors.is_empty() {
         let mut model = checker.model;
         for warning in hertz::hertz_as_angular(&model) {

@@ -2,7 +2,7 @@
 //! their did-you-mean suggestions.
 
 use super::{Checker, function};
-use crate::diagnostics::{self, suggest, suggest_name};
+use crate::diagnostics::{self, plausible_name, suggest, suggest_name};
 use crate::function::Func;
 use crate::model::problem::{CheckProblem, NameHint};
 use crate::model::types::Span;
@@ -73,17 +73,47 @@ impl Checker<'_> {
                 declared: *declared,
             };
         }
-        let hint = self.dot_notation_hint(name).or_else(|| {
-            let mut names: Vec<&str> = self.scope.keys().copied().collect();
-            names.sort_unstable();
-            names.extend(["t", "pi"]);
-            suggest_name(name, names.iter().copied()).map(NameHint::DidYouMean)
-        });
+        // A did-you-mean only where plausible (§4); the declaration the
+        // name needs is added once the file is read (`infer`).
+        let hint = self
+            .dot_notation_hint(name)
+            .or_else(|| {
+                let mut names: Vec<&str> = self.scope.keys().copied().collect();
+                names.sort_unstable();
+                names.extend(["t", "pi"]);
+                plausible_name(name, names.iter().copied()).map(NameHint::DidYouMean)
+            })
+            .or_else(|| self.spelling_hint(name));
         CheckProblem::UnknownName {
             name: owned(),
             span,
             hint,
         }
+    }
+
+    /// For what other notations write: `x_dot` and `xdot` (a velocity),
+    /// `x_ddot` (an acceleration), `time`, and an undeclared `omega`/`ω`.
+    fn spelling_hint(&self, name: &str) -> Option<NameHint> {
+        if name == "time" {
+            return Some(NameHint::Time);
+        }
+        if matches!(name, "omega" | "ω" | "Omega" | "Ω") {
+            return Some(NameHint::Frequency(name.to_string()));
+        }
+        let is_coord = |base: &str| self.model.coords.iter().any(|c| c.name == base);
+        for (suffix, dots) in [("_ddot", 2), ("ddot", 2), ("_dot", 1), ("dot", 1)] {
+            if let Some(base) = name.strip_suffix(suffix)
+                && is_coord(base)
+            {
+                let coord = base.to_string();
+                return Some(if dots == 1 {
+                    NameHint::Velocity(coord)
+                } else {
+                    NameHint::FirstDerivativesOnly(coord)
+                });
+            }
+        }
+        None
     }
 
     /// For `ẋ`, `ẍ`, `θ̇` naming a coordinate (in any spelling of its Greek
