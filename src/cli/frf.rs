@@ -68,13 +68,8 @@ pub fn run_frf(
     stdout: &mut dyn Write,
 ) -> Result<CommandOutput, CliError> {
     let model = &input.model;
-    if let Some(path) = &args.plot
-        && path.extension().and_then(|e| e.to_str()) != Some("svg")
-    {
-        return Err(CliError::Usage(format!(
-            "--plot: '{}' does not end in .svg",
-            path.display()
-        )));
+    if let Some(path) = &args.plot {
+        super::check_svg_name("--plot", path)?;
     }
     let output = args
         .output

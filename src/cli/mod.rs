@@ -397,6 +397,24 @@ impl CommandOutput {
     }
 }
 
+/// A plot name must end in `.svg`: vib writes SVG only, and an SVG in a
+/// file named `.png` opens as a broken image.
+pub(crate) fn check_svg_name(option: &str, path: &std::path::Path) -> Result<(), CliError> {
+    let is_svg = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    if is_svg {
+        Ok(())
+    } else {
+        Err(CliError::Usage(format!(
+            "{option} {}: vib draws SVG only; give a file name ending in .svg \
+             (convert it afterwards, e.g. `rsvg-convert -o plot.png plot.svg`)",
+            path.display()
+        )))
+    }
+}
+
 /// Why a command failed.
 #[derive(Debug, Clone, PartialEq)]
 pub enum CliError {

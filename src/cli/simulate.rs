@@ -10,7 +10,9 @@ use std::io::{BufWriter, Write};
 
 use super::analyze::point_to_si;
 use super::flags::flag;
-use super::{CliError, CommandOutput, ModelInput, OutputFile, SimulateArgs, StagedFile};
+use super::{
+    CliError, CommandOutput, ModelInput, OutputFile, SimulateArgs, StagedFile, check_svg_name,
+};
 use super::progress::Progress;
 use crate::analysis::simulation::{
     Note, PROJECT_AFTER_ROWS, RowSink, Settings, projected_rows, simulate,
@@ -235,23 +237,6 @@ fn run_into<W: Write>(
     Ok((run, recorded, out))
 }
 
-/// A plot name must end in `.svg`: vib writes SVG only, and an SVG in a
-/// file named `.png` opens as a broken image.
-fn check_svg_name(option: &str, path: &std::path::Path) -> Result<(), CliError> {
-    let is_svg = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    if is_svg {
-        Ok(())
-    } else {
-        Err(CliError::Usage(format!(
-            "{option} {}: vib draws SVG only; give a file name ending in .svg \
-             (convert it afterwards, e.g. `rsvg-convert -o plot.png plot.svg`)",
-            path.display()
-        )))
-    }
-}
 
 /// `VIB_BACKEND=interpreter` evaluates the equations with the tape
 /// interpreter instead of machine code (the reference, for tests and

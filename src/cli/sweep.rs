@@ -18,6 +18,9 @@ const PROGRESS_REFRESH: Duration = Duration::from_millis(100);
 
 /// Runs `vib sweep` on a checked model.
 pub fn run_sweep(input: &ModelInput, args: &SweepArgs) -> Result<CommandOutput, CliError> {
+    if let Some(path) = &args.plot {
+        super::check_svg_name("--plot", path)?;
+    }
     let spec = &args.param;
     let parameter = SweepParameter {
         name: spec.name.clone(),

@@ -376,3 +376,23 @@ fn hints_for_the_slips_of_other_languages() {
         assert!(!hint_line.contains("did you mean 'k'"), "{extra}: {stderr}");
     }
 }
+
+#[test]
+fn every_plot_name_must_end_in_svg() {
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-png", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let png = dir.join("plot.png").display().to_string();
+    let bolt = crate::common::example("damped_bolt.vib").display().to_string();
+    let forced = crate::common::example("forced_oscillator.vib").display().to_string();
+    for args in [
+        vec!["sweep", &bolt, "--param", "c=0:1:0.5", "--plot", &png],
+        vec!["frf", &forced, "--param", "w=10:20:5", "--plot", &png],
+        vec!["simulate", &bolt, "--t-end", "0.1", "--plot", &png],
+        vec!["simulate", &bolt, "--t-end", "0.1", "--phase-plot", &png],
+    ] {
+        let (_, stderr, status) = run(&args);
+        assert_eq!(status, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains(".svg"), "{args:?}: {stderr}");
+        assert!(!std::path::Path::new(&png).exists(), "{args:?} wrote {png}");
+    }
+}
