@@ -396,3 +396,42 @@ fn every_plot_name_must_end_in_svg() {
         assert!(!std::path::Path::new(&png).exists(), "{args:?} wrote {png}");
     }
 }
+
+#[test]
+fn plots_use_the_declared_units_and_the_friction_force_has_its_unit() {
+    let model = "param m = 1 kg\nparam k = 100 N/m\nparam g = 9.81 m/s^2\nparam l = 1 m\n\
+                 coord x mm\ncoord θ deg\nkinetic 1/2*m*x'^2 + 1/2*m*l^2*θ'^2\n\
+                 potential 1/2*k*x^2 + m*g*l*(1 - cos(θ))\ninit x = 10 mm, θ = 5 deg\n";
+    let file = model_file("declared-plot", model);
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-declared", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let (time, phase) = (dir.join("time.svg"), dir.join("phase.svg"));
+    let args = [
+        "simulate",
+        &file,
+        "--t-end",
+        "2",
+        "--every",
+        "0.01",
+        "--plot",
+        &time.display().to_string(),
+        "--phase-plot",
+        &phase.display().to_string(),
+    ];
+    let (_, stderr, status) = run(&args);
+    assert_eq!(status, 0, "{stderr}");
+    let time = std::fs::read_to_string(&time).unwrap_or_default();
+    assert!(time.contains("x [mm]") && time.contains("θ [deg]"), "{time}");
+    assert!(!time.contains("x [m]") && !time.contains("[rad]"), "{time}");
+    // The largest |x| is 10 mm: a tick at 10 on the mm axis (not 0.01).
+    assert!(time.contains("\n10\n"), "{time}");
+    let phase = std::fs::read_to_string(&phase).unwrap_or_default();
+    assert!(
+        phase.contains("x&apos; [mm/s]") && phase.contains("θ&apos; [deg/s]"),
+        "{phase}"
+    );
+    // The friction force F = μ m g = 0.981 N on x (m).
+    let coulomb = crate::common::example("coulomb.vib").display().to_string();
+    let (text, _, _) = run(&["analyze", &coulomb]);
+    assert!(text.contains("friction force F = 0.981 N at rest"), "{text}");
+}

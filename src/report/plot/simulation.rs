@@ -36,6 +36,22 @@ fn with_unit(text: &str, unit: &str) -> String {
     }
 }
 
+/// The unit a coordinate is drawn in: the one it was declared with (`mm`,
+/// `deg`), its SI unit where it has none (spec §4, "Units in the output").
+fn declared_unit(c: &crate::model::Coord) -> &str {
+    if c.unit.is_empty() { &c.si_unit } else { &c.unit }
+}
+
+/// The points of a coordinate (SI) in its declared unit: each value
+/// divided by the unit's factor, on the axes in `which` (x, y).
+fn in_declared(points: &[(f64, f64)], scale: f64, which: (bool, bool)) -> Vec<(f64, f64)> {
+    let to = |v: f64, on: bool| if on && scale != 0.0 { v / scale } else { v };
+    points
+        .iter()
+        .map(|&(a, b)| (to(a, which.0), to(b, which.1)))
+        .collect()
+}
+
 /// The unit of a coordinate's velocity.
 fn per_second(unit: &str) -> String {
     if unit.is_empty() {
@@ -52,15 +68,15 @@ fn per_second(unit: &str) -> String {
 pub fn time_plot(model: &Model, title: &str, recorded: &Recorded) -> Result<String, PlotError> {
     let mut units: Vec<&str> = Vec::new();
     for c in &model.coords {
-        if !units.contains(&c.si_unit.as_str()) {
-            units.push(c.si_unit.as_str());
+        if !units.contains(&declared_unit(c)) {
+            units.push(declared_unit(c));
         }
     }
     let mut panels: Vec<Panel> = units
         .iter()
         .map(|&unit| {
             let members: Vec<usize> = (0..model.coords.len())
-                .filter(|&i| model.coords.get(i).is_some_and(|c| c.si_unit == unit))
+                .filter(|&i| model.coords.get(i).is_some_and(|c| declared_unit(c) == unit))
                 .collect();
             let names: Vec<&str> = members
                 .iter()
@@ -72,9 +88,11 @@ pub fn time_plot(model: &Model, title: &str, recorded: &Recorded) -> Result<Stri
                 series: members
                     .iter()
                     .filter_map(|&i| {
+                        let c = model.coords.get(i)?;
+                        let points = recorded.coordinates.get(i).map(Vec::as_slice);
                         Some(Series {
-                            name: model.coords.get(i)?.name.clone(),
-                            points: recorded.coordinates.get(i).cloned().unwrap_or_default(),
+                            name: c.name.clone(),
+                            points: in_declared(points.unwrap_or(&[]), c.unit_scale, (false, true)),
                         })
                     })
                     .collect(),
@@ -148,11 +166,15 @@ pub fn phase_plot(model: &Model, title: &str, recorded: &Recorded) -> Result<Str
         .iter()
         .enumerate()
         .map(|(i, c)| Panel {
-            x_label: with_unit(&c.name, &c.si_unit),
-            y_label: with_unit(&format!("{}'", c.name), &per_second(&c.si_unit)),
+            x_label: with_unit(&c.name, declared_unit(c)),
+            y_label: with_unit(&format!("{}'", c.name), &per_second(declared_unit(c))),
             series: vec![Series {
                 name: format!("{}' against {}", c.name, c.name),
-                points: recorded.phase.get(i).cloned().unwrap_or_default(),
+                points: in_declared(
+                    recorded.phase.get(i).map_or(&[], Vec::as_slice),
+                    c.unit_scale,
+                    (true, true),
+                ),
             }],
         })
         .collect();

@@ -151,10 +151,11 @@ impl Note {
                     format!(" {unit}")
                 };
                 format!(
-                    "{FRICTION_LEFT_OUT}: with the friction force F = {} at rest the amplitude \
+                    "{FRICTION_LEFT_OUT}: with the friction force F = {}{} at rest the amplitude \
                      falls by 4F/K = {}{unit} per cycle, and the motion ends within |{coordinate} \
                      - {}| <= F/K = {}{unit}",
                     format_number(*force),
+                    force_unit(unit.trim()),
                     format_number(4.0 * force / stiffness),
                     format_number(*rest),
                     format_number(force / stiffness),
@@ -187,5 +188,16 @@ impl std::fmt::Display for Note {
 impl Serialize for Note {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         serializer.serialize_str(&self.to_string())
+    }
+}
+
+/// The unit of a generalized force on a coordinate in `coordinate_unit`
+/// (SI): N on m, N*m on rad, with its leading space; none without units.
+fn force_unit(coordinate_unit: &str) -> String {
+    match coordinate_unit {
+        "" => String::new(),
+        "m" => " N".to_string(),
+        "rad" => " N*m".to_string(),
+        other => format!(" J/{other}"),
     }
 }
