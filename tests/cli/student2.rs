@@ -435,3 +435,33 @@ fn plots_use_the_declared_units_and_the_friction_force_has_its_unit() {
     let (text, _, _) = run(&["analyze", &coulomb]);
     assert!(text.contains("friction force F = 0.981 N at rest"), "{text}");
 }
+
+/// An inverted pendulum on a cart, held upright by state feedback on the
+/// cart (the LQR gains for Q = I, R = 1, from SciPy's
+/// `solve_continuous_are`; closed-loop eigenvalues −5.7582, −3.7666,
+/// −0.81065 ± 0.49745i).
+const CART_PENDULUM_FEEDBACK: &str = "model \"Cart pendulum held upright by feedback\"\n\
+    param M = 1 kg\nparam m = 0.1 kg\nparam l = 0.5 m\nparam g = 9.81 m/s^2\n\
+    param kx = 1 N/m\nparam kt = 30.309 N\nparam cx = 2.2314 N*s/m\nparam ct = 6.6888 N*s\n\
+    coord x m in [-1, 1]\ncoord θ rad in [-0.5, 0.5]\n\
+    kinetic 1/2*(M + m)*x'^2 + m*l*cos(θ)*x'*θ' + 1/2*m*l^2*θ'^2\n\
+    potential m*g*l*cos(θ)\nforce x = kx*x + kt*θ + cx*x' + ct*θ'\n";
+
+#[test]
+fn feedback_that_stabilises_is_not_called_gyroscopic_stabilisation() {
+    let file = model_file("cart-feedback", CART_PENDULUM_FEEDBACK);
+    let (text, stderr, status) = run(&["analyze", &file]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(text.contains("-5.7586, -3.7664, -0.81064 + 0.49747i"), "{text}");
+    assert!(!text.contains("gyroscopic stabilisation"), "{text}");
+    assert!(
+        text.contains("the velocity-dependent forces (damping, feedback) stabilise it"),
+        "{text}"
+    );
+    // A spinning top is held by its gyroscopic terms alone: that note stays.
+    let top = crate::common::example("sleeping_top.vib").display().to_string();
+    let (text, _, _) = run(&["analyze", &top]);
+    if text.contains("stable") && text.contains("not positive definite") {
+        assert!(text.contains("gyroscopic stabilisation"), "{text}");
+    }
+}

@@ -5,7 +5,9 @@
 use super::free_response::{ModalProblem, modal_free_response};
 use super::modes::{ModalBasis, Parts, modal_analysis};
 use super::named::Named;
-use super::stability::{StateEigen, state_eigen, stiffness_positive_definite};
+use super::stability::{
+    StateEigen, gyroscopic_part_alone_stabilises, state_eigen, stiffness_positive_definite,
+};
 use super::{
     AnalysisError, ComplexValue, DEFAULT_BUDGET, EquilibriumSearch, FreeResponse, Mode, Stability,
     classify_stability, find_equilibria, free_response,
@@ -61,6 +63,10 @@ pub struct Equilibrium {
     /// Stable although K is not positive definite: the gyroscopic terms hold it.
     #[serde(skip)]
     pub gyroscopic_stabilisation: bool,
+    /// Stable although K is not positive definite, held by the damping or
+    /// feedback (the gyroscopic part alone would not hold it).
+    #[serde(skip)]
+    pub velocity_stabilisation: bool,
     /// The state eigenvalues and eigenvectors.
     #[serde(skip)]
     pub eigen: Option<StateEigen>,
@@ -322,6 +328,7 @@ pub fn analyze_derived(
             e.stability = Stability::Undetermined;
             e.stability_condition = None;
             e.gyroscopic_stabilisation = false;
+            e.velocity_stabilisation = false;
         }
         equilibria.push(e);
     }
@@ -348,6 +355,12 @@ pub fn analyze_derived(
         }
         if e.gyroscopic_stabilisation {
             notes.push(Note::GyroscopicStabilisation {
+                requested: e.requested,
+                number: index + 1,
+            });
+        }
+        if e.velocity_stabilisation {
+            notes.push(Note::VelocityStabilisation {
                 requested: e.requested,
                 number: index + 1,
             });
@@ -535,6 +548,7 @@ fn linearize_at(
         real_motions: Vec::new(),
         singular_coordinates: Vec::new(),
         gyroscopic_stabilisation: false,
+        velocity_stabilisation: false,
         eigen: None,
         damping_condition: None,
         values: point.to_vec(),
@@ -558,12 +572,13 @@ fn linearize_at(
         Err(other) => return Err(other.into()),
     };
     e.stability = classify_stability(&eigen.values, eigen.defective_imaginary);
-    e.gyroscopic_stabilisation = parts.gyroscopic
-        && matches!(
-            e.stability,
-            Stability::Stable | Stability::AsymptoticallyStable
-        )
-        && !stiffness_positive_definite(&k);
+    let held = matches!(
+        e.stability,
+        Stability::Stable | Stability::AsymptoticallyStable
+    ) && !stiffness_positive_definite(&k);
+    e.gyroscopic_stabilisation =
+        held && parts.gyroscopic && gyroscopic_part_alone_stabilises(&m, &c, &k);
+    e.velocity_stabilisation = held && !e.gyroscopic_stabilisation;
     e.real_motions = eigen
         .values
         .iter()

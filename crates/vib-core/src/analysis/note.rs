@@ -55,6 +55,15 @@ pub enum Note {
         /// The 1-based number of the equilibrium or point.
         number: usize,
     },
+    /// An equilibrium (or requested point) is stable although its stiffness
+    /// matrix is not positive definite, and the gyroscopic part alone would
+    /// not hold it: the damping or feedback does.
+    VelocityStabilisation {
+        /// True for a point given with `at`.
+        requested: bool,
+        /// The 1-based number of the equilibrium or point.
+        number: usize,
+    },
     /// The linearisation leaves out the Coulomb friction (of a model with
     /// one coordinate whose friction band cannot be given).
     FrictionLeftOut,
@@ -132,6 +141,11 @@ impl Note {
             Note::GyroscopicStabilisation { requested, number } => format!(
                 "{} {number} is stable by gyroscopic stabilisation: its stiffness matrix is not \
                  positive definite, the gyroscopic terms keep the motion bounded",
+                label(*requested)
+            ),
+            Note::VelocityStabilisation { requested, number } => format!(
+                "{} {number} is stable although its stiffness matrix is not positive definite: \
+                 the velocity-dependent forces (damping, feedback) stabilise it",
                 label(*requested)
             ),
             Note::FrictionLeftOut => FRICTION_LEFT_OUT.to_string(),

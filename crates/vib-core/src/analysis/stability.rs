@@ -458,6 +458,31 @@ pub fn stiffness_positive_definite(k: &DMatrix<f64>) -> bool {
         && cholesky_lower(&symmetric_part(k), STABILITY_TOLERANCE, STABILITY_TOLERANCE).is_ok()
 }
 
+/// Whether the gyroscopic part alone holds the system (§3.3, the last row
+/// of the table): with the symmetric part of C removed, the conservative
+/// gyroscopic system M q'' + G q' + K_s q = 0, G = (C − Cᵀ)/2, is still
+/// stable. The circulatory part of K goes with the damping: in rotating
+/// coordinates it is what a stationary damper becomes (the Jeffcott rotor
+/// above its critical speed is held by its gyroscopic terms), and a
+/// feedback's coupling is no gyroscopic effect either. A system held only
+/// by its damping or feedback (a cart pendulum under state feedback) is not.
+pub fn gyroscopic_part_alone_stabilises(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> bool {
+    if !c.is_square() || !k.is_square() {
+        return false;
+    }
+    let gyroscopic = (c - c.transpose()) / 2.0;
+    state_eigen(m, &gyroscopic, &symmetric_part(k)).is_ok_and(|eigen| {
+        matches!(
+            classify_stability(&eigen.values, eigen.defective_imaginary),
+            Stability::Stable | Stability::AsymptoticallyStable
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
