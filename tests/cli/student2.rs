@@ -465,3 +465,17 @@ fn feedback_that_stabilises_is_not_called_gyroscopic_stabilisation() {
         assert!(text.contains("gyroscopic stabilisation"), "{text}");
     }
 }
+
+#[test]
+fn rows_coarser_than_an_eighth_of_the_shortest_period_warn_of_aliasing() {
+    // The bolt's period is 0.047585 s: rows every 0.01 s are 4.8 a period.
+    let bolt = crate::common::example("bolt.vib").display().to_string();
+    let (_, stderr, status) = run(&["simulate", &bolt, "--every", "0.01"]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(
+        stderr.contains("warning: --every 0.01 s gives fewer than 8 rows per shortest period (0.047585 s)"),
+        "{stderr}"
+    );
+    let (_, stderr, _) = run(&["simulate", &bolt, "--every", "0.005"]);
+    assert!(!stderr.contains("alias"), "{stderr}");
+}
