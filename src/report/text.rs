@@ -370,9 +370,14 @@ fn equilibrium_text(
                     .damping
                     .map(|d| d.label().replace('_', " "))
                     .unwrap_or_default();
-                let wd = match mode.omega_d {
-                    Some(wd) => format!(", ω_d = {} rad/s", format_number(wd)),
-                    None => String::new(),
+                let wd = match (mode.omega_d, mode.damped_period) {
+                    (Some(wd), Some(period)) => format!(
+                        ", ω_d = {} rad/s, damped period = {} s",
+                        format_number(wd),
+                        format_number(period)
+                    ),
+                    (Some(wd), None) => format!(", ω_d = {} rad/s", format_number(wd)),
+                    _ => String::new(),
                 };
                 let _ = writeln!(out, "          ζ = {zeta} ({class}){wd}");
             }

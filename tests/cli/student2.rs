@@ -479,3 +479,27 @@ fn rows_coarser_than_an_eighth_of_the_shortest_period_warn_of_aliasing() {
     let (_, stderr, _) = run(&["simulate", &bolt, "--every", "0.005"]);
     assert!(!stderr.contains("alias"), "{stderr}");
 }
+
+#[test]
+fn the_damped_period_is_given_in_text_and_json() {
+    let bolt = crate::common::example("damped_bolt.vib").display().to_string();
+    let model = crate::common::example_model("damped_bolt.vib", &[]);
+    let value = |name| crate::common::value(&model, name);
+    let (m, k, c) = (value("m"), value("k"), value("c"));
+    let omega_n = (k / m).sqrt();
+    let zeta = c / (2.0 * (k * m).sqrt());
+    let damped = std::f64::consts::TAU / (omega_n * (1.0 - zeta * zeta).sqrt());
+    let (text, _, status) = run(&["analyze", &bolt]);
+    assert_eq!(status, 0);
+    let expected = format!(
+        "damped period = {} s",
+        vib::analysis::format_number(damped)
+    );
+    assert!(text.contains(&expected), "missing '{expected}' in\n{text}");
+    let (json, _, _) = run(&["analyze", &bolt, "--json"]);
+    let parsed: serde_json::Value = serde_json::from_str(&json).unwrap_or_default();
+    let found = parsed["equilibria"][0]["modes"][0]["damped_period"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
+    assert!((found - damped).abs() < 1e-12 * damped, "{found} vs {damped}");
+}

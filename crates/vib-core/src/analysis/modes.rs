@@ -88,6 +88,8 @@ pub struct Mode {
     pub zeta: Option<f64>,
     /// Damped frequency ω_n √(1 − ζ²) where |ζ| < 1.
     pub omega_d: Option<f64>,
+    /// Damped period 2π/ω_d (s); `None` where ω_d is 0 or `None`.
+    pub damped_period: Option<f64>,
     /// The damping class; `None` where ζ is `None`.
     pub damping: Option<DampingClass>,
     /// Mode shape, largest |component| = +1, in coordinate order (for a
@@ -236,6 +238,7 @@ pub fn complex_modes(eigen: &super::stability::StateEigen, names: &[String]) -> 
                 period: Some(2.0 * PI / omega_n),
                 zeta: Some(zeta),
                 omega_d: Some(lambda.im.abs()),
+                damped_period: damped_period(Some(lambda.im.abs())),
                 damping: Some(DampingClass::from_zeta(zeta)),
                 shape: names
                     .iter()
@@ -469,10 +472,16 @@ fn mode_from_vector(
         period: positive_omega.map(|omega| 2.0 * PI / omega),
         zeta,
         omega_d,
+        damped_period: damped_period(omega_d),
         damping: zeta.map(DampingClass::from_zeta),
         shape: normalised_shape(phi, names),
         phase: None,
     }
+}
+
+/// 2π/ω_d where ω_d > 0.
+fn damped_period(omega_d: Option<f64>) -> Option<f64> {
+    omega_d.filter(|w| *w > 0.0).map(|w| 2.0 * PI / w)
 }
 
 /// Divides by the first component of largest magnitude, so that it is +1,
