@@ -71,7 +71,8 @@ fn a_model_error_exits_1_with_a_located_message() {
             "{}:6:15: error: unknown name 'kk'",
             file.display()
         )))
-        .stderr(predicate::str::contains("did you mean 'k'?"));
+        // 'k' is one letter: no did-you-mean (§4), the declaration instead.
+        .stderr(predicate::str::contains("declare it first: `param kk = … N/m`"));
 }
 
 #[test]
