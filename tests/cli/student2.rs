@@ -503,3 +503,25 @@ fn the_damped_period_is_given_in_text_and_json() {
         .unwrap_or(f64::NAN);
     assert!((found - damped).abs() < 1e-12 * damped, "{found} vs {damped}");
 }
+
+#[test]
+fn exported_names_are_ascii_and_subscripts_become_underscores() {
+    let model = "param m = 1 kg\nparam k = 100 N/m\nparam F₀ = 10 N\nparam w = 5 rad/s\ncoord x m\n\
+                 kinetic 1/2*m*x'^2\npotential 1/2*k*x^2\nforce x = F₀*cos(w*t)\n";
+    let file = model_file("subscript", model);
+    for lang in ["python", "c", "rust"] {
+        let (code, stderr, status) = run(&["export", &file, "--lang", lang]);
+        assert_eq!(status, 0, "{stderr}");
+        assert!(code.contains("F_0"), "{lang}: {code}");
+        assert!(!code.contains("u2080"), "{lang}: {code}");
+        assert!(!code.contains("spec "), "{lang}: {code}");
+    }
+    let (latex, _, _) = run(&["eom", &file, "--format", "latex"]);
+    assert!(latex.contains("F_{0}"), "{latex}");
+    assert!(!latex.contains('₀'), "{latex}");
+    // A friction model's export cites docs/language.md, not the contract.
+    let coulomb = crate::common::example("coulomb.vib").display().to_string();
+    let (code, _, _) = run(&["export", &coulomb, "--lang", "python"]);
+    assert!(code.contains("docs/language.md"), "{code}");
+    assert!(!code.contains("spec 3.4"), "{code}");
+}

@@ -441,7 +441,7 @@ pub(crate) fn header(plan: &Plan, idents: &Idents, language: &str, command: &str
 pub(crate) const SIGN_NOTE: [&str; 3] = [
     "sign(x): -1, 0 or 1 (copysign with 0 at 0), as in the model's Coulomb friction.",
     "A plain integrator chatters where a friction contact sticks: stick-slip needs",
-    "event handling (vib simulate does it; spec 3.4).",
+    "event handling (vib simulate does it; docs/language.md, Coulomb friction).",
 ];
 
 /// The point of an equilibrium for a comment: `θ = 0 rad, x = 0.1 m`.

@@ -85,8 +85,9 @@ const GREEK: &[(char, &str)] = &[
 ];
 
 /// An ASCII identifier for a model name: ASCII letters, digits and `_`
-/// kept, Greek letters spelled out, anything else as `u` and its code
-/// point in hex; a leading digit gets a `_` before it.
+/// kept, Greek letters spelled out, subscript digits as `_` and the digit
+/// (`F₀` → `F_0`), anything else as `u` and its code point in hex; a
+/// leading digit gets a `_` before it.
 pub fn transliterate(name: &str) -> String {
     let mut out = String::with_capacity(name.len());
     for c in name.chars() {
@@ -94,6 +95,12 @@ pub fn transliterate(name: &str) -> String {
             out.push(c);
         } else if let Some((_, latin)) = GREEK.iter().find(|(g, _)| *g == c) {
             out.push_str(latin);
+        } else if let Some(digit) = crate::symbolic::subscript_digit(c) {
+            // `F₀` → `F_0`: the subscript as readers write it in ASCII.
+            if !out.ends_with('_') {
+                out.push('_');
+            }
+            out.push(digit);
         } else {
             out.push_str(&format!("u{:04x}", c as u32));
         }

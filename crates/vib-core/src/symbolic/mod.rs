@@ -22,5 +22,5 @@ pub use codegen::{
 pub use compile::{Op, Tape, UnboundSymbol};
 pub use number::Num;
 pub use parse::ParseError;
-pub use print::{Syntax, format_float, latex_decorated, latex_name};
+pub use print::{Syntax, format_float, latex_decorated, latex_name, subscript_digit};
 pub use store::{Fun, FxMap, Id, Node, Store, SymId, SymKind, Symbol};

@@ -583,7 +583,8 @@ pub fn latex_name(name: &str) -> String {
 /// A LaTeX name with an accent (`\dot`, `\ddot`) on its base, not its
 /// subscript: `θ1` with `\dot` → `\dot{\theta}_{1}`.
 pub fn latex_decorated(name: &str, accent: &str) -> String {
-    let (base, sub) = latex_parts(name);
+    let name = subscripts_written_out(name);
+    let (base, sub) = latex_parts(&name);
     let base = if accent.is_empty() {
         base
     } else {
@@ -593,6 +594,34 @@ pub fn latex_decorated(name: &str, accent: &str) -> String {
         Some(sub) => format!("{base}_{{{sub}}}"),
         None => base,
     }
+}
+
+/// The ASCII digit of a subscript digit (`₀` → `0`).
+pub fn subscript_digit(c: char) -> Option<char> {
+    let offset = u32::from(c).checked_sub(0x2080).filter(|d| *d < 10)?;
+    char::from_digit(offset, 10)
+}
+
+/// `F₀` as `F_0` (subscript digits after a `_`), so that LaTeX sets it
+/// `F_{0}` rather than a raw `\mathrm{F₀}`.
+fn subscripts_written_out(name: &str) -> std::borrow::Cow<'_, str> {
+    let digit = subscript_digit;
+    if !name.chars().any(|c| digit(c).is_some()) {
+        return std::borrow::Cow::Borrowed(name);
+    }
+    let mut out = String::with_capacity(name.len());
+    for c in name.chars() {
+        match digit(c) {
+            Some(d) => {
+                if !out.ends_with('_') && !out.contains('_') {
+                    out.push('_');
+                }
+                out.push(d);
+            }
+            None => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
 }
 
 fn latex_parts(name: &str) -> (String, Option<String>) {
