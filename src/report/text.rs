@@ -192,6 +192,38 @@ pub fn steps(model: &Model, derived: &mut Derived, syntax: Syntax) -> String {
     out
 }
 
+/// The stability line: an undetermined point of a linear model names its
+/// zero-frequency modes (spec §4) instead of deferring to nonlinear terms
+/// that are not there.
+fn stability_text(e: &Equilibrium) -> String {
+    let zero: Vec<String> = e
+        .modes
+        .iter()
+        .enumerate()
+        .filter(|(_, mode)| mode.omega_sq == Some(0.0))
+        .map(|(index, mode)| {
+            let shape: Vec<String> = mode
+                .shape
+                .iter()
+                .map(|(name, value)| format!("{name} = {}", format_number(*value)))
+                .collect();
+            format!("mode {} ({})", index + 1, shape.join(", "))
+        })
+        .collect();
+    if e.stability != crate::analysis::Stability::Undetermined || !e.linear_model || zero.is_empty() {
+        return e.stability.describe().to_string();
+    }
+    let (list, verb) = if zero.len() == 1 {
+        (zero.join(""), "is a rigid-body motion")
+    } else {
+        (zero.join(" and "), "are rigid-body motions")
+    };
+    format!(
+        "undetermined: {list} {verb}: nothing restores it, so the coordinates drift along \
+         it at the speed they start with (the model is linear: no nonlinear term decides)"
+    )
+}
+
 fn matrix(rows: &[Vec<f64>]) -> String {
     let cells: Vec<Vec<String>> = rows
         .iter()
@@ -429,7 +461,7 @@ fn equilibrium_text(
     if !e.eigenvalues.is_empty() {
         let _ = writeln!(out, "  eigenvalues: {eig}");
     }
-    let _ = writeln!(out, "  stability: {}", e.stability.describe());
+    let _ = writeln!(out, "  stability: {}", stability_text(e));
     match e.stability_condition.as_deref() {
         Some(cond @ ("true" | "false")) => {
             let _ = writeln!(

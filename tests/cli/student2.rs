@@ -525,3 +525,19 @@ fn exported_names_are_ascii_and_subscripts_become_underscores() {
     assert!(code.contains("docs/language.md"), "{code}");
     assert!(!code.contains("spec 3.4"), "{code}");
 }
+
+#[test]
+fn an_undetermined_linear_chain_names_its_rigid_body_motion() {
+    let chain = crate::common::example("free_chain.vib").display().to_string();
+    let (text, stderr, status) = run(&["analyze", &chain]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(!text.contains("the nonlinear terms do"), "{text}");
+    assert!(
+        text.contains("stability: undetermined: mode 1 (x1 = 1, x2 = 1) is a rigid-body motion"),
+        "{text}"
+    );
+    // A nonlinear model with K = 0 still defers to its nonlinear terms.
+    let file = model_file("lateral-undetermined", LATERAL_SPRINGS);
+    let (text, _, _) = run(&["analyze", &file]);
+    assert!(text.contains("the nonlinear terms do"), "{text}");
+}

@@ -63,6 +63,9 @@ pub struct Equilibrium {
     /// Stable although K is not positive definite: the gyroscopic terms hold it.
     #[serde(skip)]
     pub gyroscopic_stabilisation: bool,
+    /// The model is linear (see [`Linearized::linear`]).
+    #[serde(skip)]
+    pub linear_model: bool,
     /// Stable although K is not positive definite, held by the damping or
     /// feedback (the gyroscopic part alone would not hold it).
     #[serde(skip)]
@@ -136,6 +139,9 @@ pub struct Linearized {
     pub time_terms: TimeTerms,
     /// Per coordinate: Coulomb friction in its equation.
     pub friction: Vec<bool>,
+    /// True when M, C and K depend on no coordinate or velocity: the model
+    /// is linear, and no nonlinear term can decide an undetermined point.
+    pub linear: bool,
 }
 
 impl Linearized {
@@ -152,6 +158,12 @@ impl Linearized {
         all.extend_from_slice(&lin.damping);
         all.extend_from_slice(&lin.stiffness);
         let matrices = Tape::compile(&derived.store, &all, &inputs).map_err(err)?;
+        let linear = all.iter().all(|&entry| {
+            derived
+                .coordinates
+                .iter()
+                .all(|c| !derived.store.depends_on(entry, c[0]) && !derived.store.depends_on(entry, c[1]))
+        });
         Ok(Linearized {
             n: inputs.len(),
             scratch: vec![residual.scratch(), jacobian.scratch(), matrices.scratch()],
@@ -162,6 +174,7 @@ impl Linearized {
             damping: lin.damping,
             time_terms: lin.time_terms,
             friction: lin.friction,
+            linear,
         })
     }
 
@@ -549,6 +562,7 @@ fn linearize_at(
         singular_coordinates: Vec::new(),
         gyroscopic_stabilisation: false,
         velocity_stabilisation: false,
+        linear_model: lin.linear,
         eigen: None,
         damping_condition: None,
         values: point.to_vec(),
