@@ -125,6 +125,10 @@ pub struct AnalyzeArgs {
     /// Also linearise about this point (repeatable).
     #[arg(long, value_name = "NAME=VALUE,...", value_parser = args::parse_point)]
     pub at: Vec<Point>,
+    /// With more than 12 equilibria, print each one's full block (default:
+    /// one line each).
+    #[arg(long)]
+    pub all: bool,
 }
 
 /// Integration method of `simulate`: the one enum is [`crate::numeric::Method`];

@@ -312,6 +312,34 @@ fn position_text(coord: &crate::model::Coord, si_value: f64) -> String {
     )
 }
 
+/// One line for an equilibrium: its point, stability and lowest ω_n.
+fn equilibrium_line(out: &mut String, model: &Model, index: usize, e: &Equilibrium) {
+    let point = model
+        .coords
+        .iter()
+        .zip(&e.values)
+        .map(|(c, v)| position_text(c, *v))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let lowest = e
+        .modes
+        .iter()
+        .filter_map(|m| m.omega_n)
+        .filter(|w| *w > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let lowest = if lowest.is_finite() {
+        format!(", lowest ω_n = {} rad/s", format_number(lowest))
+    } else {
+        String::new()
+    };
+    let _ = writeln!(
+        out,
+        "equilibrium {}: {point}: {}{lowest}",
+        index + 1,
+        e.stability.label()
+    );
+}
+
 fn equilibrium_text(
     out: &mut String,
     analysis: &Analysis,
@@ -485,6 +513,20 @@ fn equilibrium_text(
 
 /// The analysis report of `vib analyze`.
 pub fn analysis(analysis: &Analysis, model: &Model, naming: crate::setting::Naming) -> String {
+    analysis_listing(analysis, model, naming, false)
+}
+
+/// With more equilibria than this, the text gives one line to each (spec §4).
+pub const FULL_BLOCKS_UP_TO: usize = 12;
+
+/// [`analysis`], with `all` printing every equilibrium's full block however
+/// many there are (`analyze --all`).
+pub fn analysis_listing(
+    analysis: &Analysis,
+    model: &Model,
+    naming: crate::setting::Naming,
+    all: bool,
+) -> String {
     let mut out = String::new();
     if let Some(title) = &analysis.model {
         let _ = writeln!(out, "{title}");
@@ -552,8 +594,19 @@ pub fn analysis(analysis: &Analysis, model: &Model, naming: crate::setting::Nami
     if found == 0 {
         let _ = writeln!(out, "\nno equilibrium in the coordinates' ranges");
     }
+    let brief = !all && found > FULL_BLOCKS_UP_TO;
+    if brief {
+        let _ = writeln!(
+            out,
+            "\n{found} equilibria, one line each (`--all` prints each one's matrices and modes):"
+        );
+    }
     for (i, e) in analysis.equilibria.iter().enumerate() {
-        equilibrium_text(&mut out, analysis, model, i, e);
+        if brief && !e.requested {
+            equilibrium_line(&mut out, model, i, e);
+        } else {
+            equilibrium_text(&mut out, analysis, model, i, e);
+        }
     }
     if let Some(fr) = &analysis.free_response {
         free_response_text(&mut out, fr, model);

@@ -541,3 +541,23 @@ fn an_undetermined_linear_chain_names_its_rigid_body_motion() {
     let (text, _, _) = run(&["analyze", &file]);
     assert!(text.contains("the nonlinear terms do"), "{text}");
 }
+
+#[test]
+fn more_than_twelve_equilibria_print_one_line_each_unless_all() {
+    // A pendulum over ±40 rad: 25 equilibria at kπ.
+    let model = "param m = 1 kg\nparam g = 9.81 m/s^2\nparam l = 1 m\ncoord θ rad in [-40, 40]\n\
+                 kinetic 1/2*m*l^2*θ'^2\npotential m*g*l*(1 - cos(θ))\n";
+    let file = model_file("many-equilibria", model);
+    let (text, stderr, status) = run(&["analyze", &file]);
+    assert_eq!(status, 0, "{stderr}");
+    let lines: Vec<&str> = text.lines().filter(|l| l.starts_with("equilibrium ")).collect();
+    assert_eq!(lines.len(), 25, "{text}");
+    assert!(!text.contains("  M = ["), "{text}");
+    assert!(
+        lines.iter().any(|l| l.contains("stable") && l.contains("lowest ω_n = 3.1321 rad/s")),
+        "{text}"
+    );
+    assert!(text.contains("--all"), "{text}");
+    let (full, _, _) = run(&["analyze", &file, "--all"]);
+    assert_eq!(full.matches("  M = [").count(), 25, "{full}");
+}
