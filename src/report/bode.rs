@@ -234,8 +234,21 @@ fn draw(
         None => "ω [rad/s]".to_string(),
     };
     let unit = |name: &str| super::coordinate_si_unit(model, name);
-    let amplitude_label = if sweep.input.is_some() {
-        "|X| per unit force (log)".to_string()
+    let amplitude_label = if let Some(input) = &sweep.input {
+        // The receptance: the output's unit per the input's force unit.
+        let force = match unit(input).as_str() {
+            "" => String::new(),
+            "m" => "N".to_string(),
+            "rad" => "N*m".to_string(),
+            other => format!("(J/{other})"),
+        };
+        let units: Vec<String> = sweep.outputs().iter().map(|o| unit(o)).collect();
+        match units.first() {
+            Some(u) if !u.is_empty() && !force.is_empty() && units.iter().all(|v| v == u) => {
+                format!("|X| per unit force [{u}/{force}] (log)")
+            }
+            _ => "|X| per unit force (log)".to_string(),
+        }
     } else {
         let units: Vec<String> = sweep.outputs().iter().map(|o| unit(o)).collect();
         match units.first() {

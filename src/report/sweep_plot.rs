@@ -82,6 +82,33 @@ fn curves(result: &Sweep) -> Vec<Curve> {
                     *entry = Some(slot_index);
                 }
             }
+            // A mode whose frequency passes through 0 here is a pair of zero
+            // eigenvalues, no complex mode: its curve goes through ω = 0.
+            let zero_pairs = point
+                .equilibrium
+                .eigenvalues
+                .iter()
+                .filter(|z| z.re == 0.0 && z.im == 0.0)
+                .count()
+                / 2;
+            let mut waiting: Vec<usize> = slots
+                .iter()
+                .enumerate()
+                .filter(|(index, slot)| {
+                    slot.0 == point.branch && slot.2.is_some() && !used.contains(index)
+                })
+                .map(|(index, _)| index)
+                .collect();
+            waiting.sort_by(|a, b| {
+                let last = |i: &usize| slots.get(*i).and_then(|s| s.2).unwrap_or(f64::INFINITY);
+                last(a).total_cmp(&last(b))
+            });
+            for &index in waiting.iter().take(zero_pairs) {
+                if let Some(slot) = slots.get_mut(index) {
+                    slot.2 = Some(0.0);
+                    slot.3.samples.push((x, Some(0.0), None, None));
+                }
+            }
             for (mode, m) in modes.iter().enumerate() {
                 let whirl = point.whirl.get(mode).copied().flatten();
                 let sample = (x, m.omega_n, m.zeta, whirl);
@@ -155,7 +182,7 @@ fn draw(
     let root = SVGBackend::with_string(svg, (SIZE.0 * SCALE, SIZE.1 * SCALE)).into_drawing_area();
     root.fill(&WHITE)?;
     let campbell = result.is_speed;
-    let title = if campbell {
+    let what = if campbell {
         format!(
             "Campbell diagram: ωn and ζ against the speed {}",
             result.parameter
@@ -163,6 +190,12 @@ fn draw(
     } else {
         format!("ωn and ζ of every mode against {}", result.parameter)
     };
+    let title = match &result.title {
+        Some(model) => format!("{model}: {what}"),
+        None => what,
+    };
+    // Room above the title: it does not touch the top edge.
+    let root = root.margin(s(12.0), 0, 0, 0);
     let root = root.titled(&title, font(20.0))?;
     let (panels, legend) = root.split_horizontally(s(f64::from(SIZE.0 - LEGEND_WIDTH)));
     let height = panels.dim_in_pixel().1;
@@ -232,6 +265,10 @@ fn panel(
         .axis_style(BLACK.stroke_width(SCALE))
         .label_style(font(13.0))
         .axis_desc_style(font(15.0))
+        // Tick labels a little away from their ticks.
+        .set_all_tick_mark_size(s(4.0))
+        .x_label_offset(0)
+        .y_label_offset(0)
         .draw()?;
     if campbell {
         // The 1× line ω = Ω (Ω in SI, the axis in the declared unit).
@@ -314,7 +351,15 @@ fn draw_legend(
     let x0 = s(12.0);
     let mut y = s(40.0);
     let step = s(22.0);
-    for (index, curve) in curves.iter().enumerate() {
+    // Only curves that are drawn get an entry (a branch whose modes never
+    // have a frequency or a ζ draws nothing).
+    let drawn = |curve: &Curve| {
+        curve
+            .samples
+            .iter()
+            .any(|s| s.1.is_some_and(f64::is_finite) || s.2.is_some_and(f64::is_finite))
+    };
+    for (index, curve) in curves.iter().enumerate().filter(|(_, c)| drawn(c)) {
         let colour = colour(index);
         area.draw(&Rectangle::new(
             [(x0, y - s(4.0)), (x0 + s(20.0), y + s(4.0))],

@@ -561,3 +561,44 @@ fn more_than_twelve_equilibria_print_one_line_each_unless_all() {
     let (full, _, _) = run(&["analyze", &file, "--all"]);
     assert_eq!(full.matches("  M = [").count(), 25, "{full}");
 }
+
+/// The SVG text of a plot written by `vib ARGS --plot FILE`.
+fn plotted(tag: &str, args: &[&str]) -> String {
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-{tag}", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let path = dir.join("plot.svg").display().to_string();
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--plot", &path]);
+    let (_, stderr, status) = run(&all);
+    assert_eq!(status, 0, "{stderr}");
+    std::fs::read_to_string(&path).unwrap_or_default()
+}
+
+#[test]
+fn sweep_plots_carry_the_model_name_only_drawn_legends_and_the_zero_frequency_point() {
+    let rotating = crate::common::example("rotating_frame.vib").display().to_string();
+    let svg = plotted("campbell", &["sweep", &rotating, "--param", "W=0:8:1"]);
+    assert!(
+        svg.contains("Mass in a rotating frame: Campbell diagram"),
+        "{svg}"
+    );
+    // 9 + 9 markers on the ω panel (mode 1 through ω = 0 at W = 5), 8 + 9
+    // on the ζ panel, two in the legend, each a filled and an edged circle
+    // (73 with the legend's whirl markers drawn once each).
+    assert_eq!(svg.matches("<circle").count(), 73, "{svg}");
+    // The upside-down pendulum has no ω_n and no ζ: no legend entry.
+    let pendulum = crate::common::example("pendulum_equilibria.vib").display().to_string();
+    let svg = plotted("legend", &["sweep", &pendulum, "--param", "m=1:2:0.5"]);
+    assert!(svg.contains("θ = 0, mode 1"), "{svg}");
+    assert!(!svg.contains("θ = 3.1416, mode 1"), "{svg}");
+}
+
+#[test]
+fn the_receptance_bode_axis_has_metres_per_newton() {
+    let absorber = crate::common::example("tuned_absorber.vib").display().to_string();
+    let svg = plotted(
+        "receptance",
+        &["frf", &absorber, "--input", "x1", "--omega", "5:40:1"],
+    );
+    assert!(svg.contains("|X| per unit force [m/N] (log)"), "{svg}");
+}
