@@ -491,6 +491,12 @@ fn equilibrium_text(
     }
     let _ = writeln!(out, "  stability: {}", stability_text(e));
     match e.stability_condition.as_deref() {
+        Some("false") if e.signs_assumed => {
+            let _ = writeln!(
+                out,
+                "  condition: false (never, whatever the parameters' sizes: see the note)"
+            );
+        }
         Some(cond @ ("true" | "false")) => {
             let _ = writeln!(
                 out,

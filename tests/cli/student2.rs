@@ -602,3 +602,27 @@ fn the_receptance_bode_axis_has_metres_per_newton() {
     );
     assert!(svg.contains("|X| per unit force [m/N] (log)"), "{svg}");
 }
+
+#[test]
+fn conditions_use_the_declared_signs_and_say_so_once() {
+    // An inverted pendulum whose stiffness is −m*L*g/2: never stable.
+    let model = "param m = 1 kg\nparam L = 1 m\nparam g = 9.81 m/s^2\ncoord θ rad in [-1, 1]\n\
+                 kinetic 1/6*m*L^2*θ'^2\npotential m*g*L/2*cos(θ)\n";
+    let file = model_file("never", model);
+    let (text, stderr, status) = run(&["analyze", &file]);
+    assert_eq!(status, 0, "{stderr}");
+    assert!(text.contains("condition: false"), "{text}");
+    assert_eq!(
+        text.matches("for the declared signs of the parameters").count(),
+        1,
+        "{text}"
+    );
+    // sqrt(a^2) is a for a positive a.
+    let model = "param m = 1 kg\nparam k = 100 N/m\nparam a = 0.3 m\nparam L0 = 0.2 m\n\
+                 coord x m in [-0.1, 0.1]\nkinetic 1/2*m*x'^2\n\
+                 potential k*(sqrt(x^2 + a^2) - L0)^2\n";
+    let file = model_file("sqrt", model);
+    let (text, _, _) = run(&["analyze", &file]);
+    assert!(!text.contains("sqrt(a^2)"), "{text}");
+    assert!(text.contains("condition: stable when"), "{text}");
+}

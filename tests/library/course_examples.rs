@@ -713,8 +713,18 @@ const EQUILIBRIUM_KEYS: [&str; 10] = [
     "modal_basis",
     "modes",
 ];
-const MODE_KEYS: [&str; 9] = [
-    "omega_sq", "omega_n", "f_n", "period", "zeta", "omega_d", "damping", "shape", "phase",
+// §4.1 with the v3 addition: modes carry damped_period (after omega_d).
+const MODE_KEYS: [&str; 10] = [
+    "omega_sq",
+    "omega_n",
+    "f_n",
+    "period",
+    "zeta",
+    "omega_d",
+    "damped_period",
+    "damping",
+    "shape",
+    "phase",
 ];
 const FREE_KEYS: [&str; 8] = [
     "equilibrium",

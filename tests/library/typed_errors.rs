@@ -40,7 +40,14 @@ fn an_unknown_name_carries_the_name_and_its_suggestion() {
     match error {
         ModelError::Check(CheckProblem::UnknownName { name, hint, .. }) => {
             assert_eq!(name, "kk");
-            assert_eq!(hint, &Some(NameHint::DidYouMean("k".to_string())));
+            // 'k' is one letter: no did-you-mean (§4), the declaration.
+            assert_eq!(
+                hint,
+                &Some(NameHint::Declare {
+                    name: "kk".to_string(),
+                    unit: Some("N/m".to_string())
+                })
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -728,7 +735,7 @@ fn the_notes_of_an_analysis_are_typed_with_their_data() {
     assert_eq!(
         notes[0].to_string(),
         "the linearisation leaves out the Coulomb friction (`sign` terms): with the friction \
-         force F = 1 at rest the amplitude falls by 4F/K = 4 m per cycle, and the motion ends \
+         force F = 1 N at rest the amplitude falls by 4F/K = 4 m per cycle, and the motion ends \
          within |x - 0| <= F/K = 1 m"
     );
     let free =

@@ -66,6 +66,9 @@ pub struct Equilibrium {
     /// The model is linear (see [`Linearized::linear`]).
     #[serde(skip)]
     pub linear_model: bool,
+    /// The conditions were simplified with the parameters' declared signs.
+    #[serde(skip)]
+    pub signs_assumed: bool,
     /// Stable although K is not positive definite, held by the damping or
     /// feedback (the gyroscopic part alone would not hold it).
     #[serde(skip)]
@@ -379,6 +382,9 @@ pub fn analyze_derived(
             });
         }
     }
+    if equilibria.iter().any(|e| e.signs_assumed) {
+        notes.push(Note::DeclaredSigns);
+    }
     notes.extend(friction_notes(model, derived, &lin, &equilibria[..found]));
     let (free, no_free_response) = free_response_of(model, &equilibria[..found]);
     let mut forced_notes = Vec::new();
@@ -563,6 +569,7 @@ fn linearize_at(
         gyroscopic_stabilisation: false,
         velocity_stabilisation: false,
         linear_model: lin.linear,
+        signs_assumed: false,
         eigen: None,
         damping_condition: None,
         values: point.to_vec(),
@@ -609,11 +616,16 @@ fn linearize_at(
     e.modal_basis = Some(basis);
     e.modes = mode_list;
     e.eigen = Some(eigen);
+    let mut signs_used = false;
     let (stability_condition, damping_condition) = match names.len() {
-        1 => conditions(model, derived, lin, point[0]),
-        2 | 3 => (sylvester_condition(model, derived, lin, point), None),
+        1 => conditions(model, derived, lin, point[0], &mut signs_used),
+        2 | 3 => (
+            sylvester_condition(model, derived, lin, point, &mut signs_used),
+            None,
+        ),
         _ => (None, None),
     };
+    e.signs_assumed = signs_used && stability_condition.is_some();
     e.stability_condition = stability_condition;
     e.damping_condition = damping_condition;
     Ok(e)
@@ -631,8 +643,19 @@ fn exact_point(model: &Model, derived: &mut Derived, point: &[f64]) -> Option<Fx
 }
 
 /// `e > 0` simplified, or `true`/`false` when no parameter is left in it.
-fn positive(store: &mut crate::symbolic::Store, e: Id) -> String {
+fn positive(store: &mut crate::symbolic::Store, e: Id, signs_used: &mut bool) -> String {
     let e = store.simplify(e);
+    let (e, rewritten) = super::signs::with_declared_signs(store, e);
+    *signs_used |= rewritten;
+    // Never holding for the declared signs is `false`; a condition that
+    // holds by them keeps its parameters (`k > 0` says which one matters,
+    // as §3.3 and §4.1 print it).
+    if !store.free_symbols(e).is_empty()
+        && super::signs::sign_of(store, e) == Some(super::signs::Sign::Negative)
+    {
+        *signs_used = true;
+        return "false".to_string();
+    }
     if store.free_symbols(e).is_empty()
         || store
             .free_symbols(e)
@@ -669,19 +692,20 @@ fn conditions(
     derived: &mut Derived,
     lin: &Linearized,
     q: f64,
+    signs_used: &mut bool,
 ) -> (Option<String>, Option<String>) {
     let Some(map) = exact_point(model, derived, &[q]) else {
         return (None, None);
     };
     let store = &mut derived.store;
     let k = store.substitute(lin.stiffness[0], &map);
-    let k = positive(store, k);
+    let k = positive(store, k, signs_used);
     let c = store.substitute(lin.damping[0], &map);
     let c = store.simplify(c);
     let c = if store.as_num(c).is_some_and(Num::is_zero) {
         None
     } else {
-        Some(positive(store, c))
+        Some(positive(store, c, signs_used))
     };
     (Some(k), c)
 }
@@ -693,6 +717,7 @@ fn sylvester_condition(
     derived: &mut Derived,
     lin: &Linearized,
     point: &[f64],
+    signs_used: &mut bool,
 ) -> Option<String> {
     let n = point.len();
     let map = exact_point(model, derived, point)?;
@@ -725,7 +750,7 @@ fn sylvester_condition(
         .into_iter()
         .map(|minor| {
             let expanded = store.expand(minor);
-            positive(store, expanded)
+            positive(store, expanded, signs_used)
         })
         .collect();
     if parts.iter().any(|p| p == "false") {

@@ -14,6 +14,7 @@ pub mod identify;
 pub mod modes;
 pub mod named;
 mod note;
+pub mod signs;
 pub mod simulation;
 pub mod stability;
 pub mod sweep;

@@ -64,6 +64,9 @@ pub enum Note {
         /// The 1-based number of the equilibrium or point.
         number: usize,
     },
+    /// The stability conditions were simplified for the declared signs of
+    /// the parameters (spec §4: `m*g*l > 0` is `true`, `sqrt(a^2)` is `a`).
+    DeclaredSigns,
     /// The linearisation leaves out the Coulomb friction (of a model with
     /// one coordinate whose friction band cannot be given).
     FrictionLeftOut,
@@ -148,6 +151,9 @@ impl Note {
                  the velocity-dependent forces (damping, feedback) stabilise it",
                 label(*requested)
             ),
+            Note::DeclaredSigns => "the conditions are simplified for the declared signs of the \
+                parameters (a parameter declared positive is taken as positive)"
+                .to_string(),
             Note::FrictionLeftOut => FRICTION_LEFT_OUT.to_string(),
             Note::FrictionLeftOutSimulated => {
                 format!("{FRICTION_LEFT_OUT}; the simulation includes it")
