@@ -61,7 +61,9 @@ pub fn run_analyze(input: &ModelInput, args: &AnalyzeArgs) -> Result<CommandOutp
             .map_err(|e| CliError::Failed(format!("cannot write JSON: {e}")))?;
         CommandOutput::text(format!("{text}\n"))
     } else {
-        CommandOutput::text(crate::report::text::analysis_listing(&analysis, model, flag, args.all))
+        CommandOutput::text(crate::report::text::analysis_listing(
+            &analysis, model, flag, args.all,
+        ))
     };
     for e in analysis.equilibria.iter().filter(|e| e.not_an_equilibrium) {
         let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();

@@ -10,10 +10,10 @@ use std::io::{BufWriter, Write};
 
 use super::analyze::point_to_si;
 use super::flags::flag;
+use super::progress::Progress;
 use super::{
     CliError, CommandOutput, ModelInput, OutputFile, SimulateArgs, StagedFile, check_svg_name,
 };
-use super::progress::Progress;
 use crate::analysis::simulation::{
     Note, PROJECT_AFTER_ROWS, RowSink, Settings, projected_rows, simulate,
 };
@@ -58,7 +58,7 @@ impl Watch<'_> {
 
     fn row(&mut self, t: f64) {
         self.rows += 1;
-        if self.rows % 256 == 0
+        if self.rows.is_multiple_of(256)
             && let Some(progress) = &mut self.progress
         {
             progress.update((t / self.t_end * PROGRESS_STEPS) as usize);
@@ -237,7 +237,6 @@ fn run_into<W: Write>(
     Ok((run, recorded, out))
 }
 
-
 /// `VIB_BACKEND=interpreter` evaluates the equations with the tape
 /// interpreter instead of machine code (the reference, for tests and
 /// for checking a suspected code-generation fault).
@@ -304,8 +303,9 @@ pub fn run_simulate(
     let plot = (args.plot.is_some(), args.phase_plot.is_some());
     let mut preamble = input.warnings.clone();
     if model.init.is_none() {
-        preamble
-            .push_str("note: the model has no `init`: the simulation starts at rest at the origin\n");
+        preamble.push_str(
+            "note: the model has no `init`: the simulation starts at rest at the origin\n",
+        );
     }
     let watch = Watch {
         stderr,

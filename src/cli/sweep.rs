@@ -102,4 +102,3 @@ fn sweep_with_progress(
         Err(panic) => std::panic::resume_unwind(panic),
     }
 }
-

@@ -210,7 +210,8 @@ fn stability_text(e: &Equilibrium) -> String {
             format!("mode {} ({})", index + 1, shape.join(", "))
         })
         .collect();
-    if e.stability != crate::analysis::Stability::Undetermined || !e.linear_model || zero.is_empty() {
+    if e.stability != crate::analysis::Stability::Undetermined || !e.linear_model || zero.is_empty()
+    {
         return e.stability.describe().to_string();
     }
     let (list, verb) = if zero.len() == 1 {

@@ -72,7 +72,9 @@ fn a_model_error_exits_1_with_a_located_message() {
             file.display()
         )))
         // 'k' is one letter: no did-you-mean (§4), the declaration instead.
-        .stderr(predicate::str::contains("declare it first: `param kk = … N/m`"));
+        .stderr(predicate::str::contains(
+            "declare it first: `param kk = … N/m`",
+        ));
 }
 
 #[test]

@@ -110,7 +110,12 @@ fn the_default_t_end_is_at_most_a_thousand_periods_of_the_fastest_mode() {
         "{stderr}"
     );
     let last = csv.lines().last().unwrap_or_default();
-    let t: f64 = last.split(',').next().unwrap_or("").parse().unwrap_or(f64::NAN);
+    let t: f64 = last
+        .split(',')
+        .next()
+        .unwrap_or("")
+        .parse()
+        .unwrap_or(f64::NAN);
     assert!((t - 20.0 * std::f64::consts::PI).abs() < 1e-9, "{last}");
 }
 
@@ -131,9 +136,7 @@ fn stderr_before_the_run(args: &[&str], wanted: &[&str]) -> Vec<String> {
         for line in std::io::BufReader::new(stderr).lines() {
             let Ok(line) = line else { break };
             lines.push(line);
-            let all = wanted
-                .iter()
-                .all(|w| lines.iter().any(|l| l.contains(w)));
+            let all = wanted.iter().all(|w| lines.iter().any(|l| l.contains(w)));
             if all {
                 break;
             }
@@ -170,7 +173,10 @@ fn simulate_linear_of_a_model_with_friction_says_friction_is_left_out() {
         "{stderr}"
     );
     let (_, stderr, _) = run(&["simulate", &coulomb, "--t-end", "1"]);
-    assert!(!stderr.contains("leaves the Coulomb friction out"), "{stderr}");
+    assert!(
+        !stderr.contains("leaves the Coulomb friction out"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -199,7 +205,11 @@ fn simulate_into_a_closed_pipe_ends_quietly_with_status_0() {
 }
 
 /// `vib identify --json` of a CSV written from `x(t)` at the given times.
-fn identify_closed_form(tag: &str, times: impl Iterator<Item = f64>, x: impl Fn(f64) -> f64) -> serde_json::Value {
+fn identify_closed_form(
+    tag: &str,
+    times: impl Iterator<Item = f64>,
+    x: impl Fn(f64) -> f64,
+) -> serde_json::Value {
     let mut csv = String::from("t,x\n");
     for t in times {
         csv.push_str(&format!("{t},{}\n", x(t)));
@@ -332,7 +342,11 @@ fn hints_for_a_unit_in_an_expression_and_for_an_undeclared_name() {
     // Plausible: one edit from a name of three letters or more, case,
     // accent, Greek spelt out.
     for (params, extra, meant) in [
-        ("param damping = 2 N*s/m\n", "force x = -dampng*x'", "damping"),
+        (
+            "param damping = 2 N*s/m\n",
+            "force x = -dampng*x'",
+            "damping",
+        ),
         ("param Fo = 2 N\n", "force x = fo", "Fo"),
         ("param θ0 = 2 N\n", "force x = theta0", "θ0"),
         ("param café = 2 N\n", "force x = cafe", "café"),
@@ -382,8 +396,12 @@ fn every_plot_name_must_end_in_svg() {
     let dir = std::env::temp_dir().join(format!("vib-test-{}-png", std::process::id()));
     let _ = std::fs::create_dir_all(&dir);
     let png = dir.join("plot.png").display().to_string();
-    let bolt = crate::common::example("damped_bolt.vib").display().to_string();
-    let forced = crate::common::example("forced_oscillator.vib").display().to_string();
+    let bolt = crate::common::example("damped_bolt.vib")
+        .display()
+        .to_string();
+    let forced = crate::common::example("forced_oscillator.vib")
+        .display()
+        .to_string();
     for args in [
         vec!["sweep", &bolt, "--param", "c=0:1:0.5", "--plot", &png],
         vec!["frf", &forced, "--param", "w=10:20:5", "--plot", &png],
@@ -421,7 +439,10 @@ fn plots_use_the_declared_units_and_the_friction_force_has_its_unit() {
     let (_, stderr, status) = run(&args);
     assert_eq!(status, 0, "{stderr}");
     let time = std::fs::read_to_string(&time).unwrap_or_default();
-    assert!(time.contains("x [mm]") && time.contains("θ [deg]"), "{time}");
+    assert!(
+        time.contains("x [mm]") && time.contains("θ [deg]"),
+        "{time}"
+    );
     assert!(!time.contains("x [m]") && !time.contains("[rad]"), "{time}");
     // The largest |x| is 10 mm: a tick at 10 on the mm axis (not 0.01).
     assert!(time.contains("\n10\n"), "{time}");
@@ -433,7 +454,10 @@ fn plots_use_the_declared_units_and_the_friction_force_has_its_unit() {
     // The friction force F = μ m g = 0.981 N on x (m).
     let coulomb = crate::common::example("coulomb.vib").display().to_string();
     let (text, _, _) = run(&["analyze", &coulomb]);
-    assert!(text.contains("friction force F = 0.981 N at rest"), "{text}");
+    assert!(
+        text.contains("friction force F = 0.981 N at rest"),
+        "{text}"
+    );
 }
 
 /// An inverted pendulum on a cart, held upright by state feedback on the
@@ -452,14 +476,19 @@ fn feedback_that_stabilises_is_not_called_gyroscopic_stabilisation() {
     let file = model_file("cart-feedback", CART_PENDULUM_FEEDBACK);
     let (text, stderr, status) = run(&["analyze", &file]);
     assert_eq!(status, 0, "{stderr}");
-    assert!(text.contains("-5.7586, -3.7664, -0.81064 + 0.49747i"), "{text}");
+    assert!(
+        text.contains("-5.7586, -3.7664, -0.81064 + 0.49747i"),
+        "{text}"
+    );
     assert!(!text.contains("gyroscopic stabilisation"), "{text}");
     assert!(
         text.contains("the velocity-dependent forces (damping, feedback) stabilise it"),
         "{text}"
     );
     // A spinning top is held by its gyroscopic terms alone: that note stays.
-    let top = crate::common::example("sleeping_top.vib").display().to_string();
+    let top = crate::common::example("sleeping_top.vib")
+        .display()
+        .to_string();
     let (text, _, _) = run(&["analyze", &top]);
     if text.contains("stable") && text.contains("not positive definite") {
         assert!(text.contains("gyroscopic stabilisation"), "{text}");
@@ -473,7 +502,9 @@ fn rows_coarser_than_an_eighth_of_the_shortest_period_warn_of_aliasing() {
     let (_, stderr, status) = run(&["simulate", &bolt, "--every", "0.01"]);
     assert_eq!(status, 0, "{stderr}");
     assert!(
-        stderr.contains("warning: --every 0.01 s gives fewer than 8 rows per shortest period (0.047585 s)"),
+        stderr.contains(
+            "warning: --every 0.01 s gives fewer than 8 rows per shortest period (0.047585 s)"
+        ),
         "{stderr}"
     );
     let (_, stderr, _) = run(&["simulate", &bolt, "--every", "0.005"]);
@@ -482,7 +513,9 @@ fn rows_coarser_than_an_eighth_of_the_shortest_period_warn_of_aliasing() {
 
 #[test]
 fn the_damped_period_is_given_in_text_and_json() {
-    let bolt = crate::common::example("damped_bolt.vib").display().to_string();
+    let bolt = crate::common::example("damped_bolt.vib")
+        .display()
+        .to_string();
     let model = crate::common::example_model("damped_bolt.vib", &[]);
     let value = |name| crate::common::value(&model, name);
     let (m, k, c) = (value("m"), value("k"), value("c"));
@@ -491,17 +524,17 @@ fn the_damped_period_is_given_in_text_and_json() {
     let damped = std::f64::consts::TAU / (omega_n * (1.0 - zeta * zeta).sqrt());
     let (text, _, status) = run(&["analyze", &bolt]);
     assert_eq!(status, 0);
-    let expected = format!(
-        "damped period = {} s",
-        vib::analysis::format_number(damped)
-    );
+    let expected = format!("damped period = {} s", vib::analysis::format_number(damped));
     assert!(text.contains(&expected), "missing '{expected}' in\n{text}");
     let (json, _, _) = run(&["analyze", &bolt, "--json"]);
     let parsed: serde_json::Value = serde_json::from_str(&json).unwrap_or_default();
     let found = parsed["equilibria"][0]["modes"][0]["damped_period"]
         .as_f64()
         .unwrap_or(f64::NAN);
-    assert!((found - damped).abs() < 1e-12 * damped, "{found} vs {damped}");
+    assert!(
+        (found - damped).abs() < 1e-12 * damped,
+        "{found} vs {damped}"
+    );
 }
 
 #[test]
@@ -528,7 +561,9 @@ fn exported_names_are_ascii_and_subscripts_become_underscores() {
 
 #[test]
 fn an_undetermined_linear_chain_names_its_rigid_body_motion() {
-    let chain = crate::common::example("free_chain.vib").display().to_string();
+    let chain = crate::common::example("free_chain.vib")
+        .display()
+        .to_string();
     let (text, stderr, status) = run(&["analyze", &chain]);
     assert_eq!(status, 0, "{stderr}");
     assert!(!text.contains("the nonlinear terms do"), "{text}");
@@ -550,11 +585,16 @@ fn more_than_twelve_equilibria_print_one_line_each_unless_all() {
     let file = model_file("many-equilibria", model);
     let (text, stderr, status) = run(&["analyze", &file]);
     assert_eq!(status, 0, "{stderr}");
-    let lines: Vec<&str> = text.lines().filter(|l| l.starts_with("equilibrium ")).collect();
+    let lines: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("equilibrium "))
+        .collect();
     assert_eq!(lines.len(), 25, "{text}");
     assert!(!text.contains("  M = ["), "{text}");
     assert!(
-        lines.iter().any(|l| l.contains("stable") && l.contains("lowest ω_n = 3.1321 rad/s")),
+        lines
+            .iter()
+            .any(|l| l.contains("stable") && l.contains("lowest ω_n = 3.1321 rad/s")),
         "{text}"
     );
     assert!(text.contains("--all"), "{text}");
@@ -576,7 +616,9 @@ fn plotted(tag: &str, args: &[&str]) -> String {
 
 #[test]
 fn sweep_plots_carry_the_model_name_only_drawn_legends_and_the_zero_frequency_point() {
-    let rotating = crate::common::example("rotating_frame.vib").display().to_string();
+    let rotating = crate::common::example("rotating_frame.vib")
+        .display()
+        .to_string();
     let svg = plotted("campbell", &["sweep", &rotating, "--param", "W=0:8:1"]);
     assert!(
         svg.contains("Mass in a rotating frame: Campbell diagram"),
@@ -587,7 +629,9 @@ fn sweep_plots_carry_the_model_name_only_drawn_legends_and_the_zero_frequency_po
     // (73 with the legend's whirl markers drawn once each).
     assert_eq!(svg.matches("<circle").count(), 73, "{svg}");
     // The upside-down pendulum has no ω_n and no ζ: no legend entry.
-    let pendulum = crate::common::example("pendulum_equilibria.vib").display().to_string();
+    let pendulum = crate::common::example("pendulum_equilibria.vib")
+        .display()
+        .to_string();
     let svg = plotted("legend", &["sweep", &pendulum, "--param", "m=1:2:0.5"]);
     assert!(svg.contains("θ = 0, mode 1"), "{svg}");
     assert!(!svg.contains("θ = 3.1416, mode 1"), "{svg}");
@@ -595,7 +639,9 @@ fn sweep_plots_carry_the_model_name_only_drawn_legends_and_the_zero_frequency_po
 
 #[test]
 fn the_receptance_bode_axis_has_metres_per_newton() {
-    let absorber = crate::common::example("tuned_absorber.vib").display().to_string();
+    let absorber = crate::common::example("tuned_absorber.vib")
+        .display()
+        .to_string();
     let svg = plotted(
         "receptance",
         &["frf", &absorber, "--input", "x1", "--omega", "5:40:1"],
@@ -613,7 +659,8 @@ fn conditions_use_the_declared_signs_and_say_so_once() {
     assert_eq!(status, 0, "{stderr}");
     assert!(text.contains("condition: false"), "{text}");
     assert_eq!(
-        text.matches("for the declared signs of the parameters").count(),
+        text.matches("for the declared signs of the parameters")
+            .count(),
         1,
         "{text}"
     );

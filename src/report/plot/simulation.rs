@@ -39,7 +39,11 @@ fn with_unit(text: &str, unit: &str) -> String {
 /// The unit a coordinate is drawn in: the one it was declared with (`mm`,
 /// `deg`), its SI unit where it has none (spec §4, "Units in the output").
 fn declared_unit(c: &crate::model::Coord) -> &str {
-    if c.unit.is_empty() { &c.si_unit } else { &c.unit }
+    if c.unit.is_empty() {
+        &c.si_unit
+    } else {
+        &c.unit
+    }
 }
 
 /// The points of a coordinate (SI) in its declared unit: each value
@@ -76,7 +80,12 @@ pub fn time_plot(model: &Model, title: &str, recorded: &Recorded) -> Result<Stri
         .iter()
         .map(|&unit| {
             let members: Vec<usize> = (0..model.coords.len())
-                .filter(|&i| model.coords.get(i).is_some_and(|c| declared_unit(c) == unit))
+                .filter(|&i| {
+                    model
+                        .coords
+                        .get(i)
+                        .is_some_and(|c| declared_unit(c) == unit)
+                })
                 .collect();
             let names: Vec<&str> = members
                 .iter()

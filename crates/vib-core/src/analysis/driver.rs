@@ -162,10 +162,9 @@ impl Linearized {
         all.extend_from_slice(&lin.stiffness);
         let matrices = Tape::compile(&derived.store, &all, &inputs).map_err(err)?;
         let linear = all.iter().all(|&entry| {
-            derived
-                .coordinates
-                .iter()
-                .all(|c| !derived.store.depends_on(entry, c[0]) && !derived.store.depends_on(entry, c[1]))
+            derived.coordinates.iter().all(|c| {
+                !derived.store.depends_on(entry, c[0]) && !derived.store.depends_on(entry, c[1])
+            })
         });
         Ok(Linearized {
             n: inputs.len(),
@@ -216,7 +215,8 @@ impl Linearized {
     pub fn matrices(&mut self, q: &[f64]) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let n = self.n;
         let mut out = vec![0.0; 3 * n * n];
-        self.matrices.eval_cancelling(q, &mut self.scratch[2], &mut out);
+        self.matrices
+            .eval_cancelling(q, &mut self.scratch[2], &mut out);
         let m = DMatrix::from_row_slice(n, n, &out[..n * n]);
         let c = DMatrix::from_row_slice(n, n, &out[n * n..2 * n * n]);
         let k = DMatrix::from_row_slice(n, n, &out[2 * n * n..]);

@@ -61,9 +61,9 @@ fn sign_at(store: &Store, e: Id, depth: usize) -> Option<Sign> {
                 _ => None,
             }
         }
-        Node::Mul(factors) => factors
-            .iter()
-            .try_fold(Sign::Positive, |acc, &f| Some(acc.times(sign_at(store, f, d)?))),
+        Node::Mul(factors) => factors.iter().try_fold(Sign::Positive, |acc, &f| {
+            Some(acc.times(sign_at(store, f, d)?))
+        }),
         Node::Add(terms) => {
             let first = sign_at(store, *terms.first()?, d)?;
             terms
@@ -75,9 +75,11 @@ fn sign_at(store: &Store, e: Id, depth: usize) -> Option<Sign> {
             let base_sign = sign_at(store, *base, d)?;
             match (base_sign, store.as_num(*exponent)) {
                 (Sign::Positive, _) => Some(Sign::Positive),
-                (Sign::Negative, Some(Num::Rat(k, 1))) => {
-                    Some(if k % 2 == 0 { Sign::Positive } else { Sign::Negative })
-                }
+                (Sign::Negative, Some(Num::Rat(k, 1))) => Some(if k % 2 == 0 {
+                    Sign::Positive
+                } else {
+                    Sign::Negative
+                }),
                 _ => None,
             }
         }
@@ -107,12 +109,18 @@ fn rewrite(store: &mut Store, e: Id, depth: usize, changed: &mut bool) -> Id {
         Node::Num(_) | Node::Sym(_) => e,
         Node::Add(terms) => {
             let terms = terms.to_vec();
-            let new: Vec<Id> = terms.iter().map(|&t| rewrite(store, t, d, changed)).collect();
+            let new: Vec<Id> = terms
+                .iter()
+                .map(|&t| rewrite(store, t, d, changed))
+                .collect();
             if new == terms { e } else { store.add(&new) }
         }
         Node::Mul(factors) => {
             let factors = factors.to_vec();
-            let new: Vec<Id> = factors.iter().map(|&f| rewrite(store, f, d, changed)).collect();
+            let new: Vec<Id> = factors
+                .iter()
+                .map(|&f| rewrite(store, f, d, changed))
+                .collect();
             if new == factors { e } else { store.mul(&new) }
         }
         Node::Call(fun, arg) => {

@@ -245,7 +245,8 @@ fn expected_rows(settings: &Settings, t_end: f64, dt: Option<f64>) -> Option<f64
     if settings.every.is_some() || !settings.method.is_fixed_step() {
         return None;
     }
-    dt.filter(|dt| *dt > 0.0).map(|dt| (t_end / dt).ceil() + 1.0)
+    dt.filter(|dt| *dt > 0.0)
+        .map(|dt| (t_end / dt).ceil() + 1.0)
 }
 
 /// Rows after which a run without `every` projects its total.

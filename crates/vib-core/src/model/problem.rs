@@ -132,7 +132,10 @@ impl fmt::Display for NameHint {
                 unit: Some(unit),
             } => write!(f, "declare it first: `param {name} = … {unit}`"),
             NameHint::Declare { name, unit: None } => {
-                write!(f, "declare it first: `param {name} = …` (or `let {name} = …`)")
+                write!(
+                    f,
+                    "declare it first: `param {name} = …` (or `let {name} = …`)"
+                )
             }
         }
     }
@@ -883,11 +886,12 @@ impl ModelError {
         match self {
             ModelError::Syntax(error) => match error {
                 SyntaxError::Unexpected {
-                    hint: Some(FoundHint::NumberThenWord { number, word }),
+                    hint: Some(FoundHint::NumberThenWord { number }),
+                    found,
                     ..
-                } if units::lookup(word).is_some() => error
+                } if units::lookup(found).is_some() => error
                     .to_diagnostic()
-                    .with_hint(unit_in_expression_hint(number, word)),
+                    .with_hint(unit_in_expression_hint(number, found)),
                 _ => error.to_diagnostic(),
             },
             ModelError::Check(problem) => problem.to_diagnostic(),

@@ -147,10 +147,8 @@ pub enum FoundHint {
     /// `3 N` in an expression: a number then a word (a unit, when the
     /// checker knows the word as one; else juxtaposition).
     NumberThenWord {
-        /// The number as written.
+        /// The number as written (the word is the error's `found`).
         number: String,
-        /// The word after it.
-        word: String,
     },
     /// `10°`: the degree sign.
     DegreeSign {
@@ -167,10 +165,8 @@ pub enum FoundHint {
     EnergyEquals(&'static str),
     /// `coord x [m]`: the unit in brackets.
     CoordUnitBrackets {
-        /// The coordinate's name.
-        name: String,
-        /// The unit inside the brackets.
-        unit: String,
+        /// The statement as it is written: `coord x m`.
+        fix: String,
     },
 }
 
@@ -208,20 +204,22 @@ impl fmt::Display for FoundHint {
                     "an angle in degrees is written with the unit deg, in `param` or `init`: `{number} deg`"
                 )
             }
-            FoundHint::DoubleStar => f.write_str("a power is written with '^': x^2 ('**' is no operator)"),
-            FoundHint::DoubleSlash => {
-                f.write_str("a comment starts with '#' and runs to the end of the line ('//' is no operator)")
+            FoundHint::DoubleStar => {
+                f.write_str("a power is written with '^': x^2 ('**' is no operator)")
             }
-            FoundHint::Semicolon => f.write_str(
-                "statements end where the next keyword starts: remove the ';'",
+            FoundHint::DoubleSlash => f.write_str(
+                "a comment starts with '#' and runs to the end of the line ('//' is no operator)",
             ),
+            FoundHint::Semicolon => {
+                f.write_str("statements end where the next keyword starts: remove the ';'")
+            }
             FoundHint::EnergyEquals(keyword) => write!(
                 f,
                 "`{keyword}` is followed by its expression, with no '=': {keyword} 1/2*m*x'^2"
             ),
-            FoundHint::CoordUnitBrackets { name, unit } => write!(
+            FoundHint::CoordUnitBrackets { fix } => write!(
                 f,
-                "a coordinate's unit follows its name without brackets: coord {name} {unit}"
+                "a coordinate's unit follows its name without brackets: {fix}"
             ),
         }
     }

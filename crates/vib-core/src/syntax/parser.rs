@@ -496,7 +496,6 @@ fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<FoundHint> {
         if !number.is_empty() && before.ends_with(char::is_whitespace) {
             return Some(FoundHint::NumberThenWord {
                 number: number.to_string(),
-                word: text.to_string(),
             });
         }
         return Some(FoundHint::Juxtaposition);
@@ -535,8 +534,7 @@ fn other_language_hint(chunk: &str, before: &str, after: &str, text: &str) -> Op
             let name = statement.split_whitespace().nth(1).unwrap_or("x");
             let unit = after.split(']').next().unwrap_or("m").trim();
             Some(FoundHint::CoordUnitBrackets {
-                name: name.to_string(),
-                unit: unit.to_string(),
+                fix: format!("coord {name} {unit}"),
             })
         }
         _ => None,

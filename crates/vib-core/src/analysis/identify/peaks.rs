@@ -87,7 +87,7 @@ fn starting_vertex(signal: &[f64]) -> Option<(f64, f64)> {
     let q = (a - 2.0 * b + c) / 2.0;
     let p = b - a - q;
     let u = -p / (2.0 * q);
-    (q * a < 0.0 && u.abs() <= START_VERTEX).then(|| (u, a + p * u + q * u * u))
+    (q * a < 0.0 && u.abs() <= START_VERTEX).then_some((u, a + p * u + q * u * u))
 }
 
 /// How far (in samples) from the first sample a starting extreme may lie.

@@ -3,8 +3,8 @@
 //! factor `pi` (spec §4, "Units in the output"). The model is checked; the
 //! warning never stops it.
 
-use crate::model::problem::CheckWarning;
 use crate::function::Fun;
+use crate::model::problem::CheckWarning;
 use crate::model::types::*;
 
 /// The warnings for the Hz parameters that multiply `t` inside a circular
@@ -53,7 +53,12 @@ fn walk(model: &Model, expr: &Expr, found: &mut Vec<CheckWarning>) {
 
 /// Each term of a circular function's argument: a product with `t` and an
 /// Hz parameter but no `pi` is an angular frequency written in Hz.
-fn argument_terms(model: &Model, function: &'static str, arg: &Expr, found: &mut Vec<CheckWarning>) {
+fn argument_terms(
+    model: &Model,
+    function: &'static str,
+    arg: &Expr,
+    found: &mut Vec<CheckWarning>,
+) {
     match &arg.kind {
         ExprKind::Binary(BinOp::Add | BinOp::Sub, left, right) => {
             argument_terms(model, function, left, found);

@@ -90,9 +90,10 @@ impl Checker<'_> {
                 .chain(rest.iter().map(|(_, e)| e))
                 .find_map(|term| self.needed(term, target, span, d)),
             ExprKind::Product(first, rest) => {
-                let factors: Vec<(MulOp, &ast::Expr)> = std::iter::once((MulOp::Mul, first.as_ref()))
-                    .chain(rest.iter().map(|(op, e)| (*op, e)))
-                    .collect();
+                let factors: Vec<(MulOp, &ast::Expr)> =
+                    std::iter::once((MulOp::Mul, first.as_ref()))
+                        .chain(rest.iter().map(|(op, e)| (*op, e)))
+                        .collect();
                 let (position, (op, factor)) = factors
                     .iter()
                     .enumerate()

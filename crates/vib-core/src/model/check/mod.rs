@@ -152,7 +152,9 @@ pub(crate) fn check_file<'a>(
     if checker.errors.is_empty() {
         let mut model = checker.model;
         for warning in hertz::hertz_as_angular(&model) {
-            model.warnings.push(crate::diagnostics::Diagnostic::from(&warning));
+            model
+                .warnings
+                .push(crate::diagnostics::Diagnostic::from(&warning));
         }
         Ok((model, checker.deferred))
     } else {
