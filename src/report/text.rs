@@ -313,15 +313,20 @@ fn position_text(coord: &crate::model::Coord, si_value: f64) -> String {
     )
 }
 
-/// One line for an equilibrium: its point, stability and lowest ω_n.
-fn equilibrium_line(out: &mut String, model: &Model, index: usize, e: &Equilibrium) {
-    let point = model
+/// An equilibrium's point, each coordinate in its declared unit.
+fn point_text(model: &Model, e: &Equilibrium) -> String {
+    model
         .coords
         .iter()
         .zip(&e.values)
         .map(|(c, v)| position_text(c, *v))
         .collect::<Vec<_>>()
-        .join(", ");
+        .join(", ")
+}
+
+/// One line for an equilibrium: its point, stability and lowest ω_n.
+fn equilibrium_line(out: &mut String, model: &Model, index: usize, e: &Equilibrium) {
+    let point = point_text(model, e);
     let lowest = e
         .modes
         .iter()
@@ -348,13 +353,7 @@ fn equilibrium_text(
     index: usize,
     e: &Equilibrium,
 ) {
-    let point = model
-        .coords
-        .iter()
-        .zip(&e.values)
-        .map(|(c, v)| position_text(c, *v))
-        .collect::<Vec<_>>()
-        .join(", ");
+    let point = point_text(model, e);
     let kind = if e.requested {
         if e.not_an_equilibrium {
             "point (--at, NOT an equilibrium)"

@@ -2,20 +2,7 @@
 //! declared in the text report, the notes `simulate` owes on stderr, usage
 //! errors for options that cannot work, and the plots' structure.
 
-use crate::common::{example, scratch_file, vib};
-
-/// stdout, stderr and the exit status of `vib ARGS`.
-fn run(args: &[&str]) -> (String, String, i32) {
-    let output = vib()
-        .args(args)
-        .output()
-        .unwrap_or_else(|error| panic!("vib {args:?} did not run: {error}"));
-    (
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-        output.status.code().unwrap_or(-1),
-    )
-}
+use crate::common::{example, run, scratch_file};
 
 fn path_of(name: &str) -> String {
     example(name).display().to_string()

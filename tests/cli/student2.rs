@@ -2,20 +2,7 @@
 //! rad/s, numbers that cancel, long runs, identify on clean decays, hints
 //! that help, plot names, units in the output, and the notes owed.
 
-use crate::common::{scratch_file, vib};
-
-/// stdout, stderr and the exit status of `vib ARGS`.
-fn run(args: &[&str]) -> (String, String, i32) {
-    let output = vib()
-        .args(args)
-        .output()
-        .unwrap_or_else(|error| panic!("vib {args:?} did not run: {error}"));
-    (
-        String::from_utf8_lossy(&output.stdout).into_owned(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-        output.status.code().unwrap_or(-1),
-    )
-}
+use crate::common::{run, scratch_file};
 
 /// Writes a model to a scratch file and returns its path as text.
 fn model_file(tag: &str, source: &str) -> String {

@@ -112,3 +112,9 @@ pub fn vib_json(args: &[&str]) -> serde_json::Value {
     let stdout = vib_stdout(args);
     serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
 }
+
+/// [`run_vib`] as (stdout, stderr, exit status).
+pub fn run(args: &[&str]) -> (String, String, i32) {
+    let (status, stdout, stderr) = run_vib(args);
+    (stdout, stderr, status)
+}
