@@ -63,6 +63,8 @@
 
 #[doc(hidden)]
 pub mod cli;
+#[doc(hidden)]
+pub mod lsp;
 pub mod report;
 
 pub use vib_core::{

@@ -18,8 +18,10 @@ mod check;
 mod eom;
 mod export;
 mod flags;
+mod fmt;
 mod frf;
 mod identify;
+pub mod lsp;
 mod progress;
 mod simulate;
 mod sweep;
@@ -35,6 +37,7 @@ pub use args::{Point, SweepSpec};
 pub use check::run_check;
 pub use eom::run_eom;
 pub use export::{run_completions, run_export};
+pub use fmt::run_fmt;
 pub use frf::run_frf;
 pub use identify::run_identify;
 pub use simulate::run_simulate;
@@ -81,6 +84,23 @@ pub enum Command {
     Completions(CompletionsArgs),
     /// Frequency response: amplitude and phase lag, resonance peaks, Bode plot.
     Frf(FrfArgs),
+    /// Print the model in canonical layout (comments kept); `--check`, `-w`.
+    Fmt(FmtArgs),
+    /// A Language Server Protocol server on stdin/stdout, for editors.
+    Lsp,
+}
+
+/// `vib fmt FILE [--check] [-w]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct FmtArgs {
+    /// The model file (`-` reads standard input).
+    pub file: PathBuf,
+    /// Print nothing; exit 1 with a diff on stderr when the file is not in canonical layout.
+    #[arg(long, conflicts_with = "write")]
+    pub check: bool,
+    /// Write the file in place (whole or not at all) instead of printing it.
+    #[arg(short = 'w', long = "write")]
+    pub write: bool,
 }
 
 /// `vib check FILE`
@@ -528,6 +548,8 @@ fn dispatch(
         Command::Export(args) => on_model(&load(&args.file)?, |m| run_export(m, args)),
         Command::Completions(args) => Ok(run_completions(args)),
         Command::Frf(args) => on_model(&load(&args.file)?, |m| run_frf(m, args, stdout)),
+        Command::Fmt(args) => run_fmt(args),
+        Command::Lsp => lsp::run_lsp(),
         Command::Identify(args) => {
             let data = read_text(&args.data)?;
             let model = match &args.model {

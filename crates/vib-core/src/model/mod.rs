@@ -7,6 +7,7 @@
 mod check;
 mod eval;
 mod overrides;
+mod partial;
 mod problem;
 pub mod types;
 
@@ -16,6 +17,7 @@ pub use overrides::{
     Override, OverrideError, apply_overrides, override_value, parse_override, resolve_unit_text,
     split_number,
 };
+pub use partial::{PartialModel, check_partial};
 pub use problem::{
     CheckProblem, CheckWarning, Energy, ModelError, NameHint, QuantityRole, Reserved,
 };

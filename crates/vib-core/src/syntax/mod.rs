@@ -8,6 +8,7 @@
 pub mod ast;
 mod error;
 mod ident;
+mod layout;
 mod limits;
 mod number;
 mod parser;
@@ -16,8 +17,9 @@ mod statements;
 
 pub use error::{Expected, FoundHint, StatementEnd, SyntaxError};
 pub use ident::{is_ident_continue, is_ident_start, is_identifier};
+pub use layout::{CONTINUATION, LayoutError, format_source};
 pub use limits::{MAX_AST_DEPTH, MAX_NESTING};
-pub(crate) use parser::{Scanned, parse_scanned, scan};
-pub use parser::{parse, parse_unit};
+pub(crate) use parser::{Scanned, parse_scanned, parse_scanned_partial, scan};
+pub use parser::{parse, parse_partial, parse_unit};
 pub use printer::{print_expr, print_file, print_number, print_statement, print_unit};
 pub use statements::{KEYWORDS, Keyword, STATEMENTS, StatementDef, keyword_list, statement};

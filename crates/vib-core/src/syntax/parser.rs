@@ -105,6 +105,27 @@ pub(crate) fn parse_scanned<'src>(
     source: &'src str,
     scanned: &Scanned,
 ) -> Result<File<'src>, Vec<SyntaxError>> {
+    let (file, errors) = parse_scanned_partial(source, scanned);
+    if errors.is_empty() {
+        Ok(file)
+    } else {
+        Err(errors)
+    }
+}
+
+/// Parses what parses: every statement without a syntax error, and the
+/// errors of the others (for editors, which still show the rest).
+/// Deep input runs on a large stack ([`crate::stack::for_depth`]).
+pub fn parse_partial(source: &str) -> (File<'_>, Vec<SyntaxError>) {
+    let scanned = scan(source);
+    crate::stack::for_depth(scanned.depth, || parse_scanned_partial(source, &scanned))
+}
+
+/// [`parse_partial`] of a [`scan`] on the current thread's stack.
+pub(crate) fn parse_scanned_partial<'src>(
+    source: &'src str,
+    scanned: &Scanned,
+) -> (File<'src>, Vec<SyntaxError>) {
     let mut statements = Vec::with_capacity(scanned.chunks.len());
     let mut errors = Vec::new();
     for (start, end, nesting_error) in &scanned.chunks {
@@ -120,11 +141,7 @@ pub(crate) fn parse_scanned<'src>(
             Err(error) => errors.push(error),
         }
     }
-    if errors.is_empty() {
-        Ok(File { statements })
-    } else {
-        Err(errors)
-    }
+    (File { statements }, errors)
 }
 
 /// Parses a unit written on the command line (`mm`, `N*s/m`).

@@ -106,6 +106,21 @@ pub(crate) fn check_file<'a>(
     source: &'a str,
     file: &ast::File<'a>,
 ) -> Result<(Model, Deferred), Vec<CheckProblem>> {
+    let (model, deferred, errors) = check_file_collecting(source, file);
+    if errors.is_empty() {
+        Ok((model, deferred))
+    } else {
+        Err(errors)
+    }
+}
+
+/// Checks a parsed file and keeps what it built whatever the errors: the
+/// model (a statement with an error is left out or holds a placeholder),
+/// the numeric work still to do, and the errors.
+pub(crate) fn check_file_collecting<'a>(
+    source: &'a str,
+    file: &ast::File<'a>,
+) -> (Model, Deferred, Vec<CheckProblem>) {
     // Sized up front: growing these one statement at a time reallocates
     // large blocks over and over in big files.
     let counts = StatementCounts::of(file);
@@ -149,17 +164,15 @@ pub(crate) fn check_file<'a>(
     }
     checker.finish_structure();
     checker.declaration_hints(file);
+    let mut model = checker.model;
     if checker.errors.is_empty() {
-        let mut model = checker.model;
         for warning in hertz::hertz_as_angular(&model) {
             model
                 .warnings
                 .push(crate::diagnostics::Diagnostic::from(&warning));
         }
-        Ok((model, checker.deferred))
-    } else {
-        Err(checker.errors)
     }
+    (model, checker.deferred, checker.errors)
 }
 
 /// How many statements of each kind a file has.
