@@ -473,9 +473,16 @@ impl CliError {
 /// ([`crate::stack`]), so nothing under it starts another for deep input.
 pub fn main() -> i32 {
     crate::stack::with_large_stack(|| {
+        let arguments: Vec<OsString> = std::env::args_os().collect();
+        // The server's writer thread owns stdout: it must not be locked here.
+        if let Ok(cli) = Cli::try_parse_from(&arguments)
+            && matches!(cli.command, Command::Lsp)
+        {
+            return run(&cli, &mut std::io::sink(), &mut std::io::stderr());
+        }
         let stdout = std::io::stdout();
         let stderr = std::io::stderr();
-        run_with_args(std::env::args_os(), &mut stdout.lock(), &mut stderr.lock())
+        run_with_args(arguments, &mut stdout.lock(), &mut stderr.lock())
     })
 }
 

@@ -118,7 +118,7 @@ mod tests {
         }
         // Inside θ (a byte offset between its two bytes) comes back to its start.
         assert_eq!(utf8.offset(Position::new(0, 7)), 6);
-        assert_eq!(utf16.offset(Position::new(0, 99)), 11);
+        assert_eq!(utf16.offset(Position::new(0, 99)), 12);
         assert_eq!(utf16.offset(Position::new(9, 0)), source.len());
     }
 

@@ -20,6 +20,8 @@ mod check;
 mod export_cli;
 mod export_run;
 mod frf;
+mod lsp;
+mod nvim;
 mod plots;
 mod simulate;
 mod student;

@@ -13,6 +13,7 @@ mod contacts;
 mod course_examples;
 mod derivation;
 mod forced;
+mod layout;
 mod linear_systems;
 mod model;
 mod readme_example;

@@ -13,6 +13,7 @@ mod models;
 
 mod contacts;
 mod frontend;
+mod layout;
 #[cfg(feature = "jit")]
 mod native;
 mod statements;

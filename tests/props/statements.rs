@@ -43,7 +43,7 @@ fn parses_soundly(text: &str) -> Result<bool, TestCaseError> {
 
 const SPACES: [&str; 7] = ["", " ", "  ", "\t", "\n", " # note\n", "\u{FEFF}"];
 
-fn space() -> impl Strategy<Value = &'static str> {
+pub(crate) fn space() -> impl Strategy<Value = &'static str> {
     prop::sample::select(&SPACES[..])
 }
 
@@ -106,7 +106,7 @@ fn quantity() -> impl Strategy<Value = String> {
     })
 }
 
-fn statement() -> impl Strategy<Value = String> {
+pub(crate) fn statement() -> impl Strategy<Value = String> {
     prop_oneof![
         (space(), expression()).prop_map(|(s, e)| format!("kinetic {s}{e}")),
         (space(), expression()).prop_map(|(s, e)| format!("potential{s} {e}")),
@@ -135,7 +135,7 @@ const NOISE: [&str; 24] = [
 
 /// Each statement's start from the one table: its keyword, and for one
 /// that names something next, through the `=` of its example.
-fn keyword_starts() -> Vec<String> {
+pub(crate) fn keyword_starts() -> Vec<String> {
     vib::syntax::STATEMENTS
         .iter()
         .map(|s| match s.example.split_once('=') {
@@ -145,7 +145,7 @@ fn keyword_starts() -> Vec<String> {
         .collect()
 }
 
-const SOUP: [&str; 36] = [
+pub(crate) const SOUP: [&str; 36] = [
     "x", "θ1", "m", "k", "in", "x'", "=", "+", "-", "*", "/", "^", "(", ")", "[", "]", ",", "1",
     "0.5", ".5", "5.", "1e-3", "2e", "\"t\"", "sin", "sqrt", "N/m", "kg", "mm", "deg", "1/s",
     "#c\n", "\n", "'", "µm", "m^-2",
