@@ -37,11 +37,18 @@ pub fn run_lsp() -> Result<CommandOutput, CliError> {
     let (connection, io_threads) = Connection::stdio();
     let served = serve(&connection);
     drop(connection);
-    served.map_err(|e| CliError::Failed(format!("lsp: {e}")))?;
+    let shut_down = served.map_err(|e| CliError::Failed(format!("lsp: {e}")))?;
     io_threads
         .join()
         .map_err(|e| CliError::Failed(format!("lsp: {e}")))?;
-    Ok(CommandOutput::default())
+    if shut_down {
+        Ok(CommandOutput::default())
+    } else {
+        // The protocol's rule: exit without shutdown is status 1.
+        Err(CliError::Failed(
+            "lsp: the client left without a shutdown request".to_string(),
+        ))
+    }
 }
 
 /// The position encoding the client offers: UTF-8 when it offers it (the
@@ -84,8 +91,9 @@ fn capabilities(encoding: Encoding) -> ServerCapabilities {
 }
 
 /// Serves one client on `connection`: the handshake, then messages until
-/// `exit` or until the client goes away.
-pub fn serve(connection: &Connection) -> Result<(), ProtocolError> {
+/// `exit` or until the client goes away. True when the client asked for a
+/// shutdown first (a client that leaves after it, without `exit`, is fine).
+pub fn serve(connection: &Connection) -> Result<bool, ProtocolError> {
     let (id, params) = connection.initialize_start()?;
     let (encoding, through_offset_encoding) = negotiate(&params);
     let mut result = json!({
@@ -101,13 +109,24 @@ pub fn serve(connection: &Connection) -> Result<(), ProtocolError> {
         encoding,
         documents: HashMap::new(),
     };
+    let mut shut_down = false;
     for message in &connection.receiver {
         match message {
             Message::Request(request) => {
-                if connection.handle_shutdown(&request)? {
-                    return Ok(());
-                }
                 let id = request.id.clone();
+                if request.method == "shutdown" {
+                    shut_down = true;
+                    server.send(Message::Response(Response::new_ok(id, ())));
+                    continue;
+                }
+                if shut_down {
+                    server.send(Message::Response(Response::new_err(
+                        id,
+                        ErrorCode::InvalidRequest as i32,
+                        "the server is shutting down".to_string(),
+                    )));
+                    continue;
+                }
                 let response = catch_unwind(AssertUnwindSafe(|| server.request(request)))
                     .unwrap_or_else(|_| {
                         Response::new_err(
@@ -120,7 +139,7 @@ pub fn serve(connection: &Connection) -> Result<(), ProtocolError> {
             }
             Message::Notification(notification) => {
                 if notification.method == "exit" {
-                    return Ok(());
+                    return Ok(shut_down);
                 }
                 // A panic here loses this notification only, never the server.
                 let _ = catch_unwind(AssertUnwindSafe(|| server.notification(notification)));
@@ -128,7 +147,7 @@ pub fn serve(connection: &Connection) -> Result<(), ProtocolError> {
             Message::Response(_) => {}
         }
     }
-    Ok(())
+    Ok(shut_down)
 }
 
 /// The server's state: the open documents by URI.

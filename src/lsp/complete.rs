@@ -27,11 +27,12 @@ pub(super) fn completion(analysis: &Analysis, offset: usize) -> Vec<CompletionIt
         return unit_items();
     }
     let mut items = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for occurrence in &analysis.index.occurrences {
         let Role::Declaration(declares) = occurrence.role else {
             continue;
         };
-        if occurrence.span.end > offset || items.iter().any(|i: &CompletionItem| i.label == occurrence.text) {
+        if occurrence.span.end > offset || !seen.insert(occurrence.text) {
             continue;
         }
         let (kind, detail) = match declares {

@@ -11,7 +11,7 @@ use super::index::{Declares, Occurrence, Role};
 use crate::format::format_number;
 use crate::function::Func;
 use crate::syntax::ast::StatementKind;
-use crate::units::{self, Dimension, describe, describe_long};
+use crate::units::{self, Dimension, describe};
 
 /// The hover at a byte offset.
 pub(super) fn hover(analysis: &Analysis, offset: usize) -> Option<Hover> {
@@ -47,12 +47,25 @@ pub(super) fn hover(analysis: &Analysis, offset: usize) -> Option<Hover> {
     })
 }
 
-/// A value with its unit (`0.0492 kg`, `2`).
+/// A value with its unit, as code (`` `0.0492 kg` ``, `` `2` ``): units
+/// hold `*`, which Markdown would read as emphasis.
 fn with_unit(value: f64, unit: &str) -> String {
     if unit.is_empty() {
-        format_number(value)
+        format!("`{}`", format_number(value))
     } else {
-        format!("{} {unit}", format_number(value))
+        format!("`{} {unit}`", format_number(value))
+    }
+}
+
+/// A dimension as code: its SI name and, where that is a name, its base
+/// units (`` `N/m` = `kg*s^-2` ``).
+fn dimension_text(dimension: Dimension) -> String {
+    let name = describe(dimension);
+    let base = dimension.to_string();
+    if dimension.is_dimensionless() || name == base {
+        format!("`{name}`")
+    } else {
+        format!("`{name}` = `{base}`")
     }
 }
 
@@ -83,9 +96,9 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
                 _ => "",
             };
             let declared = if param.unit.is_empty() {
-                literal.to_string()
+                format!("`{literal}`")
             } else {
-                format!("{literal} {}", param.unit)
+                format!("`{literal} {}`", param.unit)
             };
             let si = with_unit(param.value, &si_unit(param.dimension));
             let unit = if param.unit.is_empty() {
@@ -94,8 +107,8 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
                 format!("`{}`", param.unit)
             };
             format!(
-                "**{name}** — parameter\n\n- value: {declared} = {si} (SI)\n- unit: {unit}\n- dimension: {}",
-                describe_long(param.dimension)
+                "**{name}** — parameter\n\n- value: {declared} = {si} in SI\n- unit: {unit}\n- dimension: {}",
+                dimension_text(param.dimension)
             )
         }
         Declares::Let => {
@@ -114,7 +127,7 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
             if velocity {
                 return format!(
                     "**{name}'** — rate of `{name}` (its time derivative by the chain rule)\n\n- {name} = `{expression}`\n- dimension: {}",
-                    describe_long(dimension)
+                    dimension_text(dimension)
                 );
             }
             if item.constant {
@@ -122,13 +135,13 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
                     .value
                     .map_or_else(|| "not computed".to_string(), |v| with_unit(v, &item.unit));
                 format!(
-                    "**{name}** — derived constant\n\n- = `{expression}`\n- value: {value} (SI)\n- dimension: {}",
-                    describe_long(dimension)
+                    "**{name}** — derived constant\n\n- = `{expression}`\n- value: {value} in SI\n- dimension: {}",
+                    dimension_text(dimension)
                 )
             } else {
                 format!(
                     "**{name}** — let, substituted where it is used (it depends on the coordinates, velocities or t)\n\n- = `{expression}`\n- dimension: {}",
-                    describe_long(dimension)
+                    dimension_text(dimension)
                 )
             }
         }
@@ -149,7 +162,7 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
                 };
                 return format!(
                     "**{name}'** — velocity of coordinate `{name}`\n\n- unit: `{rate}`\n- dimension: {}",
-                    describe_long(coord.dimension / Dimension::TIME)
+                    dimension_text(coord.dimension / Dimension::TIME)
                 );
             }
             let written = matches!(
@@ -168,7 +181,7 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
                 format!(" {}", coord.unit)
             };
             let mut range = format!(
-                "[{}, {}]{declared_unit}",
+                "`[{}, {}]{declared_unit}`",
                 format_number(lo / scale),
                 format_number(hi / scale)
             );
@@ -179,7 +192,7 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
                     format!(" {}", coord.si_unit)
                 };
                 range.push_str(&format!(
-                    " = [{}, {}]{si} (SI)",
+                    " = `[{}, {}]{si}` in SI",
                     format_number(lo),
                     format_number(hi)
                 ));
@@ -189,7 +202,7 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
             }
             format!(
                 "**{name}** — coordinate\n\n- unit: {unit}\n- range of the equilibrium search: {range}\n- dimension: {}",
-                describe_long(coord.dimension)
+                dimension_text(coord.dimension)
             )
         }
     }
@@ -202,9 +215,9 @@ fn unit_text(analysis: &Analysis, occurrence: &Occurrence) -> String {
             let si = si_unit(unit.dimension);
             let si = if unit.angle { "rad".to_string() } else { si };
             format!(
-                "**{name}** — unit\n\n- 1 {name} = {}\n- dimension: {}",
+                "**{name}** — unit\n\n- `1 {name}` = {}\n- dimension: {}",
                 with_unit(unit.scale, &si),
-                describe_long(unit.dimension)
+                dimension_text(unit.dimension)
             )
         }
         None => format!("`{name}` is not a unit of vib"),
@@ -215,7 +228,7 @@ fn unit_text(analysis: &Analysis, occurrence: &Occurrence) -> String {
             && let Ok(unit) = crate::model::resolve_unit_text(whole)
         {
             text.push_str(&format!(
-                "\n- 1 {whole} = {}",
+                "\n- `1 {whole}` = {}",
                 with_unit(unit.scale, &si_unit(unit.dimension))
             ));
         }

@@ -4,6 +4,8 @@
 //! and symbols all read this one list. A new statement kind is one arm of
 //! [`Index::statement`].
 
+use std::collections::HashMap;
+
 use crate::span::Span;
 use crate::syntax::ast::{Expr, ExprKind, File, Quantity, Statement, StatementKind, Unit};
 
@@ -55,6 +57,8 @@ pub struct Index<'src> {
     pub occurrences: Vec<Occurrence<'src>>,
     /// Every written unit (for hovers of the whole unit).
     pub units: Vec<Span>,
+    /// The first declaration of each name (an index into `occurrences`).
+    first_declaration: HashMap<&'src str, usize>,
 }
 
 impl<'src> Index<'src> {
@@ -65,6 +69,11 @@ impl<'src> Index<'src> {
             index.statement(n, statement);
         }
         index.occurrences.sort_by_key(|o| (o.span.start, o.span.end));
+        for (n, occurrence) in index.occurrences.iter().enumerate() {
+            if matches!(occurrence.role, Role::Declaration(_)) {
+                index.first_declaration.entry(occurrence.text).or_insert(n);
+            }
+        }
         index
     }
 
@@ -185,9 +194,9 @@ impl<'src> Index<'src> {
 
     /// The declaration a name refers to: the first one of that name.
     pub fn declaration(&self, name: &str) -> Option<&Occurrence<'src>> {
-        self.occurrences
-            .iter()
-            .find(|o| o.text == name && matches!(o.role, Role::Declaration(_)))
+        self.first_declaration
+            .get(name)
+            .and_then(|&n| self.occurrences.get(n))
     }
 
     /// The declaration an occurrence refers to, if it names one.

@@ -330,15 +330,15 @@ fn hover_tells_kind_unit_dimension_and_value() {
     client.open(URI, MODEL);
     let cases = [
         // param m: declared unit and SI.
-        ((1, 6), vec!["**m** — parameter", "49.2 g = 0.0492 kg (SI)", "unit: `g`", "dimension: kg"]),
+        ((1, 6), vec!["**m** — parameter", "`49.2 g` = `0.0492 kg` in SI", "unit: `g`", "dimension: `kg`"]),
         // a use of k in the let.
-        ((3, 18), vec!["**k** — parameter", "857.8 N/m", "dimension: N/m: kg*s^-2"]),
-        ((3, 5), vec!["derived constant", "= `2*sqrt(k*m)`", "value: 12.993 N*s/m (SI)"]),
-        ((4, 6), vec!["coordinate", "unit: `mm`", "[-100, 100] mm = [-0.1, 0.1] m (SI)"]),
-        ((6, 14), vec!["**x'** — velocity of coordinate `x`", "unit: `mm/s`", "m/s"]),
-        ((5, 4), vec!["let, substituted", "= `2*x`", "dimension: m"]),
-        ((1, 15), vec!["**g** — unit", "1 g = 0.001 kg", "dimension: kg"]),
-        ((2, 18), vec!["**m** — unit", "1 m = 1 m", "1 N/m = 1 N/m"]),
+        ((3, 18), vec!["**k** — parameter", "`857.8 N/m`", "dimension: `N/m` = `kg*s^-2`"]),
+        ((3, 5), vec!["derived constant", "= `2*sqrt(k*m)`", "value: `12.993 N*s/m` in SI"]),
+        ((4, 6), vec!["coordinate", "unit: `mm`", "`[-100, 100] mm` = `[-0.1, 0.1] m` in SI"]),
+        ((6, 14), vec!["**x'** — velocity of coordinate `x`", "unit: `mm/s`", "dimension: `m/s`"]),
+        ((5, 4), vec!["let, substituted", "= `2*x`", "dimension: `m`"]),
+        ((1, 15), vec!["**g** — unit", "`1 g` = `0.001 kg`", "dimension: `kg`"]),
+        ((2, 18), vec!["**m** — unit", "`1 m` = `1 m`", "`1 N/m` = `1 N/m`"]),
         ((3, 13), vec!["**sqrt** — function"]),
     ];
     for ((line, character), expected) in cases {
@@ -465,7 +465,7 @@ fn a_file_that_does_not_parse_keeps_hovers_and_symbols() {
     let published = client.open(URI, text);
     assert_eq!(published["diagnostics"][0]["code"], "syntax-unexpected-end");
     let hover = client.at("textDocument/hover", URI, 0, 6);
-    assert!(hover_text(&hover).contains("2 kg = 2 kg (SI)"), "{hover}");
+    assert!(hover_text(&hover).contains("`2 kg` = `2 kg` in SI"), "{hover}");
     let symbols = client.request("textDocument/documentSymbol", json!({"textDocument": {"uri": URI}}));
     assert_eq!(labels_of(&symbols, "name"), ["m", "x"]);
     client.stop();

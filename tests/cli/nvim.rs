@@ -29,7 +29,14 @@ fn neovim_shows_diagnostics_hovers_and_formats() {
         println!("skipped: nvim is not installed (apt-get install -y neovim)");
         return;
     }
-    let dir = std::env::temp_dir().join(format!("vib-nvim-{}", std::process::id()));
+    // Neovim's default (UTF-16), and UTF-8 offered by the client.
+    for encoding in ["utf-16", "utf-8"] {
+        run_neovim(encoding);
+    }
+}
+
+fn run_neovim(encoding: &str) {
+    let dir = std::env::temp_dir().join(format!("vib-nvim-{}-{encoding}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
     let unformatted = dir.join("unformatted.vib");
     let text = "param m=1 kg\nparam kk = 2 N/m # spring\ncoord x m\nkinetic 1/2*m*x' ^2\npotential 1/2*kk*x^2\n";
@@ -44,6 +51,7 @@ fn neovim_shows_diagnostics_hovers_and_formats() {
         .env("VIB_EXAMPLE", example("errors/names/unicode_typo.vib"))
         .env("VIB_UNFORMATTED", &unformatted)
         .env("VIB_OUT", &out)
+        .env("VIB_ENCODING", encoding)
         .current_dir(&dir)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
@@ -66,6 +74,7 @@ fn neovim_shows_diagnostics_hovers_and_formats() {
     let _ = std::fs::remove_dir_all(&dir);
     let seen: Value = serde_json::from_str(&written).unwrap_or_else(|e| panic!("{e}: {written}"));
     assert!(seen.get("error").is_none(), "{seen}");
+    assert_eq!(seen["offset_encoding"], encoding, "{seen}");
     // `potential -m*g*l*cos(θ2)`: θ2 unknown, at line 7, column 22 of vib check.
     let diagnostics = seen["diagnostics"].as_array().cloned().unwrap_or_default();
     assert_eq!(diagnostics.len(), 1, "{seen}");
@@ -82,7 +91,7 @@ fn neovim_shows_diagnostics_hovers_and_formats() {
     assert!(coordinate.contains("unit: `rad`"), "{coordinate}");
     let parameter = seen["hover_parameter"].as_str().unwrap_or("");
     assert!(parameter.contains("**m** — parameter"), "{parameter}");
-    assert!(parameter.contains("1 kg = 1 kg (SI)"), "{parameter}");
+    assert!(parameter.contains("`1 kg` = `1 kg` in SI"), "{parameter}");
     let formatted = vib::syntax::format_source(text).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(seen["formatted"], formatted.as_str(), "{seen}");
 }

@@ -1,5 +1,5 @@
 -- Drives Neovim's built-in LSP client against `vib lsp` (tests/cli/nvim.rs):
--- opens a model with an error, waits for its diagnostics, asks two hovers,
+-- opens a model with an error (offering UTF-8 when $VIB_ENCODING says so), waits for its diagnostics, asks two hovers,
 -- formats a second buffer, and writes what it saw as JSON to $VIB_OUT.
 -- Every wait is bounded; any failure is written out as `error`.
 local out = {}
@@ -24,11 +24,21 @@ end
 local ok, err = pcall(function()
   vim.cmd('edit ' .. vim.fn.fnameescape(os.getenv('VIB_EXAMPLE')))
   local buf = vim.api.nvim_get_current_buf()
-  local id = vim.lsp.start_client({
+  local config = {
     name = 'vib',
     cmd = { os.getenv('VIB_BIN'), 'lsp' },
     root_dir = vim.fn.getcwd(),
-  })
+  }
+  if os.getenv('VIB_ENCODING') == 'utf-8' then
+    -- Offer UTF-8: clangd's offsetEncoding (Neovim 0.7), positionEncodings (LSP 3.17).
+    local capabilities = vim.lsp.protocol.make_client_capabilities()
+    capabilities.offsetEncoding = { 'utf-8' }
+    capabilities.general = capabilities.general or {}
+    capabilities.general.positionEncodings = { 'utf-8' }
+    config.capabilities = capabilities
+    config.offset_encoding = 'utf-8'
+  end
+  local id = vim.lsp.start_client(config)
   assert(id, 'the client did not start')
   vim.lsp.buf_attach_client(buf, id)
   vim.wait(10000, function() return #vim.diagnostic.get(buf) > 0 end, 20)

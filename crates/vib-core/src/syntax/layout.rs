@@ -98,7 +98,7 @@ struct Token {
     end: usize,
     /// Line breaks between the previous token and this one.
     breaks: usize,
-    /// Its column in the source (characters), for comments.
+    /// Its column in the source (characters); computed for comments only.
     column: usize,
 }
 
@@ -157,9 +157,14 @@ fn lex(source: &str) -> Vec<Token> {
                 .map_or(source.len() - i, |(n, _)| n);
             Kind::Word
         };
-        let column = source
-            .get(line_start..start)
-            .map_or(0, |text| text.chars().count());
+        // Only comments need their column (one a line at most: linear).
+        let column = if kind == Kind::Comment {
+            source
+                .get(line_start..start)
+                .map_or(0, |text| text.chars().count())
+        } else {
+            0
+        };
         tokens.push(Token {
             kind,
             start,
