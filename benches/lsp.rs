@@ -75,7 +75,9 @@ fn read_message(reader: &mut impl BufRead) -> Value {
         }
     }
     let mut body = vec![0; length];
-    reader.read_exact(&mut body).unwrap_or_else(|e| panic!("{e}"));
+    reader
+        .read_exact(&mut body)
+        .unwrap_or_else(|e| panic!("{e}"));
     serde_json::from_slice(&body).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -99,14 +101,22 @@ fn bench(c: &mut Criterion) {
     // The server in process, on the in-memory connection.
     let (server, client) = Connection::memory();
     let thread = std::thread::spawn(move || vib::cli::lsp::serve(&server));
-    let send = |message: Message| client.sender.send(message).unwrap_or_else(|e| panic!("{e}"));
+    let send = |message: Message| {
+        client
+            .sender
+            .send(message)
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
     send(Message::Request(Request::new(
         RequestId::from(1),
         "initialize".to_string(),
         initialize_params(),
     )));
     let _ = client.receiver.recv();
-    send(Message::Notification(Notification::new("initialized".to_string(), json!({}))));
+    send(Message::Notification(Notification::new(
+        "initialized".to_string(),
+        json!({}),
+    )));
     send(Message::Notification(Notification::new(
         "textDocument/didOpen".to_string(),
         json!({"textDocument": {"uri": URI, "languageId": "vib", "version": 0, "text": source}}),
@@ -127,9 +137,16 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
-    send(Message::Request(Request::new(RequestId::from(2), "shutdown".to_string(), Value::Null)));
+    send(Message::Request(Request::new(
+        RequestId::from(2),
+        "shutdown".to_string(),
+        Value::Null,
+    )));
     let _ = client.receiver.recv();
-    send(Message::Notification(Notification::new("exit".to_string(), Value::Null)));
+    send(Message::Notification(Notification::new(
+        "exit".to_string(),
+        Value::Null,
+    )));
     let _ = thread.join();
 
     // The binary over pipes.
@@ -149,7 +166,9 @@ fn bench(c: &mut Criterion) {
             .and_then(|()| stdin.flush())
             .unwrap_or_else(|e| panic!("{e}"))
     };
-    write(json!({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": initialize_params()}));
+    write(
+        json!({"jsonrpc": "2.0", "id": 1, "method": "initialize", "params": initialize_params()}),
+    );
     read_message(&mut stdout);
     write(json!({"jsonrpc": "2.0", "method": "initialized", "params": {}}));
     write(json!({"jsonrpc": "2.0", "method": "textDocument/didOpen",

@@ -179,7 +179,9 @@ impl Server<'_> {
     }
 
     fn text(&self, uri: &Uri) -> Option<&str> {
-        self.documents.get(uri.as_str()).map(|(_, text)| text.as_str())
+        self.documents
+            .get(uri.as_str())
+            .map(|(_, text)| text.as_str())
     }
 
     /// The answer to a request (an error response for bad params or an
@@ -268,7 +270,11 @@ impl Server<'_> {
                 {
                     // Full synchronisation: the last change holds the whole text.
                     if let Some(change) = p.content_changes.into_iter().last() {
-                        self.open(p.text_document.uri, change.text, Some(p.text_document.version));
+                        self.open(
+                            p.text_document.uri,
+                            change.text,
+                            Some(p.text_document.version),
+                        );
                     }
                 }
             }

@@ -68,7 +68,9 @@ impl<'src> Index<'src> {
         for (n, statement) in file.statements.iter().enumerate() {
             index.statement(n, statement);
         }
-        index.occurrences.sort_by_key(|o| (o.span.start, o.span.end));
+        index
+            .occurrences
+            .sort_by_key(|o| (o.span.start, o.span.end));
         for (n, occurrence) in index.occurrences.iter().enumerate() {
             if matches!(occurrence.role, Role::Declaration(_)) {
                 index.first_declaration.entry(occurrence.text).or_insert(n);

@@ -15,9 +15,7 @@ pub mod index;
 pub mod position;
 mod symbols;
 
-use lsp_types::{
-    CompletionItem, DocumentSymbol, Hover, Location, Position, Range, TextEdit, Uri,
-};
+use lsp_types::{CompletionItem, DocumentSymbol, Hover, Location, Position, Range, TextEdit, Uri};
 
 use crate::model::{PartialModel, check_partial};
 use crate::span::Span;
@@ -81,11 +79,19 @@ impl<'src> Analysis<'src> {
     pub fn definition(&self, uri: &Uri, position: Position) -> Option<Location> {
         let occurrence = self.index.at(self.offset(position))?;
         let declaration = self.index.declaration_of(occurrence)?;
-        Some(Location::new(uri.clone(), self.lines.range(declaration.span)))
+        Some(Location::new(
+            uri.clone(),
+            self.lines.range(declaration.span),
+        ))
     }
 
     /// Every place the name at a position refers to its declaration.
-    pub fn references(&self, uri: &Uri, position: Position, with_declaration: bool) -> Vec<Location> {
+    pub fn references(
+        &self,
+        uri: &Uri,
+        position: Position,
+        with_declaration: bool,
+    ) -> Vec<Location> {
         let Some(declaration) = self
             .index
             .at(self.offset(position))

@@ -43,7 +43,10 @@ impl<'src> LineIndex<'src> {
         while !self.source.is_char_boundary(offset) {
             offset -= 1;
         }
-        let line = self.starts.partition_point(|&s| s <= offset).saturating_sub(1);
+        let line = self
+            .starts
+            .partition_point(|&s| s <= offset)
+            .saturating_sub(1);
         let start = self.starts.get(line).copied().unwrap_or(0);
         let text = self.source.get(start..offset).unwrap_or("");
         let character = match self.encoding {
@@ -55,7 +58,10 @@ impl<'src> LineIndex<'src> {
 
     /// The range of a span.
     pub fn range(&self, span: Span) -> Range {
-        Range::new(self.position(span.start), self.position(span.end.max(span.start)))
+        Range::new(
+            self.position(span.start),
+            self.position(span.end.max(span.start)),
+        )
     }
 
     /// The byte offset of a position: past the line's end it is the line's

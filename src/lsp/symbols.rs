@@ -43,7 +43,12 @@ fn kind_and_detail(
     statement: &StatementKind,
 ) -> (SymbolKind, String) {
     match (declares, statement) {
-        (Declares::Param, StatementKind::Param { number_span, unit, .. }) => {
+        (
+            Declares::Param,
+            StatementKind::Param {
+                number_span, unit, ..
+            },
+        ) => {
             let mut detail = analysis.text(*number_span).to_string();
             if let Some(unit) = unit {
                 detail.push(' ');
@@ -57,7 +62,10 @@ fn kind_and_detail(
         ),
         (Declares::Coord, StatementKind::Coord { unit, .. }) => {
             let unit = unit.as_ref().map_or("", |u| analysis.text(u.span));
-            (SymbolKind::FIELD, format!("coord {unit}").trim_end().to_string())
+            (
+                SymbolKind::FIELD,
+                format!("coord {unit}").trim_end().to_string(),
+            )
         }
         _ => (SymbolKind::VARIABLE, String::new()),
     }

@@ -123,7 +123,11 @@ impl Client {
 
     /// The next notification of `method` (one read earlier first).
     fn notification(&mut self, method: &str) -> Value {
-        if let Some(i) = self.notifications.iter().position(|n| n["method"] == method) {
+        if let Some(i) = self
+            .notifications
+            .iter()
+            .position(|n| n["method"] == method)
+        {
             return self.notifications.remove(i)["params"].clone();
         }
         loop {
@@ -181,12 +185,19 @@ impl Drop for Client {
 const URI: &str = "file:///tmp/model.vib";
 
 fn hover_text(hover: &Value) -> String {
-    hover["contents"]["value"].as_str().unwrap_or("").to_string()
+    hover["contents"]["value"]
+        .as_str()
+        .unwrap_or("")
+        .to_string()
 }
 
 /// `FILE:LINE:COL: SEVERITY: MESSAGE` lines of `vib check FILE`.
 fn check_lines(path: &std::path::Path) -> Vec<(u64, u64, String, String)> {
-    let output = vib().arg("check").arg(path).output().unwrap_or_else(|e| panic!("{e}"));
+    let output = vib()
+        .arg("check")
+        .arg(path)
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
     let prefix = format!("{}:", path.display());
     stderr
@@ -245,28 +256,48 @@ fn diagnostics_are_those_of_vib_check() {
         let published = client.open(&uri, &example_source(name));
         assert_eq!(published["uri"], uri.as_str());
         let expected = check_lines(&path);
-        let diagnostics = published["diagnostics"].as_array().cloned().unwrap_or_default();
+        let diagnostics = published["diagnostics"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default();
         assert!(!expected.is_empty(), "{name}");
         assert_eq!(diagnostics.len(), expected.len(), "{name}: {published}");
         for (diagnostic, (line, column, severity, message)) in diagnostics.iter().zip(&expected) {
             // These files have no character outside the BMP before an error,
             // so UTF-16 units are vib check's characters.
-            assert_eq!(diagnostic["range"]["start"]["line"], json!(line - 1), "{name}");
-            assert_eq!(diagnostic["range"]["start"]["character"], json!(column - 1), "{name}");
+            assert_eq!(
+                diagnostic["range"]["start"]["line"],
+                json!(line - 1),
+                "{name}"
+            );
+            assert_eq!(
+                diagnostic["range"]["start"]["character"],
+                json!(column - 1),
+                "{name}"
+            );
             assert_eq!(diagnostic["message"], message.as_str(), "{name}");
             assert_eq!(severity, "error");
             assert_eq!(diagnostic["severity"], 1);
             assert_eq!(diagnostic["source"], "vib");
-            assert!(diagnostic["code"].as_str().is_some_and(|c| !c.is_empty()), "{diagnostic}");
+            assert!(
+                diagnostic["code"].as_str().is_some_and(|c| !c.is_empty()),
+                "{diagnostic}"
+            );
         }
     }
     // The hint and "first declared" are related information.
     let published = client.open(URI, &example_source("errors/semantics/several_errors.vib"));
     let first = &published["diagnostics"][0];
-    let related = first["relatedInformation"].as_array().cloned().unwrap_or_default();
+    let related = first["relatedInformation"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
     assert_eq!(related.len(), 1, "{first}");
     assert_eq!(related[0]["message"], "first declared");
-    assert_eq!(related[0]["location"]["range"]["start"], json!({"line": 2, "character": 6}));
+    assert_eq!(
+        related[0]["location"]["range"]["start"],
+        json!({"line": 2, "character": 6})
+    );
     let typo = client.open(URI, &example_source("errors/names/unicode_typo.vib"));
     assert_eq!(
         typo["diagnostics"][0]["relatedInformation"][0]["message"],
@@ -293,7 +324,12 @@ fn diagnostics_follow_changes_and_count_utf16_or_bytes() {
     assert_eq!(published["version"], 2);
     let warning = &published["diagnostics"][0];
     assert_eq!(warning["severity"], 2, "{published}");
-    assert!(warning["message"].as_str().is_some_and(|m| m.contains("rad")), "{warning}");
+    assert!(
+        warning["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("rad")),
+        "{warning}"
+    );
     client.notify(
         "textDocument/didChange",
         json!({"textDocument": {"uri": URI, "version": 3},
@@ -301,15 +337,27 @@ fn diagnostics_follow_changes_and_count_utf16_or_bytes() {
     );
     let published = client.notification("textDocument/publishDiagnostics");
     assert_eq!(published["diagnostics"], json!([]));
-    client.notify("textDocument/didClose", json!({"textDocument": {"uri": URI}}));
-    assert_eq!(client.notification("textDocument/publishDiagnostics")["diagnostics"], json!([]));
+    client.notify(
+        "textDocument/didClose",
+        json!({"textDocument": {"uri": URI}}),
+    );
+    assert_eq!(
+        client.notification("textDocument/publishDiagnostics")["diagnostics"],
+        json!([])
+    );
     client.stop();
     // In bytes, θ is two.
     let (mut client, _) = Client::start(json!({"general": {"positionEncodings": ["utf-8"]}}));
     let published = client.open(URI, text);
-    assert_eq!(published["diagnostics"][0]["range"]["start"]["character"], 22);
+    assert_eq!(
+        published["diagnostics"][0]["range"]["start"]["character"],
+        22
+    );
     let hover = client.at("textDocument/hover", URI, 2, 16);
-    assert!(hover_text(&hover).contains("velocity of coordinate `θ`"), "{hover}");
+    assert!(
+        hover_text(&hover).contains("velocity of coordinate `θ`"),
+        "{hover}"
+    );
     client.stop();
 }
 
@@ -330,22 +378,70 @@ fn hover_tells_kind_unit_dimension_and_value() {
     client.open(URI, MODEL);
     let cases = [
         // param m: declared unit and SI.
-        ((1, 6), vec!["**m** — parameter", "`49.2 g` = `0.0492 kg` in SI", "unit: `g`", "dimension: `kg`"]),
+        (
+            (1, 6),
+            vec![
+                "**m** — parameter",
+                "`49.2 g` = `0.0492 kg` in SI",
+                "unit: `g`",
+                "dimension: `kg`",
+            ],
+        ),
         // a use of k in the let.
-        ((3, 18), vec!["**k** — parameter", "`857.8 N/m`", "dimension: `N/m` = `kg*s^-2`"]),
-        ((3, 5), vec!["derived constant", "= `2*sqrt(k*m)`", "value: `12.993 N*s/m` in SI"]),
-        ((4, 6), vec!["coordinate", "unit: `mm`", "`[-100, 100] mm` = `[-0.1, 0.1] m` in SI"]),
-        ((6, 14), vec!["**x'** — velocity of coordinate `x`", "unit: `mm/s`", "dimension: `m/s`"]),
-        ((5, 4), vec!["let, substituted", "= `2*x`", "dimension: `m`"]),
-        ((1, 15), vec!["**g** — unit", "`1 g` = `0.001 kg`", "dimension: `kg`"]),
-        ((2, 18), vec!["**m** — unit", "`1 m` = `1 m`", "`1 N/m` = `1 N/m`"]),
+        (
+            (3, 18),
+            vec![
+                "**k** — parameter",
+                "`857.8 N/m`",
+                "dimension: `N/m` = `kg*s^-2`",
+            ],
+        ),
+        (
+            (3, 5),
+            vec![
+                "derived constant",
+                "= `2*sqrt(k*m)`",
+                "value: `12.993 N*s/m` in SI",
+            ],
+        ),
+        (
+            (4, 6),
+            vec![
+                "coordinate",
+                "unit: `mm`",
+                "`[-100, 100] mm` = `[-0.1, 0.1] m` in SI",
+            ],
+        ),
+        (
+            (6, 14),
+            vec![
+                "**x'** — velocity of coordinate `x`",
+                "unit: `mm/s`",
+                "dimension: `m/s`",
+            ],
+        ),
+        (
+            (5, 4),
+            vec!["let, substituted", "= `2*x`", "dimension: `m`"],
+        ),
+        (
+            (1, 15),
+            vec!["**g** — unit", "`1 g` = `0.001 kg`", "dimension: `kg`"],
+        ),
+        (
+            (2, 18),
+            vec!["**m** — unit", "`1 m` = `1 m`", "`1 N/m` = `1 N/m`"],
+        ),
         ((3, 13), vec!["**sqrt** — function"]),
     ];
     for ((line, character), expected) in cases {
         let hover = client.at("textDocument/hover", URI, line, character);
         let text = hover_text(&hover);
         for part in expected {
-            assert!(text.contains(part), "at {line}:{character}: {part:?} not in {text:?}");
+            assert!(
+                text.contains(part),
+                "at {line}:{character}: {part:?} not in {text:?}"
+            );
         }
     }
     // White space has no hover.
@@ -368,7 +464,11 @@ fn definition_and_references() {
     let references = client.at("textDocument/references", URI, 4, 6);
     let lines: Vec<u64> = references
         .as_array()
-        .map(|r| r.iter().filter_map(|l| l["range"]["start"]["line"].as_u64()).collect())
+        .map(|r| {
+            r.iter()
+                .filter_map(|l| l["range"]["start"]["line"].as_u64())
+                .collect()
+        })
         .unwrap_or_default();
     assert_eq!(lines, [4, 5, 6, 7, 8], "{references}");
     let without = client.request(
@@ -378,7 +478,10 @@ fn definition_and_references() {
     );
     assert_eq!(without.as_array().map(Vec::len), Some(4));
     // A unit has no definition.
-    assert_eq!(client.at("textDocument/definition", URI, 1, 15), Value::Null);
+    assert_eq!(
+        client.at("textDocument/definition", URI, 1, 15),
+        Value::Null
+    );
     client.stop();
 }
 
@@ -417,7 +520,10 @@ fn completion_offers_names_keywords_functions_and_units() {
 fn document_symbols_list_the_declarations() {
     let (mut client, _) = Client::start(json!({}));
     client.open(URI, MODEL);
-    let symbols = client.request("textDocument/documentSymbol", json!({"textDocument": {"uri": URI}}));
+    let symbols = client.request(
+        "textDocument/documentSymbol",
+        json!({"textDocument": {"uri": URI}}),
+    );
     let names: Vec<(String, u64)> = symbols
         .as_array()
         .map(|s| {
@@ -430,7 +536,10 @@ fn document_symbols_list_the_declarations() {
     let expected: Vec<(String, u64)> = expected.iter().map(|(n, k)| (n.to_string(), *k)).collect();
     assert_eq!(names, expected, "{symbols}");
     assert_eq!(symbols[0]["detail"], "param = 49.2 g");
-    assert_eq!(symbols[0]["selectionRange"]["start"], json!({"line": 1, "character": 6}));
+    assert_eq!(
+        symbols[0]["selectionRange"]["start"],
+        json!({"line": 1, "character": 6})
+    );
     client.stop();
 }
 
@@ -446,14 +555,26 @@ fn formatting_is_vib_fmt() {
     let formatted = vib::syntax::format_source(text).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(edits.as_array().map(Vec::len), Some(1), "{edits}");
     assert_eq!(edits[0]["newText"], formatted.as_str());
-    assert_eq!(edits[0]["range"]["start"], json!({"line": 0, "character": 0}));
-    assert_eq!(edits[0]["range"]["end"], json!({"line": 4, "character": 20}));
+    assert_eq!(
+        edits[0]["range"]["start"],
+        json!({"line": 0, "character": 0})
+    );
+    assert_eq!(
+        edits[0]["range"]["end"],
+        json!({"line": 4, "character": 20})
+    );
     // Formatted already: no edit; not parsing: null.
     client.open(URI, &formatted);
-    let none = client.request("textDocument/formatting", json!({"textDocument": {"uri": URI}, "options": {"tabSize": 4, "insertSpaces": true}}));
+    let none = client.request(
+        "textDocument/formatting",
+        json!({"textDocument": {"uri": URI}, "options": {"tabSize": 4, "insertSpaces": true}}),
+    );
     assert_eq!(none, json!([]));
     client.open(URI, "param m = \n");
-    let refused = client.request("textDocument/formatting", json!({"textDocument": {"uri": URI}, "options": {"tabSize": 4, "insertSpaces": true}}));
+    let refused = client.request(
+        "textDocument/formatting",
+        json!({"textDocument": {"uri": URI}, "options": {"tabSize": 4, "insertSpaces": true}}),
+    );
     assert_eq!(refused, Value::Null);
     client.stop();
 }
@@ -465,8 +586,14 @@ fn a_file_that_does_not_parse_keeps_hovers_and_symbols() {
     let published = client.open(URI, text);
     assert_eq!(published["diagnostics"][0]["code"], "syntax-unexpected-end");
     let hover = client.at("textDocument/hover", URI, 0, 6);
-    assert!(hover_text(&hover).contains("`2 kg` = `2 kg` in SI"), "{hover}");
-    let symbols = client.request("textDocument/documentSymbol", json!({"textDocument": {"uri": URI}}));
+    assert!(
+        hover_text(&hover).contains("`2 kg` = `2 kg` in SI"),
+        "{hover}"
+    );
+    let symbols = client.request(
+        "textDocument/documentSymbol",
+        json!({"textDocument": {"uri": URI}}),
+    );
     assert_eq!(labels_of(&symbols, "name"), ["m", "x"]);
     client.stop();
 }
@@ -474,7 +601,11 @@ fn a_file_that_does_not_parse_keeps_hovers_and_symbols() {
 fn labels_of(values: &Value, key: &str) -> Vec<String> {
     values
         .as_array()
-        .map(|v| v.iter().filter_map(|v| v[key].as_str().map(str::to_string)).collect())
+        .map(|v| {
+            v.iter()
+                .filter_map(|v| v[key].as_str().map(str::to_string))
+                .collect()
+        })
         .unwrap_or_default()
 }
 
@@ -486,6 +617,9 @@ fn unknown_requests_and_documents() {
     let response = client.call("textDocument/hover", json!({"nonsense": true}));
     assert_eq!(response["error"]["code"], -32602, "{response}");
     // A document that was never opened: nothing.
-    assert_eq!(client.at("textDocument/hover", "file:///nowhere.vib", 0, 0), Value::Null);
+    assert_eq!(
+        client.at("textDocument/hover", "file:///nowhere.vib", 0, 0),
+        Value::Null
+    );
     client.stop();
 }

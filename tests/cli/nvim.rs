@@ -70,7 +70,8 @@ fn run_neovim(encoding: &str) {
         }
         std::thread::sleep(Duration::from_millis(50));
     }
-    let written = std::fs::read_to_string(&out).unwrap_or_else(|e| panic!("nvim wrote no result: {e}"));
+    let written =
+        std::fs::read_to_string(&out).unwrap_or_else(|e| panic!("nvim wrote no result: {e}"));
     let _ = std::fs::remove_dir_all(&dir);
     let seen: Value = serde_json::from_str(&written).unwrap_or_else(|e| panic!("{e}: {written}"));
     assert!(seen.get("error").is_none(), "{seen}");

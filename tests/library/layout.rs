@@ -65,12 +65,23 @@ fn every_example_is_formatted_and_formatting_keeps_its_equations() {
     for name in names {
         let source = example_source(&name);
         let formatted = format_source(&source).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(formatted, source, "{name} is not in canonical layout: vib fmt -w examples/{name}");
+        assert_eq!(
+            formatted, source,
+            "{name} is not in canonical layout: vib fmt -w examples/{name}"
+        );
         let spoiled = spoiled(&source);
         assert_ne!(spoiled, source, "{name}");
-        assert_eq!(equations(&name, &spoiled), equations(&name, &source), "{name}");
+        assert_eq!(
+            equations(&name, &spoiled),
+            equations(&name, &source),
+            "{name}"
+        );
         let restored = format_source(&spoiled).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(restored, source, "{name}: spoiled as\n{spoiled}");
-        assert_eq!(equations(&name, &restored), equations(&name, &source), "{name}");
+        assert_eq!(
+            equations(&name, &restored),
+            equations(&name, &source),
+            "{name}"
+        );
     }
 }

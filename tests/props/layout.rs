@@ -28,7 +28,14 @@ fn formats_soundly(text: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-const BETWEEN: [&str; 6] = ["\n", "\n\n", " ", "\n\n\n# a comment\n", "  # after\n", "\n  # indented\n"];
+const BETWEEN: [&str; 6] = [
+    "\n",
+    "\n\n",
+    " ",
+    "\n\n\n# a comment\n",
+    "  # after\n",
+    "\n  # indented\n",
+];
 
 proptest! {
     #![proptest_config(crate::config(512))]

@@ -57,14 +57,20 @@ pub fn format_source(source: &str) -> Result<String, LayoutError> {
 /// The output must say what the input said: same AST (by its printed form,
 /// which spans do not enter), same tokens, same comments.
 fn verify(source: &str, file: &File, formatted: &str) -> Result<(), LayoutError> {
-    let reparsed = super::parse(formatted).map_err(|_| LayoutError::Changed("it does not parse"))?;
+    let reparsed =
+        super::parse(formatted).map_err(|_| LayoutError::Changed("it does not parse"))?;
     if print_file(&reparsed) != print_file(file) {
         return Err(LayoutError::Changed("the syntax tree differs"));
     }
     let texts = |text: &str| -> Vec<String> {
         lex(text)
             .into_iter()
-            .map(|t| text.get(t.start..t.end).unwrap_or("").trim_end().to_string())
+            .map(|t| {
+                text.get(t.start..t.end)
+                    .unwrap_or("")
+                    .trim_end()
+                    .to_string()
+            })
             .collect()
     };
     if texts(source) != texts(formatted) {
@@ -329,7 +335,11 @@ fn layout(source: &str, file: &File) -> Result<String, LayoutError> {
             }
             lines.extend(open.take());
             push_blank(&mut lines, token.breaks);
-            let indent = if statement_end.is_some() { CONTINUATION } else { 0 };
+            let indent = if statement_end.is_some() {
+                CONTINUATION
+            } else {
+                0
+            };
             let under_comment = lines.last().is_some_and(|l| {
                 l.comment.is_some() && (!l.items.is_empty() || l.continues_comment)
             });
@@ -495,7 +505,10 @@ mod tests {
             fmt("coord x  m in[ -0.1 ,0.1 ]\ninit x=10mm,x'=0"),
             "coord x m in [-0.1, 0.1]\ninit x = 10 mm, x' = 0\n"
         );
-        assert_eq!(fmt("param g=9.81 m/s^2 param f = 2 1/s"), "param g = 9.81 m/s^2\nparam f = 2 1/s\n");
+        assert_eq!(
+            fmt("param g=9.81 m/s^2 param f = 2 1/s"),
+            "param g = 9.81 m/s^2\nparam f = 2 1/s\n"
+        );
     }
 
     #[test]
@@ -537,7 +550,10 @@ mod tests {
 
     #[test]
     fn syntax_errors_refuse() {
-        assert!(matches!(format_source("param = 1"), Err(LayoutError::Syntax(_))));
+        assert!(matches!(
+            format_source("param = 1"),
+            Err(LayoutError::Syntax(_))
+        ));
         assert_eq!(fmt(""), "");
         assert_eq!(fmt("\n\n# only\n\n"), "# only\n");
     }
