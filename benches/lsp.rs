@@ -8,7 +8,7 @@
 //! `cargo bench --bench lsp -- --warm-up-time 1 --measurement-time 3`
 
 use std::hint::black_box;
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 

@@ -157,15 +157,10 @@ struct Server<'c> {
     documents: HashMap<String, (Uri, String)>,
 }
 
-/// The params of a request, or the error response for them.
-fn params<P: DeserializeOwned>(request: &Request) -> Result<P, Response> {
-    serde_json::from_value(request.params.clone()).map_err(|e| {
-        Response::new_err(
-            request.id.clone(),
-            ErrorCode::InvalidParams as i32,
-            format!("invalid params of {}: {e}", request.method),
-        )
-    })
+/// The params of a request; the error says why they do not fit.
+fn params<P: DeserializeOwned>(request: &Request) -> Result<P, String> {
+    serde_json::from_value(request.params.clone())
+        .map_err(|e| format!("invalid params of {}: {e}", request.method))
 }
 
 fn ok(request: &Request, result: impl Serialize) -> Response {
@@ -187,10 +182,13 @@ impl Server<'_> {
     /// The answer to a request (an error response for bad params or an
     /// unknown method; `null` for a document that is not open).
     fn request(&mut self, request: Request) -> Response {
-        self.answer(&request).unwrap_or_else(|error| error)
+        self.answer(&request).unwrap_or_else(|message| {
+            Response::new_err(request.id.clone(), ErrorCode::InvalidParams as i32, message)
+        })
     }
 
-    fn answer(&self, request: &Request) -> Result<Response, Response> {
+    /// The answer, or why the params do not fit.
+    fn answer(&self, request: &Request) -> Result<Response, String> {
         let encoding = self.encoding;
         Ok(match request.method.as_str() {
             HoverRequest::METHOD => {

@@ -4,7 +4,7 @@
 //! test instead of hanging it). One test per request, and the diagnostics
 //! compared with `vib check`'s.
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Duration;
