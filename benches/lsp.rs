@@ -54,31 +54,14 @@ fn did_change(text: &str, version: usize) -> Value {
     json!({"textDocument": {"uri": URI, "version": version}, "contentChanges": [{"text": text}]})
 }
 
-fn framed(value: &Value) -> Vec<u8> {
-    let body = value.to_string();
-    format!("Content-Length: {}\r\n\r\n{body}", body.len()).into_bytes()
-}
-
+/// Reads messages until a notification (the published diagnostics) or a
+/// response comes.
 fn read_message(reader: &mut impl BufRead) -> Value {
-    let mut length = 0;
-    loop {
-        let mut line = String::new();
-        if reader.read_line(&mut line).unwrap_or(0) == 0 {
-            panic!("vib lsp closed its stdout");
-        }
-        let line = line.trim_end();
-        if line.is_empty() {
-            break;
-        }
-        if let Some(value) = line.strip_prefix("Content-Length: ") {
-            length = value.parse().unwrap_or(0);
-        }
+    match Message::read(reader) {
+        Ok(Some(Message::Notification(n))) => n.params,
+        Ok(Some(Message::Response(r))) => r.result.unwrap_or(Value::Null),
+        other => panic!("vib lsp: {other:?}"),
     }
-    let mut body = vec![0; length];
-    reader
-        .read_exact(&mut body)
-        .unwrap_or_else(|e| panic!("{e}"));
-    serde_json::from_slice(&body).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn bench(c: &mut Criterion) {
@@ -161,8 +144,9 @@ fn bench(c: &mut Criterion) {
     let mut stdin = child.stdin.take().unwrap_or_else(|| panic!("no stdin"));
     let mut stdout = BufReader::new(child.stdout.take().unwrap_or_else(|| panic!("no stdout")));
     let mut write = |value: Value| {
-        stdin
-            .write_all(&framed(&value))
+        let message: Message = serde_json::from_value(value).unwrap_or_else(|e| panic!("{e}"));
+        message
+            .write(&mut stdin)
             .and_then(|()| stdin.flush())
             .unwrap_or_else(|e| panic!("{e}"))
     };
@@ -180,7 +164,7 @@ fn bench(c: &mut Criterion) {
             let text = edited(&source, version);
             write(json!({"jsonrpc": "2.0", "method": "textDocument/didChange",
                          "params": did_change(&text, version)}));
-            read_message(&mut stdout)["params"]["diagnostics"]
+            read_message(&mut stdout)["diagnostics"]
                 .as_array()
                 .map(Vec::len)
         })

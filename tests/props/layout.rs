@@ -8,7 +8,7 @@
 use proptest::prelude::*;
 use vib::syntax::{format_source, parse, print_file};
 
-use crate::statements::{SOUP, keyword_starts, space, statement};
+use crate::statements::{space, statement, token_soup};
 
 /// The three properties, for a text that parses.
 fn formats_soundly(text: &str) -> Result<(), TestCaseError> {
@@ -58,15 +58,7 @@ proptest! {
     }
 
     #[test]
-    fn token_soups_that_parse_format_soundly(
-        start in prop::sample::select(keyword_starts()),
-        tokens in prop::collection::vec((prop::sample::select(&SOUP[..]), space()), 0..24),
-    ) {
-        let mut text = start.to_string();
-        for (token, space) in tokens {
-            text.push_str(space);
-            text.push_str(token);
-        }
+    fn token_soups_that_parse_format_soundly(text in token_soup()) {
         formats_soundly(&text)?;
     }
 }

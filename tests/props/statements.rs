@@ -135,7 +135,7 @@ const NOISE: [&str; 24] = [
 
 /// Each statement's start from the one table: its keyword, and for one
 /// that names something next, through the `=` of its example.
-pub(crate) fn keyword_starts() -> Vec<String> {
+fn keyword_starts() -> Vec<String> {
     vib::syntax::STATEMENTS
         .iter()
         .map(|s| match s.example.split_once('=') {
@@ -145,25 +145,34 @@ pub(crate) fn keyword_starts() -> Vec<String> {
         .collect()
 }
 
-pub(crate) const SOUP: [&str; 36] = [
+const SOUP: [&str; 36] = [
     "x", "θ1", "m", "k", "in", "x'", "=", "+", "-", "*", "/", "^", "(", ")", "[", "]", ",", "1",
     "0.5", ".5", "5.", "1e-3", "2e", "\"t\"", "sin", "sqrt", "N/m", "kg", "mm", "deg", "1/s",
     "#c\n", "\n", "'", "µm", "m^-2",
 ];
 
+/// A statement's start followed by up to 24 tokens of [`SOUP`], with white
+/// space and comments between them.
+pub(crate) fn token_soup() -> impl Strategy<Value = String> {
+    (
+        prop::sample::select(keyword_starts()),
+        prop::collection::vec((prop::sample::select(&SOUP[..]), space()), 0..24),
+    )
+        .prop_map(|(start, tokens)| {
+            let mut text = start.to_string();
+            for (token, space) in tokens {
+                text.push_str(space);
+                text.push_str(token);
+            }
+            text
+        })
+}
+
 proptest! {
     #![proptest_config(crate::config(512))]
 
     #[test]
-    fn token_soups_after_every_keyword_parse_soundly(
-        start in prop::sample::select(keyword_starts()),
-        tokens in prop::collection::vec((prop::sample::select(&SOUP[..]), space()), 0..24),
-    ) {
-        let mut text = start.to_string();
-        for (token, space) in tokens {
-            text.push_str(space);
-            text.push_str(token);
-        }
+    fn token_soups_after_every_keyword_parse_soundly(text in token_soup()) {
         parses_soundly(&text)?;
     }
 

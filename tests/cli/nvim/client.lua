@@ -57,8 +57,8 @@ local ok, err = pcall(function()
   vim.cmd('edit ' .. vim.fn.fnameescape(os.getenv('VIB_UNFORMATTED')))
   local second = vim.api.nvim_get_current_buf()
   vim.lsp.buf_attach_client(second, id)
-  -- Attached once its (empty) diagnostics have come back.
-  vim.wait(2000, function() return false end, 200)
+  -- didOpen goes out on attaching, before the formatting request.
+  vim.wait(5000, function() return vim.lsp.buf_is_attached(second, id) end, 20)
   if vim.lsp.buf.format then
     vim.lsp.buf.format({ timeout_ms = 5000, bufnr = second })
   else
