@@ -301,7 +301,7 @@ fn diagnostics_are_those_of_vib_check() {
     let typo = client.open(URI, &example_source("errors/names/unicode_typo.vib"));
     assert_eq!(
         typo["diagnostics"][0]["relatedInformation"][0]["message"],
-        "hint: did you mean 'θ1'?"
+        "hint: declare it first: `param θ2 = …` (or `let θ2 = …`)"
     );
     client.stop();
 }
