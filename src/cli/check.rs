@@ -11,10 +11,15 @@ fn counted(count: usize, noun: &str) -> String {
     }
 }
 
-/// Prints `ok: 1 coordinate, 3 parameters` (singular or plural as it falls).
+/// Prints `ok: 1 coordinate, 3 parameters` (singular or plural as it
+/// falls), and `, 1 constraint` for a model with constraints.
 pub fn run_check(input: &ModelInput, _args: &CheckArgs) -> Result<CommandOutput, CliError> {
+    let constraints = match input.model.constraints.len() {
+        0 => String::new(),
+        m => format!(", {}", counted(m, "constraint")),
+    };
     Ok(CommandOutput::text(format!(
-        "ok: {}, {}\n",
+        "ok: {}, {}{constraints}\n",
         counted(input.model.coords.len(), "coordinate"),
         counted(input.model.params.len(), "parameter")
     )))

@@ -509,6 +509,54 @@ pub enum CheckProblem {
         /// The value.
         span: Span,
     },
+    /// A velocity in a constraint (holonomic constraints relate positions).
+    #[error("constraint '{name}' uses a velocity: a constraint relates positions only")]
+    ConstraintVelocity {
+        /// The constraint.
+        name: String,
+        /// The velocity.
+        span: Span,
+    },
+    /// The two sides of a constraint differ in dimension.
+    #[error("the two sides of constraint '{name}' must have the same dimension")]
+    ConstraintDimension {
+        /// The constraint.
+        name: String,
+        /// The left side's dimension.
+        left: Dimension,
+        /// The right side's dimension.
+        right: Dimension,
+        /// The right side.
+        span: Span,
+    },
+    /// A constraint with no coordinate in it.
+    #[error("constraint '{name}' involves no coordinate")]
+    ConstraintWithoutCoordinate {
+        /// The constraint.
+        name: String,
+        /// Its name.
+        span: Span,
+    },
+    /// A constraint's name used as a value.
+    #[error("'{name}' is a constraint, not a value")]
+    ConstraintAsValue {
+        /// The constraint.
+        name: String,
+        /// The use.
+        span: Span,
+    },
+    /// As many constraints as coordinates (or more).
+    #[error(
+        "{constraints} constraint(s) on {coordinates} coordinate(s) leave no degree of freedom"
+    )]
+    NoDegreeOfFreedom {
+        /// How many constraints.
+        constraints: usize,
+        /// How many coordinates.
+        coordinates: usize,
+        /// The last constraint's name.
+        span: Span,
+    },
     /// A range whose lower bound is not below its upper bound (in SI).
     #[error("the range's lower bound must be below its upper bound")]
     RangeReversed {
@@ -587,7 +635,12 @@ impl CheckProblem {
             | P::ArgumentDimension { span, .. }
             | P::LetNotFinite { span, .. }
             | P::ValueNotFinite { span }
-            | P::RangeReversed { span, .. } => *span,
+            | P::RangeReversed { span, .. }
+            | P::ConstraintVelocity { span, .. }
+            | P::ConstraintDimension { span, .. }
+            | P::ConstraintWithoutCoordinate { span, .. }
+            | P::ConstraintAsValue { span, .. }
+            | P::NoDegreeOfFreedom { span, .. } => *span,
         }
     }
 
@@ -700,6 +753,23 @@ impl CheckProblem {
                 text("check for a division by zero or a root of a negative number")
             }
             P::RangeReversed { lo, hi, .. } => Some(format!("the range is [{lo}, {hi}] in SI")),
+            P::ConstraintVelocity { .. } => text(
+                "write it in the positions (x = r*θ, not x' = r*θ'); vib differentiates it itself",
+            ),
+            P::ConstraintDimension { left, right, .. } => Some(format!(
+                "the left side is {}, the right side is {}",
+                describe(*left),
+                describe(*right)
+            )),
+            P::ConstraintWithoutCoordinate { .. } => {
+                text("a constraint relates coordinates, e.g. `constraint rod: x^2 + y^2 = l^2`")
+            }
+            P::ConstraintAsValue { name, .. } => Some(format!(
+                "its multiplier λ_{name} is solved for by vib and cannot be written in an expression"
+            )),
+            P::NoDegreeOfFreedom { .. } => {
+                text("each constraint removes one coordinate's freedom: declare more coordinates")
+            }
             P::DeclaredTwice { .. }
             | P::OwnDefinition { .. }
             | P::KeywordAsValue { .. }
@@ -760,6 +830,11 @@ impl CheckProblem {
             P::LetNotFinite { .. } => "let-not-finite",
             P::ValueNotFinite { .. } => "value-not-finite",
             P::RangeReversed { .. } => "range-reversed",
+            P::ConstraintVelocity { .. } => "constraint-velocity",
+            P::ConstraintDimension { .. } => "constraint-dimension",
+            P::ConstraintWithoutCoordinate { .. } => "constraint-without-coordinate",
+            P::ConstraintAsValue { .. } => "constraint-as-value",
+            P::NoDegreeOfFreedom { .. } => "no-degree-of-freedom",
         }
     }
 

@@ -147,6 +147,27 @@ pub struct Force {
     pub expr: Expr,
 }
 
+/// `constraint NAME: LHS = RHS`: the holonomic constraint Φ = LHS − RHS = 0,
+/// held by the multiplier `λ_NAME` (spec §3.8).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constraint {
+    /// The constraint's name as written.
+    pub name: String,
+    /// Φ(q, t) = LHS − RHS (no velocities).
+    pub expr: Expr,
+    /// The dimension of Φ.
+    pub dimension: Dimension,
+    /// Span of the name.
+    pub span: Span,
+}
+
+impl Constraint {
+    /// The multiplier's name, `λ_NAME`.
+    pub fn multiplier(&self) -> String {
+        format!("λ_{}", self.name)
+    }
+}
+
 /// Initial value of a coordinate, in SI.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Initial {
@@ -175,6 +196,8 @@ pub struct Model {
     pub dissipation: Vec<Term>,
     /// Forces.
     pub forces: Vec<Force>,
+    /// Holonomic constraints in declaration order (spec §3.8).
+    pub constraints: Vec<Constraint>,
     /// One entry per coordinate (zeros where not given); `None` when the model has no `init`.
     pub init: Option<Vec<Initial>>,
     /// Warnings about a model that checks (an initial angle over 2π without

@@ -85,6 +85,15 @@ pub enum StatementKind<'src> {
     },
     /// `init NAME = Q, NAME' = Q, ...`
     Init(Vec<InitItem<'src>>),
+    /// `constraint NAME: LHS = RHS`
+    Constraint {
+        /// The constraint's name (its multiplier is `λ_NAME`).
+        name: Name<'src>,
+        /// The left side.
+        lhs: Expr<'src>,
+        /// The right side.
+        rhs: Expr<'src>,
+    },
 }
 
 /// One entry of an `init` statement.

@@ -52,6 +52,11 @@ fn rules_of(kind: Keyword) -> [Rule; 3] {
             Rule::dissipation_stmt,
         ],
         Keyword::Force => [Rule::kw_force, Rule::force_only, Rule::force_stmt],
+        Keyword::Constraint => [
+            Rule::kw_constraint,
+            Rule::constraint_only,
+            Rule::constraint_stmt,
+        ],
         Keyword::Init => [Rule::kw_init, Rule::init_only, Rule::init_stmt],
     }
 }
@@ -695,6 +700,12 @@ fn build_statement<'src>(
             let coord = build_name(next()?, offset);
             let expr = build_expr(next()?, offset)?.0;
             StatementKind::Force { coord, expr }
+        }
+        Rule::constraint_stmt => {
+            let name = build_name(next()?, offset);
+            let lhs = build_expr(next()?, offset)?.0;
+            let rhs = build_expr(next()?, offset)?.0;
+            StatementKind::Constraint { name, lhs, rhs }
         }
         Rule::init_stmt => {
             let mut items = Vec::new();

@@ -54,6 +54,14 @@ pub fn print_statement(statement: &Statement) -> String {
         StatementKind::Force { coord, expr } => {
             format!("force {} = {}", coord.text, print_expr(expr))
         }
+        StatementKind::Constraint { name, lhs, rhs } => {
+            format!(
+                "constraint {}: {} = {}",
+                name.text,
+                print_expr(lhs),
+                print_expr(rhs)
+            )
+        }
         StatementKind::Init(items) => {
             let parts: Vec<String> = items
                 .iter()

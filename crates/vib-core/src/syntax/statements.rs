@@ -25,6 +25,8 @@ pub enum Keyword {
     Dissipation,
     /// `force NAME = EXPR`
     Force,
+    /// `constraint NAME: LHS = RHS`
+    Constraint,
     /// `init NAME = Q, NAME' = Q, ...`
     Init,
 }
@@ -49,7 +51,7 @@ pub struct StatementDef {
 }
 
 /// Every statement, in the order of the spec's table.
-pub const STATEMENTS: [StatementDef; 9] = [
+pub const STATEMENTS: [StatementDef; 10] = [
     StatementDef {
         kind: Keyword::Model,
         keyword: "model",
@@ -113,6 +115,14 @@ pub const STATEMENTS: [StatementDef; 9] = [
         form: "force NAME = EXPR",
         summary: "a generalized non-conservative force on a coordinate",
         example: "force x = F0*cos(w*t)",
+    },
+    StatementDef {
+        kind: Keyword::Constraint,
+        keyword: "constraint",
+        names_next: true,
+        form: "constraint NAME: LHS = RHS",
+        summary: "a holonomic constraint LHS = RHS between coordinates, held by the multiplier λ_NAME",
+        example: "constraint rod: x^2 + y^2 = l^2",
     },
     StatementDef {
         kind: Keyword::Init,

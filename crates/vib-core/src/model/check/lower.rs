@@ -221,6 +221,13 @@ impl Checker<'_> {
                 deps.coords.insert(i);
                 Some(self.leaf(ExprKind::Coord(i), span, dim, deps))
             }
+            Some(Symbol::Constraint) => {
+                self.error(CheckProblem::ConstraintAsValue {
+                    name: name.to_string(),
+                    span,
+                });
+                None
+            }
             None => {
                 let problem = self.unknown_name(name, span, defining);
                 self.error(problem);
@@ -267,6 +274,13 @@ impl Checker<'_> {
                     deps.velocity_span = Some(span);
                 }
                 Some(self.leaf(ExprKind::LetRate(i), span, dim, deps))
+            }
+            Some(Symbol::Constraint) => {
+                self.error(CheckProblem::ConstraintAsValue {
+                    name: name.to_string(),
+                    span,
+                });
+                None
             }
             Some(Symbol::Param(_)) => {
                 self.error(CheckProblem::ParameterRate {

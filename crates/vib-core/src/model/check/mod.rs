@@ -57,6 +57,7 @@ enum Symbol {
     Param(usize),
     Let(usize),
     Coord(usize),
+    Constraint,
 }
 
 /// A lowered expression with what the checker knows about it.
@@ -137,6 +138,7 @@ pub(crate) fn check_file_collecting<'a>(
             potential: Vec::with_capacity(counts.potential),
             dissipation: Vec::with_capacity(counts.dissipation),
             forces: Vec::with_capacity(counts.forces),
+            constraints: Vec::new(),
             init: None,
             warnings: Vec::new(),
         },
@@ -199,7 +201,9 @@ impl StatementCounts {
                 ast::StatementKind::Potential(_) => &mut counts.potential,
                 ast::StatementKind::Dissipation(_) => &mut counts.dissipation,
                 ast::StatementKind::Force { .. } => &mut counts.forces,
-                ast::StatementKind::Model { .. } | ast::StatementKind::Init(_) => continue,
+                ast::StatementKind::Model { .. }
+                | ast::StatementKind::Init(_)
+                | ast::StatementKind::Constraint { .. } => continue,
             };
             *slot += 1;
         }
@@ -211,7 +215,8 @@ fn declared_name<'s, 'a>(statement: &'s ast::Statement<'a>) -> Option<&'s ast::N
     match &statement.kind {
         ast::StatementKind::Param { name, .. }
         | ast::StatementKind::Let { name, .. }
-        | ast::StatementKind::Coord { name, .. } => Some(name),
+        | ast::StatementKind::Coord { name, .. }
+        | ast::StatementKind::Constraint { name, .. } => Some(name),
         _ => None,
     }
 }

@@ -40,6 +40,7 @@ impl<'a> Checker<'a> {
             ast::StatementKind::Dissipation(expr) => self.energy_term(expr, Energy::Dissipation),
             ast::StatementKind::Force { coord, expr } => self.force(coord, expr),
             ast::StatementKind::Init(items) => self.init(items),
+            ast::StatementKind::Constraint { name, lhs, rhs } => self.constraint(name, lhs, rhs),
         }
     }
 
@@ -370,7 +371,72 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// `constraint NAME: LHS = RHS` (spec §1, §3.8): positions, parameters
+    /// and `t` only, both sides of one dimension; Φ = LHS − RHS.
+    pub(super) fn constraint(&mut self, name: &ast::Name<'a>, lhs: &ast::Expr, rhs: &ast::Expr) {
+        let usable = self.declare(name);
+        let left = self.lower_top(lhs, None);
+        let right = self.lower_top(rhs, None);
+        let (Some(left), Some(right)) = (left, right) else {
+            return;
+        };
+        let mut failed = false;
+        for side in [&left, &right] {
+            if let Some(span) = side.deps.velocity_span {
+                self.error(CheckProblem::ConstraintVelocity {
+                    name: name.text.to_string(),
+                    span,
+                });
+                failed = true;
+            }
+        }
+        if let (Some(l), Some(r)) = (left.dim, right.dim)
+            && l != r
+            && self.dimensional
+        {
+            self.error(CheckProblem::ConstraintDimension {
+                name: name.text.to_string(),
+                left: l,
+                right: r,
+                span: rhs.span,
+            });
+            failed = true;
+        }
+        if left.deps.coords.is_empty() && right.deps.coords.is_empty() && !failed {
+            self.error(CheckProblem::ConstraintWithoutCoordinate {
+                name: name.text.to_string(),
+                span: name.span,
+            });
+            failed = true;
+        }
+        if failed || !usable {
+            return;
+        }
+        let span = Span {
+            start: lhs.span.start,
+            end: rhs.span.end,
+        };
+        self.model.constraints.push(Constraint {
+            name: name.text.to_string(),
+            expr: Expr {
+                kind: ExprKind::Binary(BinOp::Sub, Box::new(left.expr), Box::new(right.expr)),
+                span,
+            },
+            dimension: left.dim.or(right.dim).unwrap_or(Dimension::NONE),
+            span: name.span,
+        });
+        self.scope.insert(name.text, Symbol::Constraint);
+    }
+
     pub(super) fn finish_structure(&mut self) {
+        let (n, m) = (self.model.coords.len(), self.model.constraints.len());
+        if m > 0 && m >= n {
+            self.error(CheckProblem::NoDegreeOfFreedom {
+                constraints: m,
+                coordinates: n,
+                span: self.model.constraints.last().map_or(Span::default(), |c| c.span),
+            });
+        }
         if self.model.coords.is_empty() && !self.coord_declared {
             self.error(CheckProblem::NoCoordinate);
         }
