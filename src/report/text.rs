@@ -38,19 +38,40 @@ pub fn equations(derived: &Derived, syntax: Syntax) -> String {
     for &e in &derived.equations {
         let _ = writeln!(out, "{} = 0", derived.store.print(e, syntax));
     }
+    for (name, &phi) in derived.constraints.names.iter().zip(&derived.constraints.phi) {
+        let equation = derived.store.print(phi, syntax);
+        let _ = match syntax {
+            Syntax::Latex => writeln!(out, "{equation} = 0 \\quad \\text{{({name})}}"),
+            _ => writeln!(out, "{equation} = 0   ({name})"),
+        };
+    }
     out
 }
 
 /// `vib eom --format json`.
 pub fn equations_json(model: &Model, derived: &mut Derived) -> Value {
     let e = derived.energies.clone();
-    json!({
+    let mut value = json!({
         "coordinates": model.coords.iter().map(|c| json!({"name": c.name, "unit": c.si_unit})).collect::<Vec<_>>(),
         "kinetic": show_energy(derived, e.kinetic, Syntax::Text),
         "potential": show_energy(derived, e.potential, Syntax::Text),
         "dissipation": show_energy(derived, e.dissipation, Syntax::Text),
         "equations": derived.equation_texts(),
-    })
+    });
+    if !derived.constraints.is_empty()
+        && let Some(object) = value.as_object_mut()
+    {
+        let constraints: Vec<Value> = model
+            .constraints
+            .iter()
+            .zip(derived.constraint_texts())
+            .map(|(c, equation)| {
+                json!({"name": c.name, "multiplier": c.multiplier(), "equation": equation})
+            })
+            .collect();
+        object.insert("constraints".to_string(), Value::Array(constraints));
+    }
+    value
 }
 
 /// The `vib eom --json` text: [`equations_json`], with the derivation in

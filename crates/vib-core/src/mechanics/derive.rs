@@ -67,8 +67,10 @@ pub struct Derived {
     pub derivations: Vec<Derivation>,
     /// The equations in their printed, collected form (each `= 0`).
     pub equations: Vec<Id>,
-    /// M(q) q'' = f(q, q', t).
+    /// M(q) q'' = f(q, q', t) (without the constraint forces).
     pub mass_form: MassMatrixForm,
+    /// The holonomic constraints (spec §3.8); empty for most models.
+    pub constraints: super::constraints::Constraints,
 }
 
 struct Converter<'m> {
@@ -221,8 +223,18 @@ pub fn derive(model: &Model) -> Result<Derived, MechanicsError> {
     };
     let derivations = lagrange_equations(&mut s, &energies);
     let raw: Vec<Id> = derivations.iter().map(|d| d.equation).collect();
-    let equations = raw.iter().map(|&e| s.collect_motion(e)).collect();
+    let mut equations: Vec<Id> = raw.iter().map(|&e| s.collect_motion(e)).collect();
     let mass_form = mass_matrix_form(&mut s, &raw);
+    let phi = model
+        .constraints
+        .iter()
+        .map(|c| conv.convert(&mut s, &c.expr, 0))
+        .collect::<Result<Vec<_>, _>>()?;
+    let names: Vec<String> = model.constraints.iter().map(|c| c.name.clone()).collect();
+    let constraints = super::constraints::build(&mut s, &names, &phi, &raw);
+    if !constraints.is_empty() {
+        equations = constraints.equations.clone();
+    }
     Ok(Derived {
         store: s,
         coordinates,
@@ -232,6 +244,7 @@ pub fn derive(model: &Model) -> Result<Derived, MechanicsError> {
         derivations,
         equations,
         mass_form,
+        constraints,
     })
 }
 
@@ -249,6 +262,15 @@ impl Derived {
         self.equations
             .iter()
             .map(|&e| format!("{} = 0", self.store.latex(e)))
+            .collect()
+    }
+
+    /// The constraints as printed text, `Φ = 0` each (empty without any).
+    pub fn constraint_texts(&self) -> Vec<String> {
+        self.constraints
+            .phi
+            .iter()
+            .map(|&p| format!("{} = 0", self.store.text(p)))
             .collect()
     }
 

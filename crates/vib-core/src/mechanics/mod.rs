@@ -2,6 +2,8 @@
 //! form M(q) q'' = f(q, q', t), the equilibrium conditions and the
 //! linearised matrices, and the compiled system the integrators run.
 
+pub mod constrained_system;
+pub mod constraints;
 pub mod contacts;
 pub mod derive;
 pub mod forcing;

@@ -347,6 +347,10 @@ impl Dopri5 {
                 self.rejected_last = false;
                 let t_new = if last { self.t_end } else { self.t + h };
                 self.accept(h, t_new);
+                if sys.project(self.t, &mut self.y)? {
+                    // The FSAL stage belongs to the unprojected state.
+                    self.evaluate_first(sys, stats)?;
+                }
                 self.h = h_next;
                 stats.steps += 1;
                 return Ok(());

@@ -305,7 +305,7 @@ mod tests {
 /// Why a system could not evaluate its equations at some time
 /// ([`NumericError::Evaluation`] carries it); its `Display` is the part
 /// after "the equations cannot be evaluated at t = … s: ".
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EvaluationError {
     /// The friction forces of the stuck contacts do not act on their
     /// relative velocities independently (their Schur complement is
@@ -319,6 +319,27 @@ pub enum EvaluationError {
         /// The labels of the stuck contacts (the written relative velocity
         /// of each), in the contacts' order.
         contacts: Vec<String>,
+    },
+    /// The constrained system's matrix [[M, Φ_qᵀ], [Φ_q, 0]] is singular:
+    /// the constraints are dependent here (rank of Φ_q below m), or M is
+    /// singular on their tangent space, so q'' and λ are not determined.
+    #[error(
+        "the constraints {} do not determine the accelerations and multipliers here: \
+         they are dependent (the rank of their gradients is below their number) or the \
+         mass matrix is singular along them",
+        .constraints.join(", ")
+    )]
+    ConstraintsDependent {
+        /// The constraints' names.
+        constraints: Vec<String>,
+    },
+    /// The projection back onto Φ = 0 did not converge.
+    #[error("the state could not be projected back onto constraint '{constraint}' (residual {residual:e})")]
+    ProjectionFailed {
+        /// The constraint with the largest residual.
+        constraint: String,
+        /// Its residual Φ.
+        residual: f64,
     },
 }
 

@@ -125,6 +125,10 @@ pub(crate) fn integrate_fixed(
             }
         }
         check_finite(t_next, &work.next, &work.next)?;
+        if sys.project(t_next, &mut work.next)? && options.method == Method::Verlet {
+            // Verlet's stored acceleration belongs to the unprojected state.
+            evaluate(sys, t_next, &work.next, &mut work.k[0], &mut stats)?;
+        }
         std::mem::swap(&mut work.y, &mut work.next);
         t = t_next;
         stats.steps += 1;

@@ -39,6 +39,13 @@ pub trait OdeSystem {
     fn dim(&self) -> usize;
     /// Writes f(t, y) into `dy` (both of length [`OdeSystem::dim`]).
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError>;
+    /// Moves an accepted state back onto the system's invariant manifold
+    /// (a constrained system's Φ = 0 and Φ_q q' + Φ_t = 0), called after
+    /// every accepted step; true when `y` changed. Systems without
+    /// constraints keep the default, which changes nothing.
+    fn project(&mut self, _t: f64, _y: &mut [f64]) -> Result<bool, NumericError> {
+        Ok(false)
+    }
 }
 
 /// Checks that a state `[q, v]` and its derivative both hold `2 n` numbers.
