@@ -1,5 +1,6 @@
 //! Reports: the text and JSON of each command, and SVG plots.
 pub mod bode;
+pub mod constrained;
 pub mod csv;
 pub mod envelope;
 pub mod export;

@@ -388,6 +388,9 @@ fn equilibrium_text(
     let _ = writeln!(out, "  M = {}", matrix(&e.mass_matrix));
     let _ = writeln!(out, "  C = {}", matrix(&e.damping_matrix));
     let _ = writeln!(out, "  K = {}", matrix(&e.stiffness_matrix));
+    if let Some(summary) = &analysis.constrained {
+        super::constrained::equilibrium_text(out, summary, model, e);
+    }
     if model.coords.len() == 1 {
         let (m, c, k) = (
             e.mass_matrix[0][0],
@@ -616,6 +619,9 @@ pub fn analysis_listing(
     let _ = writeln!(out, "\nequations of motion:");
     for e in &analysis.equations {
         let _ = writeln!(out, "  {e}");
+    }
+    if let Some(summary) = &analysis.constrained {
+        super::constrained::constraints_text(&mut out, summary, model);
     }
     let found = analysis.equilibria.iter().filter(|e| !e.requested).count();
     if found == 0 {

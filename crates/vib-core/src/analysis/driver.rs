@@ -88,6 +88,9 @@ pub struct Equilibrium {
     /// True for a point given with `--at`.
     #[serde(skip)]
     pub requested: bool,
+    /// A constrained model's multipliers and constraint forces here (§3.8).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub constraint_data: Option<super::constrained::EquilibriumConstraints>,
 }
 
 /// Everything `vib analyze` reports.
@@ -97,6 +100,9 @@ pub struct Analysis {
     pub model: Option<String>,
     /// The coordinates.
     pub coordinates: Vec<CoordinateInfo>,
+    /// A constrained model's constraints and degrees of freedom (§3.8).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub constrained: Option<super::constrained::ConstraintSummary>,
     /// Parameter values in SI, in declaration order.
     pub parameters: Named<f64>,
     /// Values of the derived constants (`let` without coordinates), SI.
@@ -259,7 +265,7 @@ pub fn analyze(model: &Model, extra_points: &[Vec<f64>]) -> Result<Analysis, Ana
 }
 
 /// The statements whose time-dependent terms were left out, as the report names them.
-fn time_statements(model: &Model, terms: &TimeTerms) -> Vec<String> {
+pub(crate) fn time_statements(model: &Model, terms: &TimeTerms) -> Vec<String> {
     let mut names = Vec::new();
     if terms.kinetic {
         names.push("kinetic".to_string());
@@ -331,8 +337,11 @@ pub fn analyze_derived(
     derived: &mut Derived,
     extra_points: &[Vec<f64>],
 ) -> Result<Analysis, AnalyzeError> {
-    let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     check_inertia(model, derived)?;
+    if !derived.constraints.is_empty() {
+        return super::constrained::analyze_constrained(model, derived, extra_points);
+    }
+    let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let mut lin = Linearized::new(derived)?;
     let mut notes: Vec<Note> = linearisation_notes(model, &lin);
     let search = lin.search_equilibria(model);
@@ -409,6 +418,7 @@ pub fn analyze_derived(
                 unit: c.si_unit.clone(),
             })
             .collect(),
+        constrained: None,
         parameters: model
             .params
             .iter()
@@ -575,6 +585,7 @@ fn linearize_at(
         values: point.to_vec(),
         not_an_equilibrium: false,
         requested: false,
+        constraint_data: None,
     };
     let eigen = match state_eigen(&m, &c, &k) {
         Ok(eigen) => eigen,

@@ -5,6 +5,7 @@
 //! expressions. Everything here works on `f64` matrices and closures; the
 //! symbolic side lives elsewhere.
 
+pub mod constrained;
 pub mod driver;
 pub mod equilibria;
 pub mod export_plan;

@@ -96,6 +96,16 @@ pub enum Note {
         /// The point, as `describe_point` writes it.
         point: String,
     },
+    /// The constraints' gradients are dependent at an equilibrium or point
+    /// (rank of Φ_q below m): its stability is undetermined.
+    ConstraintsDependent {
+        /// A `--at` point rather than an equilibrium.
+        requested: bool,
+        /// Its number in the report (from 1).
+        number: usize,
+        /// The point, `x = 0, y = -1`.
+        point: String,
+    },
 }
 
 impl Note {
@@ -182,6 +192,16 @@ impl Note {
                 )
             }
             Note::SteadyState(note) => note.to_string(),
+            Note::ConstraintsDependent {
+                requested,
+                number,
+                point,
+            } => format!(
+                "the constraints are dependent at {} {number} ({point}): the rank of their \
+                 gradients is below their number, so the tangent space and the multipliers are \
+                 not determined and its stability is undetermined",
+                label(*requested)
+            ),
             Note::NotAnEquilibrium { point } => format!(
                 "the point {point} given with {} is not an equilibrium: the linearisation there \
                  ignores the static force",
