@@ -124,6 +124,14 @@ pub enum Note {
         /// step was shortened to divide it.
         shortened: Option<(f64, f64)>,
     },
+    /// The initial velocities violated Φ_q q' + Φ_t = 0 and were projected
+    /// onto it (a constrained model): the velocities used.
+    ProjectedVelocities {
+        /// `x'`, … in coordinate order.
+        names: Vec<String>,
+        /// The velocities used, SI.
+        velocities: Vec<f64>,
+    },
 }
 
 /// What a default fixed step was taken from.
@@ -139,11 +147,26 @@ pub enum StepFrom {
 }
 
 impl Note {
+    /// True for a note that is a warning (the input was changed).
+    pub fn is_warning(&self) -> bool {
+        matches!(self, Note::ProjectedVelocities { .. })
+    }
+
     /// The note (what was used and why), with each setting it names spelled
     /// by `name` (`Display` uses the library's names, `cli` its flags).
     pub fn describe(&self, name: Naming) -> String {
         let t_end = name(Setting::TEnd);
         match self {
+            Note::ProjectedVelocities { names, velocities } => format!(
+                "the initial velocities violate the constraints (Φ_q q' + Φ_t ≠ 0): they are \
+                 projected onto them, and the run uses {}",
+                names
+                    .iter()
+                    .zip(velocities)
+                    .map(|(n, v)| format!("{n} = {}", format_number(*v)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             Note::TEnd {
                 t_end: value,
                 slowest: Some(slow),
@@ -232,6 +255,7 @@ impl Note {
             Note::TEnd { .. } | Note::Dt { .. } => "note: using ",
             Note::ManyRows { .. } | Note::CoarseRows { .. } => "warning: ",
             Note::LinearWithoutFriction => "note: ",
+            Note::ProjectedVelocities { .. } => "warning: ",
         }
     }
 }
@@ -283,6 +307,9 @@ pub enum SimulateError {
     /// The integration stopped.
     #[error("{0}")]
     Numeric(#[from] NumericError),
+    /// A constrained model's run cannot start (spec §3.8).
+    #[error("{0}")]
+    Constrained(#[from] super::constrained_simulation::ConstrainedStartError),
     /// The linearised model was asked for about a point that is no equilibrium.
     #[error("{}", self.describe(Setting::name))]
     NotAnEquilibrium {
@@ -302,6 +329,7 @@ impl SimulateError {
             | SimulateError::Compile(error)
             | SimulateError::Linearize(error) => error.to_string(),
             SimulateError::Numeric(error) => error.describe(name),
+            SimulateError::Constrained(error) => error.to_string(),
             SimulateError::NotAnEquilibrium { names, point } => format!(
                 "{}: {} is not an equilibrium (give one with {}; `vib analyze` lists them)",
                 name(Setting::Linear),
@@ -448,6 +476,12 @@ pub fn simulate(
     }
     if settings.linear_about.is_some() && system.has_friction() {
         notes.push(Note::LinearWithoutFriction);
+    }
+    if !model.constraints.is_empty() {
+        // It says the notes itself, with the projected velocities' warning.
+        return super::constrained_simulation::simulate_constrained(
+            model, settings, sink, t_end, dt, notes,
+        );
     }
     sink.before_run(&notes);
     let options = Options {

@@ -156,6 +156,7 @@ impl Checker<'_> {
                 Symbol::Param(i) => self.param_dims.get(*i).copied().flatten(),
                 Symbol::Let(i) => self.lets.get(*i).and_then(|l| l.dim),
                 Symbol::Coord(i) => self.coord_dim(*i),
+                Symbol::Constraint => None,
             },
             ExprKind::Primed(name) => self.coord_dimension(name)?.checked_div(Dimension::TIME),
             ExprKind::Neg(inner) => self.dimension_of(inner, d),
