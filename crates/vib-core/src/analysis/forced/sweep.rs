@@ -101,6 +101,16 @@ pub enum SweepFailure {
         /// The symbol's name.
         symbol: String,
     },
+    /// The model has constraints: the frequency response on the constraint
+    /// manifold is not implemented yet (refused, not answered wrongly).
+    #[error(
+        "the frequency response of a model with constraints ({}) is not implemented yet",
+        .names.join(", ")
+    )]
+    Constrained {
+        /// The constraints' names.
+        names: Vec<String>,
+    },
 }
 
 impl SweepFailure {
@@ -194,6 +204,11 @@ pub fn frequency_sweep(
     values: &[f64],
     output: Option<usize>,
 ) -> Result<FrequencySweep, SweepFailure> {
+    if !model.constraints.is_empty() {
+        return Err(SweepFailure::Constrained {
+            names: model.constraints.iter().map(|c| c.name.clone()).collect(),
+        });
+    }
     let analysis = crate::analysis::analyze_derived(model, derived, &[])?;
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let n = names.len();
