@@ -9,6 +9,7 @@
 mod common;
 
 mod bad_inputs;
+mod constraints;
 mod contacts;
 mod course_examples;
 mod derivation;

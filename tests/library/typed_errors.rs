@@ -613,7 +613,9 @@ fn an_evaluation_failure_carries_its_cause_as_data() {
         panic!("{error:?}")
     };
     assert_eq!(*t, 0.25);
-    let EvaluationError::StuckContactsDependent { contacts } = cause;
+    let EvaluationError::StuckContactsDependent { contacts } = cause else {
+        panic!("{cause:?}")
+    };
     assert_eq!(contacts, &["x'", "x' - y'"]);
     assert_eq!(
         error.to_string(),

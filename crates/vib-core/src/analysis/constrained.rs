@@ -676,15 +676,29 @@ fn free_response_on_manifold(
                         .iter()
                         .enumerate()
                         .map(|(j, name)| {
-                            let terms: Vec<String> = parts
-                                .iter()
-                                .enumerate()
-                                .filter(|(i, _)| z[(j, *i)].abs() >= 1e-12)
-                                .map(|(i, x)| {
-                                    format!("{}*({x})", super::free_response::format_number(z[(j, i)]))
-                                })
-                                .collect();
-                            let text = if terms.is_empty() { "0".to_string() } else { terms.join(" + ") };
+                            let mut text = String::new();
+                            for (i, x) in parts.iter().enumerate() {
+                                let coefficient = z[(j, i)];
+                                if coefficient.abs() < 1e-12 {
+                                    continue;
+                                }
+                                let size = super::free_response::format_number(coefficient.abs());
+                                let term = if size == "1" {
+                                    format!("({x})")
+                                } else {
+                                    format!("{size}*({x})")
+                                };
+                                let sign = coefficient < 0.0;
+                                text = match (text.is_empty(), sign) {
+                                    (true, false) => term,
+                                    (true, true) => format!("-{term}"),
+                                    (false, false) => format!("{text} + {term}"),
+                                    (false, true) => format!("{text} - {term}"),
+                                };
+                            }
+                            if text.is_empty() {
+                                text = "0".to_string();
+                            }
                             (name.clone(), text)
                         })
                         .collect();

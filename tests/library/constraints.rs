@@ -1,0 +1,312 @@
+//! Holonomic constraints (spec §3.8) against closed forms, hand-reduced
+//! models and SymPy: the four examples of `examples/constraints/`.
+//!
+//! λ at rest was checked against SymPy's `LagrangesMethod(L, qs,
+//! hol_coneqs=[Φ]).solve_multipliers(op_point=rest)` (a throw-away script:
+//! the Lagrangians and constraints of the four examples, written again in
+//! SymPy, with the same parameter values). It gave λ = 981/160 for the
+//! Cartesian pendulum at the bottom, 5 for the bead at its off-centre rest,
+//! 327/80 for the block and bob at rest, and −4/3 for the rolling disk held
+//! at x = 0.02 m, θ = 0.2 rad from rest (SymPy's sign, as vib's).
+
+use vib::analysis::simulation::{CollectedRows, Settings, simulate};
+use vib::analysis::{Analysis, Stability, analyze};
+use vib::model::{Model, check_source};
+use vib::numeric::Method;
+
+fn model_of(path: &str) -> Model {
+    let full = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    let source = std::fs::read_to_string(&full).unwrap_or_else(|e| panic!("{path}: {e}"));
+    check_source(&source, &[]).unwrap_or_else(|e| panic!("{path}: {e:?}"))
+}
+
+fn analysis_of(path: &str) -> Analysis {
+    analyze(&model_of(path), &[]).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// The ω_n of every stable equilibrium's modes.
+fn stable_omegas(analysis: &Analysis) -> Vec<Vec<f64>> {
+    analysis
+        .equilibria
+        .iter()
+        .filter(|e| e.stability == Stability::Stable)
+        .map(|e| e.modes.iter().filter_map(|m| m.omega_n).collect())
+        .collect()
+}
+
+fn close(a: f64, b: f64, tolerance: f64) -> bool {
+    (a - b).abs() <= tolerance * b.abs().max(1e-300)
+}
+
+fn run(path: &str, t_end: f64, every: f64) -> CollectedRows {
+    let settings = Settings {
+        method: Method::Rk45,
+        dt: None,
+        rtol: 1e-12,
+        atol: 1e-14,
+        t_end: Some(t_end),
+        every: Some(every),
+        linear_about: None,
+        backend: vib::symbolic::Backend::Interpreter,
+    };
+    let mut rows = CollectedRows::default();
+    simulate(&model_of(path), &settings, &mut rows).unwrap_or_else(|e| panic!("{path}: {e}"));
+    rows
+}
+
+fn column(rows: &CollectedRows, name: &str) -> Vec<f64> {
+    let index = rows
+        .header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {:?}", rows.header));
+    rows.rows.iter().map(|r| r[index]).collect()
+}
+
+/// The multiplier of the first equilibrium (or of `index`).
+fn multiplier(analysis: &Analysis, index: usize) -> f64 {
+    let data = analysis.equilibria[index]
+        .constraint_data
+        .as_ref()
+        .unwrap_or_else(|| panic!("no constraint data"));
+    *data.multipliers.iter().next().map(|(_, v)| v).unwrap_or(&f64::NAN)
+}
+
+#[test]
+fn cartesian_pendulum_has_the_pendulums_frequency_and_tension() {
+    let (g, l, m) = (9.81f64, 0.8f64, 1.0f64);
+    let analysis = analysis_of("examples/constraints/cartesian_pendulum.vib");
+    assert_eq!(stable_omegas(&analysis).len(), 1);
+    let omega = stable_omegas(&analysis)[0][0];
+    assert!(close(omega, (g / l).sqrt(), 1e-9), "{omega}");
+    // λ at rest: m g / (2 l) = 981/160 (SymPy).
+    assert!(close(multiplier(&analysis, 0), 981.0 / 160.0, 1e-12));
+    let constrained = analysis.constrained.as_ref().unwrap_or_else(|| panic!("summary"));
+    assert_eq!(constrained.degrees_of_freedom, 1);
+    assert_eq!(constrained.constraints, ["rod"]);
+    // The hand-reduced pendulum has the same ω_n.
+    let reduced = analysis_of("tests/library/reduced/pendulum.vib");
+    assert!(close(stable_omegas(&reduced)[0][0], omega, 1e-9));
+    let _ = m;
+}
+
+#[test]
+fn cartesian_pendulum_tension_along_a_swing_is_m_g_3cos_minus_2cos0() {
+    let (g, l, m) = (9.81f64, 0.8f64, 1.0f64);
+    let theta0 = 60f64.to_radians();
+    let rows = run("examples/constraints/cartesian_pendulum.vib", 3.0, 0.01);
+    let (x, y, lambda) = (column(&rows, "x"), column(&rows, "y"), column(&rows, "λ_rod"));
+    let mut worst = 0.0f64;
+    for i in 0..x.len() {
+        let cos = -y[i] / l;
+        // Tension = |λ ∇Φ| = 2 λ l.
+        let tension = 2.0 * lambda[i] * l;
+        let expected = m * g * (3.0 * cos - 2.0 * theta0.cos());
+        worst = worst.max((tension - expected).abs() / (m * g));
+        // Drift from the rod: relative to l.
+        let drift = ((x[i] * x[i] + y[i] * y[i]).sqrt() - l).abs() / l;
+        assert!(drift <= 1e-9, "drift {drift} at row {i}");
+    }
+    assert!(worst <= 1e-8, "tension off by {worst} m g");
+}
+
+#[test]
+fn cartesian_pendulum_follows_the_hand_reduced_pendulum() {
+    let l = 0.8f64;
+    let full = run("examples/constraints/cartesian_pendulum.vib", 3.0, 0.05);
+    let reduced = run("tests/library/reduced/pendulum.vib", 3.0, 0.05);
+    let (x, y) = (column(&full, "x"), column(&full, "y"));
+    let theta = column(&reduced, "θ");
+    assert_eq!(x.len(), theta.len());
+    for i in 0..x.len() {
+        assert!((x[i] - l * theta[i].sin()).abs() <= 1e-8 * l, "x at row {i}");
+        assert!((y[i] + l * theta[i].cos()).abs() <= 1e-8 * l, "y at row {i}");
+    }
+}
+
+#[test]
+fn bead_on_a_turning_hoop_rests_off_centre() {
+    let (g, r, w, m) = (9.81f64, 0.5f64, 10.0f64, 0.1f64);
+    let analysis = analysis_of("examples/constraints/bead_on_hoop.vib");
+    let cos = g / (r * w * w);
+    let sin = (1.0 - cos * cos).sqrt();
+    let stable: Vec<_> = analysis
+        .equilibria
+        .iter()
+        .enumerate()
+        .filter(|(_, e)| e.stability == Stability::Stable)
+        .collect();
+    assert_eq!(stable.len(), 2, "the two off-centre rests");
+    for (index, e) in &stable {
+        assert!(close(e.values[0].abs(), r * sin, 1e-9), "{:?}", e.values);
+        assert!(close(e.values[1], -r * cos, 1e-9), "{:?}", e.values);
+        let omega = e.modes[0].omega_n.unwrap_or(f64::NAN);
+        assert!(close(omega, w * sin, 1e-9), "{omega}");
+        // λ = m W²/2 = 5 (SymPy); the reaction |λ ∇Φ| = m W² R.
+        let lambda = multiplier(&analysis, *index);
+        assert!(close(lambda, 5.0, 1e-12), "{lambda}");
+        assert!(close(2.0 * lambda * r, m * w * w * r, 1e-12));
+    }
+    let reduced = analysis_of("tests/library/reduced/hoop.vib");
+    assert!(close(stable_omegas(&reduced)[0][0], w * sin, 1e-9));
+    // The bottom is unstable for R W² > g.
+    let bottom = analysis
+        .equilibria
+        .iter()
+        .find(|e| e.values[0] == 0.0 && e.values[1] < 0.0)
+        .unwrap_or_else(|| panic!("bottom"));
+    assert_eq!(bottom.stability, Stability::UnstableDivergent);
+}
+
+#[test]
+fn bead_on_a_turning_hoop_follows_the_hand_reduced_bead() {
+    let r = 0.5f64;
+    let full = run("examples/constraints/bead_on_hoop.vib", 2.0, 0.05);
+    let reduced = run("tests/library/reduced/hoop.vib", 2.0, 0.05);
+    let (x, z) = (column(&full, "x"), column(&full, "z"));
+    let theta = column(&reduced, "θ");
+    for i in 0..x.len() {
+        assert!((x[i] - r * theta[i].sin()).abs() <= 1e-8 * r, "x at row {i}");
+        assert!((z[i] + r * theta[i].cos()).abs() <= 1e-8 * r, "z at row {i}");
+    }
+}
+
+#[test]
+fn block_and_bob_match_the_hand_reduced_model() {
+    let analysis = analysis_of("examples/constraints/block_and_bob.vib");
+    let reduced = analysis_of("tests/library/reduced/block_and_bob.vib");
+    let full = &stable_omegas(&analysis)[0];
+    let hand = &stable_omegas(&reduced)[0];
+    assert_eq!(full.len(), 2);
+    for (a, b) in full.iter().zip(hand) {
+        assert!(close(*a, *b, 1e-9), "{a} vs {b}");
+    }
+    // The closed form: 0.36 w² − 14.5575 w + 117.72 = 0 in w = ω².
+    let (a, b, c) = (0.36f64, -14.5575f64, 117.72f64);
+    let root = (b * b - 4.0 * a * c).sqrt();
+    assert!(close(full[0], ((-b - root) / (2.0 * a)).sqrt(), 1e-9));
+    assert!(close(full[1], ((-b + root) / (2.0 * a)).sqrt(), 1e-9));
+    // λ at rest = m g / (2 l) = 327/80 (SymPy).
+    assert!(close(multiplier(&analysis, 0), 327.0 / 80.0, 1e-12));
+    let l = 0.6f64;
+    let rows_full = run("examples/constraints/block_and_bob.vib", 3.0, 0.05);
+    let rows_hand = run("tests/library/reduced/block_and_bob.vib", 3.0, 0.05);
+    let (x, bx, by) = (
+        column(&rows_full, "x"),
+        column(&rows_full, "bx"),
+        column(&rows_full, "by"),
+    );
+    let (xh, theta) = (column(&rows_hand, "x"), column(&rows_hand, "θ"));
+    for i in 0..x.len() {
+        assert!((x[i] - xh[i]).abs() <= 1e-8 * l, "x at row {i}");
+        assert!((bx[i] - xh[i] - l * theta[i].sin()).abs() <= 1e-8 * l, "bx at row {i}");
+        assert!((by[i] + l * theta[i].cos()).abs() <= 1e-8 * l, "by at row {i}");
+    }
+}
+
+#[test]
+fn rolling_disk_frequency_and_the_friction_that_keeps_it_rolling() {
+    let (m, r, j, k) = (2.0f64, 0.1f64, 0.01f64, 200.0f64);
+    let analysis = analysis_of("examples/constraints/rolling_disk_constrained.vib");
+    let omega = stable_omegas(&analysis)[0][0];
+    assert!(close(omega, (k * r * r / (j + m * r * r)).sqrt(), 1e-9), "{omega}");
+    let reduced = analysis_of("tests/library/reduced/rolling_disk.vib");
+    assert!(close(stable_omegas(&reduced)[0][0], omega, 1e-9));
+    // Along the motion, λ = −k x/(1 + m r²/J) (SymPy: −4/3 at x = 0.02 m),
+    // and the friction force on x is −λ.
+    let rows = run("examples/constraints/rolling_disk_constrained.vib", 1.0, 0.05);
+    let (x, lambda) = (column(&rows, "x"), column(&rows, "λ_rolling"));
+    assert!(close(lambda[0], -4.0 / 3.0, 1e-12), "{}", lambda[0]);
+    for i in 0..x.len() {
+        let expected = -k * x[i] / (1.0 + m * r * r / j);
+        assert!((lambda[i] - expected).abs() <= 1e-9 * k * 0.02, "λ at row {i}");
+    }
+    let hand = run("tests/library/reduced/rolling_disk.vib", 1.0, 0.05);
+    let xh = column(&hand, "x");
+    for i in 0..x.len() {
+        assert!((x[i] - xh[i]).abs() <= 1e-8 * 0.02, "x at row {i}");
+    }
+}
+
+#[test]
+fn an_init_off_the_constraint_is_an_error_naming_it() {
+    let source = "param l = 1\ncoord x\ncoord y\nkinetic 1/2*(x'^2 + y'^2)\n\
+                  potential 9.81*y\nconstraint rod: x^2 + y^2 = l^2\ninit x = 0.5, y = -0.866\n";
+    let model = check_source(source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+    let settings = Settings {
+        method: Method::Rk45,
+        dt: None,
+        rtol: 1e-8,
+        atol: 1e-10,
+        t_end: Some(0.1),
+        every: None,
+        linear_about: None,
+        backend: vib::symbolic::Backend::Interpreter,
+    };
+    let mut rows = CollectedRows::default();
+    let error = simulate(&model, &settings, &mut rows).err().map(|e| e.to_string());
+    let message = error.unwrap_or_default();
+    assert!(message.contains("constraint 'rod'") && message.contains("residual"), "{message}");
+    assert!(rows.rows.is_empty());
+}
+
+#[test]
+fn inconsistent_initial_velocities_are_projected_with_a_warning() {
+    let source = "param l = 1\ncoord x\ncoord y\nkinetic 1/2*(x'^2 + y'^2)\n\
+                  potential 9.81*y\nconstraint rod: x^2 + y^2 = l^2\ninit y = -1, x' = 1, y' = 1\n";
+    let model = check_source(source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+    let settings = Settings {
+        method: Method::Rk4,
+        dt: Some(0.001),
+        rtol: 1e-8,
+        atol: 1e-10,
+        t_end: Some(0.01),
+        every: None,
+        linear_about: None,
+        backend: vib::symbolic::Backend::Interpreter,
+    };
+    let mut rows = CollectedRows::default();
+    let run = simulate(&model, &settings, &mut rows).unwrap_or_else(|e| panic!("{e}"));
+    let warning = run
+        .notes
+        .iter()
+        .find(|n| n.is_warning())
+        .map(|n| n.to_string())
+        .unwrap_or_default();
+    assert!(warning.contains("x' = 1, y' = 0"), "{warning}");
+    assert_eq!(rows.rows[0][3], 1.0);
+    assert_eq!(rows.rows[0][4], 0.0);
+}
+
+#[test]
+fn constraint_errors_are_located_and_coded() {
+    let cases = [
+        ("constraint rod: x^2 + y'^2 = l^2", "constraint-velocity"),
+        ("constraint rod: x = l*l", "constraint-dimension"),
+        ("constraint rod: l = l", "constraint-without-coordinate"),
+        ("constraint x: x = y", "declared-twice"),
+    ];
+    for (line, code) in cases {
+        let source = format!(
+            "param l = 1 m\ncoord x m\ncoord y m\nkinetic 1/2*(x'^2 + y'^2)\n{line}\n"
+        );
+        let errors = check_source(&source, &[]).err().unwrap_or_default();
+        assert!(
+            errors.iter().any(|d| d.code == code),
+            "{line}: {errors:?}"
+        );
+    }
+    let source = "param l = 1 m\ncoord x m\ncoord y m\nkinetic 1/2*(x'^2 + y'^2)\n\
+                  constraint rod: x^2 + y^2 = l^2\npotential rod*x\n";
+    let errors = check_source(source, &[]).err().unwrap_or_default();
+    assert!(
+        errors.iter().any(|d| d.code == "constraint-as-value"),
+        "{errors:?}"
+    );
+    let source = "coord x\nkinetic x'^2\nconstraint a: x = 1\n";
+    let errors = check_source(source, &[]).err().unwrap_or_default();
+    assert!(
+        errors.iter().any(|d| d.code == "no-degree-of-freedom"),
+        "{errors:?}"
+    );
+}
