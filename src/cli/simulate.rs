@@ -81,6 +81,8 @@ struct Rows<'a, W: Write> {
     error: Option<std::io::Error>,
     /// The number of coordinates.
     n: usize,
+    /// The number of constraints (their λ columns follow the velocities).
+    m: usize,
     /// Which plots were asked for.
     wanted: (bool, bool),
     plotted: Plotted,
@@ -101,7 +103,8 @@ impl<W: Write> RowSink for Rows<'_, W> {
         self.watch.progress = Some(Progress::new("simulate", PROGRESS_STEPS as usize));
         let n = self.n;
         if self.wanted.0 {
-            self.plotted.time = (0..n + 3).map(|_| Envelope::new(0.0, t_end)).collect();
+            let curves = n + self.m + 3;
+            self.plotted.time = (0..curves).map(|_| Envelope::new(0.0, t_end)).collect();
         }
         if self.wanted.1 {
             self.plotted.phase = (0..n).map(|_| Thinned::new()).collect();
@@ -114,12 +117,13 @@ impl<W: Write> RowSink for Rows<'_, W> {
     }
 
     fn row(&mut self, values: &[f64]) {
-        // t, the coordinates, the velocities, then T, V, T + V.
+        // t, the coordinates, the velocities, the multipliers, then T, V, T + V.
         if let Some((&t, rest)) = values.split_first() {
             self.watch.row(t);
             let (q, rest) = rest.split_at(self.n.min(rest.len()));
-            let (v, energies) = rest.split_at(self.n.min(rest.len()));
-            let shown = q.iter().chain(energies);
+            let (v, rest) = rest.split_at(self.n.min(rest.len()));
+            let (lambda, energies) = rest.split_at(self.m.min(rest.len()));
+            let shown = q.iter().chain(lambda).chain(energies);
             for (envelope, &y) in self.plotted.time.iter_mut().zip(shown) {
                 envelope.push(t, y);
             }
@@ -183,10 +187,12 @@ fn run_into<W: Write>(
 ) -> Result<Finished<W>, CliError> {
     let model = &input.model;
     let n = model.coords.len();
+    let m = model.constraints.len();
     let mut rows = Rows {
         csv: CsvWriter::new(out, settings.every),
         error: None,
         n,
+        m,
         wanted,
         plotted: Plotted::default(),
         watch,
@@ -211,15 +217,17 @@ fn run_into<W: Write>(
         .into_iter()
         .map(Envelope::into_points)
         .collect();
-    let energies = if time.len() == n + 3 {
-        let tail = time.split_off(n);
+    let (energies, multipliers) = if time.len() == n + m + 3 {
+        let tail = time.split_off(n + m);
+        let multipliers = time.split_off(n);
         let mut tail = tail.into_iter();
-        [(); 3].map(|()| tail.next().unwrap_or_default())
+        ([(); 3].map(|()| tail.next().unwrap_or_default()), multipliers)
     } else {
         Default::default()
     };
     let recorded = Recorded {
         coordinates: time,
+        multipliers,
         energies,
         phase: rows
             .plotted

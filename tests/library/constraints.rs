@@ -4,7 +4,8 @@
 //! λ at rest was checked against SymPy's `LagrangesMethod(L, qs,
 //! hol_coneqs=[Φ]).solve_multipliers(op_point=rest)` (a throw-away script:
 //! the Lagrangians and constraints of the four examples, written again in
-//! SymPy, with the same parameter values). It gave λ = 981/160 for the
+//! SymPy, with the same parameter values). It gave λ = 981/100 (m g, the
+//! rod's tension, as the constraint is written sqrt(x² + y²) = l) for the
 //! Cartesian pendulum at the bottom, 5 for the bead at its off-centre rest,
 //! 327/80 for the block and bob at rest, and −4/3 for the rolling disk held
 //! at x = 0.02 m, θ = 0.2 rad from rest (SymPy's sign, as vib's).
@@ -79,8 +80,8 @@ fn cartesian_pendulum_has_the_pendulums_frequency_and_tension() {
     assert_eq!(stable_omegas(&analysis).len(), 1);
     let omega = stable_omegas(&analysis)[0][0];
     assert!(close(omega, (g / l).sqrt(), 1e-9), "{omega}");
-    // λ at rest: m g / (2 l) = 981/160 (SymPy).
-    assert!(close(multiplier(&analysis, 0), 981.0 / 160.0, 1e-12));
+    // λ at rest: the tension m g = 981/100 (SymPy).
+    assert!(close(multiplier(&analysis, 0), 981.0 / 100.0, 1e-12));
     let constrained = analysis.constrained.as_ref().unwrap_or_else(|| panic!("summary"));
     assert_eq!(constrained.degrees_of_freedom, 1);
     assert_eq!(constrained.constraints, ["rod"]);
@@ -99,8 +100,8 @@ fn cartesian_pendulum_tension_along_a_swing_is_m_g_3cos_minus_2cos0() {
     let mut worst = 0.0f64;
     for i in 0..x.len() {
         let cos = -y[i] / l;
-        // Tension = |λ ∇Φ| = 2 λ l.
-        let tension = 2.0 * lambda[i] * l;
+        // Tension = |λ ∇Φ| = λ (∇Φ is a unit vector).
+        let tension = lambda[i];
         let expected = m * g * (3.0 * cos - 2.0 * theta0.cos());
         worst = worst.max((tension - expected).abs() / (m * g));
         // Drift from the rod: relative to l.
@@ -309,4 +310,49 @@ fn constraint_errors_are_located_and_coded() {
         errors.iter().any(|d| d.code == "no-degree-of-freedom"),
         "{errors:?}"
     );
+}
+
+#[test]
+fn a_driven_constrained_model_has_the_reduced_steady_state_and_receptance() {
+    // The rolling disk with a damper and F cos(w t) on x: on the
+    // constraints it is one coordinate of mass m + J/r², so
+    // X = F / (k − (m + J/r²) w² + i c w).
+    let source = "param m = 2 kg\nparam r = 0.1 m\nparam J = 0.01 kg*m^2\nparam k = 200 N/m\n\
+                  param c = 1 N*s/m\nparam F = 1 N\nparam w = 5 rad/s\ncoord x m in [-1, 1]\n\
+                  coord θ rad in [-10, 10]\nkinetic 1/2*m*x'^2 + 1/2*J*θ'^2\n\
+                  potential 1/2*k*x^2\ndissipation 1/2*c*x'^2\nforce x = F*cos(w*t)\n\
+                  constraint rolling: x = r*θ\n";
+    let model = check_source(source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+    let analysis = analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let (m, r, j, k, c, f, w) = (2.0f64, 0.1f64, 0.01f64, 200.0f64, 1.0f64, 1.0f64, 5.0f64);
+    let mass = m + j / (r * r);
+    let re = k - mass * w * w;
+    let im = c * w;
+    let amplitude = f / (re * re + im * im).sqrt();
+    let lag = im.atan2(re);
+    let state = analysis.steady_state.as_ref().unwrap_or_else(|| panic!("steady state"));
+    let row = &state.frequencies[0];
+    let x = row.amplitude.iter().find(|(n, _)| *n == "x").map(|(_, v)| *v);
+    let theta = row.amplitude.iter().find(|(n, _)| *n == "θ").map(|(_, v)| *v);
+    let phase = row.phase_lag.iter().find(|(n, _)| *n == "x").map(|(_, v)| *v);
+    assert!(close(x.unwrap_or(f64::NAN), amplitude, 1e-9), "{x:?} vs {amplitude}");
+    assert!(close(theta.unwrap_or(f64::NAN), amplitude / r, 1e-9), "{theta:?}");
+    assert!(close(phase.unwrap_or(f64::NAN), lag, 1e-9), "{phase:?} vs {lag}");
+    // The receptance of x to a unit force on x, the same from `frf`.
+    let mut derived = vib::mechanics::derive(&model).unwrap_or_else(|e| panic!("{e}"));
+    let values = [1.0, 5.0, 12.0];
+    let sweep = vib::analysis::forced::frequency_sweep(
+        &model,
+        &mut derived,
+        &vib::analysis::forced::Drive::Input(0),
+        &values,
+        Some(0),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    for (i, &omega) in values.iter().enumerate() {
+        let re = k - mass * omega * omega;
+        let expected = 1.0 / (re * re + (c * omega).powi(2)).sqrt();
+        let got = sweep.rows.amplitude(0)[i];
+        assert!(close(got, expected, 1e-9), "ω = {omega}: {got} vs {expected}");
+    }
 }

@@ -12,6 +12,8 @@ use crate::model::Model;
 pub struct Recorded {
     /// (t, q) per coordinate.
     pub coordinates: Vec<Vec<(f64, f64)>>,
+    /// (t, λ_k) per constraint (empty without constraints).
+    pub multipliers: Vec<Vec<(f64, f64)>>,
     /// (t, T), (t, V) and (t, T + V).
     pub energies: [Vec<(f64, f64)>; 3],
     /// (q, q') per coordinate.
@@ -108,6 +110,23 @@ pub fn time_plot(model: &Model, title: &str, recorded: &Recorded) -> Result<Stri
             }
         })
         .collect();
+    // A constrained model: each multiplier on a panel of its own, in its unit.
+    for (c, points) in model.constraints.iter().zip(&recorded.multipliers) {
+        let unit = crate::units::Dimension::ENERGY / c.dimension;
+        let unit = if unit.is_dimensionless() {
+            String::new()
+        } else {
+            crate::units::describe(unit)
+        };
+        panels.push(Panel {
+            x_label: "t [s]".to_owned(),
+            y_label: with_unit(&c.multiplier(), &unit),
+            series: vec![Series {
+                name: c.multiplier(),
+                points: points.clone(),
+            }],
+        });
+    }
     let dimensioned = model.coords.iter().all(|c| !c.si_unit.is_empty());
     panels.push(Panel {
         x_label: "t [s]".to_owned(),

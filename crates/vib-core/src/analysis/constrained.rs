@@ -55,6 +55,9 @@ pub struct EquilibriumConstraints {
     /// Z, the orthonormal tangent basis (n rows, n − m columns).
     #[serde(skip)]
     pub basis: Option<DMatrix<f64>>,
+    /// Φ_q here (m rows, n columns).
+    #[serde(skip)]
+    pub gradient: DMatrix<f64>,
     /// The rank of Φ_q is below m here.
     #[serde(skip)]
     pub dependent: bool,
@@ -109,12 +112,22 @@ impl Manifold {
 
 /// Solves `a x = b`, by LU, else (singular `a`) in the least-squares sense.
 fn solve(a: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+    // A non-finite entry would keep the SVD iterating: refuse it first.
+    if !a.iter().chain(b.iter()).all(|v| v.is_finite()) {
+        return None;
+    }
     if let Some(x) = a.clone().lu().solve(b)
         && x.iter().all(|v| v.is_finite())
     {
         return Some(x);
     }
-    let svd = a.clone().svd(true, true);
+    let svd = nalgebra::linalg::SVD::try_new(
+        a.clone(),
+        true,
+        true,
+        f64::EPSILON,
+        super::MAX_EIGEN_ITERATIONS,
+    )?;
     let tolerance = 1e-12 * svd.singular_values.max();
     svd.solve(b, tolerance)
         .ok()
@@ -241,8 +254,12 @@ fn search(model: &Model, lin: &mut Linearized, manifold: &mut Manifold) -> Vec<(
 /// rank of `g` is below its number of rows.
 fn tangent_basis(g: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let (m, n) = g.shape();
+    if !g.iter().all(|v| v.is_finite()) {
+        return None;
+    }
     let gram = g.transpose() * g;
-    let eigen = nalgebra::SymmetricEigen::new(gram);
+    let eigen =
+        nalgebra::SymmetricEigen::try_new(gram, f64::EPSILON, super::MAX_EIGEN_ITERATIONS)?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
     let largest = eigen.eigenvalues.amax();
@@ -426,6 +443,14 @@ pub fn analyze_constrained(
         }
     }
     let (free, no_free_response) = free_response_on_manifold(model, &equilibria[..count]);
+    let mut forced_notes = Vec::new();
+    let steady_state = super::forced::analyze_steady_state(
+        model,
+        derived,
+        &equilibria[..count],
+        &mut forced_notes,
+    );
+    notes.extend(forced_notes.into_iter().map(Note::SteadyState));
     let summary = ConstraintSummary {
         constraints: model.constraints.iter().map(|c| c.name.clone()).collect(),
         degrees_of_freedom: n - m,
@@ -461,7 +486,7 @@ pub fn analyze_constrained(
         equations: derived.equation_texts(),
         equilibria,
         free_response: free,
-        steady_state: None,
+        steady_state,
         notes,
         no_free_response,
     })
@@ -525,6 +550,7 @@ fn linearize_on_manifold(
             multipliers,
             constraint_forces: forces,
             basis: basis.clone(),
+            gradient: g.clone(),
             dependent: basis.is_none(),
         }),
     };
@@ -738,4 +764,36 @@ fn reduced_modes(
     eigen: &super::stability::StateEigen,
 ) -> Option<Vec<Mode>> {
     modal_analysis(m, c, k, names, eigen).ok().map(|(_, _, modes)| modes)
+}
+
+/// The dynamic stiffness of the linearisation on the constraints, as the
+/// augmented system of n + m unknowns (X and the multipliers' amplitudes):
+/// M and C padded with zeros, K + Σλ∇²Φ bordered by Φ_q; its first n
+/// unknowns are X = Z (K_r − Ω²M_r + iΩC_r)⁻¹ Zᵀ F.
+pub fn augmented_matrices(e: &Equilibrium) -> Option<(usize, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let data = e.constraint_data.as_ref()?;
+    if data.dependent {
+        return None;
+    }
+    let n = e.mass_matrix.len();
+    let m = data.gradient.nrows();
+    let size = n + m;
+    let mut mass = vec![0.0; size * size];
+    let mut damping = vec![0.0; size * size];
+    let mut stiffness = vec![0.0; size * size];
+    for i in 0..n {
+        for j in 0..n {
+            mass[i * size + j] = *e.mass_matrix.get(i)?.get(j)?;
+            damping[i * size + j] = *e.damping_matrix.get(i)?.get(j)?;
+            stiffness[i * size + j] = *e.stiffness_matrix.get(i)?.get(j)?;
+        }
+    }
+    for k in 0..m {
+        for j in 0..n {
+            let g = data.gradient[(k, j)];
+            stiffness[(n + k) * size + j] = g;
+            stiffness[j * size + n + k] = g;
+        }
+    }
+    Some((size, mass, damping, stiffness))
 }

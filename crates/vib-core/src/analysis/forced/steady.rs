@@ -291,8 +291,25 @@ pub fn analyze_steady_state(
         return None;
     }
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
-    let mut system =
-        DynamicStiffness::from_rows(&e.mass_matrix, &e.damping_matrix, &e.stiffness_matrix)?;
+    let (mut system, loads) = if model.constraints.is_empty() {
+        let system =
+            DynamicStiffness::from_rows(&e.mass_matrix, &e.damping_matrix, &e.stiffness_matrix)?;
+        (system, loads)
+    } else {
+        // On the constraints (§3.8): the augmented system, the loads padded
+        // with the constraints' zero right-hand sides.
+        let (size, mass, damping, stiffness) =
+            crate::analysis::constrained::augmented_matrices(e)?;
+        let system = DynamicStiffness::new(size, mass, damping, stiffness)?;
+        let padded = loads
+            .into_iter()
+            .map(|mut load| {
+                load.force.resize(size, Complex64::new(0.0, 0.0));
+                load
+            })
+            .collect();
+        (system, padded)
+    };
     let Some(mut state) = steady_state(&mut system, &names, &loads, index) else {
         notes.push(SteadyNote::SingularDynamicStiffness);
         return None;

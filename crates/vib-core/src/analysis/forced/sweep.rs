@@ -104,7 +104,7 @@ pub enum SweepFailure {
     /// The model has constraints: the frequency response on the constraint
     /// manifold is not implemented yet (refused, not answered wrongly).
     #[error(
-        "the frequency response of a model with constraints ({}) is not implemented yet",
+        "the frequency response of a model with constraints ({}) to its own forcing is not implemented yet: sweep a unit input force on a coordinate instead",
         .names.join(", ")
     )]
     Constrained {
@@ -204,7 +204,8 @@ pub fn frequency_sweep(
     values: &[f64],
     output: Option<usize>,
 ) -> Result<FrequencySweep, SweepFailure> {
-    if !model.constraints.is_empty() {
+    let constrained = !model.constraints.is_empty();
+    if constrained && matches!(drive, Drive::Parameter(_)) {
         return Err(SweepFailure::Constrained {
             names: model.constraints.iter().map(|c| c.name.clone()).collect(),
         });
@@ -223,9 +224,18 @@ pub fn frequency_sweep(
         })
         .ok_or(SweepFailure::NoStableEquilibrium)?;
     let e = &analysis.equilibria[index];
-    let mut system =
+    // With constraints: the augmented system on the constraints (§3.8),
+    // whose first n unknowns are the coordinates' amplitudes.
+    let mut system = if constrained {
+        let (size, mass, damping, stiffness) =
+            crate::analysis::constrained::augmented_matrices(e)
+                .ok_or(SweepFailure::NonFiniteLinearisation)?;
+        DynamicStiffness::new(size, mass, damping, stiffness)
+    } else {
         DynamicStiffness::from_rows(&e.mass_matrix, &e.damping_matrix, &e.stiffness_matrix)
-            .ok_or(SweepFailure::NonFiniteLinearisation)?;
+    }
+    .ok_or(SweepFailure::NonFiniteLinearisation)?;
+    let unknowns = system.n();
     let undamped = e.damping_matrix.iter().flatten().all(|&c| c == 0.0);
     let mut notes = Vec::new();
     let mut parameter_drive = match drive {
@@ -236,13 +246,13 @@ pub fn frequency_sweep(
         Some(j) => vec![j],
         None => (0..n).collect(),
     };
-    let mut force = vec![Complex64::new(0.0, 0.0); n];
+    let mut force = vec![Complex64::new(0.0, 0.0); unknowns];
     if let Drive::Input(j) = drive
         && let Some(f) = force.get_mut(*j)
     {
         *f = Complex64::new(1.0, 0.0);
     }
-    let mut x = vec![Complex64::new(0.0, 0.0); n];
+    let mut x = vec![Complex64::new(0.0, 0.0); unknowns];
     // arg F_r of the last force seen: a force that does not change with
     // the frequency (a unit input, or an amplitude that does not follow
     // the parameter) is measured once.
