@@ -24,8 +24,20 @@ const TOLERANCE: f64 = 1e-6;
 fn examples() -> Vec<String> {
     let mut names = example_names();
     names.push(NAMES_MODEL.to_string());
+    // The constrained examples: λ solved inside rhs (spec §3.8).
+    for model in CONSTRAINED_MODELS {
+        names.push(model.to_string());
+    }
     names
 }
+
+/// The examples with constraints (in examples/constraints/).
+const CONSTRAINED_MODELS: [&str; 4] = [
+    "constraints/cartesian_pendulum.vib",
+    "constraints/bead_on_hoop.vib",
+    "constraints/block_and_bob.vib",
+    "constraints/rolling_disk_constrained.vib",
+];
 
 /// Models beside the harnesses rather than in examples/.
 const NAMES_MODEL: &str = "names.vib";
@@ -38,6 +50,11 @@ fn model_path(name: &str) -> PathBuf {
     } else {
         example(name)
     }
+}
+
+/// A file stem for a model's exported source (`constraints/x.vib` → `constraints_x`).
+fn stem_of(name: &str) -> String {
+    name.trim_end_matches(".vib").replace('/', "_")
 }
 
 fn work_dir(language: &str) -> PathBuf {
@@ -170,10 +187,26 @@ fn integrate_reference(name: &str) -> Rows {
         String::from_utf8_lossy(&output.stderr)
     );
     let csv = String::from_utf8_lossy(&output.stdout);
-    // Columns: t, state…, kinetic, potential, energy.
+    // Columns: t, state…, the multipliers λ_NAME of a constrained model
+    // (not part of the exported state), kinetic, potential, energy.
+    let multipliers: Vec<usize> = csv
+        .lines()
+        .next()
+        .unwrap_or_default()
+        .split(',')
+        .enumerate()
+        .filter(|(_, h)| h.starts_with("λ_"))
+        .map(|(i, _)| i)
+        .collect();
     parse_rows(csv.lines().skip(1).collect::<Vec<_>>().join("\n").as_str())
         .into_iter()
-        .map(|mut row| {
+        .map(|row| {
+            let mut row: Vec<f64> = row
+                .into_iter()
+                .enumerate()
+                .filter(|(i, _)| !multipliers.contains(i))
+                .map(|(_, v)| v)
+                .collect();
             row.pop();
             row
         })
@@ -223,7 +256,7 @@ fn exported_c_matches_vib_simulate_on_every_example() {
     let dir = work_dir("c");
     let harness = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cli/export_harness/harness.c");
     for name in examples() {
-        let stem = name.trim_end_matches(".vib");
+        let stem = &stem_of(&name);
         let source = dir.join(format!("{stem}.c"));
         export(&name, "c", &source);
         let binary = dir.join(stem);
@@ -263,7 +296,7 @@ fn exported_python_matches_vib_simulate_on_every_example() {
         format!("{T_END}").into(),
     ];
     for name in &names {
-        let path = dir.join(format!("{}.py", name.trim_end_matches(".vib")));
+        let path = dir.join(format!("{}.py", stem_of(name)));
         export(name, "python", &path);
         args.push(path.into_os_string());
     }
@@ -284,7 +317,7 @@ fn exported_rust_matches_vib_simulate_on_every_example() {
         String::from("//! RK4 over every exported example, as vib's fixed-step RK4.\n\n");
     let modules: Vec<String> = names
         .iter()
-        .map(|n| format!("ex_{}", n.trim_end_matches(".vib")))
+        .map(|n| format!("ex_{}", stem_of(n)))
         .collect();
     for (name, module) in names.iter().zip(&modules) {
         export(name, "rust", &dir.join(format!("{module}.rs")));

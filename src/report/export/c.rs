@@ -205,6 +205,8 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     // Right-hand side.
     let mut roots: Vec<_> = lower_triangle(plan).iter().map(|&(_, _, m)| m).collect();
     roots.extend(plan.force.iter().copied());
+    roots.extend(plan.constraints.gradient.iter().copied());
+    roots.extend(plan.constraints.bias.iter().copied());
     let rhs = body(plan, &idents, &C, &roots)?;
     let energy = body(plan, &idents, &C, &[plan.kinetic, plan.potential])?;
     if rhs.uses_sign || energy.uses_sign {
@@ -228,7 +230,28 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
     }
     let triangle = lower_triangle(plan);
     let (mass_values, force_values) = rhs.results.split_at(triangle.len().min(rhs.results.len()));
-    if n == 1 {
+    let m = plan.constraints.len();
+    let (force_values, constraint_values) = force_values.split_at(n.min(force_values.len()));
+    let (gradient_values, bias_values) =
+        constraint_values.split_at((m * n).min(constraint_values.len()));
+    if m > 0 {
+        let entries = super::constrained::Entries {
+            n,
+            names: &plan.constraints.names,
+            mass: triangle
+                .iter()
+                .zip(mass_values)
+                .map(|(&(i, j, _), v)| (i, j, v.as_str()))
+                .collect(),
+            force: force_values,
+            gradient: gradient_values,
+            bias: bias_values,
+        };
+        out.push_str(&super::constrained::solve_code(
+            super::constrained::Target::C,
+            &entries,
+        ));
+    } else if n == 1 {
         let m = mass_values.first().cloned().unwrap_or_default();
         let f = force_values.first().cloned().unwrap_or_default();
         out.push_str(&format!(

@@ -12,6 +12,7 @@
 
 mod c;
 pub mod code;
+mod constrained;
 pub mod names;
 mod python;
 mod rust;

@@ -121,6 +121,34 @@ pub struct Plan {
     pub equations: Vec<String>,
     /// The time symbol, if the model uses `t`.
     pub time: Option<SymId>,
+    /// The constraints (spec §3.8); empty for most models.
+    pub constraints: ConstraintEntries,
+}
+
+/// What `rhs` needs of a model's constraints: q'' and λ from
+/// [[M, Φ_qᵀ], [Φ_q, 0]] [q''; λ] = [f; γ].
+#[derive(Debug, Clone, Default)]
+pub struct ConstraintEntries {
+    /// The constraints' names.
+    pub names: Vec<String>,
+    /// Φ_q, row-major m×n.
+    pub gradient: Vec<Id>,
+    /// γ = −(d/dt Φ_q) q' − Φ_tt − 2 Φ_qt q', m entries.
+    pub bias: Vec<Id>,
+    /// Each constraint as printed, `Φ = 0`.
+    pub equations: Vec<String>,
+}
+
+impl ConstraintEntries {
+    /// The number of constraints m.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// True without constraints.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
 }
 
 impl Plan {
@@ -211,7 +239,29 @@ pub fn plan(model: &Model, source_name: &str) -> Result<Plan, PlanError> {
     // whose equilibrium conditions cannot be formed is exported without them.
     let mut equilibrium_notes = Vec::new();
     let mut equilibria = Vec::new();
-    match Linearized::new(&mut derived) {
+    if !model.constraints.is_empty() {
+        // On the constraints: the equilibria of §3.8 with K + Σ λ ∇²Φ.
+        match crate::analysis::constrained::analyze_constrained(model, &mut derived, &[]) {
+            Ok(analysis) => {
+                equilibrium_notes.push(
+                    "with constraints, K holds the multipliers' curvature Σ λ ∇²Φ; the \
+                     linearisation is the reduced one on the constraints (vib analyze)"
+                        .to_string(),
+                );
+                for e in &analysis.equilibria {
+                    let flat = |rows: &[Vec<f64>]| rows.iter().flatten().map(|x| x + 0.0).collect();
+                    equilibria.push(EquilibriumEntry {
+                        point: e.values.iter().map(|x| x + 0.0).collect(),
+                        mass: flat(&e.mass_matrix),
+                        damping: flat(&e.damping_matrix),
+                        stiffness: flat(&e.stiffness_matrix),
+                    });
+                }
+            }
+            Err(e) => equilibrium_notes.push(format!("no equilibria are given: {e}")),
+        }
+    } else {
+        match Linearized::new(&mut derived) {
         Ok(mut lin) => {
             let search = lin.search_equilibria(model);
             equilibrium_notes.extend(search_notes(&search, false).iter().map(ToString::to_string));
@@ -239,7 +289,17 @@ pub fn plan(model: &Model, source_name: &str) -> Result<Plan, PlanError> {
         }
         Err(e) => equilibrium_notes.push(format!("no equilibria are given: {e}")),
     }
-    let equations = derived.equation_texts();
+    }
+    let mut equations = derived.equation_texts();
+    for (name, text) in derived.constraints.names.iter().zip(derived.constraint_texts()) {
+        equations.push(format!("{text}   (constraint {name}, held by λ_{name})"));
+    }
+    let constraints = ConstraintEntries {
+        names: derived.constraints.names.clone(),
+        gradient: derived.constraints.gradient.clone(),
+        bias: derived.constraints.bias.clone(),
+        equations: derived.constraint_texts(),
+    };
     let mut store = derived.store;
     let mass: Vec<Id> = derived
         .mass_form
@@ -315,5 +375,6 @@ pub fn plan(model: &Model, source_name: &str) -> Result<Plan, PlanError> {
         equilibria,
         equilibrium_notes,
         equations,
+        constraints,
     })
 }
