@@ -355,4 +355,22 @@ fn a_driven_constrained_model_has_the_reduced_steady_state_and_receptance() {
         let got = sweep.rows.amplitude(0)[i];
         assert!(close(got, expected, 1e-9), "ω = {omega}: {got} vs {expected}");
     }
+    // The model's own forcing F cos(w t) swept in w (frf --param).
+    let w_index = model.params.iter().position(|p| p.name == "w").unwrap_or(usize::MAX);
+    let sweep = vib::analysis::forced::frequency_sweep(
+        &model,
+        &mut derived,
+        &vib::analysis::forced::Drive::Parameter(w_index),
+        &values,
+        None,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    for (i, &omega) in values.iter().enumerate() {
+        let re = k - mass * omega * omega;
+        let expected = f / (re * re + (c * omega).powi(2)).sqrt();
+        let x = sweep.rows.amplitude(0)[i];
+        let theta = sweep.rows.amplitude(1)[i];
+        assert!(close(x, expected, 1e-9), "w = {omega}: {x} vs {expected}");
+        assert!(close(theta, expected / r, 1e-9), "w = {omega}: θ {theta}");
+    }
 }

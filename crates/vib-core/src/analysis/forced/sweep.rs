@@ -104,7 +104,7 @@ pub enum SweepFailure {
     /// The model has constraints: the frequency response on the constraint
     /// manifold is not implemented yet (refused, not answered wrongly).
     #[error(
-        "the frequency response of a model with constraints ({}) to its own forcing is not implemented yet: sweep a unit input force on a coordinate instead",
+        "the frequency response of a model with constraints ({}) whose linearisation changes with the swept parameter is not implemented yet: sweep a unit input force on a coordinate instead",
         .names.join(", ")
     )]
     Constrained {
@@ -176,9 +176,11 @@ impl ParameterDrive {
     /// Ω and F at parameter value `p` (and M, C, K into `system` where they
     /// depend on it).
     fn load(&mut self, p: f64, system: &mut DynamicStiffness, force: &mut [Complex64]) -> f64 {
-        let n = force.len();
+        // The coordinates' loads; a constrained system's further unknowns
+        // (the multipliers' amplitudes) keep their zero right-hand sides.
+        let n = self.point.len();
         self.forcing.eval(&[p], &mut self.scratch, &mut self.values);
-        for (i, f) in force.iter_mut().enumerate() {
+        for (i, f) in force.iter_mut().enumerate().take(n) {
             *f = complex_amplitude(self.values[1 + i], self.values[1 + n + i]);
         }
         if let Some(matrices) = &self.matrices {
@@ -205,11 +207,6 @@ pub fn frequency_sweep(
     output: Option<usize>,
 ) -> Result<FrequencySweep, SweepFailure> {
     let constrained = !model.constraints.is_empty();
-    if constrained && matches!(drive, Drive::Parameter(_)) {
-        return Err(SweepFailure::Constrained {
-            names: model.constraints.iter().map(|c| c.name.clone()).collect(),
-        });
-    }
     let analysis = crate::analysis::analyze_derived(model, derived, &[])?;
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let n = names.len();
@@ -242,6 +239,13 @@ pub fn frequency_sweep(
         Drive::Input(_) => None,
         Drive::Parameter(p) => Some(parameter_drive(model, derived, *p, &e.values, &mut notes)?),
     };
+    // A linearisation that follows the parameter is the unconstrained one:
+    // on the constraints it is not followed yet.
+    if constrained && parameter_drive.as_ref().is_some_and(|d| d.matrices.is_some()) {
+        return Err(SweepFailure::Constrained {
+            names: model.constraints.iter().map(|c| c.name.clone()).collect(),
+        });
+    }
     let outputs: Vec<usize> = match output {
         Some(j) => vec![j],
         None => (0..n).collect(),
