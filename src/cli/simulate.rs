@@ -221,7 +221,10 @@ fn run_into<W: Write>(
         let tail = time.split_off(n + m);
         let multipliers = time.split_off(n);
         let mut tail = tail.into_iter();
-        ([(); 3].map(|()| tail.next().unwrap_or_default()), multipliers)
+        (
+            [(); 3].map(|()| tail.next().unwrap_or_default()),
+            multipliers,
+        )
     } else {
         Default::default()
     };

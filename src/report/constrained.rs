@@ -23,16 +23,29 @@ fn unit_suffix(unit: &str) -> String {
 pub fn constraints_text(out: &mut String, summary: &ConstraintSummary, model: &Model) {
     let _ = writeln!(out, "  constraints:");
     for (c, text) in model.constraints.iter().zip(&summary.equations) {
-        let _ = writeln!(out, "    {}: {text}   (multiplier {})", c.name, c.multiplier());
+        let _ = writeln!(
+            out,
+            "    {}: {text}   (multiplier {})",
+            c.name,
+            c.multiplier()
+        );
     }
     let n = model.coords.len();
     let _ = writeln!(
         out,
         "  {n} coordinates, {} constraint{}: {} degree{} of freedom",
         summary.constraints.len(),
-        if summary.constraints.len() == 1 { "" } else { "s" },
+        if summary.constraints.len() == 1 {
+            ""
+        } else {
+            "s"
+        },
         summary.degrees_of_freedom,
-        if summary.degrees_of_freedom == 1 { "" } else { "s" }
+        if summary.degrees_of_freedom == 1 {
+            ""
+        } else {
+            "s"
+        }
     );
 }
 
@@ -42,14 +55,23 @@ fn force_unit(model: &Model, index: usize) -> String {
         return String::new();
     };
     if c.angle || c.dimension.is_dimensionless() {
-        if c.angle { "N*m".to_string() } else { String::new() }
+        if c.angle {
+            "N*m".to_string()
+        } else {
+            String::new()
+        }
     } else {
         crate::units::describe(crate::units::Dimension::ENERGY / c.dimension)
     }
 }
 
 /// The multipliers and constraint forces at an equilibrium.
-pub fn equilibrium_text(out: &mut String, summary: &ConstraintSummary, model: &Model, e: &Equilibrium) {
+pub fn equilibrium_text(
+    out: &mut String,
+    summary: &ConstraintSummary,
+    model: &Model,
+    e: &Equilibrium,
+) {
     let Some(data) = &e.constraint_data else {
         return;
     };
@@ -57,7 +79,11 @@ pub fn equilibrium_text(out: &mut String, summary: &ConstraintSummary, model: &M
         out,
         "  (K includes Σ λ ∇²Φ; modes of the {} degree{} of freedom on the constraints)",
         summary.degrees_of_freedom,
-        if summary.degrees_of_freedom == 1 { "" } else { "s" }
+        if summary.degrees_of_freedom == 1 {
+            ""
+        } else {
+            "s"
+        }
     );
     for (k, (name, lambda)) in data.multipliers.iter().enumerate() {
         let unit = summary.multiplier_units.get(k).map_or("", String::as_str);
@@ -69,7 +95,11 @@ pub fn equilibrium_text(out: &mut String, summary: &ConstraintSummary, model: &M
                 per.iter()
                     .enumerate()
                     .map(|(i, (coord, f))| {
-                        format!("{coord}: {}{}", format_number(*f), unit_suffix(&force_unit(model, i)))
+                        format!(
+                            "{coord}: {}{}",
+                            format_number(*f),
+                            unit_suffix(&force_unit(model, i))
+                        )
                     })
                     .collect::<Vec<_>>()
                     .join(", ")

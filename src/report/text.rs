@@ -38,7 +38,12 @@ pub fn equations(derived: &Derived, syntax: Syntax) -> String {
     for &e in &derived.equations {
         let _ = writeln!(out, "{} = 0", derived.store.print(e, syntax));
     }
-    for (name, &phi) in derived.constraints.names.iter().zip(&derived.constraints.phi) {
+    for (name, &phi) in derived
+        .constraints
+        .names
+        .iter()
+        .zip(&derived.constraints.phi)
+    {
         let equation = derived.store.print(phi, syntax);
         let _ = match syntax {
             Syntax::Latex => writeln!(out, "{equation} = 0 \\quad \\text{{({name})}}"),

@@ -315,10 +315,7 @@ fn exported_rust_matches_vib_simulate_on_every_example() {
     let names = examples();
     let mut main =
         String::from("//! RK4 over every exported example, as vib's fixed-step RK4.\n\n");
-    let modules: Vec<String> = names
-        .iter()
-        .map(|n| format!("ex_{}", stem_of(n)))
-        .collect();
+    let modules: Vec<String> = names.iter().map(|n| format!("ex_{}", stem_of(n))).collect();
     for (name, module) in names.iter().zip(&modules) {
         export(name, "rust", &dir.join(format!("{module}.rs")));
         main.push_str(&format!("#[path = \"{module}.rs\"]\nmod {module};\n"));

@@ -70,7 +70,12 @@ fn multiplier(analysis: &Analysis, index: usize) -> f64 {
         .constraint_data
         .as_ref()
         .unwrap_or_else(|| panic!("no constraint data"));
-    *data.multipliers.iter().next().map(|(_, v)| v).unwrap_or(&f64::NAN)
+    *data
+        .multipliers
+        .iter()
+        .next()
+        .map(|(_, v)| v)
+        .unwrap_or(&f64::NAN)
 }
 
 #[test]
@@ -82,7 +87,10 @@ fn cartesian_pendulum_has_the_pendulums_frequency_and_tension() {
     assert!(close(omega, (g / l).sqrt(), 1e-9), "{omega}");
     // λ at rest: the tension m g = 981/100 (SymPy).
     assert!(close(multiplier(&analysis, 0), 981.0 / 100.0, 1e-12));
-    let constrained = analysis.constrained.as_ref().unwrap_or_else(|| panic!("summary"));
+    let constrained = analysis
+        .constrained
+        .as_ref()
+        .unwrap_or_else(|| panic!("summary"));
     assert_eq!(constrained.degrees_of_freedom, 1);
     assert_eq!(constrained.constraints, ["rod"]);
     // The hand-reduced pendulum has the same ω_n.
@@ -96,7 +104,11 @@ fn cartesian_pendulum_tension_along_a_swing_is_m_g_3cos_minus_2cos0() {
     let (g, l, m) = (9.81f64, 0.8f64, 1.0f64);
     let theta0 = 60f64.to_radians();
     let rows = run("examples/constraints/cartesian_pendulum.vib", 3.0, 0.01);
-    let (x, y, lambda) = (column(&rows, "x"), column(&rows, "y"), column(&rows, "λ_rod"));
+    let (x, y, lambda) = (
+        column(&rows, "x"),
+        column(&rows, "y"),
+        column(&rows, "λ_rod"),
+    );
     let mut worst = 0.0f64;
     for i in 0..x.len() {
         let cos = -y[i] / l;
@@ -120,8 +132,14 @@ fn cartesian_pendulum_follows_the_hand_reduced_pendulum() {
     let theta = column(&reduced, "θ");
     assert_eq!(x.len(), theta.len());
     for i in 0..x.len() {
-        assert!((x[i] - l * theta[i].sin()).abs() <= 1e-8 * l, "x at row {i}");
-        assert!((y[i] + l * theta[i].cos()).abs() <= 1e-8 * l, "y at row {i}");
+        assert!(
+            (x[i] - l * theta[i].sin()).abs() <= 1e-8 * l,
+            "x at row {i}"
+        );
+        assert!(
+            (y[i] + l * theta[i].cos()).abs() <= 1e-8 * l,
+            "y at row {i}"
+        );
     }
 }
 
@@ -167,8 +185,14 @@ fn bead_on_a_turning_hoop_follows_the_hand_reduced_bead() {
     let (x, z) = (column(&full, "x"), column(&full, "z"));
     let theta = column(&reduced, "θ");
     for i in 0..x.len() {
-        assert!((x[i] - r * theta[i].sin()).abs() <= 1e-8 * r, "x at row {i}");
-        assert!((z[i] + r * theta[i].cos()).abs() <= 1e-8 * r, "z at row {i}");
+        assert!(
+            (x[i] - r * theta[i].sin()).abs() <= 1e-8 * r,
+            "x at row {i}"
+        );
+        assert!(
+            (z[i] + r * theta[i].cos()).abs() <= 1e-8 * r,
+            "z at row {i}"
+        );
     }
 }
 
@@ -200,8 +224,14 @@ fn block_and_bob_match_the_hand_reduced_model() {
     let (xh, theta) = (column(&rows_hand, "x"), column(&rows_hand, "θ"));
     for i in 0..x.len() {
         assert!((x[i] - xh[i]).abs() <= 1e-8 * l, "x at row {i}");
-        assert!((bx[i] - xh[i] - l * theta[i].sin()).abs() <= 1e-8 * l, "bx at row {i}");
-        assert!((by[i] + l * theta[i].cos()).abs() <= 1e-8 * l, "by at row {i}");
+        assert!(
+            (bx[i] - xh[i] - l * theta[i].sin()).abs() <= 1e-8 * l,
+            "bx at row {i}"
+        );
+        assert!(
+            (by[i] + l * theta[i].cos()).abs() <= 1e-8 * l,
+            "by at row {i}"
+        );
     }
 }
 
@@ -210,17 +240,27 @@ fn rolling_disk_frequency_and_the_friction_that_keeps_it_rolling() {
     let (m, r, j, k) = (2.0f64, 0.1f64, 0.01f64, 200.0f64);
     let analysis = analysis_of("examples/constraints/rolling_disk_constrained.vib");
     let omega = stable_omegas(&analysis)[0][0];
-    assert!(close(omega, (k * r * r / (j + m * r * r)).sqrt(), 1e-9), "{omega}");
+    assert!(
+        close(omega, (k * r * r / (j + m * r * r)).sqrt(), 1e-9),
+        "{omega}"
+    );
     let reduced = analysis_of("tests/library/reduced/rolling_disk.vib");
     assert!(close(stable_omegas(&reduced)[0][0], omega, 1e-9));
     // Along the motion, λ = −k x/(1 + m r²/J) (SymPy: −4/3 at x = 0.02 m),
     // and the friction force on x is −λ.
-    let rows = run("examples/constraints/rolling_disk_constrained.vib", 1.0, 0.05);
+    let rows = run(
+        "examples/constraints/rolling_disk_constrained.vib",
+        1.0,
+        0.05,
+    );
     let (x, lambda) = (column(&rows, "x"), column(&rows, "λ_rolling"));
     assert!(close(lambda[0], -4.0 / 3.0, 1e-12), "{}", lambda[0]);
     for i in 0..x.len() {
         let expected = -k * x[i] / (1.0 + m * r * r / j);
-        assert!((lambda[i] - expected).abs() <= 1e-9 * k * 0.02, "λ at row {i}");
+        assert!(
+            (lambda[i] - expected).abs() <= 1e-9 * k * 0.02,
+            "λ at row {i}"
+        );
     }
     let hand = run("tests/library/reduced/rolling_disk.vib", 1.0, 0.05);
     let xh = column(&hand, "x");
@@ -245,9 +285,14 @@ fn an_init_off_the_constraint_is_an_error_naming_it() {
         backend: vib::symbolic::Backend::Interpreter,
     };
     let mut rows = CollectedRows::default();
-    let error = simulate(&model, &settings, &mut rows).err().map(|e| e.to_string());
+    let error = simulate(&model, &settings, &mut rows)
+        .err()
+        .map(|e| e.to_string());
     let message = error.unwrap_or_default();
-    assert!(message.contains("constraint 'rod'") && message.contains("residual"), "{message}");
+    assert!(
+        message.contains("constraint 'rod'") && message.contains("residual"),
+        "{message}"
+    );
     assert!(rows.rows.is_empty());
 }
 
@@ -288,14 +333,10 @@ fn constraint_errors_are_located_and_coded() {
         ("constraint x: x = y", "declared-twice"),
     ];
     for (line, code) in cases {
-        let source = format!(
-            "param l = 1 m\ncoord x m\ncoord y m\nkinetic 1/2*(x'^2 + y'^2)\n{line}\n"
-        );
+        let source =
+            format!("param l = 1 m\ncoord x m\ncoord y m\nkinetic 1/2*(x'^2 + y'^2)\n{line}\n");
         let errors = check_source(&source, &[]).err().unwrap_or_default();
-        assert!(
-            errors.iter().any(|d| d.code == code),
-            "{line}: {errors:?}"
-        );
+        assert!(errors.iter().any(|d| d.code == code), "{line}: {errors:?}");
     }
     let source = "param l = 1 m\ncoord x m\ncoord y m\nkinetic 1/2*(x'^2 + y'^2)\n\
                   constraint rod: x^2 + y^2 = l^2\npotential rod*x\n";
@@ -330,14 +371,38 @@ fn a_driven_constrained_model_has_the_reduced_steady_state_and_receptance() {
     let im = c * w;
     let amplitude = f / (re * re + im * im).sqrt();
     let lag = im.atan2(re);
-    let state = analysis.steady_state.as_ref().unwrap_or_else(|| panic!("steady state"));
+    let state = analysis
+        .steady_state
+        .as_ref()
+        .unwrap_or_else(|| panic!("steady state"));
     let row = &state.frequencies[0];
-    let x = row.amplitude.iter().find(|(n, _)| *n == "x").map(|(_, v)| *v);
-    let theta = row.amplitude.iter().find(|(n, _)| *n == "θ").map(|(_, v)| *v);
-    let phase = row.phase_lag.iter().find(|(n, _)| *n == "x").map(|(_, v)| *v);
-    assert!(close(x.unwrap_or(f64::NAN), amplitude, 1e-9), "{x:?} vs {amplitude}");
-    assert!(close(theta.unwrap_or(f64::NAN), amplitude / r, 1e-9), "{theta:?}");
-    assert!(close(phase.unwrap_or(f64::NAN), lag, 1e-9), "{phase:?} vs {lag}");
+    let x = row
+        .amplitude
+        .iter()
+        .find(|(n, _)| *n == "x")
+        .map(|(_, v)| *v);
+    let theta = row
+        .amplitude
+        .iter()
+        .find(|(n, _)| *n == "θ")
+        .map(|(_, v)| *v);
+    let phase = row
+        .phase_lag
+        .iter()
+        .find(|(n, _)| *n == "x")
+        .map(|(_, v)| *v);
+    assert!(
+        close(x.unwrap_or(f64::NAN), amplitude, 1e-9),
+        "{x:?} vs {amplitude}"
+    );
+    assert!(
+        close(theta.unwrap_or(f64::NAN), amplitude / r, 1e-9),
+        "{theta:?}"
+    );
+    assert!(
+        close(phase.unwrap_or(f64::NAN), lag, 1e-9),
+        "{phase:?} vs {lag}"
+    );
     // The receptance of x to a unit force on x, the same from `frf`.
     let mut derived = vib::mechanics::derive(&model).unwrap_or_else(|e| panic!("{e}"));
     let values = [1.0, 5.0, 12.0];
@@ -353,10 +418,17 @@ fn a_driven_constrained_model_has_the_reduced_steady_state_and_receptance() {
         let re = k - mass * omega * omega;
         let expected = 1.0 / (re * re + (c * omega).powi(2)).sqrt();
         let got = sweep.rows.amplitude(0)[i];
-        assert!(close(got, expected, 1e-9), "ω = {omega}: {got} vs {expected}");
+        assert!(
+            close(got, expected, 1e-9),
+            "ω = {omega}: {got} vs {expected}"
+        );
     }
     // The model's own forcing F cos(w t) swept in w (frf --param).
-    let w_index = model.params.iter().position(|p| p.name == "w").unwrap_or(usize::MAX);
+    let w_index = model
+        .params
+        .iter()
+        .position(|p| p.name == "w")
+        .unwrap_or(usize::MAX);
     let sweep = vib::analysis::forced::frequency_sweep(
         &model,
         &mut derived,

@@ -57,7 +57,11 @@ pub(crate) fn solve_code(target: Target, e: &Entries) -> String {
     }
     for k in 0..m {
         for j in 0..n {
-            let g = e.gradient.get(k * n + j).cloned().unwrap_or_else(|| "0.0".into());
+            let g = e
+                .gradient
+                .get(k * n + j)
+                .cloned()
+                .unwrap_or_else(|| "0.0".into());
             sets.push((n + k, j, g));
             sets.push((j, n + k, format!("a[{}][{j}]", n + k)));
         }

@@ -190,11 +190,17 @@ fn newton(
 }
 
 /// The equilibria on the manifold inside the coordinates' ranges, sorted.
-fn search(model: &Model, lin: &mut Linearized, manifold: &mut Manifold) -> Vec<(Vec<f64>, Vec<f64>)> {
+fn search(
+    model: &Model,
+    lin: &mut Linearized,
+    manifold: &mut Manifold,
+) -> Vec<(Vec<f64>, Vec<f64>)> {
     let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
     let n = ranges.len();
     let per_axis = ((SEARCH_STARTS as f64).powf(1.0 / n as f64).floor() as usize).max(2);
-    let total = per_axis.saturating_pow(n as u32).min(SEARCH_STARTS.max(1 << n));
+    let total = per_axis
+        .saturating_pow(n as u32)
+        .min(SEARCH_STARTS.max(1 << n));
     let mut starts: Vec<Vec<f64>> = Vec::with_capacity(total + 1);
     starts.push(
         ranges
@@ -258,8 +264,7 @@ fn tangent_basis(g: &DMatrix<f64>) -> Option<DMatrix<f64>> {
         return None;
     }
     let gram = g.transpose() * g;
-    let eigen =
-        nalgebra::SymmetricEigen::try_new(gram, f64::EPSILON, super::MAX_EIGEN_ITERATIONS)?;
+    let eigen = nalgebra::SymmetricEigen::try_new(gram, f64::EPSILON, super::MAX_EIGEN_ITERATIONS)?;
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]));
     let largest = eigen.eigenvalues.amax();
@@ -274,10 +279,13 @@ fn tangent_basis(g: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let mut z = DMatrix::<f64>::zeros(n, n - m);
     for (column, &index) in order.iter().take(n - m).enumerate() {
         let mut v = eigen.eigenvectors.column(index).into_owned();
-        let (at, _) = v
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |best, (i, x)| if x.abs() > best.1 + 1e-12 { (i, x.abs()) } else { best });
+        let (at, _) = v.iter().enumerate().fold((0, 0.0f64), |best, (i, x)| {
+            if x.abs() > best.1 + 1e-12 {
+                (i, x.abs())
+            } else {
+                best
+            }
+        });
         if v[at] < 0.0 {
             v = -v;
         }
@@ -312,7 +320,11 @@ fn cleaned(mut a: DMatrix<f64>) -> DMatrix<f64> {
 /// magnitudes and phases relative to it).
 fn model_shape(mode: &mut Mode, z: &DMatrix<f64>, names: &[String]) {
     let reduced: Vec<Complex64> = match &mode.phase {
-        None => mode.shape.iter().map(|(_, v)| Complex64::new(*v, 0.0)).collect(),
+        None => mode
+            .shape
+            .iter()
+            .map(|(_, v)| Complex64::new(*v, 0.0))
+            .collect(),
         Some(phase) => mode
             .shape
             .iter()
@@ -321,18 +333,18 @@ fn model_shape(mode: &mut Mode, z: &DMatrix<f64>, names: &[String]) {
             .collect(),
     };
     let full: Vec<Complex64> = (0..z.nrows())
-        .map(|i| {
-            reduced
-                .iter()
-                .enumerate()
-                .map(|(j, v)| v * z[(i, j)])
-                .sum()
-        })
+        .map(|i| reduced.iter().enumerate().map(|(j, v)| v * z[(i, j)]).sum())
         .collect();
     let pivot = full
         .iter()
         .copied()
-        .fold(Complex64::new(0.0, 0.0), |best, v| if v.norm() > best.norm() * (1.0 + 1e-12) { v } else { best });
+        .fold(Complex64::new(0.0, 0.0), |best, v| {
+            if v.norm() > best.norm() * (1.0 + 1e-12) {
+                v
+            } else {
+                best
+            }
+        });
     if pivot.norm() == 0.0 {
         return;
     }
@@ -424,8 +436,8 @@ pub fn analyze_constrained(
         let balance = DVector::from_column_slice(&e) + g.transpose() * &l;
         let (_, _, k) = lin.matrices(point);
         let scale = 1.0 + k.amax();
-        eq.not_an_equilibrium =
-            balance.amax() > 1e-8 * scale || phi.amax() > 1e-9 * (1.0 + DVector::from_column_slice(point).amax());
+        eq.not_an_equilibrium = balance.amax() > 1e-8 * scale
+            || phi.amax() > 1e-9 * (1.0 + DVector::from_column_slice(point).amax());
         if eq.not_an_equilibrium {
             notes.push(Note::NotAnEquilibrium {
                 point: describe_point(&names, point),
@@ -588,7 +600,12 @@ fn linearize_on_manifold(
         .filter(|v| v.im == 0.0 && v.re != 0.0)
         .map(|v| v.re)
         .collect();
-    e.eigenvalues = eigen.values.iter().copied().map(ComplexValue::from).collect();
+    e.eigenvalues = eigen
+        .values
+        .iter()
+        .copied()
+        .map(ComplexValue::from)
+        .collect();
     e.parts = parts;
     e.modal_basis = Some(basis_kind);
     e.modes = modes;
@@ -607,8 +624,12 @@ fn free_response_on_manifold(
         return (None, None);
     };
     let n = model.coords.len();
-    let start: Vec<f64> = (0..n).map(|i| init.get(i).map_or(0.0, |s| s.position)).collect();
-    let rates: Vec<f64> = (0..n).map(|i| init.get(i).map_or(0.0, |s| s.velocity)).collect();
+    let start: Vec<f64> = (0..n)
+        .map(|i| init.get(i).map_or(0.0, |s| s.position))
+        .collect();
+    let rates: Vec<f64> = (0..n)
+        .map(|i| init.get(i).map_or(0.0, |s| s.velocity))
+        .collect();
     let Some((index, e)) = equilibria.iter().enumerate().min_by(|a, b| {
         let distance = |e: &Equilibrium| {
             e.values
@@ -619,9 +640,15 @@ fn free_response_on_manifold(
         };
         distance(a.1).total_cmp(&distance(b.1))
     }) else {
-        return (None, Some("there is no equilibrium to linearise about".to_string()));
+        return (
+            None,
+            Some("there is no equilibrium to linearise about".to_string()),
+        );
     };
-    if !matches!(e.stability, Stability::Stable | Stability::AsymptoticallyStable) {
+    if !matches!(
+        e.stability,
+        Stability::Stable | Stability::AsymptoticallyStable
+    ) {
         return (
             None,
             Some(format!(
@@ -632,7 +659,10 @@ fn free_response_on_manifold(
         );
     }
     let Some(z) = e.constraint_data.as_ref().and_then(|c| c.basis.clone()) else {
-        return (None, Some("the constraints are dependent there".to_string()));
+        return (
+            None,
+            Some("the constraints are dependent there".to_string()),
+        );
     };
     let to_matrix = |rows: &[Vec<f64>]| DMatrix::from_fn(n, n, |i, j| rows[i][j]);
     let (mass, damping, stiffness) = (
@@ -659,9 +689,20 @@ fn free_response_on_manifold(
             let text = if scale.abs() < 1e-12 {
                 "0".to_string()
             } else {
-                match super::free_response(m_r[(0, 0)], c_r[(0, 0)], k_r[(0, 0)], scale * r0[0], scale * v0[0]) {
+                match super::free_response(
+                    m_r[(0, 0)],
+                    c_r[(0, 0)],
+                    k_r[(0, 0)],
+                    scale * r0[0],
+                    scale * v0[0],
+                ) {
                     Some(r) => r.expression.clone(),
-                    None => return (None, Some("the reduced linearisation gives no closed form here".to_string())),
+                    None => {
+                        return (
+                            None,
+                            Some("the reduced linearisation gives no closed form here".to_string()),
+                        );
+                    }
                 }
             };
             expressions.push((name.clone(), text));
@@ -683,59 +724,65 @@ fn free_response_on_manifold(
         match (&e.eigen, e.modal_basis) {
             (Some(eigen), Some(basis)) => {
                 let reduced_modes = reduced_modes(&m_r, &c_r, &k_r, &reduced_names, eigen);
-                reduced_modes.and_then(|modes| {
-                    modal_free_response(
-                        &ModalProblem {
-                            matrices: (&m_r, &c_r, &k_r),
-                            basis,
-                            modes: &modes,
-                            eigen,
-                            names: &reduced_names,
-                        },
-                        r0.as_slice(),
-                        v0.as_slice(),
-                    )
-                })
-                .map(|mut r| {
-                    let parts: Vec<String> = r.expressions.iter().map(|(_, x)| x.clone()).collect();
-                    r.expressions = names
-                        .iter()
-                        .enumerate()
-                        .map(|(j, name)| {
-                            let mut text = String::new();
-                            for (i, x) in parts.iter().enumerate() {
-                                let coefficient = z[(j, i)];
-                                if coefficient.abs() < 1e-12 {
-                                    continue;
+                reduced_modes
+                    .and_then(|modes| {
+                        modal_free_response(
+                            &ModalProblem {
+                                matrices: (&m_r, &c_r, &k_r),
+                                basis,
+                                modes: &modes,
+                                eigen,
+                                names: &reduced_names,
+                            },
+                            r0.as_slice(),
+                            v0.as_slice(),
+                        )
+                    })
+                    .map(|mut r| {
+                        let parts: Vec<String> =
+                            r.expressions.iter().map(|(_, x)| x.clone()).collect();
+                        r.expressions = names
+                            .iter()
+                            .enumerate()
+                            .map(|(j, name)| {
+                                let mut text = String::new();
+                                for (i, x) in parts.iter().enumerate() {
+                                    let coefficient = z[(j, i)];
+                                    if coefficient.abs() < 1e-12 {
+                                        continue;
+                                    }
+                                    let size =
+                                        super::free_response::format_number(coefficient.abs());
+                                    let term = if size == "1" {
+                                        format!("({x})")
+                                    } else {
+                                        format!("{size}*({x})")
+                                    };
+                                    let sign = coefficient < 0.0;
+                                    text = match (text.is_empty(), sign) {
+                                        (true, false) => term,
+                                        (true, true) => format!("-{term}"),
+                                        (false, false) => format!("{text} + {term}"),
+                                        (false, true) => format!("{text} - {term}"),
+                                    };
                                 }
-                                let size = super::free_response::format_number(coefficient.abs());
-                                let term = if size == "1" {
-                                    format!("({x})")
-                                } else {
-                                    format!("{size}*({x})")
-                                };
-                                let sign = coefficient < 0.0;
-                                text = match (text.is_empty(), sign) {
-                                    (true, false) => term,
-                                    (true, true) => format!("-{term}"),
-                                    (false, false) => format!("{text} + {term}"),
-                                    (false, true) => format!("{text} - {term}"),
-                                };
-                            }
-                            if text.is_empty() {
-                                text = "0".to_string();
-                            }
-                            (name.clone(), text)
-                        })
-                        .collect();
-                    r
-                })
+                                if text.is_empty() {
+                                    text = "0".to_string();
+                                }
+                                (name.clone(), text)
+                            })
+                            .collect();
+                        r
+                    })
             }
             _ => None,
         }
     };
     let Some(mut response) = response else {
-        return (None, Some("the linearisation's modes do not give a closed form here".to_string()));
+        return (
+            None,
+            Some("the linearisation's modes do not give a closed form here".to_string()),
+        );
     };
     response.equilibrium = index;
     for ((_, expression), &q_star) in response.expressions.iter_mut().zip(&e.values) {
@@ -763,14 +810,19 @@ fn reduced_modes(
     names: &[String],
     eigen: &super::stability::StateEigen,
 ) -> Option<Vec<Mode>> {
-    modal_analysis(m, c, k, names, eigen).ok().map(|(_, _, modes)| modes)
+    modal_analysis(m, c, k, names, eigen)
+        .ok()
+        .map(|(_, _, modes)| modes)
 }
+
+/// The size n + m and the row-major M, C and K of an augmented system.
+pub type Augmented = (usize, Vec<f64>, Vec<f64>, Vec<f64>);
 
 /// The dynamic stiffness of the linearisation on the constraints, as the
 /// augmented system of n + m unknowns (X and the multipliers' amplitudes):
 /// M and C padded with zeros, K + Σλ∇²Φ bordered by Φ_q; its first n
 /// unknowns are X = Z (K_r − Ω²M_r + iΩC_r)⁻¹ Zᵀ F.
-pub fn augmented_matrices(e: &Equilibrium) -> Option<(usize, Vec<f64>, Vec<f64>, Vec<f64>)> {
+pub fn augmented_matrices(e: &Equilibrium) -> Option<Augmented> {
     let data = e.constraint_data.as_ref()?;
     if data.dependent {
         return None;

@@ -5,7 +5,7 @@
 //! coordinates' scale) is an error; initial velocities off the velocity
 //! constraint are projected, and the run says which it used.
 
-use super::simulation::{Note, Run, RowSink, Settings, SimulateError};
+use super::simulation::{Note, RowSink, Run, Settings, SimulateError};
 use crate::mechanics::constrained_system::ConstrainedSystem;
 use crate::model::Model;
 use crate::numeric::{NumericError, Options};
@@ -34,7 +34,9 @@ pub enum ConstrainedStartError {
     #[error("simulate --linear is not available for a model with constraints")]
     Linear,
     /// Coulomb friction with constraints (not available).
-    #[error("Coulomb friction (`sign` of a velocity) together with constraints cannot be simulated")]
+    #[error(
+        "Coulomb friction (`sign` of a velocity) together with constraints cannot be simulated"
+    )]
     Friction,
 }
 
@@ -64,7 +66,8 @@ pub fn simulate_constrained(
     let mut start = system.initial_state();
     let scale = start[..n].iter().fold(1e-6f64, |a, b| a.max(b.abs()));
     for violation in system.violations(0.0, &start[..n]) {
-        if !(violation.distance <= INITIAL_TOLERANCE * scale) {
+        // NaN counts as a violation.
+        if violation.distance.is_nan() || violation.distance > INITIAL_TOLERANCE * scale {
             return Err(SimulateError::Constrained(
                 ConstrainedStartError::InitialViolation {
                     constraint: violation.constraint,
@@ -83,7 +86,11 @@ pub fn simulate_constrained(
     let speed = before.iter().fold(1e-300f64, |a, b| a.max(b.abs()));
     if velocity_residual > 1e-12 * speed.max(scale) {
         notes.push(Note::ProjectedVelocities {
-            names: model.coords.iter().map(|c| format!("{}'", c.name)).collect(),
+            names: model
+                .coords
+                .iter()
+                .map(|c| format!("{}'", c.name))
+                .collect(),
             velocities: start[n..].to_vec(),
         });
     }

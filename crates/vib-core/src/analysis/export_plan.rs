@@ -262,36 +262,42 @@ pub fn plan(model: &Model, source_name: &str) -> Result<Plan, PlanError> {
         }
     } else {
         match Linearized::new(&mut derived) {
-        Ok(mut lin) => {
-            let search = lin.search_equilibria(model);
-            equilibrium_notes.extend(search_notes(&search, false).iter().map(ToString::to_string));
-            if lin.time_terms.any() {
-                equilibrium_notes.push(
-                    "terms that depend on t are left out of the equilibria and of M, C, K"
-                        .to_string(),
-                );
+            Ok(mut lin) => {
+                let search = lin.search_equilibria(model);
+                equilibrium_notes
+                    .extend(search_notes(&search, false).iter().map(ToString::to_string));
+                if lin.time_terms.any() {
+                    equilibrium_notes.push(
+                        "terms that depend on t are left out of the equilibria and of M, C, K"
+                            .to_string(),
+                    );
+                }
+                for point in &search.points {
+                    let (m, c, k) = lin.matrices(point);
+                    let rows = |a: &nalgebra::DMatrix<f64>| -> Vec<f64> {
+                        (0..n)
+                            .flat_map(|i| (0..n).map(move |j| (i, j)))
+                            .map(|(i, j)| a[(i, j)] + 0.0)
+                            .collect()
+                    };
+                    equilibria.push(EquilibriumEntry {
+                        point: point.iter().map(|x| x + 0.0).collect(),
+                        mass: rows(&m),
+                        damping: rows(&c),
+                        stiffness: rows(&k),
+                    });
+                }
             }
-            for point in &search.points {
-                let (m, c, k) = lin.matrices(point);
-                let rows = |a: &nalgebra::DMatrix<f64>| -> Vec<f64> {
-                    (0..n)
-                        .flat_map(|i| (0..n).map(move |j| (i, j)))
-                        .map(|(i, j)| a[(i, j)] + 0.0)
-                        .collect()
-                };
-                equilibria.push(EquilibriumEntry {
-                    point: point.iter().map(|x| x + 0.0).collect(),
-                    mass: rows(&m),
-                    damping: rows(&c),
-                    stiffness: rows(&k),
-                });
-            }
+            Err(e) => equilibrium_notes.push(format!("no equilibria are given: {e}")),
         }
-        Err(e) => equilibrium_notes.push(format!("no equilibria are given: {e}")),
-    }
     }
     let mut equations = derived.equation_texts();
-    for (name, text) in derived.constraints.names.iter().zip(derived.constraint_texts()) {
+    for (name, text) in derived
+        .constraints
+        .names
+        .iter()
+        .zip(derived.constraint_texts())
+    {
         equations.push(format!("{text}   (constraint {name}, held by λ_{name})"));
     }
     let constraints = ConstraintEntries {

@@ -317,7 +317,8 @@ impl ConstrainedSystem {
                 .into_iter()
                 .max_by(|a, b| a.distance.total_cmp(&b.distance));
             if let Some(worst) = worst
-                && !(worst.distance <= 1e-12 * q.iter().fold(1.0f64, |a, b| a.max(b.abs())))
+                && (worst.distance.is_nan()
+                    || worst.distance > 1e-12 * q.iter().fold(1.0f64, |a, b| a.max(b.abs())))
             {
                 return Err(NumericError::Evaluation {
                     t,
@@ -350,7 +351,10 @@ fn minimal_correction(g: &DMatrix<f64>, r: &[f64]) -> Option<DVector<f64>> {
     let gram = g * g.transpose();
     let mu = gram.lu().solve(&DVector::from_column_slice(r))?;
     let correction = g.transpose() * mu;
-    correction.iter().all(|v| v.is_finite()).then_some(correction)
+    correction
+        .iter()
+        .all(|v| v.is_finite())
+        .then_some(correction)
 }
 
 impl OdeSystem for ConstrainedSystem {

@@ -334,7 +334,9 @@ pub enum EvaluationError {
         constraints: Vec<String>,
     },
     /// The projection back onto Φ = 0 did not converge.
-    #[error("the state could not be projected back onto constraint '{constraint}' (residual {residual:e})")]
+    #[error(
+        "the state could not be projected back onto constraint '{constraint}' (residual {residual:e})"
+    )]
     ProjectionFailed {
         /// The constraint with the largest residual.
         constraint: String,

@@ -298,8 +298,7 @@ pub fn analyze_steady_state(
     } else {
         // On the constraints (§3.8): the augmented system, the loads padded
         // with the constraints' zero right-hand sides.
-        let (size, mass, damping, stiffness) =
-            crate::analysis::constrained::augmented_matrices(e)?;
+        let (size, mass, damping, stiffness) = crate::analysis::constrained::augmented_matrices(e)?;
         let system = DynamicStiffness::new(size, mass, damping, stiffness)?;
         let padded = loads
             .into_iter()

@@ -224,9 +224,8 @@ pub fn frequency_sweep(
     // With constraints: the augmented system on the constraints (§3.8),
     // whose first n unknowns are the coordinates' amplitudes.
     let mut system = if constrained {
-        let (size, mass, damping, stiffness) =
-            crate::analysis::constrained::augmented_matrices(e)
-                .ok_or(SweepFailure::NonFiniteLinearisation)?;
+        let (size, mass, damping, stiffness) = crate::analysis::constrained::augmented_matrices(e)
+            .ok_or(SweepFailure::NonFiniteLinearisation)?;
         DynamicStiffness::new(size, mass, damping, stiffness)
     } else {
         DynamicStiffness::from_rows(&e.mass_matrix, &e.damping_matrix, &e.stiffness_matrix)
@@ -241,7 +240,11 @@ pub fn frequency_sweep(
     };
     // A linearisation that follows the parameter is the unconstrained one:
     // on the constraints it is not followed yet.
-    if constrained && parameter_drive.as_ref().is_some_and(|d| d.matrices.is_some()) {
+    if constrained
+        && parameter_drive
+            .as_ref()
+            .is_some_and(|d| d.matrices.is_some())
+    {
         return Err(SweepFailure::Constrained {
             names: model.constraints.iter().map(|c| c.name.clone()).collect(),
         });

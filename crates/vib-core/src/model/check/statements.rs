@@ -434,7 +434,11 @@ impl<'a> Checker<'a> {
             self.error(CheckProblem::NoDegreeOfFreedom {
                 constraints: m,
                 coordinates: n,
-                span: self.model.constraints.last().map_or(Span::default(), |c| c.span),
+                span: self
+                    .model
+                    .constraints
+                    .last()
+                    .map_or(Span::default(), |c| c.span),
             });
         }
         if self.model.coords.is_empty() && !self.coord_declared {
