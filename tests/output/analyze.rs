@@ -123,3 +123,36 @@ fn printed_expressions_are_found() {
         ]
     );
 }
+
+#[test]
+fn analyze_of_every_constrained_example() {
+    // Spec §3.8: text and JSON (the JSON the library's analysis), and the
+    // free responses without trivial factors.
+    insta::glob!("../../examples/constraints", "*.vib", |path| {
+        let text = analyze(path, &[]);
+        for expression in printed_expressions(&text) {
+            let padded = format!(" {expression} ");
+            for pattern in [" 1*", "(1*", "+ -", "- -", " 0*", "^1 ", "^1*", "^1)"] {
+                assert!(
+                    !padded.contains(pattern),
+                    "{}: {expression}",
+                    path.display()
+                );
+            }
+        }
+        insta::assert_snapshot!("constrained_text", text);
+        let json_text = analyze(path, &["--json"]);
+        let json: Value = serde_json::from_str(&json_text)
+            .unwrap_or_else(|error| panic!("{}: not JSON: {error}", path.display()));
+        let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("read: {e}"));
+        let model = vib::model::check_source(&source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+        let analysis = vib::analysis::analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
+        let library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
+        assert_json_close(&json, &library, &path.display().to_string());
+        assert_eq!(
+            json["degrees_of_freedom"],
+            Value::from(model.coords.len() - 1)
+        );
+        insta::assert_snapshot!("constrained_json", json_text);
+    });
+}

@@ -30,6 +30,37 @@ pub(crate) struct Entries<'a> {
     pub bias: &'a [String],
 }
 
+/// The end of `rhs` for a plan with constraints, from the computed roots
+/// `results` (M's lower triangle `triangle`, f, Φ_q, γ in that order);
+/// `None` for a plan without constraints.
+pub(crate) fn rhs_end(
+    target: Target,
+    plan: &crate::analysis::export_plan::Plan,
+    triangle: &[(usize, usize, crate::symbolic::Id)],
+    results: &[String],
+) -> Option<String> {
+    let (n, m) = (plan.n(), plan.constraints.len());
+    if m == 0 {
+        return None;
+    }
+    let (mass, rest) = results.split_at(triangle.len().min(results.len()));
+    let (force, rest) = rest.split_at(n.min(rest.len()));
+    let (gradient, bias) = rest.split_at((m * n).min(rest.len()));
+    let entries = Entries {
+        n,
+        names: &plan.constraints.names,
+        mass: triangle
+            .iter()
+            .zip(mass)
+            .map(|(&(i, j, _), v)| (i, j, v.as_str()))
+            .collect(),
+        force,
+        gradient,
+        bias,
+    };
+    Some(solve_code(target, &entries))
+}
+
 /// The statements that fill and solve the augmented system and write q''.
 pub(crate) fn solve_code(target: Target, e: &Entries) -> String {
     let (n, m) = (e.n, e.names.len());

@@ -173,27 +173,13 @@ pub fn write(plan: &Plan) -> Result<String, ExportError> {
         2 * n
     ));
     let (mass_values, force_values) = rhs.results.split_at(triangle.len().min(rhs.results.len()));
-    let m = plan.constraints.len();
-    let (force_values, constraint_values) = force_values.split_at(n.min(force_values.len()));
-    let (gradient_values, bias_values) =
-        constraint_values.split_at((m * n).min(constraint_values.len()));
-    if m > 0 {
-        let entries = super::constrained::Entries {
-            n,
-            names: &plan.constraints.names,
-            mass: triangle
-                .iter()
-                .zip(mass_values)
-                .map(|(&(i, j, _), v)| (i, j, v.as_str()))
-                .collect(),
-            force: force_values,
-            gradient: gradient_values,
-            bias: bias_values,
-        };
-        out.push_str(&super::constrained::solve_code(
-            super::constrained::Target::Rust,
-            &entries,
-        ));
+    if let Some(code) = super::constrained::rhs_end(
+        super::constrained::Target::Rust,
+        plan,
+        &triangle,
+        &rhs.results,
+    ) {
+        out.push_str(&code);
     } else if n == 1 {
         let m = mass_values.first().cloned().unwrap_or_default();
         let f = force_values.first().cloned().unwrap_or_default();

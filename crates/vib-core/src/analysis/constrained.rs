@@ -620,44 +620,11 @@ fn free_response_on_manifold(
     model: &Model,
     equilibria: &[Equilibrium],
 ) -> (Option<FreeResponse>, Option<String>) {
-    let Some(init) = model.init.as_ref() else {
-        return (None, None);
+    let (index, e, start, rates) = match super::driver::nearest_stable(model, equilibria) {
+        Ok(found) => found,
+        Err(why) => return (None, why),
     };
     let n = model.coords.len();
-    let start: Vec<f64> = (0..n)
-        .map(|i| init.get(i).map_or(0.0, |s| s.position))
-        .collect();
-    let rates: Vec<f64> = (0..n)
-        .map(|i| init.get(i).map_or(0.0, |s| s.velocity))
-        .collect();
-    let Some((index, e)) = equilibria.iter().enumerate().min_by(|a, b| {
-        let distance = |e: &Equilibrium| {
-            e.values
-                .iter()
-                .zip(&start)
-                .map(|(q, x)| (q - x).powi(2))
-                .sum::<f64>()
-        };
-        distance(a.1).total_cmp(&distance(b.1))
-    }) else {
-        return (
-            None,
-            Some("there is no equilibrium to linearise about".to_string()),
-        );
-    };
-    if !matches!(
-        e.stability,
-        Stability::Stable | Stability::AsymptoticallyStable
-    ) {
-        return (
-            None,
-            Some(format!(
-                "the equilibrium nearest the initial state (equilibrium {}) is {}",
-                index + 1,
-                e.stability.label().replace('_', " ")
-            )),
-        );
-    }
     let Some(z) = e.constraint_data.as_ref().and_then(|c| c.basis.clone()) else {
         return (
             None,

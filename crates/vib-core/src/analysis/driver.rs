@@ -775,14 +775,18 @@ fn sylvester_condition(
     }
 }
 
-/// The free response from `init` about the equilibrium nearest it, or why
-/// there is none.
-fn free_response_of(
+/// The equilibrium nearest `init` (its index) with the initial positions
+/// and velocities, when it is stable; else why there is no free response
+/// (`None` without an `init`).
+pub(crate) type NearestStable<'e> = (usize, &'e Equilibrium, Vec<f64>, Vec<f64>);
+
+/// See [`NearestStable`].
+pub(crate) fn nearest_stable<'e>(
     model: &Model,
-    equilibria: &[Equilibrium],
-) -> (Option<FreeResponse>, Option<String>) {
+    equilibria: &'e [Equilibrium],
+) -> Result<NearestStable<'e>, Option<String>> {
     let Some(init) = model.init.as_ref() else {
-        return (None, None);
+        return Err(None);
     };
     let n = model.coords.len();
     let start: Vec<f64> = (0..n)
@@ -801,24 +805,34 @@ fn free_response_of(
         };
         distance(a.1).total_cmp(&distance(b.1))
     }) else {
-        return (
-            None,
-            Some("there is no equilibrium to linearise about".to_string()),
-        );
+        return Err(Some(
+            "there is no equilibrium to linearise about".to_string(),
+        ));
     };
     if !matches!(
         e.stability,
         Stability::Stable | Stability::AsymptoticallyStable
     ) {
-        return (
-            None,
-            Some(format!(
-                "the equilibrium nearest the initial state (equilibrium {}) is {}",
-                index + 1,
-                e.stability.label().replace('_', " ")
-            )),
-        );
+        return Err(Some(format!(
+            "the equilibrium nearest the initial state (equilibrium {}) is {}",
+            index + 1,
+            e.stability.label().replace('_', " ")
+        )));
     }
+    Ok((index, e, start, rates))
+}
+
+/// The free response from `init` about the equilibrium nearest it, or why
+/// there is none.
+fn free_response_of(
+    model: &Model,
+    equilibria: &[Equilibrium],
+) -> (Option<FreeResponse>, Option<String>) {
+    let (index, e, start, rates) = match nearest_stable(model, equilibria) {
+        Ok(found) => found,
+        Err(why) => return (None, why),
+    };
+    let n = model.coords.len();
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let displacement: Vec<f64> = start.iter().zip(&e.values).map(|(x, q)| x - q).collect();
     let response = if n == 1 {

@@ -180,7 +180,7 @@ mod tests {
         assert_eq!(KEYWORDS[STATEMENTS.len()], "in");
         assert_eq!(
             keyword_list(),
-            "model, param, let, coord, kinetic, potential, dissipation, force or init"
+            "model, param, let, coord, kinetic, potential, dissipation, force, constraint or init"
         );
         for s in &STATEMENTS {
             assert!(s.form.starts_with(s.keyword), "{s:?}");
