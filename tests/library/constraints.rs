@@ -446,3 +446,68 @@ fn a_driven_constrained_model_has_the_reduced_steady_state_and_receptance() {
         assert!(close(theta, expected / r, 1e-9), "w = {omega}: θ {theta}");
     }
 }
+
+#[test]
+fn a_turning_wire_drives_the_bead_out_as_cosh() {
+    // A time-dependent constraint (a straight wire through the origin
+    // turning at W): the bead's radius is r0 cosh(W t) from rest along the
+    // wire. The initial velocity (0, 0) is projected onto the wire's
+    // motion, (0, r0 W), with a warning.
+    let source = "param m = 1 kg\nparam W = 2 rad/s\ncoord x m\ncoord y m\n\
+                  kinetic 1/2*m*(x'^2 + y'^2)\nconstraint wire: y*cos(W*t) = x*sin(W*t)\n\
+                  init x = 0.1\n";
+    let model = check_source(source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+    let settings = Settings {
+        method: Method::Rk45,
+        dt: None,
+        rtol: 1e-12,
+        atol: 1e-14,
+        t_end: Some(1.0),
+        every: Some(0.1),
+        linear_about: None,
+        backend: vib::symbolic::Backend::Interpreter,
+    };
+    let mut rows = CollectedRows::default();
+    let run = simulate(&model, &settings, &mut rows).unwrap_or_else(|e| panic!("{e}"));
+    assert!(run.notes.iter().any(|n| n.is_warning()));
+    let (w, r0) = (2.0f64, 0.1f64);
+    for row in &rows.rows {
+        let (t, x, y) = (row[0], row[1], row[2]);
+        let r = r0 * (w * t).cosh();
+        assert!((x - r * (w * t).cos()).abs() <= 1e-9, "x at t = {t}");
+        assert!((y - r * (w * t).sin()).abs() <= 1e-9, "y at t = {t}");
+    }
+}
+
+#[test]
+fn dependent_constraints_and_a_continuum_of_rests_are_undetermined_with_a_note() {
+    let source = "param k = 1 N/m\nparam m = 1 kg\ncoord x m\ncoord y m\ncoord z m\n\
+                  kinetic 1/2*m*(x'^2 + y'^2 + z'^2)\npotential 1/2*k*(x^2 + y^2 + z^2)\n\
+                  constraint a: x = y\nconstraint b: 2*x = 2*y\n";
+    let model = check_source(source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+    let analysis = analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(analysis.equilibria.len(), 1);
+    assert_eq!(analysis.equilibria[0].stability, Stability::Undetermined);
+    assert!(
+        analysis
+            .notes
+            .iter()
+            .any(|n| n.to_string().contains("constraints are dependent")),
+        "{:?}",
+        analysis.notes
+    );
+    // Rolling without a spring: every point of x = r θ is a rest.
+    let source = "param r = 0.1 m\nparam m = 1 kg\nparam J = 1 kg*m^2\ncoord x m\ncoord θ rad\n\
+                  kinetic 1/2*m*x'^2 + 1/2*J*θ'^2\nconstraint rolling: x - r*θ = 0\n";
+    let model = check_source(source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+    let analysis = analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(analysis.equilibria.len(), 1, "one point of the continuum");
+    assert_eq!(analysis.equilibria[0].values, [0.0, 0.0]);
+    assert_eq!(analysis.equilibria[0].stability, Stability::Undetermined);
+    assert!(
+        analysis
+            .notes
+            .iter()
+            .any(|n| n.to_string().contains("not isolated"))
+    );
+}

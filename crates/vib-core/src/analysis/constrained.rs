@@ -142,11 +142,38 @@ fn balancing_multipliers(g: &DMatrix<f64>, e: &DVector<f64>) -> DVector<f64> {
 }
 
 /// Newton's method on F(q, λ) = [E + Φ_qᵀλ; Φ] from `start`.
-fn newton(
-    lin: &mut Linearized,
-    manifold: &mut Manifold,
-    start: &[f64],
-) -> Option<(Vec<f64>, Vec<f64>)> {
+/// A point where Newton's method converged.
+struct Converged {
+    q: Vec<f64>,
+    lambda: Vec<f64>,
+    /// The balance's Jacobian is singular with independent constraints:
+    /// the equilibria form a continuum through this point.
+    not_isolated: bool,
+}
+
+/// True when `jac` (the Jacobian of [E + Φ_qᵀλ; Φ]) is singular while the
+/// constraints' gradients `g` are independent (a direction along the
+/// constraints without restoring force).
+fn not_isolated(jac: &DMatrix<f64>, g: &DMatrix<f64>) -> bool {
+    let smallest_ratio = |a: &DMatrix<f64>| {
+        if !a.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let svd = nalgebra::linalg::SVD::try_new(
+            a.clone(),
+            false,
+            false,
+            f64::EPSILON,
+            super::MAX_EIGEN_ITERATIONS,
+        )?;
+        let largest = svd.singular_values.max();
+        (largest > 0.0).then(|| svd.singular_values.min() / largest)
+    };
+    let independent = smallest_ratio(&(g * g.transpose())).is_some_and(|r| r > 1e-12);
+    independent && smallest_ratio(jac).is_some_and(|r| r <= 1e-10)
+}
+
+fn newton(lin: &mut Linearized, manifold: &mut Manifold, start: &[f64]) -> Option<Converged> {
     let (n, m) = (manifold.n, manifold.m);
     let mut q = DVector::from_column_slice(start);
     let mut e = vec![0.0; n];
@@ -177,7 +204,19 @@ fn newton(
             .map(|r| phi[r].abs() / g.row(r).norm().max(1e-300))
             .fold(0.0f64, f64::max);
         if f.rows(0, n).amax() <= 1e-12 * scale && distance <= 1e-13 * (1.0 + q.amax()) {
-            return Some((q.as_slice().to_vec(), l.as_slice().to_vec()));
+            // Multipliers that cancel (their force below the rounding of
+            // the balance) are exactly 0.
+            let lambda = (0..m)
+                .map(|r| {
+                    let force = l[r].abs() * g.row(r).norm();
+                    if force <= 1e-12 * scale { 0.0 } else { l[r] }
+                })
+                .collect();
+            return Some(Converged {
+                q: q.as_slice().to_vec(),
+                lambda,
+                not_isolated: not_isolated(&jac, &g),
+            });
         }
         let step = solve(&jac, &(-&f))?;
         q += step.rows(0, n);
@@ -189,12 +228,14 @@ fn newton(
     None
 }
 
-/// The equilibria on the manifold inside the coordinates' ranges, sorted.
+/// The equilibria on the manifold inside the coordinates' ranges, sorted,
+/// and whether they are not isolated (then only the one nearest the
+/// origin is kept, as §3.2 reports it).
 fn search(
     model: &Model,
     lin: &mut Linearized,
     manifold: &mut Manifold,
-) -> Vec<(Vec<f64>, Vec<f64>)> {
+) -> (Vec<(Vec<f64>, Vec<f64>)>, bool) {
     let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
     let n = ranges.len();
     let per_axis = ((SEARCH_STARTS as f64).powf(1.0 / n as f64).floor() as usize).max(2);
@@ -221,8 +262,14 @@ fn search(
         starts.push(point);
     }
     let mut found: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut continuum = false;
     for start in &starts {
-        let Some((q, l)) = newton(lin, manifold, start) else {
+        let Some(Converged {
+            q,
+            lambda: l,
+            not_isolated,
+        }) = newton(lin, manifold, start)
+        else {
             continue;
         };
         let inside = q.iter().zip(&ranges).all(|(v, &(lo, hi))| {
@@ -236,8 +283,24 @@ fn search(
                 .all(|((a, b), &(lo, hi))| (a - b).abs() <= 1e-7 * (hi - lo).abs().max(1e-300))
         });
         if inside && !duplicate {
+            continuum |= not_isolated;
             found.push((q, l));
         }
+    }
+    if continuum {
+        let origin: Vec<f64> = ranges
+            .iter()
+            .map(|&(lo, hi)| 0.0f64.clamp(lo, hi))
+            .collect();
+        let distance = |q: &[f64]| -> f64 {
+            q.iter()
+                .zip(&origin)
+                .zip(&ranges)
+                .map(|((a, b), &(lo, hi))| ((a - b) / (hi - lo).abs().max(1e-300)).powi(2))
+                .sum()
+        };
+        found.sort_by(|a, b| distance(&a.0).total_cmp(&distance(&b.0)));
+        found.truncate(1);
     }
     let clean = |x: f64| if x.abs() < 1e-14 { 0.0 } else { x };
     for (q, _) in &mut found {
@@ -252,7 +315,7 @@ fn search(
             .find(|o| o.is_ne())
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    found
+    (found, continuum)
 }
 
 /// An orthonormal basis of the null space of `g` (n − m columns), each
@@ -420,10 +483,19 @@ pub fn analyze_constrained(
     if lin.friction.iter().any(|&f| f) {
         notes.push(Note::FrictionLeftOutSimulated);
     }
-    let found = search(model, &mut lin, &mut manifold);
+    let (found, continuum) = search(model, &mut lin, &mut manifold);
+    if continuum {
+        notes.push(Note::NotIsolated {
+            stability_undetermined: true,
+        });
+    }
     let mut equilibria = Vec::new();
     for (q, l) in &found {
-        equilibria.push(linearize_on_manifold(model, &mut lin, &mut manifold, q, l)?);
+        let mut e = linearize_on_manifold(model, &mut lin, &mut manifold, q, l)?;
+        if continuum {
+            e.stability = Stability::Undetermined;
+        }
+        equilibria.push(e);
     }
     let count = equilibria.len();
     for point in extra_points {

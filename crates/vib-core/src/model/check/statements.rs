@@ -7,6 +7,7 @@ use super::literal::{not_finite, to_number};
 use super::{Checker, LetInfo, Symbol, placeholder};
 use crate::model::problem::{CheckProblem, Energy, QuantityRole};
 use crate::model::types::*;
+use crate::rational::Ratio;
 use crate::syntax::ast;
 use crate::units::{Dimension, Unit, describe};
 
@@ -390,8 +391,13 @@ impl<'a> Checker<'a> {
                 failed = true;
             }
         }
+        // `LHS = 0` is the usual way to write a constraint: an exact zero
+        // takes the other side's dimension.
+        let zero = |side: &super::Lowered| side.exact.is_some_and(|v| v == Ratio::ZERO);
         if let (Some(l), Some(r)) = (left.dim, right.dim)
             && l != r
+            && !zero(&left)
+            && !zero(&right)
             && self.dimensional
         {
             self.error(CheckProblem::ConstraintDimension {
@@ -416,13 +422,17 @@ impl<'a> Checker<'a> {
             start: lhs.span.start,
             end: rhs.span.end,
         };
+        let dimension = if zero(&left) { right.dim } else { left.dim }
+            .or(left.dim)
+            .or(right.dim)
+            .unwrap_or(Dimension::NONE);
         self.model.constraints.push(Constraint {
             name: name.text.to_string(),
             expr: Expr {
                 kind: ExprKind::Binary(BinOp::Sub, Box::new(left.expr), Box::new(right.expr)),
                 span,
             },
-            dimension: left.dim.or(right.dim).unwrap_or(Dimension::NONE),
+            dimension,
             span: name.span,
         });
         self.scope.insert(name.text, Symbol::Constraint);
