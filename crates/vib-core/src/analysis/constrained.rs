@@ -228,14 +228,13 @@ fn newton(lin: &mut Linearized, manifold: &mut Manifold, start: &[f64]) -> Optio
     None
 }
 
+/// An equilibrium on the constraints: q0 and λ.
+type Rest = (Vec<f64>, Vec<f64>);
+
 /// The equilibria on the manifold inside the coordinates' ranges, sorted,
 /// and whether they are not isolated (then only the one nearest the
 /// origin is kept, as §3.2 reports it).
-fn search(
-    model: &Model,
-    lin: &mut Linearized,
-    manifold: &mut Manifold,
-) -> (Vec<(Vec<f64>, Vec<f64>)>, bool) {
+fn search(model: &Model, lin: &mut Linearized, manifold: &mut Manifold) -> (Vec<Rest>, bool) {
     let ranges: Vec<(f64, f64)> = model.coords.iter().map(|c| c.range).collect();
     let n = ranges.len();
     let per_axis = ((SEARCH_STARTS as f64).powf(1.0 / n as f64).floor() as usize).max(2);
@@ -261,7 +260,7 @@ fn search(
             .collect();
         starts.push(point);
     }
-    let mut found: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut found: Vec<Rest> = Vec::new();
     let mut continuum = false;
     for start in &starts {
         let Some(Converged {
