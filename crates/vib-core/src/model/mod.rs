@@ -10,6 +10,7 @@ mod overrides;
 mod partial;
 mod problem;
 pub mod types;
+mod warning;
 
 pub use crate::syntax::KEYWORDS;
 pub use eval::{apply_func, eval_constant, sign};

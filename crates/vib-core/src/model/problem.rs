@@ -15,6 +15,8 @@ use crate::span::Span;
 use crate::syntax::{FoundHint, SyntaxError};
 use crate::units::{self, Dimension, describe, describe_long};
 
+pub use super::warning::CheckWarning;
+
 /// Why a name cannot be declared.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Reserved {
@@ -858,76 +860,6 @@ impl From<&CheckProblem> for Diagnostic {
     }
 }
 
-/// A warning about a model that checks (printed, never a reason to stop).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum CheckWarning {
-    /// An initial angle over a full turn written without a unit (radians).
-    #[error(
-        "the initial angle of '{name}' has no unit, so it is {position} rad: more than a full turn"
-    )]
-    UnitlessAngleOverTurn {
-        /// The coordinate.
-        name: String,
-        /// The value, in radians.
-        position: f64,
-        /// The value as written.
-        span: Span,
-    },
-    /// An initial angle without a unit that is a whole number between 3
-    /// and 2π: more likely degrees than radians.
-    #[error(
-        "the initial angle of '{name}' has no unit, so it is {position} rad: a whole number that reads like degrees"
-    )]
-    UnitlessWholeAngle {
-        /// The coordinate.
-        name: String,
-        /// The value, in radians.
-        position: f64,
-        /// The value as written.
-        span: Span,
-    },
-    /// A parameter declared in Hz multiplying `t` inside a circular
-    /// function without `2*pi`: a frequency in cycles per second used as
-    /// one in radians per second.
-    #[error(
-        "`{name}` is in Hz (cycles per second) but multiplies t inside {function}: write `2*pi*{name}*t`, or declare it in rad/s"
-    )]
-    HertzAsAngular {
-        /// The parameter.
-        name: String,
-        /// `sin`, `cos` or `tan`.
-        function: &'static str,
-        /// The parameter's use.
-        span: Span,
-    },
-}
-
-impl CheckWarning {
-    /// A stable name of the kind of warning.
-    pub fn code(&self) -> &'static str {
-        match self {
-            CheckWarning::UnitlessAngleOverTurn { .. } => "unitless-angle-over-turn",
-            CheckWarning::UnitlessWholeAngle { .. } => "unitless-whole-angle",
-            CheckWarning::HertzAsAngular { .. } => "hertz-as-angular-frequency",
-        }
-    }
-
-    /// The located warning diagnostic.
-    pub fn to_diagnostic(&self) -> Diagnostic {
-        match self {
-            CheckWarning::UnitlessAngleOverTurn { position, span, .. }
-            | CheckWarning::UnitlessWholeAngle { position, span, .. } => {
-                Diagnostic::warning(self.to_string(), *span)
-                    .with_code(self.code())
-                    .with_hint(format!("if you meant degrees, write `{position} deg`"))
-            }
-            CheckWarning::HertzAsAngular { span, .. } => {
-                Diagnostic::warning(self.to_string(), *span).with_code(self.code())
-            }
-        }
-    }
-}
-
 /// One error of a model file: in its syntax, or found by the checker.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
@@ -989,12 +921,6 @@ fn unit_in_expression_hint(number: &str, word: &str) -> String {
     format!(
         "units are written in `param` and `init` only: declare `param {name} = {number} {word}` and use `{name}`"
     )
-}
-
-impl From<&CheckWarning> for Diagnostic {
-    fn from(warning: &CheckWarning) -> Diagnostic {
-        warning.to_diagnostic()
-    }
 }
 
 impl From<&ModelError> for Diagnostic {
