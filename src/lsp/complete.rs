@@ -39,6 +39,8 @@ pub(super) fn completion(analysis: &Analysis, offset: usize) -> Vec<CompletionIt
             Declares::Param => (CompletionItemKind::CONSTANT, "parameter"),
             Declares::Let => (CompletionItemKind::VARIABLE, "let"),
             Declares::Coord => (CompletionItemKind::VARIABLE, "coordinate"),
+            // A constraint's name is no value: nothing to complete.
+            Declares::Constraint => continue,
         };
         items.push(item(occurrence.text, kind, detail));
         if declares == Declares::Coord {

@@ -145,6 +145,21 @@ fn declared_text(analysis: &Analysis, occurrence: &Occurrence, declaration: &Occ
                 )
             }
         }
+        Declares::Constraint => {
+            let Some(c) = model
+                .constraints
+                .iter()
+                .find(|c| c.span == declaration.span)
+            else {
+                return format!("**{name}** — constraint");
+            };
+            let multiplier = crate::units::Dimension::ENERGY / c.dimension;
+            format!(
+                "**{name}** — constraint, held by the multiplier `λ_{name}`\n\n- Φ dimension: {}\n- λ dimension: {}",
+                dimension_text(c.dimension),
+                dimension_text(multiplier)
+            )
+        }
         Declares::Coord => {
             let Some(coord) = model.coords.iter().find(|c| c.span == declaration.span) else {
                 return format!("**{name}** — coordinate");

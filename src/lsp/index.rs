@@ -18,6 +18,8 @@ pub enum Declares {
     Let,
     /// `coord`
     Coord,
+    /// `constraint` (its multiplier λ_NAME)
+    Constraint,
 }
 
 /// What a name at a place is.
@@ -113,6 +115,16 @@ impl<'src> Index<'src> {
             StatementKind::Force { coord, expr } => {
                 self.push(n, coord.text, coord.span, Role::Use);
                 self.expr(n, expr);
+            }
+            StatementKind::Constraint { name, lhs, rhs } => {
+                self.push(
+                    n,
+                    name.text,
+                    name.span,
+                    Role::Declaration(Declares::Constraint),
+                );
+                self.expr(n, lhs);
+                self.expr(n, rhs);
             }
             StatementKind::Init(items) => {
                 for item in items {

@@ -67,6 +67,14 @@ fn kind_and_detail(
                 format!("coord {unit}").trim_end().to_string(),
             )
         }
+        (Declares::Constraint, StatementKind::Constraint { lhs, rhs, .. }) => (
+            SymbolKind::EVENT,
+            format!(
+                "constraint: {} = {}",
+                analysis.text(lhs.span),
+                analysis.text(rhs.span)
+            ),
+        ),
         _ => (SymbolKind::VARIABLE, String::new()),
     }
 }

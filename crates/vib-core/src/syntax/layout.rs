@@ -230,9 +230,10 @@ impl Family {
             | StatementKind::Potential(_)
             | StatementKind::Dissipation(_) => Some(Family::Energy),
             StatementKind::Force { .. } => Some(Family::Force),
-            StatementKind::Model { .. } | StatementKind::Coord { .. } | StatementKind::Init(_) => {
-                None
-            }
+            StatementKind::Model { .. }
+            | StatementKind::Coord { .. }
+            | StatementKind::Init(_)
+            | StatementKind::Constraint { .. } => None,
         }
     }
 
