@@ -10,6 +10,7 @@ mod error;
 mod ident;
 mod layout;
 mod limits;
+mod lookalikes;
 mod number;
 mod parser;
 mod printer;

@@ -11,6 +11,7 @@ use super::error::{Expected, FoundHint, StatementEnd, SyntaxError};
 #[cfg(test)]
 use super::ident::is_identifier;
 use super::ident::{is_ident_continue, is_ident_start};
+use super::lookalikes::LOOKALIKES;
 use super::number::build_number;
 use super::statements::{KEYWORDS, Keyword, STATEMENTS, keyword_list, statement};
 use crate::span::Span;
@@ -423,33 +424,6 @@ fn syntax_error(
         }
     }
 }
-
-/// Characters that look like an ASCII one, with the fix.
-const LOOKALIKES: [(&str, &str); 14] = [
-    ("’", "a velocity is written with the ASCII apostrophe ': x'"),
-    ("‘", "a velocity is written with the ASCII apostrophe ': x'"),
-    ("′", "a velocity is written with the ASCII apostrophe ': x'"),
-    ("´", "a velocity is written with the ASCII apostrophe ': x'"),
-    ("`", "a velocity is written with the ASCII apostrophe ': x'"),
-    (
-        "“",
-        "a title is written between ASCII double quotes: \"...\"",
-    ),
-    (
-        "”",
-        "a title is written between ASCII double quotes: \"...\"",
-    ),
-    ("½", "write fractions with '/': 1/2"),
-    ("⅓", "write fractions with '/': 1/3"),
-    ("¼", "write fractions with '/': 1/4"),
-    ("¾", "write fractions with '/': 3/4"),
-    ("·", "multiplication is written '*'"),
-    ("×", "multiplication is written '*'"),
-    (
-        "\u{307}",
-        "dot notation is not written: a velocity is x' (a prime)",
-    ),
-];
 
 /// A hint for a syntax error that found `text` at byte `pos` of `chunk`.
 fn found_hint(chunk: &str, pos: usize, text: &str) -> Option<FoundHint> {
