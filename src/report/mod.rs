@@ -4,6 +4,7 @@ pub mod constrained;
 pub mod csv;
 pub mod envelope;
 pub mod export;
+pub mod floquet;
 pub mod frf;
 pub mod identify;
 pub mod json;

@@ -277,7 +277,7 @@ fn matrix(rows: &[Vec<f64>]) -> String {
     }
 }
 
-fn complex(re: f64, im: f64) -> String {
+pub(crate) fn complex(re: f64, im: f64) -> String {
     if im == 0.0 {
         format_number(re)
     } else if im > 0.0 {
@@ -395,6 +395,10 @@ fn equilibrium_text(
     let _ = writeln!(out, "  K = {}", matrix(&e.stiffness_matrix));
     if let Some(summary) = &analysis.constrained {
         super::constrained::equilibrium_text(out, summary, model, e);
+    }
+    if let Some(floquet) = &e.floquet {
+        super::floquet::floquet_text(out, e, floquet);
+        return;
     }
     if model.coords.len() == 1 {
         let (m, c, k) = (

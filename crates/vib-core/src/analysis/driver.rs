@@ -54,6 +54,10 @@ pub struct Equilibrium {
     pub modal_basis: Option<ModalBasis>,
     /// The normal modes ascending in ω², or the complex modes by |λ|.
     pub modes: Vec<Mode>,
+    /// A periodic model's multipliers and exponents (§3.7); M, C, K are
+    /// then those at t = 0, and `modes` and `eigenvalues` are empty.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floquet: Option<super::floquet::Floquet>,
     /// Real eigenvalues ≠ 0: non-oscillating motions (text: time constants).
     #[serde(skip)]
     pub real_motions: Vec<f64>,
@@ -343,7 +347,11 @@ pub fn analyze_derived(
     }
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let mut lin = Linearized::new(derived)?;
-    let mut notes: Vec<Note> = linearisation_notes(model, &lin);
+    let periodic = super::floquet::PeriodicModel::detect(derived, lin.time_terms.parametric)?;
+    let mut notes: Vec<Note> = match periodic {
+        Some(_) => Vec::new(),
+        None => linearisation_notes(model, &lin),
+    };
     let search = lin.search_equilibria(model);
     notes.extend(search_notes(&search, true));
     let mut equilibria = Vec::new();
@@ -355,6 +363,17 @@ pub fn analyze_derived(
             e.gyroscopic_stabilisation = false;
             e.velocity_stabilisation = false;
         }
+        if let Some(periodic) = &periodic {
+            let number = equilibria.len() + 1;
+            notes.extend(periodic.apply(&mut e, &names, number));
+            if search.not_isolated {
+                if periodic.isolated(&e.values) {
+                    notes.retain(|n| !matches!(n, Note::NotIsolated { .. }));
+                } else {
+                    e.stability = Stability::Undetermined;
+                }
+            }
+        }
         equilibria.push(e);
     }
     let found = equilibria.len();
@@ -362,6 +381,18 @@ pub fn analyze_derived(
         let mut e = linearize_at(model, derived, &mut lin, point, &names)?;
         e.requested = true;
         e.not_an_equilibrium = !lin.is_equilibrium(point);
+        if let Some(periodic) = &periodic {
+            let number = equilibria.len() + 1;
+            let periodic_notes = periodic.apply(&mut e, &names, number);
+            e.not_an_equilibrium |= periodic_notes
+                .iter()
+                .any(|n| matches!(n, Note::NotBalancedAtEveryT { .. }));
+            notes.extend(
+                periodic_notes
+                    .into_iter()
+                    .filter(|n| !matches!(n, Note::NotBalancedAtEveryT { .. })),
+            );
+        }
         if e.not_an_equilibrium {
             notes.push(Note::NotAnEquilibrium {
                 point: describe_point(&names, point),
@@ -395,14 +426,24 @@ pub fn analyze_derived(
         notes.push(Note::DeclaredSigns);
     }
     notes.extend(friction_notes(model, derived, &lin, &equilibria[..found]));
-    let (free, no_free_response) = free_response_of(model, &equilibria[..found]);
+    let (free, no_free_response) = match periodic {
+        // No closed form with periodic coefficients; no steady state either.
+        Some(_) => (
+            None,
+            model.init.as_ref().map(|_| super::floquet::NO_CLOSED_FORM.to_string()),
+        ),
+        None => free_response_of(model, &equilibria[..found]),
+    };
     let mut forced_notes = Vec::new();
-    let steady_state = super::forced::analyze_steady_state(
-        model,
-        derived,
-        &equilibria[..found],
-        &mut forced_notes,
-    );
+    let steady_state = match periodic {
+        Some(_) => None,
+        None => super::forced::analyze_steady_state(
+            model,
+            derived,
+            &equilibria[..found],
+            &mut forced_notes,
+        ),
+    };
     // The steady state's parametric note says more than the linearisation's.
     if forced_notes.contains(&super::forced::SteadyNote::Parametric) {
         notes.retain(|n| *n != Note::ParametricLeftOut);
@@ -514,7 +555,7 @@ fn number(x: f64) -> f64 {
 }
 
 /// The coordinates with a non-zero component in the null space of `m`.
-fn singular_directions(m: &DMatrix<f64>, names: &[String]) -> Vec<String> {
+pub(crate) fn singular_directions(m: &DMatrix<f64>, names: &[String]) -> Vec<String> {
     let Some(svd) = nalgebra::linalg::SVD::try_new(
         super::symmetric_part(m),
         false,
@@ -574,6 +615,7 @@ fn linearize_at(
         stability_condition: None,
         modal_basis: None,
         modes: Vec::new(),
+        floquet: None,
         real_motions: Vec::new(),
         singular_coordinates: Vec::new(),
         gyroscopic_stabilisation: false,

@@ -10,6 +10,7 @@ pub mod constrained_simulation;
 pub mod driver;
 pub mod equilibria;
 pub mod export_plan;
+pub mod floquet;
 pub mod forced;
 pub mod free_response;
 pub mod identify;

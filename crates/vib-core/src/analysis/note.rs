@@ -106,6 +106,23 @@ pub enum Note {
         /// The point, `x = 0, y = -1`.
         point: String,
     },
+    /// A periodic model's point at rest that balances the time-free part of
+    /// the residuals but not the time-dependent one at every t (a forcing
+    /// drives it): its multipliers are those of the periodic linearisation
+    /// about it.
+    NotBalancedAtEveryT {
+        /// The 1-based number of the equilibrium.
+        number: usize,
+        /// The point, as `describe_point` writes it.
+        point: String,
+    },
+    /// The Floquet analysis of a point gave no multipliers (§3.7).
+    FloquetFailed {
+        /// The 1-based number of the equilibrium or point.
+        number: usize,
+        /// Why, in words.
+        reason: String,
+    },
 }
 
 impl Note {
@@ -201,6 +218,17 @@ impl Note {
                  gradients is below their number, so the tangent space and the multipliers are \
                  not determined and its stability is undetermined",
                 label(*requested)
+            ),
+            Note::NotBalancedAtEveryT { number, point } => format!(
+                "the time-dependent terms do not vanish at equilibrium {number} ({point}) at \
+                 every t: a forcing drives it, so it is no equilibrium of the periodic model; \
+                 its multipliers are those of the periodic linearisation about it (they decide \
+                 the stability of the periodic response where the equations are linear in the \
+                 coordinates), and no steady state is computed"
+            ),
+            Note::FloquetFailed { number, reason } => format!(
+                "no Floquet multipliers at equilibrium {number}, its stability undetermined: \
+                 {reason}"
             ),
             Note::NotAnEquilibrium { point } => format!(
                 "the point {point} given with {} is not an equilibrium: the linearisation there \

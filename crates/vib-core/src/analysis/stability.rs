@@ -24,6 +24,8 @@ pub enum Stability {
     UnstableDivergent,
     /// Some λ with Re λ > 0 and Im λ ≠ 0.
     UnstableFlutter,
+    /// Periodic coefficients (§3.7): some Floquet multiplier |μ| > 1.
+    UnstableParametric,
     /// The linearisation cannot decide.
     Undetermined,
     /// Every Re λ < 0.
@@ -38,6 +40,7 @@ impl Stability {
         match self {
             Stability::UnstableDivergent => "unstable_divergent",
             Stability::UnstableFlutter => "unstable_flutter",
+            Stability::UnstableParametric => "unstable_parametric",
             Stability::Undetermined => "undetermined",
             Stability::AsymptoticallyStable => "asymptotically_stable",
             Stability::Stable => "stable",
@@ -52,6 +55,10 @@ impl Stability {
             }
             Stability::UnstableFlutter => {
                 "unstable (flutter): a small disturbance grows while oscillating"
+            }
+            Stability::UnstableParametric => {
+                "unstable (parametric resonance): the periodic coefficients pump a small \
+                 disturbance up"
             }
             Stability::Undetermined => {
                 "undetermined: the linearisation alone cannot decide; the nonlinear terms do"

@@ -9,6 +9,7 @@ pub mod derive;
 pub mod forcing;
 pub mod lagrange;
 pub mod linearize;
+pub mod periodic;
 pub mod system;
 
 pub use derive::{Derived, MechanicsError, derive};

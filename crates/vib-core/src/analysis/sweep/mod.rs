@@ -10,6 +10,7 @@
 //! through a callback.
 
 pub mod branches;
+mod floquet;
 pub mod snap;
 pub mod transitions;
 

@@ -178,7 +178,7 @@ pub(crate) fn locate(context: &Context, rows: &[SweepRow]) -> Vec<Transition> {
 }
 
 /// The equilibrium of a re-analysed point nearest `position`.
-fn nearest<'e>(equilibria: &'e [Equilibrium], position: &[f64]) -> Option<&'e Equilibrium> {
+pub(super) fn nearest<'e>(equilibria: &'e [Equilibrium], position: &[f64]) -> Option<&'e Equilibrium> {
     equilibria
         .iter()
         .map(|e| (distance(&e.values, position), e))
@@ -189,6 +189,25 @@ fn nearest<'e>(equilibria: &'e [Equilibrium], position: &[f64]) -> Option<&'e Eq
 
 /// Bisects a bracket, then snaps the value.
 fn refine(context: &Context, bracket: &Bracket) -> Transition {
+    if bracket.kind == TransitionKind::Stability
+        && let Some((value, position, condition)) = super::floquet::transition_curve_crossing(
+            context,
+            bracket.written,
+            &bracket.positions,
+        )
+    {
+        return Transition {
+            branch: bracket.branch,
+            kind: bracket.kind,
+            mode: bracket.mode,
+            from: bracket.from,
+            to: bracket.to,
+            value: clean_zero(value),
+            bracket: bracket.written.map(|v| clean_zero(v * context.scale)),
+            position: position.into_iter().map(clean_zero).collect(),
+            snapped: Snapped::Exact(condition),
+        };
+    }
     let [mut lo, mut hi] = bracket.written;
     let [mut lo_position, mut hi_position] = bracket.positions.clone();
     for _ in 0..MAX_BISECTIONS {
