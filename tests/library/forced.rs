@@ -323,14 +323,9 @@ fn parametric_excitation_is_a_note_not_a_failure() {
     let model = check_source(source, &[]).expect("valid");
     let analysis = analyze(&model, &[]).expect("no failure");
     assert!(analysis.steady_state.is_none());
-    assert!(
-        analysis
-            .notes
-            .iter()
-            .any(|n| n.contains("parametric excitation")),
-        "{:?}",
-        analysis.notes
-    );
+    // Periodic coefficients: judged by the Floquet multipliers (§3.7), nothing left out.
+    assert!(analysis.notes.is_empty(), "{:?}", analysis.notes);
+    assert!(analysis.equilibria[0].floquet.is_some());
     assert_eq!(
         analysis.equilibria[0].stability,
         Stability::AsymptoticallyStable

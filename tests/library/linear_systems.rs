@@ -426,32 +426,43 @@ fn spherical_pendulum_lowest_point_is_undetermined_with_a_note() {
 }
 
 #[test]
-fn pivot_driven_pendulum_names_the_time_terms() {
-    // Kept out of examples/: `vib export`'s energy() takes no t yet, so the
-    // export tests that run every example cannot take a time-dependent T.
+fn pivot_driven_pendulum_is_judged_by_its_multipliers() {
+    // Kept out of examples/ (examples/kapitza.vib is its fast-drive sibling).
+    // Y = 1 cm, w = 50 rad/s, l = 0.5 m: a slow drive, the inverted position
+    // falls; the hanging one oscillates at about √(g/l + Y²w²/(2l²)) =
+    // 4.4855 rad/s (Kapitza's averaged stiffness; first order in Y/l).
     let model = vib::model::check_source(include_str!("pivot_pendulum.vib"), &[])
         .expect("the pivot pendulum checks");
     let a = analyze(&model, &[]).expect("analyses");
-    assert!(has_note(&a, &["`kinetic`", "`potential`", "depend on t"]));
-    assert!(has_note(&a, &["parametric excitation"]));
+    assert!(!has_note(&a, &["depend on t"]), "{:?}", a.notes);
     let lowest = a
         .equilibria
         .iter()
         .find(|e| e.values[0] == 0.0)
         .expect("the hanging position");
-    let omega = lowest.modes[0].omega_n.unwrap();
-    assert!(close(omega, (9.81f64 / 0.5).sqrt(), 1e-12));
+    assert_eq!(lowest.stability, Stability::Stable);
+    let floquet = lowest.floquet.as_ref().expect("periodic");
+    let averaged = (9.81f64 / 0.5 + 0.01f64.powi(2) * 2500.0 / (2.0 * 0.25)).sqrt();
+    let omega = floquet.characteristic_exponents[0].im.abs();
+    assert!(close(omega, averaged, 5e-3), "{omega} vs {averaged}");
+    for e in a.equilibria.iter().filter(|e| e.values[0] != 0.0) {
+        assert_eq!(e.stability, Stability::UnstableParametric);
+    }
 }
 
 #[test]
-fn parametric_spring_is_analysed_with_a_note() {
+fn parametric_spring_is_judged_by_its_multipliers() {
+    // k = 4, e = 0.1, w = 3: Mathieu a = 4k/(m w²) = 1.78, |q| = 0.089, between
+    // the first and second tongues: stable, oscillating near ω_n = 2 rad/s.
     let source = "param m = 1 kg\nparam k = 4 N/m\nparam e = 0.1\nparam w = 3 rad/s\ncoord x m\n\
                   kinetic 1/2*m*x'^2\npotential 1/2*k*(1 + e*cos(w*t))*x^2\n";
     let model = vib::model::check_source(source, &[]).expect("checks");
     let a = analyze(&model, &[]).expect("analyses");
-    assert!(close(only(&a).modes[0].omega_n.unwrap(), 2.0, 1e-12));
-    assert!(has_note(&a, &["`potential`"]));
-    assert!(has_note(&a, &["parametric excitation"]));
+    let e = only(&a);
+    assert_eq!(e.stability, Stability::Stable);
+    let floquet = e.floquet.as_ref().expect("periodic");
+    assert!(close(floquet.characteristic_exponents[0].im.abs(), 2.0, 1e-2));
+    assert!(a.notes.is_empty(), "{:?}", a.notes);
 }
 
 #[test]

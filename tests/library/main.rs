@@ -13,6 +13,7 @@ mod constraints;
 mod contacts;
 mod course_examples;
 mod derivation;
+mod floquet;
 mod forced;
 mod layout;
 mod linear_systems;

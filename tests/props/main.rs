@@ -12,6 +12,7 @@ mod common;
 mod models;
 
 mod contacts;
+mod floquet;
 mod frontend;
 mod layout;
 #[cfg(feature = "jit")]
