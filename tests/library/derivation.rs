@@ -614,6 +614,27 @@ fn cases() -> Vec<Case> {
             energies: None,
         },
         Case {
+            file: "mathieu.vib",
+            overrides: &[],
+            scale: (0.5, 5.0),
+            accelerations: mathieu,
+            energies: Some(mathieu_energy),
+        },
+        Case {
+            file: "damped_mathieu.vib",
+            overrides: &[],
+            scale: (0.5, 5.0),
+            accelerations: mathieu,
+            energies: Some(mathieu_energy),
+        },
+        Case {
+            file: "kapitza.vib",
+            overrides: &[],
+            scale: angles,
+            accelerations: kapitza,
+            energies: Some(kapitza_energy),
+        },
+        Case {
             file: "unbalance.vib",
             overrides: &[],
             scale: (0.5, 5.0),
@@ -709,6 +730,47 @@ fn base_excitation(model: &Model, s: &[f64]) -> Vec<f64> {
     // y(0) = 0, y'(0) = Y ω: the damper pulls with c (x' − y').
     let y_rate = value(model, "Y") * value(model, "w");
     vec![(-c * (s[1] - y_rate) - k * s[0]) / m]
+}
+
+/// m x'' + c x' + (d + eps cos(w t)) x = 0 at t = 0 (c = 0 where undeclared).
+fn mathieu(model: &Model, s: &[f64]) -> Vec<f64> {
+    let c = model
+        .params
+        .iter()
+        .find(|p| p.name == "c")
+        .map_or(0.0, |p| p.value);
+    let (m, d, eps) = (value(model, "m"), value(model, "d"), value(model, "eps"));
+    vec![(-c * s[1] - (d + eps) * s[0]) / m]
+}
+
+fn mathieu_energy(model: &Model, s: &[f64]) -> (f64, f64) {
+    let (m, d, eps) = (value(model, "m"), value(model, "d"), value(model, "eps"));
+    (0.5 * m * s[1] * s[1], 0.5 * (d + eps) * s[0] * s[0])
+}
+
+/// l θ'' + (g − a w² cos(w t)) sin θ = 0 at t = 0 (pivot at a cos(w t)).
+fn kapitza(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (l, g, a, w) = (
+        value(model, "l"),
+        value(model, "g"),
+        value(model, "a"),
+        value(model, "w"),
+    );
+    vec![-(g - a * w * w) * s[0].sin() / l]
+}
+
+/// At t = 0 the pivot is at y = a and at rest: T = ½ m l² θ'², V = m g (a − l cos θ).
+fn kapitza_energy(model: &Model, s: &[f64]) -> (f64, f64) {
+    let (m, l, g, a) = (
+        value(model, "m"),
+        value(model, "l"),
+        value(model, "g"),
+        value(model, "a"),
+    );
+    (
+        0.5 * m * l * l * s[1] * s[1],
+        m * g * (a - l * s[0].cos()),
+    )
 }
 
 fn unbalance(model: &Model, s: &[f64]) -> Vec<f64> {

@@ -461,7 +461,9 @@ fn parametric_spring_is_judged_by_its_multipliers() {
     let e = only(&a);
     assert_eq!(e.stability, Stability::Stable);
     let floquet = e.floquet.as_ref().expect("periodic");
-    assert!(close(floquet.characteristic_exponents[0].im.abs(), 2.0, 1e-2));
+    // Im ρ is the response frequency modulo w = 3 rad/s: 2 or 3 − 2.
+    let folded = floquet.characteristic_exponents[0].im.abs();
+    assert!(close(folded, 2.0, 1e-2) || close(3.0 - folded, 2.0, 1e-2), "{folded}");
     assert!(a.notes.is_empty(), "{:?}", a.notes);
 }
 
