@@ -9,6 +9,8 @@ pub mod frf;
 pub mod identify;
 pub mod json;
 pub mod plot;
+pub mod strutt;
+pub mod svg;
 pub mod sweep;
 pub mod sweep_plot;
 pub mod text;

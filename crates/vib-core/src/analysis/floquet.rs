@@ -612,7 +612,8 @@ mod tests {
                 true
             },
         };
-        let period = 2.3;
+        // ωT < π: the principal logarithm gives Im ρ = ω itself.
+        let period = 1.3;
         let flow = monodromy(&mut system, period).expect("integrates");
         let phi = &flow.sensitivity;
         let (c, s) = ((omega * period).cos(), (omega * period).sin());

@@ -244,12 +244,13 @@ mod tests {
         time_dependence(&mut derived.store, &equations)
     }
 
-    const HEAD: &str = "param w = 2 rad/s\nparam e = 0.1\ncoord x\nkinetic 1/2*x'^2\n";
+    const HEAD: &str = "param w = 2 rad/s\nparam e = 0.1\nparam r = 0.1 1/s\nparam m = 1 kg\n\
+                        param k = 1 N/m\ncoord x m\nkinetic 1/2*m*x'^2\n";
 
     #[test]
     fn harmonics_of_one_frequency_have_its_period() {
         let TimeDependence::Periodic(p) = dependence(&format!(
-            "{HEAD}potential 1/2*(1 + e*cos(w*t) + e*sin(2*w*t))*x^2\n"
+            "{HEAD}potential 1/2*k*(1 + e*cos(w*t) + e*sin(2*w*t))*x^2\n"
         )) else {
             panic!("periodic");
         };
@@ -272,21 +273,21 @@ mod tests {
     fn incommensurate_and_non_harmonic_terms_are_not_periodic() {
         assert!(common_period(&[1.0, std::f64::consts::SQRT_2]).is_none());
         assert_eq!(
-            dependence(&format!("{HEAD}potential 1/2*(1 + e*t)*x^2\n")),
+            dependence(&format!("{HEAD}potential 1/2*k*(1 + r*t)*x^2\n")),
             TimeDependence::NotPeriodic
         );
         assert_eq!(
-            dependence(&format!("{HEAD}potential 1/2*(1 + e*exp(-w*t))*x^2\n")),
+            dependence(&format!("{HEAD}potential 1/2*k*(1 + e*exp(-w*t))*x^2\n")),
             TimeDependence::NotPeriodic
         );
         assert_eq!(
             dependence(&format!(
-                "{HEAD}potential 1/2*(1 + e*cos(w*t) + e*cos(sqrt(2)*w*t))*x^2\n"
+                "{HEAD}potential 1/2*k*(1 + e*cos(w*t) + e*cos(sqrt(2)*w*t))*x^2\n"
             )),
             TimeDependence::NotPeriodic
         );
         assert_eq!(
-            dependence(&format!("{HEAD}potential 1/2*x^2\n")),
+            dependence(&format!("{HEAD}potential 1/2*k*x^2\n")),
             TimeDependence::None
         );
     }
