@@ -10,7 +10,6 @@ pub mod identify;
 pub mod json;
 pub mod plot;
 pub mod strutt;
-pub mod svg;
 pub mod sweep;
 pub mod sweep_plot;
 pub mod text;
