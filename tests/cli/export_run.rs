@@ -261,10 +261,18 @@ fn exported_c_matches_vib_simulate_on_every_example() {
         export(&name, "c", &source);
         let binary = dir.join(stem);
         let define = format!("-DMODEL=\"{}\"", source.display());
+        // A model with t in T or V exports vib_energy(..., t).
+        let exported = std::fs::read_to_string(&source).unwrap_or_default();
+        let energy_takes_t = if exported.contains("double *V, double t)") {
+            "-DVIB_ENERGY_TAKES_T"
+        } else {
+            "-DVIB_ENERGY_FREE_OF_T"
+        };
         run_tool(
             "cc",
             &[
                 "-std=c99".as_ref(),
+                energy_takes_t.as_ref(),
                 "-Wall".as_ref(),
                 "-Wextra".as_ref(),
                 "-Werror".as_ref(),
@@ -323,7 +331,7 @@ fn exported_rust_matches_vib_simulate_on_every_example() {
     main.push_str(
         r#"
 macro_rules! run {
-    ($m:ident, $dt:expr, $t_end:expr) => {{
+    ($m:ident, $dt:expr, $t_end:expr, $energy:expr) => {{
         println!("== {}", stringify!($m));
         let p = $m::Params::default();
         let mut y = $m::initial_state().to_vec();
@@ -333,7 +341,7 @@ macro_rules! run {
         let steps = ($t_end / $dt + 0.5) as usize;
         for step in 0..=steps {
             let t = step as f64 * $dt;
-            let (kinetic, potential) = $m::energy(&y, &p);
+            let (kinetic, potential) = $energy(&y, &p, t);
             let mut row = vec![t];
             row.extend(y.iter().copied());
             row.extend([kinetic, potential]);
@@ -362,7 +370,14 @@ fn main() {
 "#,
     );
     for module in &modules {
-        main.push_str(&format!("    run!({module}, dt, t_end);\n"));
+        // A model with t in T or V exports energy(state, p, t).
+        let exported = std::fs::read_to_string(dir.join(format!("{module}.rs"))).unwrap_or_default();
+        let energy = if exported.contains("p: &Params, t: f64) -> (f64, f64)") {
+            format!("|y: &[f64], p: &{module}::Params, t: f64| {module}::energy(y, p, t)")
+        } else {
+            format!("|y: &[f64], p: &{module}::Params, _t: f64| {module}::energy(y, p)")
+        };
+        main.push_str(&format!("    run!({module}, dt, t_end, {energy});\n"));
     }
     main.push_str("}\n");
     let main_path = dir.join("main.rs");

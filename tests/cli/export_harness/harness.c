@@ -20,7 +20,11 @@ int main(int argc, char **argv)
     for (long step = 0; step <= steps; ++step) {
         double t = (double)step * dt;
         double T = 0.0, V = 0.0;
+#ifdef VIB_ENERGY_TAKES_T
+        vib_energy(y, &p, &T, &V, t);
+#else
         vib_energy(y, &p, &T, &V);
+#endif
         printf("%.17g", t);
         for (int i = 0; i < VIB_STATE_SIZE; ++i) {
             printf(",%.17g", y[i]);

@@ -1,6 +1,7 @@
 """RK4 over exported models, as vib's fixed-step RK4: for each module path
 given, a line "== NAME" then one row per step, "t,state...,T,V" (repr)."""
 import importlib.util
+import inspect
 import sys
 
 
@@ -10,10 +11,12 @@ def run(path, dt, t_end):
     spec.loader.exec_module(model)
     y = list(model.INITIAL_STATE)
     steps = int(t_end / dt + 0.5)
+    # A model with t in T or V exports energy(state, p, t).
+    takes_t = "t" in inspect.signature(model.energy).parameters
     rows = []
     for step in range(steps + 1):
         t = step * dt
-        T, V = model.energy(y)
+        T, V = model.energy(y, t=t) if takes_t else model.energy(y)
         rows.append(",".join(repr(float(v)) for v in [t] + y + [T, V]))
         if step == steps:
             break
