@@ -132,7 +132,11 @@ pub fn stacked_sweeps_svg(chart: &StackedSweeps) -> String {
         (Some(first), Some(last)) => (first.0, last.1),
         _ => (0.0, 1.0),
     };
-    let (x_lo, x_hi) = if x_lo < x_hi { (x_lo, x_hi) } else { (0.0, 1.0) };
+    let (x_lo, x_hi) = if x_lo < x_hi {
+        (x_lo, x_hi)
+    } else {
+        (0.0, 1.0)
+    };
     let sx = |x: f64| LEFT + (x - x_lo) / (x_hi - x_lo) * (RIGHT - LEFT);
     let sy = |y: f64| BOTTOM - (y - y_lo) / (y_hi - y_lo) * (BOTTOM - TOP);
     let mut svg = String::new();

@@ -371,7 +371,8 @@ fn main() {
     );
     for module in &modules {
         // A model with t in T or V exports energy(state, p, t).
-        let exported = std::fs::read_to_string(dir.join(format!("{module}.rs"))).unwrap_or_default();
+        let exported =
+            std::fs::read_to_string(dir.join(format!("{module}.rs"))).unwrap_or_default();
         let energy = if exported.contains("p: &Params, t: f64) -> (f64, f64)") {
             format!("|y: &[f64], p: &{module}::Params, t: f64| {module}::energy(y, p, t)")
         } else {

@@ -767,10 +767,7 @@ fn kapitza_energy(model: &Model, s: &[f64]) -> (f64, f64) {
         value(model, "g"),
         value(model, "a"),
     );
-    (
-        0.5 * m * l * l * s[1] * s[1],
-        m * g * (a - l * s[0].cos()),
-    )
+    (0.5 * m * l * l * s[1] * s[1], m * g * (a - l * s[0].cos()))
 }
 
 fn unbalance(model: &Model, s: &[f64]) -> Vec<f64> {

@@ -143,18 +143,19 @@ fn damping_suppresses_the_resonance_and_sets_the_product() {
     let found = transitions("damped_mathieu.vib", &[], "d", vec![-0.5, 0.0]);
     assert_eq!(found.len(), 1, "{found:?}");
     assert_eq!(found[0].1, "|tr Φ(T)| = 1 + det Φ(T)");
-    assert!(relative(found[0].0, -0.019480493894471772) <= 1e-8, "{}", found[0].0);
+    assert!(
+        relative(found[0].0, -0.019480493894471772) <= 1e-8,
+        "{}",
+        found[0].0
+    );
 }
 
 #[test]
 fn kapitza_inverted_pendulum_flips_at_the_threshold() {
     let first_order = (2.0f64 * 9.81 * 0.2).sqrt() / 0.01;
     let inverted = |w: f64| {
-        let analysis = analyze(
-            &example_model("kapitza.vib", &[&format!("w={w}")]),
-            &[],
-        )
-        .expect("analyses");
+        let analysis =
+            analyze(&example_model("kapitza.vib", &[&format!("w={w}")]), &[]).expect("analyses");
         let e = analysis
             .equilibria
             .iter()

@@ -463,7 +463,10 @@ fn parametric_spring_is_judged_by_its_multipliers() {
     let floquet = e.floquet.as_ref().expect("periodic");
     // Im ρ is the response frequency modulo w = 3 rad/s: 2 or 3 − 2.
     let folded = floquet.characteristic_exponents[0].im.abs();
-    assert!(close(folded, 2.0, 1e-2) || close(3.0 - folded, 2.0, 1e-2), "{folded}");
+    assert!(
+        close(folded, 2.0, 1e-2) || close(3.0 - folded, 2.0, 1e-2),
+        "{folded}"
+    );
     assert!(a.notes.is_empty(), "{:?}", a.notes);
 }
 

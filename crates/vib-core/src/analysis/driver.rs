@@ -430,7 +430,10 @@ pub fn analyze_derived(
         // No closed form with periodic coefficients; no steady state either.
         Some(_) => (
             None,
-            model.init.as_ref().map(|_| super::floquet::NO_CLOSED_FORM.to_string()),
+            model
+                .init
+                .as_ref()
+                .map(|_| super::floquet::NO_CLOSED_FORM.to_string()),
         ),
         None => free_response_of(model, &equilibria[..found]),
     };

@@ -23,8 +23,8 @@ use super::{cholesky_lower, symmetric_part};
 use crate::mechanics::periodic::{
     PeriodicLinearization, Periodicity, TimeDependence, periodic_linearization, time_dependence,
 };
-use crate::mechanics::{Derived, MechanicsError};
 use crate::mechanics::system::NATIVE_AFTER;
+use crate::mechanics::{Derived, MechanicsError};
 use crate::model::{CheckError, ModelError, Override, OverrideError, check_source_detailed};
 use crate::numeric::NumericError;
 use crate::numeric::eigen::eigensystem;
@@ -292,7 +292,11 @@ pub fn classify(phi: &DMatrix<f64>, period: f64) -> Option<(Stability, Floquet)>
     // ln|μ| within the monodromy's accuracy of 0 is 0 (a multiplier on the circle).
     let log_modulus = |m: &Complex64| {
         let l = m.norm().ln();
-        if l.abs() <= 10.0 * MONODROMY_RTOL { 0.0 } else { l }
+        if l.abs() <= 10.0 * MONODROMY_RTOL {
+            0.0
+        } else {
+            l
+        }
     };
     let exponent = values.first().map_or(f64::NEG_INFINITY, log_modulus) / period;
     let complex = |z: Complex64| ComplexValue {
@@ -382,22 +386,24 @@ pub fn unbalanced_at(system: &mut PeriodicSystem, times: &[f64]) -> Option<f64> 
         let scale = 1.0 + k.amax();
         residual
             .iter()
-            .any(|r| !(r.abs() <= BALANCE_TOLERANCE * scale))
+            .any(|r| r.is_nan() || r.abs() > BALANCE_TOLERANCE * scale)
     })
 }
 
 /// The first sample time at which M(t) is not positive definite, if any.
 pub fn singular_mass_at(system: &mut PeriodicSystem, times: &[f64]) -> Option<f64> {
-    std::iter::once(0.0).chain(times.iter().copied()).find(|&t| {
-        let (_, [m, _, _]) = system.at(t);
-        m.iter().any(|v| !v.is_finite())
-            || cholesky_lower(
-                &symmetric_part(&m),
-                MASS_DIAGONAL_TOLERANCE,
-                MASS_PIVOT_TOLERANCE,
-            )
-            .is_err()
-    })
+    std::iter::once(0.0)
+        .chain(times.iter().copied())
+        .find(|&t| {
+            let (_, [m, _, _]) = system.at(t);
+            m.iter().any(|v| !v.is_finite())
+                || cholesky_lower(
+                    &symmetric_part(&m),
+                    MASS_DIAGONAL_TOLERANCE,
+                    MASS_PIVOT_TOLERANCE,
+                )
+                .is_err()
+        })
 }
 
 /// Why the Floquet analysis of a point gave no multipliers.
@@ -450,8 +456,7 @@ impl PeriodicModel {
             return Ok(None);
         }
         let equations: Vec<Id> = derived.derivations.iter().map(|d| d.equation).collect();
-        let TimeDependence::Periodic(periodicity) =
-            time_dependence(&mut derived.store, &equations)
+        let TimeDependence::Periodic(periodicity) = time_dependence(&mut derived.store, &equations)
         else {
             return Ok(None);
         };
@@ -651,8 +656,8 @@ mod tests {
         let (s, _) = label([1.0, 0.0, 0.0, 1.0]).expect("eigen");
         assert_eq!(s, Stability::Stable);
         let rotation = |a: f64, r: f64| [r * a.cos(), -r * a.sin(), r * a.sin(), r * a.cos()];
-        let (s, f) = classify(&DMatrix::from_row_slice(2, 2, &rotation(0.7, 1.5)), t)
-            .expect("eigen");
+        let (s, f) =
+            classify(&DMatrix::from_row_slice(2, 2, &rotation(0.7, 1.5)), t).expect("eigen");
         assert_eq!(
             (s, f.resonance),
             (Stability::UnstableParametric, Some(Resonance::Combination))

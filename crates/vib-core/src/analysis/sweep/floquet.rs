@@ -38,7 +38,7 @@ pub(crate) fn transition_curve_crossing(
     let [mut lo, mut hi] = written;
     let (mut f_lo, _, mut lo_position) = at(lo, &positions[0])?;
     let (mut f_hi, _, _) = at(hi, &positions[1])?;
-    if !(f_lo.signum() * f_hi.signum() < 0.0) {
+    if f_lo.is_nan() || f_hi.is_nan() || f_lo.signum() == f_hi.signum() {
         return None;
     }
     let mut floquet = None;

@@ -178,7 +178,10 @@ pub(crate) fn locate(context: &Context, rows: &[SweepRow]) -> Vec<Transition> {
 }
 
 /// The equilibrium of a re-analysed point nearest `position`.
-pub(super) fn nearest<'e>(equilibria: &'e [Equilibrium], position: &[f64]) -> Option<&'e Equilibrium> {
+pub(super) fn nearest<'e>(
+    equilibria: &'e [Equilibrium],
+    position: &[f64],
+) -> Option<&'e Equilibrium> {
     equilibria
         .iter()
         .map(|e| (distance(&e.values, position), e))
@@ -190,11 +193,8 @@ pub(super) fn nearest<'e>(equilibria: &'e [Equilibrium], position: &[f64]) -> Op
 /// Bisects a bracket, then snaps the value.
 fn refine(context: &Context, bracket: &Bracket) -> Transition {
     if bracket.kind == TransitionKind::Stability
-        && let Some((value, position, condition)) = super::floquet::transition_curve_crossing(
-            context,
-            bracket.written,
-            &bracket.positions,
-        )
+        && let Some((value, position, condition)) =
+            super::floquet::transition_curve_crossing(context, bracket.written, &bracket.positions)
     {
         return Transition {
             branch: bracket.branch,
