@@ -23,9 +23,10 @@ fn main() {
             unit: None,
             text: "d=-1.5:6.5:0.05".to_string(),
         };
-        let result =
-            vib::stack::with_large_stack(|| sweep(&source, &overrides, &parameter, &|| {}))
-                .expect("the sweep runs");
+        let result = vib::stack::with_large_stack(|| {
+            sweep(&source, &overrides, &parameter, &|| {}).map_err(|e| e.to_string())
+        })
+        .expect("the sweep runs");
         rows.push(label_row(&result, eps));
         eprintln!("eps = {eps:.1}: {} transitions", result.transitions.len());
     }
