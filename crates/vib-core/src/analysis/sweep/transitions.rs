@@ -196,17 +196,11 @@ fn refine(context: &Context, bracket: &Bracket) -> Transition {
         && let Some((value, position, condition)) =
             super::floquet::transition_curve_crossing(context, bracket.written, &bracket.positions)
     {
-        return Transition {
-            branch: bracket.branch,
-            kind: bracket.kind,
-            mode: bracket.mode,
-            from: bracket.from,
-            to: bracket.to,
-            value: clean_zero(value),
-            bracket: bracket.written.map(|v| clean_zero(v * context.scale)),
-            position: position.into_iter().map(clean_zero).collect(),
-            snapped: Snapped::Exact(condition),
-        };
+        return located(
+            bracket,
+            context.scale,
+            (value, position, Snapped::Exact(condition)),
+        );
     }
     let [mut lo, mut hi] = bracket.written;
     let [mut lo_position, mut hi_position] = bracket.positions.clone();
@@ -274,6 +268,15 @@ fn refine(context: &Context, bracket: &Bracket) -> Transition {
             }
         }
     };
+    located(bracket, scale, (value, position, snapped))
+}
+
+/// The change of `bracket` found at `value` (SI), the branch at `position`.
+fn located(
+    bracket: &Bracket,
+    scale: f64,
+    (value, position, snapped): (f64, Vec<f64>, Snapped),
+) -> Transition {
     Transition {
         branch: bracket.branch,
         kind: bracket.kind,
