@@ -262,7 +262,7 @@ pub fn stacked_sweeps_svg(chart: &StackedSweeps) -> String {
     }
     let _ = writeln!(
         svg,
-        r#"<circle cx="{}" cy="{}" r="3" fill="black"/><text x="{}" y="{}" font-size="13">transition located by the sweep</text>"#,
+        r#"<circle cx="{}" cy="{}" r="3" fill="black"/><text x="{}" y="{}" font-size="13">located transition</text>"#,
         RIGHT + 23.0,
         y + 7.0,
         RIGHT + 36.0,
