@@ -522,6 +522,8 @@ impl PeriodicModel {
         e.eigen = None;
         e.stability_condition = None;
         e.damping_condition = None;
+        e.signs_assumed = false;
+        e.velocity_stabilisation = false;
         e.gyroscopic_stabilisation = false;
         e.stability = Stability::Undetermined;
         if unbalanced_at(&mut system, &self.times).is_some() {
