@@ -618,6 +618,7 @@ fn linearize_on_manifold(
         stability_condition: None,
         modal_basis: None,
         modes: Vec::new(),
+        floquet: None,
         real_motions: Vec::new(),
         singular_coordinates: Vec::new(),
         gyroscopic_stabilisation: false,
