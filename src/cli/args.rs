@@ -173,3 +173,32 @@ mod tests {
         assert!(parse_positive("abc").is_err());
     }
 }
+
+/// `--dist NAME=DIST` value parser: `k=normal(100, 5)`.
+pub fn parse_dist(text: &str) -> Result<crate::analysis::sample::Distribution, String> {
+    let Some((name, dist)) = text.split_once('=') else {
+        return Err(format!("'{text}' is not NAME=DIST"));
+    };
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(format!("'{text}' names no parameter"));
+    }
+    Ok(crate::analysis::sample::Distribution {
+        name: name.to_string(),
+        kind: crate::analysis::sample::DistributionKind::parse(dist)?,
+    })
+}
+
+/// `--shard I/K` value parser, 1 ≤ I ≤ K.
+pub fn parse_shard(text: &str) -> Result<crate::analysis::sample::Shard, String> {
+    let parse = |p: &str| p.trim().parse::<u64>().ok();
+    match text.split_once('/') {
+        Some((i, k)) => match (parse(i), parse(k)) {
+            (Some(index), Some(count)) if index >= 1 && index <= count => {
+                Ok(crate::analysis::sample::Shard { index, count })
+            }
+            _ => Err(format!("'{text}' is not I/K with 1 ≤ I ≤ K")),
+        },
+        None => Err(format!("'{text}' is not I/K")),
+    }
+}

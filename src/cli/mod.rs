@@ -22,6 +22,8 @@ mod fmt;
 mod frf;
 mod identify;
 pub mod lsp;
+mod map;
+mod sample;
 mod progress;
 mod simulate;
 mod sweep;
@@ -40,6 +42,8 @@ pub use export::{run_completions, run_export};
 pub use fmt::run_fmt;
 pub use frf::run_frf;
 pub use identify::run_identify;
+pub use map::run_map;
+pub use sample::run_sample;
 pub use simulate::run_simulate;
 pub use sweep::run_sweep;
 
@@ -101,6 +105,10 @@ pub struct FmtArgs {
     /// Write the file in place (whole or not at all) instead of printing it.
     #[arg(short = 'w', long = "write")]
     pub write: bool,
+    /// A two-parameter stability map: labels, boundaries, areas.
+    Map(MapArgs),
+    /// Uncertainty of ωn, ζ and stability under parameter distributions.
+    Sample(SampleArgs),
 }
 
 /// `vib check FILE`
@@ -233,6 +241,60 @@ pub struct SweepArgs {
     #[arg(long)]
     pub json: bool,
     /// Plot the natural frequencies against the parameter into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+/// `vib map FILE --param A=START:STOP:STEP --param B=START:STOP:STEP [--at …]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct MapArgs {
+    /// The model file (`-` reads standard input).
+    pub file: PathBuf,
+    /// The two parameters and their values (given twice: A, then B).
+    #[arg(long, value_name = "NAME=START:STOP:STEP", value_parser = args::parse_sweep, required = true)]
+    pub param: Vec<SweepSpec>,
+    /// Follow the equilibrium branch nearest this point (default the origin).
+    #[arg(long, value_name = "NAME=VALUE,...", value_parser = args::parse_point)]
+    pub at: Option<Point>,
+    /// Print one JSON object, all values in SI.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the regions and boundaries into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+/// `vib sample FILE --dist NAME=DIST … [-n N] [--seed S] [--shard I/K]`, or `vib sample --merge FILES…`
+#[derive(Debug, Clone, clap::Args)]
+pub struct SampleArgs {
+    /// The model file (`-` reads standard input); not with `--merge`.
+    #[arg(required_unless_present = "merge")]
+    pub file: Option<PathBuf>,
+    /// A parameter's distribution in its declared unit (repeatable):
+    /// `k=normal(MEAN, SD)`, `m=uniform(LO, HI)`, `c=lognormal(MEAN, SD)`.
+    #[arg(long, value_name = "NAME=DIST", value_parser = args::parse_dist,
+          required_unless_present = "merge")]
+    pub dist: Vec<crate::analysis::sample::Distribution>,
+    /// The number of samples.
+    #[arg(short = 'n', long = "samples", default_value_t = 10_000,
+          value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    pub n: u64,
+    /// The seed: the same seed gives the same samples on any number of threads.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Draw only part I of K of the N samples (1 ≤ I ≤ K); its JSON carries every sample.
+    #[arg(long, value_name = "I/K", value_parser = args::parse_shard)]
+    pub shard: Option<crate::analysis::sample::Shard>,
+    /// Follow the equilibrium branch nearest this point (default the origin).
+    #[arg(long, value_name = "NAME=VALUE,...", value_parser = args::parse_point)]
+    pub at: Option<Point>,
+    /// Combine the JSON of shards into the result of one run.
+    #[arg(long, value_name = "FILES", num_args = 1.., conflicts_with_all = ["file", "dist", "shard", "at"])]
+    pub merge: Vec<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw histograms of each mode's ωn and ζ into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
 }
@@ -557,6 +619,13 @@ fn dispatch(
         Command::Frf(args) => on_model(&load(&args.file)?, |m| run_frf(m, args, stdout)),
         Command::Fmt(args) => run_fmt(args),
         Command::Lsp => lsp::run_lsp(),
+        Command::Map(args) => on_model(&load(&args.file)?, |m| run_map(m, args)),
+        Command::Sample(args) => match &args.file {
+            Some(file) if args.merge.is_empty() => {
+                on_model(&load(file)?, |m| run_sample(Some(m), args))
+            }
+            _ => run_sample(None, args),
+        },
         Command::Identify(args) => {
             let data = read_text(&args.data)?;
             let model = match &args.model {

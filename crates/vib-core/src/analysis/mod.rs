@@ -14,12 +14,15 @@ pub mod floquet;
 pub mod forced;
 pub mod free_response;
 pub mod identify;
+pub mod map;
+pub mod sample;
 pub mod modes;
 pub mod named;
 mod note;
 pub mod signs;
 pub mod simulation;
 pub mod stability;
+pub mod study;
 pub mod sweep;
 
 pub use crate::format::{self, format_number};

@@ -56,7 +56,7 @@ pub(crate) struct Found {
 }
 
 /// The candidate conditions for a change of `kind` with `n` coordinates.
-fn candidates(
+pub(crate) fn candidates(
     store: &mut Store,
     kind: TransitionKind,
     n: usize,
@@ -337,7 +337,7 @@ impl Problem<'_> {
 
 /// Solves a x = b by elimination with partial pivoting; a zero multiplier
 /// skips its row update, so an uncoupled equation's step stays exact.
-fn solve_linear(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+pub(crate) fn solve_linear(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let n = b.len();
     for col in 0..n {
         let pivot = (col..n).max_by(|&i, &j| {

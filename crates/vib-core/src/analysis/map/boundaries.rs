@@ -1,0 +1,455 @@
+//! The boundary points of a map: on every grid edge whose two ends have
+//! different labels, the crossing is bisected in the edge's parameter (the
+//! equilibrium followed from the side already known) to
+//! [`MAP_BISECTION_TOLERANCE`] relative, then snapped to the root of a
+//! symbolic condition where one changes sign along the edge: the
+//! conditions of `vib sweep` ([`crate::analysis::sweep::snap`]: K = 0 and
+//! C = 0 for one coordinate; the leading minors of K and, for two, the
+//! Hurwitz determinant, the collision of root pairs and a1 = 0), compiled
+//! once for the whole map with both parameters as inputs and solved by
+//! Newton's method together with the equilibrium conditions. Else the
+//! point is snapped to 0 where 0 lies in the final bracket (a damping
+//! parameter's own boundary), else it is the bisected midpoint.
+
+use rayon::prelude::*;
+
+use super::{Grid, MAP_BISECTION_TOLERANCE};
+use crate::analysis::study::PointLabel;
+use crate::analysis::sweep::TransitionKind;
+use crate::analysis::sweep::snap::{candidates, solve_linear};
+use crate::symbolic::{Id, SymId, Tape};
+
+/// Most bisection steps on one edge.
+const MAX_EDGE_BISECTIONS: usize = 80;
+
+/// Most Newton steps of a snap.
+const MAX_SNAP_STEPS: usize = 60;
+
+/// A label met inside an edge, other than its ends', is a third region
+/// only where the bracket is still wider than this (relative).
+const THIRD_LABEL_WIDTH: f64 = 1e-4;
+
+/// A root is kept within this fraction of the edge from the bisected value.
+const REACH: f64 = 1e-3;
+
+/// How a boundary point's value was obtained.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PointSnap {
+    /// The root of the named symbolic condition.
+    Exact(String),
+    /// 0 lies in the final bracket.
+    Zero,
+    /// The bisected midpoint, within `relative` of the crossing (relative
+    /// to the value).
+    Bisected {
+        /// Half the final bracket over the larger end's magnitude.
+        relative: f64,
+    },
+}
+
+/// One grid edge: from (i, j) to (i + 1, j) (`along` 0) or (i, j + 1) (1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Edge {
+    /// Index of A at the first end.
+    pub i: usize,
+    /// Index of B at the first end.
+    pub j: usize,
+    /// Which parameter changes along the edge (0: A, 1: B).
+    pub along: usize,
+}
+
+/// A boundary crossing on one grid edge.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundaryPoint {
+    /// The edge.
+    pub edge: Edge,
+    /// The label at the edge's first end.
+    pub first: PointLabel,
+    /// The label beyond the crossing (at the edge's second end, or a third
+    /// label met by the bisection in between).
+    pub second: PointLabel,
+    /// A at the crossing (SI).
+    pub a: f64,
+    /// B at the crossing (SI).
+    pub b: f64,
+    /// How the value was obtained.
+    pub snap: PointSnap,
+}
+
+/// A symbolic condition compiled for the map: rows [R_1…R_n, f], each its
+/// value, its derivatives in q_1…q_n, then in A and B.
+struct Condition {
+    name: String,
+    tape: Tape,
+}
+
+/// The conditions of the map's model, compiled once.
+struct Conditions {
+    list: Vec<Condition>,
+    n: usize,
+}
+
+impl Conditions {
+    fn new(grid: &Grid) -> Conditions {
+        let study = grid.study;
+        let n = study.coordinates();
+        let empty = Conditions {
+            list: Vec::new(),
+            n,
+        };
+        if !(1..=3).contains(&n) || study.model().lets.iter().any(|l| l.constant) {
+            return empty;
+        }
+        let derived = study.derived();
+        let lin = study.linearization();
+        if lin.residual.len() != n
+            || [&lin.mass, &lin.damping, &lin.stiffness]
+                .iter()
+                .any(|m| m.len() != n * n)
+        {
+            return empty;
+        }
+        let mut store = derived.store.clone();
+        let q: Vec<SymId> = derived.coordinates.iter().map(|c| c[0]).collect();
+        let (Some(&pa), Some(&pb)) = (
+            derived.params.get(grid.axes[0].index),
+            derived.params.get(grid.axes[1].index),
+        ) else {
+            return empty;
+        };
+        let mut inputs = q.clone();
+        inputs.extend_from_slice(study.symbols());
+        let mut unknowns = q.clone();
+        unknowns.push(pa);
+        unknowns.push(pb);
+        let found = candidates(
+            &mut store,
+            TransitionKind::Stability,
+            n,
+            [&lin.mass, &lin.damping, &lin.stiffness],
+        );
+        let mut list = Vec::new();
+        for (name, f) in found {
+            let mut outputs: Vec<Id> = Vec::with_capacity((n + 1) * (n + 3));
+            for &e in lin.residual.iter().chain(std::iter::once(&f)) {
+                outputs.push(e);
+                for &u in &unknowns {
+                    let d = store.diff(e, u);
+                    outputs.push(d);
+                }
+            }
+            let Ok(tape) = Tape::compile(&store, &outputs, &inputs) else {
+                continue;
+            };
+            let depends_on_position = q.iter().any(|&s| store.depends_on(f, s));
+            let name = if depends_on_position || n > 1 {
+                name.to_string()
+            } else {
+                let simplified = store.simplify(f);
+                let expanded = store.expand(simplified);
+                let expanded = store.simplify(expanded);
+                format!("{} = 0", store.text(expanded))
+            };
+            list.push(Condition { name, tape });
+        }
+        Conditions { list, n }
+    }
+}
+
+/// A crossing's bracket after bisection.
+struct Bisected {
+    lo: f64,
+    hi: f64,
+    lo_position: Vec<f64>,
+    hi_position: Vec<f64>,
+    second: PointLabel,
+}
+
+/// Every edge with different labels at its ends, A-edges first, each in
+/// grid order.
+fn edges(labels: &[Vec<PointLabel>]) -> Vec<Edge> {
+    let mut out = Vec::new();
+    let rows = labels.len();
+    for i in 0..rows {
+        let Some(row) = labels.get(i) else { continue };
+        for j in 0..row.len() {
+            let here = row.get(j);
+            if let Some(next) = labels.get(i + 1).and_then(|r| r.get(j))
+                && Some(next) != here
+            {
+                out.push(Edge { i, j, along: 0 });
+            }
+            if let Some(next) = row.get(j + 1)
+                && Some(next) != here
+            {
+                out.push(Edge { i, j, along: 1 });
+            }
+        }
+    }
+    out
+}
+
+/// Locates the crossing on every edge whose ends differ (in parallel; the
+/// result in edge order).
+pub(crate) fn locate(
+    grid: &Grid,
+    labels: &[Vec<PointLabel>],
+    positions: &[Vec<Option<Vec<f64>>>],
+) -> Vec<BoundaryPoint> {
+    let conditions = Conditions::new(grid);
+    edges(labels)
+        .par_iter()
+        .map_init(
+            || grid.study.workspace(),
+            |ws, &edge| refine(grid, &conditions, ws, labels, positions, edge),
+        )
+        .flatten()
+        .collect()
+}
+
+/// The two ends of an edge: (A, B) in SI.
+fn ends(grid: &Grid, edge: Edge) -> Option<[(f64, f64); 2]> {
+    let a = |i: usize| grid.axes[0].values.get(i).copied();
+    let b = |j: usize| grid.axes[1].values.get(j).copied();
+    let first = (a(edge.i)?, b(edge.j)?);
+    let second = match edge.along {
+        0 => (a(edge.i + 1)?, b(edge.j)?),
+        _ => (a(edge.i)?, b(edge.j + 1)?),
+    };
+    Some([first, second])
+}
+
+fn refine(
+    grid: &Grid,
+    conditions: &Conditions,
+    ws: &mut crate::analysis::study::Workspace,
+    labels: &[Vec<PointLabel>],
+    positions: &[Vec<Option<Vec<f64>>>],
+    edge: Edge,
+) -> Option<BoundaryPoint> {
+    let [start, end] = ends(grid, edge)?;
+    let (i2, j2) = match edge.along {
+        0 => (edge.i + 1, edge.j),
+        _ => (edge.i, edge.j + 1),
+    };
+    let first = *labels.get(edge.i)?.get(edge.j)?;
+    let last = *labels.get(i2)?.get(j2)?;
+    let p0 = positions.get(edge.i)?.get(edge.j)?.clone();
+    let p1 = positions.get(i2)?.get(j2)?.clone();
+    let at = |s: f64| match edge.along {
+        0 => (s, start.1),
+        _ => (start.0, s),
+    };
+    let (s0, s1) = match edge.along {
+        0 => (start.0, end.0),
+        _ => (start.1, end.1),
+    };
+    let n = grid.study.coordinates();
+    let fallback = vec![0.0; n];
+    let mut b = Bisected {
+        lo: s0,
+        hi: s1,
+        lo_position: p0.clone().unwrap_or_else(|| fallback.clone()),
+        hi_position: p1.clone().unwrap_or(fallback),
+        second: last,
+    };
+    for _ in 0..MAX_EDGE_BISECTIONS {
+        let size = b.lo.abs().max(b.hi.abs());
+        if (b.hi - b.lo).abs() <= MAP_BISECTION_TOLERANCE * size {
+            break;
+        }
+        let mid = b.lo + (b.hi - b.lo) / 2.0;
+        if mid == b.lo || mid == b.hi {
+            break;
+        }
+        let (ma, mb) = at(mid);
+        let (q, label, _) = grid.point(ws, ma, mb, &b.lo_position);
+        if label == first {
+            b.lo = mid;
+            if let Some(q) = q {
+                b.lo_position = q;
+            }
+        } else {
+            b.hi = mid;
+            // A third label counts only where it holds over more than the
+            // labels' own tolerance band at the crossing (there `stable`
+            // separates `asymptotically_stable` from `unstable_flutter`).
+            if label != last && (b.hi - b.lo).abs() > THIRD_LABEL_WIDTH * size {
+                b.second = label;
+            }
+            if let Some(q) = q {
+                b.hi_position = q;
+            }
+        }
+    }
+    let mid = b.lo + (b.hi - b.lo) / 2.0;
+    // A crossing at 0 (a damping parameter's own boundary) within the
+    // labels' tolerance band of it is at 0.
+    let edge_holds_zero = s0.min(s1) <= 0.0 && s0.max(s1) >= 0.0;
+    let zero_inside = edge_holds_zero
+        && b.lo.abs().min(b.hi.abs()) <= THIRD_LABEL_WIDTH * (s1 - s0).abs();
+    let exact = match (&p0, &p1) {
+        (Some(q0), Some(q1)) if !zero_inside => {
+            snap(grid, conditions, edge, [s0, s1], [q0, q1], &b)
+        }
+        _ => None,
+    };
+    let (value, snapped) = match exact {
+        Some((value, name)) => (value, PointSnap::Exact(name)),
+        None if zero_inside => (0.0, PointSnap::Zero),
+        None => {
+            let size = b.lo.abs().max(b.hi.abs());
+            let relative = if size > 0.0 {
+                ((b.hi - b.lo) / 2.0).abs() / size
+            } else {
+                0.0
+            };
+            (mid, PointSnap::Bisected { relative })
+        }
+    };
+    let (a, bv) = at(value);
+    Some(BoundaryPoint {
+        edge,
+        first,
+        second: b.second,
+        a: clean_zero(a),
+        b: clean_zero(bv),
+        snap: snapped,
+    })
+}
+
+/// The root of the first condition that changes sign along the edge and
+/// lies next to the bisected crossing: (value, condition).
+fn snap(
+    grid: &Grid,
+    conditions: &Conditions,
+    edge: Edge,
+    [s0, s1]: [f64; 2],
+    [q0, q1]: [&Vec<f64>; 2],
+    b: &Bisected,
+) -> Option<(f64, String)> {
+    let n = conditions.n;
+    let width = n + 3;
+    let (fixed_a, fixed_b) = ends(grid, edge)?[0];
+    let mid_q: Vec<f64> = b
+        .lo_position
+        .iter()
+        .zip(&b.hi_position)
+        .map(|(x, y)| (x + y) / 2.0)
+        .collect();
+    let start_p = b.lo + (b.hi - b.lo) / 2.0;
+    let reach = REACH * (s1 - s0).abs() + (b.hi - b.lo).abs();
+    let column = n + 1 + edge.along;
+    for condition in &conditions.list {
+        let mut scratch = condition.tape.scratch();
+        let mut out = vec![0.0; condition.tape.outputs()];
+        let mut eval = |q: &[f64], p: f64| -> Vec<f64> {
+            let (a, bv) = match edge.along {
+                0 => (p, fixed_b),
+                _ => (fixed_a, p),
+            };
+            let set = grid.set(a, bv);
+            let mut inputs = q.to_vec();
+            inputs.extend_from_slice(&set.0);
+            condition.tape.eval(&inputs, &mut scratch, &mut out);
+            out.clone()
+        };
+        let f0 = *eval(q0, s0).get(n * width)?;
+        let f1 = *eval(q1, s1).get(n * width)?;
+        if f0 * f1 > 0.0 || !(f0 * f1).is_finite() {
+            continue;
+        }
+        let fixed = q0 == q1;
+        let mut q = if fixed { q0.clone() } else { mid_q.clone() };
+        let mut p = start_p;
+        let mut failed = false;
+        for _ in 0..MAX_SNAP_STEPS {
+            let values = eval(&q, p);
+            if fixed {
+                let (Some(&fv), Some(&fp)) =
+                    (values.get(n * width), values.get(n * width + column))
+                else {
+                    failed = true;
+                    break;
+                };
+                if fp == 0.0 || !fp.is_finite() {
+                    failed = true;
+                    break;
+                }
+                let dp = -fv / fp;
+                p += dp;
+                if dp == 0.0 || !p.is_finite() {
+                    break;
+                }
+                continue;
+            }
+            let mut a = Vec::with_capacity(n + 1);
+            let mut rhs = Vec::with_capacity(n + 1);
+            for row in 0..=n {
+                let base = row * width;
+                let (Some(&value), Some(dq), Some(&dp)) = (
+                    values.get(base),
+                    values.get(base + 1..base + 1 + n),
+                    values.get(base + column),
+                ) else {
+                    failed = true;
+                    break;
+                };
+                rhs.push(-value);
+                let mut r = dq.to_vec();
+                r.push(dp);
+                a.push(r);
+            }
+            if failed {
+                break;
+            }
+            let Some(step) = solve_linear(a, rhs) else {
+                failed = true;
+                break;
+            };
+            let mut moved = false;
+            for (x, d) in q.iter_mut().zip(&step) {
+                if *d != 0.0 {
+                    moved = true;
+                }
+                *x += d;
+            }
+            if let Some(dp) = step.get(n) {
+                if *dp != 0.0 {
+                    moved = true;
+                }
+                p += dp;
+            }
+            if !p.is_finite() || q.iter().any(|v| !v.is_finite()) {
+                failed = true;
+                break;
+            }
+            if !moved {
+                break;
+            }
+        }
+        if failed {
+            continue;
+        }
+        let values = eval(&q, p);
+        if values.iter().step_by(width).any(|v| !v.is_finite()) {
+            continue;
+        }
+        let inside = p >= s0.min(s1) && p <= s0.max(s1);
+        let close = (p - start_p).abs() <= reach;
+        let near = q
+            .iter()
+            .zip(&mid_q)
+            .zip(q0.iter().zip(q1))
+            .all(|((v, s), (x, y))| (v - s).abs() <= 1e-6 * (1.0 + s.abs()) + (x - y).abs());
+        if inside && close && near {
+            return Some((p, condition.name.clone()));
+        }
+    }
+    None
+}
+
+/// −0 as 0.
+fn clean_zero(x: f64) -> f64 {
+    if x == 0.0 { 0.0 } else { x }
+}

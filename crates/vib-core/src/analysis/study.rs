@@ -1,0 +1,484 @@
+//! One derivation of a model evaluated at many parameter sets: the shared
+//! engine of `vib map` and `vib sample` (§3.10). The model is derived once;
+//! its residual, Jacobian and M, C, K are compiled with the coordinates,
+//! every parameter and every constant `let` as tape inputs, so a new
+//! parameter set costs a tape evaluation, never a new derivation. Constant
+//! lets are recomputed from the parameters (they may depend on them).
+//!
+//! Per point: the equilibrium followed from a known position (Newton's
+//! method, the full search where Newton fails), and the one classification
+//! function [`classify`] that gives the label of a linearisation (a Floquet
+//! classification of periodic models plugs in here). Pure and `Sync`: each
+//! thread brings its own [`Workspace`].
+
+use nalgebra::DMatrix;
+
+use super::modes::modal_analysis;
+use super::stability::state_eigen;
+use super::{
+    DEFAULT_BUDGET, EquilibriumSearch, Mode, Stability, classify_stability, find_equilibria,
+};
+use crate::mechanics::linearize::Linearization;
+use crate::mechanics::{Derived, MechanicsError, derive};
+use crate::model::{Model, eval_constant};
+use crate::symbolic::{Id, SymId, Tape};
+
+/// Most Newton steps when following an equilibrium.
+const MAX_FOLLOW_STEPS: usize = 40;
+
+/// A followed point is an equilibrium when every |g_i| is at most this
+/// times (1 + max |K_ij|), as `analyze` accepts one.
+const EQUILIBRIUM_TOLERANCE: f64 = 1e-8;
+
+/// Why a study cannot start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StudyError {
+    /// The symbolic stage failed.
+    #[error("{0}")]
+    Mechanics(#[from] MechanicsError),
+    /// A named parameter is not one of the model's.
+    #[error("'{name}' is not a parameter of this model{hint}")]
+    NotAParameter {
+        /// The name as given.
+        name: String,
+        /// `; did you mean 'k'?` or empty.
+        hint: String,
+    },
+}
+
+/// The label of one parameter point: a stability label of §3.3 at the
+/// followed equilibrium, or no equilibrium to label.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PointLabel {
+    /// The equilibrium's stability.
+    Stability(Stability),
+    /// The followed branch has no equilibrium here (it ended, or the
+    /// matrices could not be evaluated).
+    NoEquilibrium,
+}
+
+impl PointLabel {
+    /// The snake_case label (`asymptotically_stable`, `no_equilibrium`).
+    pub fn label(&self) -> &'static str {
+        match self {
+            PointLabel::Stability(s) => s.label(),
+            PointLabel::NoEquilibrium => "no_equilibrium",
+        }
+    }
+
+    /// Order from the most to the least stable (boundaries name the more
+    /// stable side first).
+    pub fn rank(&self) -> u8 {
+        match self {
+            PointLabel::Stability(Stability::AsymptoticallyStable) => 0,
+            PointLabel::Stability(Stability::Stable) => 1,
+            PointLabel::Stability(Stability::Undetermined) => 2,
+            PointLabel::Stability(Stability::UnstableFlutter) => 3,
+            PointLabel::Stability(Stability::UnstableDivergent) => 4,
+            PointLabel::NoEquilibrium => 5,
+        }
+    }
+
+    /// True for `stable` and `asymptotically_stable`.
+    pub fn is_stable(&self) -> bool {
+        matches!(
+            self,
+            PointLabel::Stability(Stability::Stable | Stability::AsymptoticallyStable)
+        )
+    }
+
+    /// True for the unstable labels.
+    pub fn is_unstable(&self) -> bool {
+        matches!(
+            self,
+            PointLabel::Stability(Stability::UnstableFlutter | Stability::UnstableDivergent)
+        )
+    }
+}
+
+/// The linearised matrices at one point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Matrices {
+    /// M.
+    pub m: DMatrix<f64>,
+    /// C.
+    pub c: DMatrix<f64>,
+    /// K.
+    pub k: DMatrix<f64>,
+}
+
+/// The label of a linearisation (§3.3): the one per-point classification
+/// of the studies. M singular or the eigenvalues not computable:
+/// `undetermined`.
+pub fn classify(matrices: &Matrices) -> PointLabel {
+    match state_eigen(&matrices.m, &matrices.c, &matrices.k) {
+        Ok(eigen) => PointLabel::Stability(classify_stability(
+            &eigen.values,
+            eigen.defective_imaginary,
+        )),
+        Err(_) => PointLabel::Stability(Stability::Undetermined),
+    }
+}
+
+/// The label and the modes of a linearisation, as `analyze` gives them.
+pub fn classify_with_modes(matrices: &Matrices, names: &[String]) -> (PointLabel, Vec<Mode>) {
+    let Ok(eigen) = state_eigen(&matrices.m, &matrices.c, &matrices.k) else {
+        return (PointLabel::Stability(Stability::Undetermined), Vec::new());
+    };
+    let label = PointLabel::Stability(classify_stability(
+        &eigen.values,
+        eigen.defective_imaginary,
+    ));
+    match modal_analysis(&matrices.m, &matrices.c, &matrices.k, names, &eigen) {
+        Ok((_, _, modes)) => (label, modes),
+        Err(_) => (PointLabel::Stability(Stability::Undetermined), Vec::new()),
+    }
+}
+
+/// Per-thread scratch space of the compiled tapes.
+pub struct Workspace {
+    residual: Vec<f64>,
+    jacobian: Vec<f64>,
+    matrices: Vec<f64>,
+    inputs: Vec<f64>,
+}
+
+/// The model derived once and compiled for many parameter sets.
+pub struct Study {
+    model: Model,
+    names: Vec<String>,
+    n: usize,
+    residual: Tape,
+    jacobian: Tape,
+    matrices: Tape,
+    /// Parameter values then constant-let values (SI): the base inputs.
+    base: Vec<f64>,
+    /// The symbols of the parameters then of the constant lets (the tape
+    /// inputs after the coordinates).
+    symbols: Vec<SymId>,
+    /// The derivation (for the symbolic conditions of `map`).
+    derived: Derived,
+    /// Its symbolic linearisation.
+    lin: Linearization,
+    /// True when the model has constant lets (recomputed per point).
+    has_lets: bool,
+}
+
+/// A parameter set: every parameter's and constant let's value, in SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterSet(pub Vec<f64>);
+
+impl Study {
+    /// Derives `model` and compiles its linearisation.
+    pub fn new(model: &Model) -> Result<Study, StudyError> {
+        let mut derived = derive(model)?;
+        let lin = derived.linearize();
+        let q: Vec<SymId> = derived.coordinates.iter().map(|c| c[0]).collect();
+        let mut symbols: Vec<SymId> = derived.params.clone();
+        symbols.extend(derived.lets.iter().flatten().copied());
+        let mut inputs = q.clone();
+        inputs.extend(&symbols);
+        let err = |e: crate::symbolic::UnboundSymbol| MechanicsError::EquilibriumDependsOn {
+            symbol: e.0,
+        };
+        let residual = Tape::compile(&derived.store, &lin.residual, &inputs).map_err(err)?;
+        let jacobian = Tape::compile(&derived.store, &lin.jacobian, &inputs).map_err(err)?;
+        let mut all: Vec<Id> = lin.mass.clone();
+        all.extend_from_slice(&lin.damping);
+        all.extend_from_slice(&lin.stiffness);
+        let matrices = Tape::compile(&derived.store, &all, &inputs).map_err(err)?;
+        let mut base: Vec<f64> = model.params.iter().map(|p| p.value).collect();
+        base.extend(
+            model
+                .lets
+                .iter()
+                .filter(|l| l.constant)
+                .map(|l| l.value.unwrap_or(f64::NAN)),
+        );
+        Ok(Study {
+            names: model.coords.iter().map(|c| c.name.clone()).collect(),
+            n: q.len(),
+            has_lets: model.lets.iter().any(|l| l.constant),
+            model: model.clone(),
+            residual,
+            jacobian,
+            matrices,
+            base,
+            symbols,
+            derived,
+            lin,
+        })
+    }
+
+    /// The checked model the study was derived from.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The derivation.
+    pub fn derived(&self) -> &Derived {
+        &self.derived
+    }
+
+    /// The symbolic linearisation (residual, M, C, K).
+    pub fn linearization(&self) -> &Linearization {
+        &self.lin
+    }
+
+    /// The coordinates' names.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The number of coordinates.
+    pub fn coordinates(&self) -> usize {
+        self.n
+    }
+
+    /// The tape inputs after the coordinates: the parameters' symbols, then
+    /// the constant lets'.
+    pub fn symbols(&self) -> &[SymId] {
+        &self.symbols
+    }
+
+    /// The index of a parameter by name, with a did-you-mean.
+    pub fn parameter_index(&self, name: &str) -> Result<usize, StudyError> {
+        self.model
+            .params
+            .iter()
+            .position(|p| p.name == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = self.model.params.iter().map(|p| p.name.as_str()).collect();
+                let hint = crate::diagnostics::suggest(name, names.iter().copied())
+                    .map(|s| format!("; did you mean '{s}'?"))
+                    .unwrap_or_default();
+                StudyError::NotAParameter {
+                    name: name.to_string(),
+                    hint,
+                }
+            })
+    }
+
+    /// A fresh workspace for one thread.
+    pub fn workspace(&self) -> Workspace {
+        Workspace {
+            residual: self.residual.scratch(),
+            jacobian: self.jacobian.scratch(),
+            matrices: self.matrices.scratch(),
+            inputs: vec![0.0; self.n + self.base.len()],
+        }
+    }
+
+    /// The parameter set with the given parameters (index, SI value)
+    /// changed and the constant lets recomputed from them.
+    pub fn parameters(&self, changes: &[(usize, f64)]) -> ParameterSet {
+        let mut values = self.base.clone();
+        for &(index, value) in changes {
+            if let Some(slot) = values.get_mut(index) {
+                *slot = value;
+            }
+        }
+        if self.has_lets && !changes.is_empty() {
+            let mut model = Model {
+                title: None,
+                params: self.model.params.clone(),
+                lets: self.model.lets.clone(),
+                coords: Vec::new(),
+                kinetic: Vec::new(),
+                potential: Vec::new(),
+                dissipation: Vec::new(),
+                forces: Vec::new(),
+                init: None,
+                warnings: Vec::new(),
+            };
+            for (param, value) in model.params.iter_mut().zip(&values) {
+                param.value = *value;
+            }
+            let count = model.params.len();
+            let mut slot = count;
+            for i in 0..model.lets.len() {
+                let Some(item) = model.lets.get(i) else {
+                    continue;
+                };
+                if !item.constant {
+                    continue;
+                }
+                let value = eval_constant(&model, &item.expr);
+                if let Some(l) = model.lets.get_mut(i) {
+                    l.value = value;
+                }
+                if let Some(v) = values.get_mut(slot) {
+                    *v = value.unwrap_or(f64::NAN);
+                }
+                slot += 1;
+            }
+        }
+        ParameterSet(values)
+    }
+
+    fn load(&self, ws: &mut Workspace, q: &[f64], set: &ParameterSet) {
+        ws.inputs.clear();
+        ws.inputs.extend_from_slice(q);
+        ws.inputs.extend_from_slice(&set.0);
+    }
+
+    /// g(q) at the parameter set; false where not finite.
+    fn residual(&self, ws: &mut Workspace, q: &[f64], set: &ParameterSet, out: &mut [f64]) -> bool {
+        self.load(ws, q, set);
+        self.residual.eval(&ws.inputs, &mut ws.residual, out);
+        out.iter().all(|v| v.is_finite())
+    }
+
+    /// ∂g/∂q row-major.
+    fn jacobian(&self, ws: &mut Workspace, q: &[f64], set: &ParameterSet, out: &mut [f64]) -> bool {
+        self.load(ws, q, set);
+        self.jacobian.eval(&ws.inputs, &mut ws.jacobian, out);
+        out.iter().all(|v| v.is_finite())
+    }
+
+    /// M, C, K at (q, set), or `None` where an entry is not finite.
+    pub fn matrices(&self, ws: &mut Workspace, q: &[f64], set: &ParameterSet) -> Option<Matrices> {
+        let n = self.n;
+        let mut out = vec![0.0; 3 * n * n];
+        self.load(ws, q, set);
+        self.matrices.eval(&ws.inputs, &mut ws.matrices, &mut out);
+        if out.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        Some(Matrices {
+            m: DMatrix::from_row_slice(n, n, out.get(..n * n)?),
+            c: DMatrix::from_row_slice(n, n, out.get(n * n..2 * n * n)?),
+            k: DMatrix::from_row_slice(n, n, out.get(2 * n * n..)?),
+        })
+    }
+
+    /// Every equilibrium in the coordinates' ranges at the parameter set
+    /// (the budgeted search of `analyze`).
+    pub fn equilibria(&self, ws: &mut Workspace, set: &ParameterSet) -> EquilibriumSearch {
+        let ranges: Vec<(f64, f64)> = self.model.coords.iter().map(|c| c.range).collect();
+        let cell = std::cell::RefCell::new(ws);
+        let mut residual = |q: &[f64], out: &mut [f64]| {
+            let mut ws = cell.borrow_mut();
+            self.residual(&mut ws, q, set, out)
+        };
+        let mut jacobian = |q: &[f64], out: &mut [f64]| {
+            let mut ws = cell.borrow_mut();
+            self.jacobian(&mut ws, q, set, out)
+        };
+        find_equilibria(&ranges, &mut residual, &mut jacobian, DEFAULT_BUDGET)
+    }
+
+    /// True when the forces balance at q (the tolerance of `analyze`).
+    fn balanced(&self, ws: &mut Workspace, q: &[f64], set: &ParameterSet) -> bool {
+        let mut g = vec![0.0; self.n];
+        if !self.residual(ws, q, set, &mut g) {
+            return false;
+        }
+        let Some(matrices) = self.matrices(ws, q, set) else {
+            return false;
+        };
+        let scale = 1.0 + matrices.k.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        g.iter().all(|v| v.abs() <= EQUILIBRIUM_TOLERANCE * scale)
+    }
+
+    fn in_range(&self, q: &[f64]) -> bool {
+        self.model.coords.iter().zip(q).all(|(c, &v)| {
+            let (lo, hi) = c.range;
+            let slack = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
+            v >= lo - slack && v <= hi + slack
+        })
+    }
+
+    /// The equilibrium of the branch through `from`: Newton's method from
+    /// there, kept when it converges inside the ranges within `reach` of
+    /// `from`; else the nearest equilibrium the full search finds. `None`
+    /// where there is none. The flag is true where the equilibria are not
+    /// isolated (the label is then `undetermined`).
+    pub fn follow(
+        &self,
+        ws: &mut Workspace,
+        set: &ParameterSet,
+        from: &[f64],
+        reach: f64,
+    ) -> Option<(Vec<f64>, bool)> {
+        if let Some(q) = self.newton(ws, set, from)
+            && super::sweep::branches::distance(&q, from) <= reach
+        {
+            return Some((q, false));
+        }
+        let search = self.equilibria(ws, set);
+        let nearest = search
+            .points
+            .iter()
+            .map(|p| (super::sweep::branches::distance(p, from), p))
+            .filter(|(d, _)| d.is_finite())
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, p)| p.clone())?;
+        Some((nearest, search.not_isolated))
+    }
+
+    /// Newton's method on g(q) = 0 from `start`; `None` where it does not
+    /// converge to a balanced point inside the ranges.
+    fn newton(&self, ws: &mut Workspace, set: &ParameterSet, start: &[f64]) -> Option<Vec<f64>> {
+        let n = self.n;
+        let mut q = start.to_vec();
+        let mut g = vec![0.0; n];
+        let mut j = vec![0.0; n * n];
+        for _ in 0..MAX_FOLLOW_STEPS {
+            if self.balanced(ws, &q, set) {
+                // One more step polishes a point that is only just balanced.
+                if !self.residual(ws, &q, set, &mut g) || g.iter().all(|v| *v == 0.0) {
+                    return self.in_range(&q).then_some(q);
+                }
+                if self.jacobian(ws, &q, set, &mut j)
+                    && let Some(step) = DMatrix::from_row_slice(n, n, &j)
+                        .lu()
+                        .solve(&nalgebra::DVector::from_column_slice(&g))
+                {
+                    let polished: Vec<f64> = q.iter().zip(step.iter()).map(|(a, d)| a - d).collect();
+                    if polished.iter().all(|v| v.is_finite()) && self.balanced(ws, &polished, set) {
+                        q = polished;
+                    }
+                }
+                return self.in_range(&q).then_some(q);
+            }
+            if !self.residual(ws, &q, set, &mut g) || !self.jacobian(ws, &q, set, &mut j) {
+                return None;
+            }
+            let step = DMatrix::from_row_slice(n, n, &j)
+                .lu()
+                .solve(&nalgebra::DVector::from_column_slice(&g))?;
+            for (a, d) in q.iter_mut().zip(step.iter()) {
+                *a -= d;
+            }
+            if q.iter().any(|v| !v.is_finite()) {
+                return None;
+            }
+        }
+        None
+    }
+
+    /// The label at the branch point `q` of `set`: [`classify`] of the
+    /// linearisation there (`undetermined` where the equilibria are not
+    /// isolated).
+    pub fn label_at(
+        &self,
+        ws: &mut Workspace,
+        set: &ParameterSet,
+        q: &[f64],
+        not_isolated: bool,
+    ) -> PointLabel {
+        if not_isolated {
+            return PointLabel::Stability(Stability::Undetermined);
+        }
+        match self.matrices(ws, q, set) {
+            Some(matrices) => classify(&matrices),
+            None => PointLabel::NoEquilibrium,
+        }
+    }
+
+    /// The parameters of a symbol-free default: the model's own values.
+    pub fn base(&self) -> ParameterSet {
+        ParameterSet(self.base.clone())
+    }
+}
