@@ -213,7 +213,7 @@ pub fn map_plot(map: &StabilityMap) -> String {
             let (top, bottom) = (frame.py(y1), frame.py(y0));
             let _ = writeln!(
                 svg,
-                r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>"#,
+                r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}" shape-rendering="crispEdges"/>"#,
                 coordinate(left),
                 coordinate(top),
                 coordinate((right - left).max(0.0) + 0.3),

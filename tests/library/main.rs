@@ -19,6 +19,7 @@ mod layout;
 mod linear_systems;
 mod model;
 mod readme_example;
+mod studies;
 mod symbolic_derive;
 mod tidy;
 mod typed_errors;

@@ -39,6 +39,8 @@ pub enum PointSnap {
     Exact(String),
     /// 0 lies in the final bracket.
     Zero,
+    /// A grid point lies on the boundary (its label is the boundary's own).
+    Node,
     /// The bisected midpoint, within `relative` of the crossing (relative
     /// to the value).
     Bisected {
@@ -47,7 +49,8 @@ pub enum PointSnap {
     },
 }
 
-/// One grid edge: from (i, j) to (i + 1, j) (`along` 0) or (i, j + 1) (1).
+/// One grid edge: from (i, j) to (i + 1, j) (`along` 0) or (i, j + 1) (1);
+/// `along` [`NODE`] is the grid point (i, j) itself.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Edge {
     /// Index of A at the first end.
@@ -197,14 +200,95 @@ pub(crate) fn locate(
     positions: &[Vec<Option<Vec<f64>>>],
 ) -> Vec<BoundaryPoint> {
     let conditions = Conditions::new(grid);
-    edges(labels)
+    let nodes = boundary_nodes(labels);
+    let on_node = |edge: &Edge| {
+        let (i2, j2) = match edge.along {
+            0 => (edge.i + 1, edge.j),
+            _ => (edge.i, edge.j + 1),
+        };
+        nodes
+            .iter()
+            .any(|n| (n.i, n.j) == (edge.i, edge.j) || (n.i, n.j) == (i2, j2))
+    };
+    let crossings: Vec<Edge> = edges(labels).into_iter().filter(|e| !on_node(e)).collect();
+    let mut points: Vec<BoundaryPoint> = crossings
         .par_iter()
         .map_init(
             || grid.study.workspace(),
             |ws, &edge| refine(grid, &conditions, ws, labels, positions, edge),
         )
         .flatten()
-        .collect()
+        .collect();
+    for node in nodes {
+        let (Some(&a), Some(&b)) = (
+            grid.axes[0].values.get(node.i),
+            grid.axes[1].values.get(node.j),
+        ) else {
+            continue;
+        };
+        points.push(BoundaryPoint {
+            edge: Edge {
+                i: node.i,
+                j: node.j,
+                along: NODE,
+            },
+            first: node.stable_side,
+            second: node.unstable_side,
+            a,
+            b,
+            snap: PointSnap::Node,
+        });
+    }
+    points
+}
+
+/// `Edge::along` of a boundary point at a grid node.
+pub const NODE: usize = 2;
+
+/// A grid point on a boundary: its label is held by none of its four
+/// neighbours and lies between two of theirs (`stable` exactly where
+/// `asymptotically_stable` meets `unstable_flutter`, `undetermined` where
+/// K is singular between stable and divergent).
+struct BoundaryNode {
+    i: usize,
+    j: usize,
+    stable_side: PointLabel,
+    unstable_side: PointLabel,
+}
+
+fn boundary_nodes(labels: &[Vec<PointLabel>]) -> Vec<BoundaryNode> {
+    let at = |i: usize, j: usize| labels.get(i).and_then(|r| r.get(j)).copied();
+    let mut out = Vec::new();
+    for (i, row) in labels.iter().enumerate() {
+        for (j, &here) in row.iter().enumerate() {
+            let around: Vec<PointLabel> = [
+                i.checked_sub(1).and_then(|i| at(i, j)),
+                at(i + 1, j),
+                j.checked_sub(1).and_then(|j| at(i, j)),
+                at(i, j + 1),
+            ]
+            .into_iter()
+            .flatten()
+            .collect();
+            if around.is_empty() || around.contains(&here) {
+                continue;
+            }
+            let low = around.iter().copied().min_by_key(PointLabel::rank);
+            let high = around.iter().copied().max_by_key(PointLabel::rank);
+            if let (Some(low), Some(high)) = (low, high)
+                && low.rank() < here.rank()
+                && here.rank() < high.rank()
+            {
+                out.push(BoundaryNode {
+                    i,
+                    j,
+                    stable_side: low,
+                    unstable_side: high,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// The two ends of an edge: (A, B) in SI.
@@ -264,6 +348,18 @@ fn refine(
         }
         let (ma, mb) = at(mid);
         let (q, label, _) = grid.point(ws, ma, mb, &b.lo_position);
+        let (low, high) = (first.rank().min(last.rank()), first.rank().max(last.rank()));
+        if label != first && label != last && low < label.rank() && label.rank() < high {
+            // The midpoint is on the boundary itself (`stable` exactly
+            // between `asymptotically_stable` and `unstable_flutter`).
+            b.lo = mid;
+            b.hi = mid;
+            if let Some(q) = q {
+                b.lo_position = q.clone();
+                b.hi_position = q;
+            }
+            break;
+        }
         if label == first {
             b.lo = mid;
             if let Some(q) = q {

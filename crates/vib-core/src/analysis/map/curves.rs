@@ -6,7 +6,7 @@
 //! condition most of its points were snapped to.
 
 use super::Axis;
-use super::boundaries::{BoundaryPoint, Edge, PointSnap};
+use super::boundaries::{BoundaryPoint, Edge, NODE, PointSnap};
 use crate::analysis::study::PointLabel;
 
 /// One boundary curve between two labels.
@@ -36,7 +36,7 @@ fn condition_of(point: &BoundaryPoint, axes: &[Axis; 2]) -> Option<String> {
     match &point.snap {
         PointSnap::Exact(name) => Some(name.clone()),
         PointSnap::Zero => axes.get(point.edge.along).map(|a| format!("{} = 0", a.name)),
-        PointSnap::Bisected { .. } => None,
+        PointSnap::Bisected { .. } | PointSnap::Node => None,
     }
 }
 
@@ -71,14 +71,31 @@ pub(crate) fn join(points: &[BoundaryPoint], axes: &[Axis; 2]) -> Vec<Boundary> 
     let mut out = Vec::new();
     for key in pairs {
         let members: Vec<&BoundaryPoint> = points.iter().filter(|p| pair(p) == key).collect();
-        let index_of = |edge: Edge| members.iter().position(|p| p.edge == edge);
+        // The members touching cell (i, j): on one of its edges or corners.
+        let touching = |i: usize, j: usize| -> Vec<usize> {
+            let edges = cell_edges(i, j);
+            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let mut found: Vec<(usize, usize)> = Vec::new();
+            for (k, p) in members.iter().enumerate() {
+                let slot = if p.edge.along == NODE {
+                    corners
+                        .iter()
+                        .position(|&c| c == (p.edge.i, p.edge.j))
+                        .map(|c| 2 * c)
+                } else {
+                    edges.iter().position(|&e| e == p.edge).map(|e| 2 * e + 1)
+                };
+                if let Some(slot) = slot {
+                    found.push((slot, k));
+                }
+            }
+            found.sort();
+            found.into_iter().map(|(_, k)| k).collect()
+        };
         let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); members.len()];
         for i in 0..rows.saturating_sub(1) {
             for j in 0..columns.saturating_sub(1) {
-                let found: Vec<usize> = cell_edges(i, j)
-                    .iter()
-                    .filter_map(|&e| index_of(e))
-                    .collect();
+                let found = touching(i, j);
                 let links: Vec<(usize, usize)> = match found.as_slice() {
                     [x, y] => vec![(*x, *y)],
                     [x, y, z] => vec![(*x, *y), (*y, *z)],

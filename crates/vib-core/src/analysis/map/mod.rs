@@ -253,12 +253,8 @@ pub fn map(
         return Err(MapError::TooLarge(points));
     }
     let study = Study::new(model)?;
-    let derived = study.derived();
     for axis in [&mut axis_a, &mut axis_b] {
-        axis.is_damping = derived
-            .params
-            .get(axis.index)
-            .is_some_and(|&s| derived.store.depends_on(derived.energies.dissipation, s));
+        axis.is_damping = is_damping_parameter(&study, axis.index);
     }
     let axes = [axis_a, axis_b];
     let diagonal = model
@@ -371,6 +367,27 @@ pub fn map(
         areas,
         notes,
     })
+}
+
+/// True when the dissipation function is linear in the parameter and
+/// depends on it (a damper's coefficient; not a speed, whose square a
+/// stationary damper in rotating coordinates holds).
+fn is_damping_parameter(study: &Study, index: usize) -> bool {
+    let derived = study.derived();
+    let Some(&p) = derived.params.get(index) else {
+        return false;
+    };
+    let d = derived.energies.dissipation;
+    if !derived.store.depends_on(d, p) {
+        return false;
+    }
+    let mut store = derived.store.clone();
+    let first = store.diff(d, p);
+    let second = store.diff(first, p);
+    let second = store.simplify(second);
+    store
+        .as_num(second)
+        .is_some_and(crate::symbolic::Num::is_zero)
 }
 
 /// Each label's share of the grid points, most stable first.

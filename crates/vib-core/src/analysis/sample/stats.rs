@@ -116,7 +116,10 @@ pub fn wilson(successes: usize, n: usize) -> [f64; 2] {
     let denominator = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denominator;
     let half = Z_95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denominator;
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    // The interval reaches 0 (1) exactly when no (every) sample succeeds.
+    let lo = if successes == 0 { 0.0 } else { (centre - half).max(0.0) };
+    let hi = if p == 1.0 { 1.0 } else { (centre + half).min(1.0) };
+    [lo, hi]
 }
 
 /// The ranks of `values` (1-based), ties given their mean rank.
