@@ -25,6 +25,7 @@ mod nvim;
 mod plots;
 mod simulate;
 mod student;
+mod studies;
 mod student2;
 mod sweep;
 mod sweep_identify;
