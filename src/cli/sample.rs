@@ -29,6 +29,9 @@ pub fn run_sample(input: Option<&ModelInput>, args: &SampleArgs) -> Result<Comma
                 SampleError::Study(crate::analysis::study::StudyError::Mechanics(m)) => {
                     CliError::Failed(format!("{}: {m}", input.file_name))
                 }
+                other @ (SampleError::TooMany(_) | SampleError::Shard { .. }) => {
+                    CliError::Usage(other.to_string())
+                }
                 other => CliError::Usage(format!("--dist: {other}")),
             })?
         }

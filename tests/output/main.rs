@@ -15,4 +15,5 @@ mod eom;
 mod errors;
 mod export;
 mod frf;
+mod studies;
 mod sweep;

@@ -85,6 +85,9 @@ pub enum MapNote {
     /// The boundary's limit as a damping parameter tends to 0 differs from
     /// its value at 0 (Ziegler's destabilisation paradox).
     Paradox(Paradox),
+    /// Terms that depend on t are left out of the linearisation (a periodic
+    /// model's Floquet labels are not mapped yet).
+    TimeTermsLeftOut,
     /// No equilibrium at the first grid point: the branch is followed from
     /// the `--at` point itself.
     NoStartEquilibrium,
@@ -108,6 +111,10 @@ impl std::fmt::Display for MapNote {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             MapNote::Paradox(p) => write!(f, "{p}"),
+            MapNote::TimeTermsLeftOut => write!(
+                f,
+                "terms that depend on t are left out of the equilibria and the linearisation (as in analyze); Floquet labels of periodic models are not mapped"
+            ),
             MapNote::NoStartEquilibrium => write!(
                 f,
                 "there is no equilibrium at the first grid point: the branch is followed from the --at point"
@@ -269,6 +276,9 @@ pub fn map(
         reach: 0.05 * diagonal.max(1e-9),
     };
     let mut notes = Vec::new();
+    if study.linearization().time_terms.any() {
+        notes.push(MapNote::TimeTermsLeftOut);
+    }
     let (a0, b0) = (axes[0].values[0], axes[1].values[0]);
     let mut ws = study.workspace();
     let start_set = grid.set(a0, b0);

@@ -25,6 +25,9 @@ use super::study::{PointLabel, Study, StudyError, classify_with_modes};
 
 pub use stats::{LabelShare, ModeSummary, Statistics, Summary, summarise};
 
+/// Most samples one run (or one shard) analyses and keeps.
+pub const MAX_SAMPLES_PER_RUN: u64 = 10_000_000;
+
 /// A parameter's distribution, in its declared unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DistributionKind {
@@ -218,6 +221,9 @@ pub enum SampleError {
     /// A distribution cannot be sampled.
     #[error("--dist {0}: cannot be sampled")]
     Distribution(String),
+    /// One run (or shard) would hold more samples than fit in memory.
+    #[error("{0} samples in one run: at most {MAX_SAMPLES_PER_RUN}; split the run with --shard I/K")]
+    TooMany(u64),
     /// The shard is not I/K with 1 ≤ I ≤ K.
     #[error("--shard {index}/{count}: I must be between 1 and K")]
     Shard {
@@ -263,6 +269,14 @@ pub fn sample(
             count: shard.count,
         });
     }
+    let range = match request.shard {
+        Some(shard) => shard.range(request.n),
+        None => 0..request.n,
+    };
+    let count = range.end.saturating_sub(range.start);
+    if count > MAX_SAMPLES_PER_RUN {
+        return Err(SampleError::TooMany(count));
+    }
     let study = Study::new(model)?;
     let mut indices = Vec::with_capacity(request.distributions.len());
     let mut samplers = Vec::with_capacity(request.distributions.len());
@@ -299,10 +313,6 @@ pub fn sample(
         .sum::<f64>()
         .sqrt();
     let reach = 0.05 * diagonal.max(1e-9);
-    let range = match request.shard {
-        Some(shard) => shard.range(request.n),
-        None => 0..request.n,
-    };
     let names = study.names().to_vec();
     let samples: Vec<SampleResult> = range
         .into_par_iter()
