@@ -16,7 +16,9 @@ use vib::analysis::sample::{Distribution, DistributionKind, SampleRequest, sampl
 use vib::analysis::sweep::SweepParameter;
 
 fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
 }
 
 fn model(name: &str) -> vib::model::Model {
@@ -61,11 +63,21 @@ fn bench_map(c: &mut Criterion) {
     let binary = PathBuf::from(env!("CARGO_BIN_EXE_vib"));
     let file = example("ziegler_damped.vib").display().to_string();
     let map_args = [
-        "map", file.as_str(), "--param", "P=0:3:0.15", "--param", "c=0:0.5:0.025",
+        "map",
+        file.as_str(),
+        "--param",
+        "P=0:3:0.15",
+        "--param",
+        "c=0:0.5:0.025",
     ];
     group.bench_function("process", |b| b.iter(|| run(&binary, black_box(&map_args))));
     let analyze_args = [
-        "--set", "P=1.5", "--set", "c=0.25", "analyze", file.as_str(),
+        "--set",
+        "P=1.5",
+        "--set",
+        "c=0.25",
+        "analyze",
+        file.as_str(),
     ];
     group.bench_function("one_analyze_process", |b| {
         b.iter(|| run(&binary, black_box(&analyze_args)))
@@ -76,10 +88,34 @@ fn bench_map(c: &mut Criterion) {
 fn bench_sample(c: &mut Criterion) {
     let machine = model("machine_mounts.vib");
     let distributions = [
-        ("k1", DistributionKind::Normal { mean: 80.0, sd: 8.0 }),
-        ("k2", DistributionKind::Normal { mean: 60.0, sd: 6.0 }),
-        ("m", DistributionKind::Uniform { lo: 110.0, hi: 130.0 }),
-        ("c1", DistributionKind::LogNormal { mean: 400.0, sd: 80.0 }),
+        (
+            "k1",
+            DistributionKind::Normal {
+                mean: 80.0,
+                sd: 8.0,
+            },
+        ),
+        (
+            "k2",
+            DistributionKind::Normal {
+                mean: 60.0,
+                sd: 6.0,
+            },
+        ),
+        (
+            "m",
+            DistributionKind::Uniform {
+                lo: 110.0,
+                hi: 130.0,
+            },
+        ),
+        (
+            "c1",
+            DistributionKind::LogNormal {
+                mean: 400.0,
+                sd: 80.0,
+            },
+        ),
     ]
     .map(|(name, kind)| Distribution {
         name: name.to_string(),

@@ -146,34 +146,6 @@ pub fn parse_positive(text: &str) -> Result<f64, String> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sweep_includes_the_stop_value() {
-        let spec = parse_sweep("k=100:200:50").ok();
-        let values = spec.map(|s| s.values()).unwrap_or_default();
-        assert_eq!(values, vec![100.0, 150.0, 200.0]);
-        let spec = parse_sweep("d=1 mm:2mm:0.1 mm").ok();
-        assert_eq!(spec.as_ref().map(|s| s.values().len()), Some(11));
-        assert_eq!(spec.and_then(|s| s.unit).as_deref(), Some("mm"));
-        assert!(parse_sweep("k=1:2:0").is_err());
-        assert!(parse_sweep("k=2:1:1").is_err());
-        assert!(parse_sweep("k=1:2").is_err());
-    }
-
-    #[test]
-    fn points_and_positive_numbers_parse() {
-        let point = parse_point("x=0.1,θ=30 deg").ok();
-        assert_eq!(point.map(|p| p.values.len()), Some(2));
-        assert_eq!(parse_positive("1e-8"), Ok(1e-8));
-        assert!(parse_positive("0").is_err());
-        assert!(parse_positive("-1").is_err());
-        assert!(parse_positive("abc").is_err());
-    }
-}
-
 /// `--dist NAME=DIST` value parser: `k=normal(100, 5)`.
 pub fn parse_dist(text: &str) -> Result<crate::analysis::sample::Distribution, String> {
     let Some((name, dist)) = text.split_once('=') else {
@@ -200,5 +172,33 @@ pub fn parse_shard(text: &str) -> Result<crate::analysis::sample::Shard, String>
             _ => Err(format!("'{text}' is not I/K with 1 ≤ I ≤ K")),
         },
         None => Err(format!("'{text}' is not I/K")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweep_includes_the_stop_value() {
+        let spec = parse_sweep("k=100:200:50").ok();
+        let values = spec.map(|s| s.values()).unwrap_or_default();
+        assert_eq!(values, vec![100.0, 150.0, 200.0]);
+        let spec = parse_sweep("d=1 mm:2mm:0.1 mm").ok();
+        assert_eq!(spec.as_ref().map(|s| s.values().len()), Some(11));
+        assert_eq!(spec.and_then(|s| s.unit).as_deref(), Some("mm"));
+        assert!(parse_sweep("k=1:2:0").is_err());
+        assert!(parse_sweep("k=2:1:1").is_err());
+        assert!(parse_sweep("k=1:2").is_err());
+    }
+
+    #[test]
+    fn points_and_positive_numbers_parse() {
+        let point = parse_point("x=0.1,θ=30 deg").ok();
+        assert_eq!(point.map(|p| p.values.len()), Some(2));
+        assert_eq!(parse_positive("1e-8"), Ok(1e-8));
+        assert!(parse_positive("0").is_err());
+        assert!(parse_positive("-1").is_err());
+        assert!(parse_positive("abc").is_err());
     }
 }

@@ -8,7 +8,10 @@ use crate::analysis::sample::{SampleError, SampleRequest, SampleRun, merge, samp
 use crate::report::sample::{read_shard, sample_json_text, sample_plot, sample_text};
 
 /// Runs `vib sample` on a checked model, or merges shards (`input` `None`).
-pub fn run_sample(input: Option<&ModelInput>, args: &SampleArgs) -> Result<CommandOutput, CliError> {
+pub fn run_sample(
+    input: Option<&ModelInput>,
+    args: &SampleArgs,
+) -> Result<CommandOutput, CliError> {
     if let Some(path) = &args.plot {
         check_svg_name("--plot", path)?;
     }
@@ -59,8 +62,8 @@ fn merged(args: &SampleArgs) -> Result<SampleRun, CliError> {
     let mut shards = Vec::with_capacity(args.merge.len());
     for path in &args.merge {
         let text = read_text(path)?;
-        let shard = read_shard(&text)
-            .map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))?;
+        let shard =
+            read_shard(&text).map_err(|e| CliError::Failed(format!("{}: {e}", path.display())))?;
         shards.push(shard);
     }
     merge(shards).map_err(|e| CliError::Failed(format!("--merge: {e}")))

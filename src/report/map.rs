@@ -45,11 +45,7 @@ pub fn map_text(map: &StabilityMap) -> String {
             axis.values.len()
         )
     };
-    out.push_str(&format!(
-        "stability map over {} × {}\n",
-        range(a),
-        range(b)
-    ));
+    out.push_str(&format!("stability map over {} × {}\n", range(a), range(b)));
     if let Some(Some(q)) = map.positions.first().and_then(|r| r.first()) {
         out.push_str(&format!(
             "branch followed from {}\n",

@@ -78,9 +78,9 @@ pub fn sample_json_text(run: &SampleRun) -> Result<String, serde_json::Error> {
         object.insert("coordinates".into(), json!(run.coordinates));
         object.insert(
             "equilibrium".into(),
-            run.equilibrium
-                .as_ref()
-                .map_or(Value::Null, |q| json!(q.iter().map(|&v| number(v)).collect::<Vec<_>>())),
+            run.equilibrium.as_ref().map_or(Value::Null, |q| {
+                json!(q.iter().map(|&v| number(v)).collect::<Vec<_>>())
+            }),
         );
         let distributions: Vec<Value> = run
             .distributions
@@ -133,10 +133,15 @@ fn label_named(name: &str) -> Option<PointLabel> {
 pub fn read_shard(text: &str) -> Result<SampleRun, String> {
     let value: Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
     let field = |name: &str| value.get(name).ok_or_else(|| format!("no \"{name}\""));
-    let uint = |v: &Value, what: &str| v.as_u64().ok_or_else(|| format!("\"{what}\" is not a count"));
+    let uint = |v: &Value, what: &str| {
+        v.as_u64()
+            .ok_or_else(|| format!("\"{what}\" is not a count"))
+    };
     let n = uint(field("n")?, "n")?;
     let seed = uint(field("seed")?, "seed")?;
-    let shard = field("shard").map_err(|_| "not a shard (it has no \"shard\": run with --shard I/K --json)".to_string())?;
+    let shard = field("shard").map_err(|_| {
+        "not a shard (it has no \"shard\": run with --shard I/K --json)".to_string()
+    })?;
     let shard = Shard {
         index: uint(shard.get("index").unwrap_or(&Value::Null), "shard.index")?,
         count: uint(shard.get("count").unwrap_or(&Value::Null), "shard.count")?,
@@ -146,9 +151,14 @@ pub fn read_shard(text: &str) -> Result<SampleRun, String> {
         .as_array()
         .ok_or("\"coordinates\" is not a list")?
         .iter()
-        .map(|c| c.as_str().map(str::to_string).ok_or("a coordinate is not a name"))
+        .map(|c| {
+            c.as_str()
+                .map(str::to_string)
+                .ok_or("a coordinate is not a name")
+        })
         .collect::<Result<_, _>>()?;
-    let floats = |v: &Value| -> Option<Vec<f64>> { v.as_array()?.iter().map(Value::as_f64).collect() };
+    let floats =
+        |v: &Value| -> Option<Vec<f64>> { v.as_array()?.iter().map(Value::as_f64).collect() };
     let equilibrium = field("equilibrium")?;
     let equilibrium = if equilibrium.is_null() {
         None
@@ -161,16 +171,30 @@ pub fn read_shard(text: &str) -> Result<SampleRun, String> {
         .as_array()
         .ok_or("\"distributions\" is not a list")?
     {
-        let name = d.get("name").and_then(Value::as_str).ok_or("a distribution has no name")?;
-        let dist = d.get("dist").and_then(Value::as_str).ok_or("a distribution has no \"dist\"")?;
+        let name = d
+            .get("name")
+            .and_then(Value::as_str)
+            .ok_or("a distribution has no name")?;
+        let dist = d
+            .get("dist")
+            .and_then(Value::as_str)
+            .ok_or("a distribution has no \"dist\"")?;
         distributions.push(Distribution {
             name: name.to_string(),
             kind: DistributionKind::parse(dist)?,
         });
-        units.push(d.get("unit").and_then(Value::as_str).unwrap_or("").to_string());
+        units.push(
+            d.get("unit")
+                .and_then(Value::as_str)
+                .unwrap_or("")
+                .to_string(),
+        );
     }
     let mut samples = Vec::new();
-    for s in field("samples")?.as_array().ok_or("\"samples\" is not a list")? {
+    for s in field("samples")?
+        .as_array()
+        .ok_or("\"samples\" is not a list")?
+    {
         let index = uint(s.get("index").unwrap_or(&Value::Null), "index")?;
         let parameters = floats(s.get("parameters").unwrap_or(&Value::Null))
             .ok_or_else(|| format!("sample {index}: \"parameters\" is not a list of numbers"))?;
@@ -180,7 +204,11 @@ pub fn read_shard(text: &str) -> Result<SampleRun, String> {
             .and_then(label_named)
             .ok_or_else(|| format!("sample {index}: no known \"label\""))?;
         let mut modes = Vec::new();
-        for m in s.get("modes").and_then(Value::as_array).ok_or_else(|| format!("sample {index}: no \"modes\""))? {
+        for m in s
+            .get("modes")
+            .and_then(Value::as_array)
+            .ok_or_else(|| format!("sample {index}: no \"modes\""))?
+        {
             modes.push(ModeValues {
                 omega_n: m.get("omega_n").and_then(Value::as_f64),
                 f_n: m.get("f_n").and_then(Value::as_f64),

@@ -43,7 +43,15 @@ fn map_json_has_the_shape_of_the_spec_and_one_label_per_grid_point() {
     let file = path("ziegler_damped.vib");
     let out = on_threads(
         "2",
-        &["map", &file, "--param", "P=0:3:0.5", "--param", "c=0:0.4:0.1", "--json"],
+        &[
+            "map",
+            &file,
+            "--param",
+            "P=0:3:0.5",
+            "--param",
+            "c=0:0.4:0.1",
+            "--json",
+        ],
     );
     let value = json(&out);
     assert_eq!(
@@ -68,7 +76,13 @@ fn map_json_has_the_shape_of_the_spec_and_one_label_per_grid_point() {
 fn map_is_the_same_on_one_thread_and_on_two() {
     let file = path("cart_pendulum_pd.vib");
     let args = [
-        "map", &file, "--param", "kp=0:4:0.5", "--param", "kd=0:1:0.125", "--json",
+        "map",
+        &file,
+        "--param",
+        "kp=0:4:0.5",
+        "--param",
+        "kd=0:1:0.125",
+        "--json",
     ];
     assert_eq!(on_threads("1", &args), on_threads("2", &args));
 }
@@ -170,7 +184,14 @@ fn plots_put_the_legend_outside_the_data() {
     let svg = scratch_file("map-plot", "map.svg", "");
     let svg_text = svg.display().to_string();
     let (status, _, stderr) = run_vib(&[
-        "map", &file, "--param", "W=0:30:2", "--param", "ci=0.5:2:0.25", "--plot", &svg_text,
+        "map",
+        &file,
+        "--param",
+        "W=0:30:2",
+        "--param",
+        "ci=0.5:2:0.25",
+        "--plot",
+        &svg_text,
     ]);
     assert_eq!(status, 0, "{stderr}");
     let text = std::fs::read_to_string(&svg).unwrap();
@@ -198,7 +219,16 @@ fn usage_errors_exit_with_status_2() {
     let cases: [&[&str]; 5] = [
         &["map", &file, "--param", "P=0:1:0.5"],
         &["map", &file, "--param", "P=0:1:0.5", "--param", "Q=0:1:0.5"],
-        &["map", &file, "--param", "P=0:1:0.5", "--param", "c=0:1:0.5", "--plot", "x.png"],
+        &[
+            "map",
+            &file,
+            "--param",
+            "P=0:1:0.5",
+            "--param",
+            "c=0:1:0.5",
+            "--plot",
+            "x.png",
+        ],
         &["sample", &file, "--dist", "k=normal(1, -1)"],
         &["sample", &file, "--dist", "kk=normal(1, 0.1)"],
     ];

@@ -55,7 +55,9 @@ fn analyze_label(file: &str, map: &StabilityMap, i: usize, j: usize) -> PointLab
             };
             d(x).total_cmp(&d(y))
         })
-        .map_or(PointLabel::NoEquilibrium, |e| PointLabel::Stability(e.stability))
+        .map_or(PointLabel::NoEquilibrium, |e| {
+            PointLabel::Stability(e.stability)
+        })
 }
 
 fn assert_labels_agree(file: &str, a: SweepParameter, b: SweepParameter) -> StabilityMap {
@@ -139,7 +141,10 @@ fn ziegler_flutter_boundary_is_41_28_k_over_l_plus_c_squared_over_2ml3() {
     let mut checked = 0;
     for curve in curves {
         assert!(
-            curve.condition.as_deref().is_some_and(|c| c.contains("Hurwitz")),
+            curve
+                .condition
+                .as_deref()
+                .is_some_and(|c| c.contains("Hurwitz")),
             "{:?}",
             curve.condition
         );
@@ -193,7 +198,7 @@ fn normal_quantile(p: f64) -> f64 {
         -3.969683028665376e+01,
         2.209460984245205e+02,
         -2.759285104469687e+02,
-        1.383577518672690e+02,
+        1.383_577_518_672_69e2,
         -3.066479806614716e+01,
         2.506628277459239e+00,
     ];
@@ -208,7 +213,7 @@ fn normal_quantile(p: f64) -> f64 {
         -7.784894002430293e-03,
         -3.223964580411365e-01,
         -2.400758277161838e+00,
-        -2.549671010337620e+00,
+        -2.549_671_010_337_62,
         4.374664141464968e+00,
         2.938163982698783e+00,
     ];
@@ -239,7 +244,10 @@ fn sample_quantiles_of_sqrt_k_over_m_match_the_exact_ones() {
     let model = example_model("damped_bolt.vib", &[]);
     let m = model.params.iter().find(|p| p.name == "m").unwrap().value;
     let k_param = model.params.iter().find(|p| p.name == "k").unwrap();
-    let (mean, sd) = (k_param.value / k_param.unit_scale, 0.1 * k_param.value / k_param.unit_scale);
+    let (mean, sd) = (
+        k_param.value / k_param.unit_scale,
+        0.1 * k_param.value / k_param.unit_scale,
+    );
     let distributions = [Distribution {
         name: "k".to_string(),
         kind: DistributionKind::Normal { mean, sd },

@@ -112,10 +112,9 @@ pub struct Matrices {
 /// `undetermined`.
 pub fn classify(matrices: &Matrices) -> PointLabel {
     match state_eigen(&matrices.m, &matrices.c, &matrices.k) {
-        Ok(eigen) => PointLabel::Stability(classify_stability(
-            &eigen.values,
-            eigen.defective_imaginary,
-        )),
+        Ok(eigen) => {
+            PointLabel::Stability(classify_stability(&eigen.values, eigen.defective_imaginary))
+        }
         Err(_) => PointLabel::Stability(Stability::Undetermined),
     }
 }
@@ -125,10 +124,7 @@ pub fn classify_with_modes(matrices: &Matrices, names: &[String]) -> (PointLabel
     let Ok(eigen) = state_eigen(&matrices.m, &matrices.c, &matrices.k) else {
         return (PointLabel::Stability(Stability::Undetermined), Vec::new());
     };
-    let label = PointLabel::Stability(classify_stability(
-        &eigen.values,
-        eigen.defective_imaginary,
-    ));
+    let label = PointLabel::Stability(classify_stability(&eigen.values, eigen.defective_imaginary));
     match modal_analysis(&matrices.m, &matrices.c, &matrices.k, names, &eigen) {
         Ok((_, _, modes)) => (label, modes),
         Err(_) => (PointLabel::Stability(Stability::Undetermined), Vec::new()),
@@ -435,7 +431,8 @@ impl Study {
                         .lu()
                         .solve(&nalgebra::DVector::from_column_slice(&g))
                 {
-                    let polished: Vec<f64> = q.iter().zip(step.iter()).map(|(a, d)| a - d).collect();
+                    let polished: Vec<f64> =
+                        q.iter().zip(step.iter()).map(|(a, d)| a - d).collect();
                     if polished.iter().all(|v| v.is_finite()) && self.balanced(ws, &polished, set) {
                         q = polished;
                     }

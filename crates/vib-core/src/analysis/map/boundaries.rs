@@ -382,8 +382,8 @@ fn refine(
     // A crossing at 0 (a damping parameter's own boundary) within the
     // labels' tolerance band of it is at 0.
     let edge_holds_zero = s0.min(s1) <= 0.0 && s0.max(s1) >= 0.0;
-    let zero_inside = edge_holds_zero
-        && b.lo.abs().min(b.hi.abs()) <= THIRD_LABEL_WIDTH * (s1 - s0).abs();
+    let zero_inside =
+        edge_holds_zero && b.lo.abs().min(b.hi.abs()) <= THIRD_LABEL_WIDTH * (s1 - s0).abs();
     let exact = match (&p0, &p1) {
         (Some(q0), Some(q1)) if !zero_inside => {
             snap(grid, conditions, edge, [s0, s1], [q0, q1], &b)

@@ -35,7 +35,9 @@ fn pair(point: &BoundaryPoint) -> (PointLabel, PointLabel) {
 fn condition_of(point: &BoundaryPoint, axes: &[Axis; 2]) -> Option<String> {
     match &point.snap {
         PointSnap::Exact(name) => Some(name.clone()),
-        PointSnap::Zero => axes.get(point.edge.along).map(|a| format!("{} = 0", a.name)),
+        PointSnap::Zero => axes
+            .get(point.edge.along)
+            .map(|a| format!("{} = 0", a.name)),
         PointSnap::Bisected { .. } | PointSnap::Node => None,
     }
 }
@@ -137,8 +139,10 @@ pub(crate) fn join(points: &[BoundaryPoint], axes: &[Axis; 2]) -> Vec<Boundary> 
                 chain.push(next);
                 current = next;
             }
-            let chosen: Vec<&BoundaryPoint> =
-                chain.iter().filter_map(|&k| members.get(k).copied()).collect();
+            let chosen: Vec<&BoundaryPoint> = chain
+                .iter()
+                .filter_map(|&k| members.get(k).copied())
+                .collect();
             out.push(Boundary {
                 from: key.0,
                 to: key.1,

@@ -159,7 +159,7 @@ pub enum MapError {
     /// An axis names no parameter, or a value does not apply (the CLI
     /// names its flag).
     #[error("{1}")]
-    Parameter(usize, OverrideError),
+    Parameter(usize, Box<OverrideError>),
     /// Both axes are the same parameter.
     #[error("both axes are the parameter '{0}'")]
     SameParameter(String),
@@ -185,8 +185,8 @@ fn axis_of(model: &Model, parameter: &SweepParameter, which: usize) -> Result<Ax
     let mut values = Vec::with_capacity(parameter.values.len());
     let mut index = 0;
     for &written in &parameter.values {
-        let (i, si) =
-            override_value(model, &at(written)).map_err(|e| MapError::Parameter(which, e))?;
+        let (i, si) = override_value(model, &at(written))
+            .map_err(|e| MapError::Parameter(which, Box::new(e)))?;
         index = i;
         values.push(si);
     }

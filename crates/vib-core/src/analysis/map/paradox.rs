@@ -6,9 +6,9 @@
 //! Ziegler's pendulum: the flutter load tends to 41/28·k/l as the damping
 //! vanishes, but is (7/2 − √2)·k/l = 2.086 k/l without damping.
 
+use super::Axis;
 use super::boundaries::BoundaryPoint;
 use super::curves::Boundary;
-use super::Axis;
 use crate::analysis::study::PointLabel;
 
 /// A relative difference above this is noted.

@@ -222,7 +222,9 @@ pub enum SampleError {
     #[error("--dist {0}: cannot be sampled")]
     Distribution(String),
     /// One run (or shard) would hold more samples than fit in memory.
-    #[error("{0} samples in one run: at most {MAX_SAMPLES_PER_RUN}; split the run with --shard I/K")]
+    #[error(
+        "{0} samples in one run: at most {MAX_SAMPLES_PER_RUN}; split the run with --shard I/K"
+    )]
     TooMany(u64),
     /// The shard is not I/K with 1 ≤ I ≤ K.
     #[error("--shard {index}/{count}: I must be between 1 and K")]
@@ -401,7 +403,10 @@ pub fn merge(mut shards: Vec<SampleRun>) -> Result<SampleRun, MergeError> {
             return Err(MergeError::Different("the coordinates"));
         }
     }
-    let mut all: Vec<SampleResult> = shards.iter_mut().flat_map(|s| s.samples.drain(..)).collect();
+    let mut all: Vec<SampleResult> = shards
+        .iter_mut()
+        .flat_map(|s| s.samples.drain(..))
+        .collect();
     all.sort_by_key(|s| s.index);
     for (expected, s) in (0..n).zip(&all) {
         if s.index < expected {

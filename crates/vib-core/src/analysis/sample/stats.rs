@@ -117,8 +117,16 @@ pub fn wilson(successes: usize, n: usize) -> [f64; 2] {
     let centre = (p + z2 / (2.0 * n)) / denominator;
     let half = Z_95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denominator;
     // The interval reaches 0 (1) exactly when no (every) sample succeeds.
-    let lo = if successes == 0 { 0.0 } else { (centre - half).max(0.0) };
-    let hi = if p == 1.0 { 1.0 } else { (centre + half).min(1.0) };
+    let lo = if successes == 0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if p == 1.0 {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
     [lo, hi]
 }
 
@@ -163,7 +171,11 @@ pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
 }
 
 /// The values of one quantity of mode `k`, in sample order.
-fn column(samples: &[SampleResult], k: usize, pick: fn(&super::ModeValues) -> Option<f64>) -> Vec<f64> {
+fn column(
+    samples: &[SampleResult],
+    k: usize,
+    pick: fn(&super::ModeValues) -> Option<f64>,
+) -> Vec<f64> {
     samples
         .iter()
         .filter_map(|s| s.modes.get(k).and_then(pick))
