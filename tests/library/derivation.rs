@@ -358,6 +358,50 @@ fn ziegler(model: &Model, s: &[f64]) -> Vec<f64> {
     vec![(m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det]
 }
 
+fn ziegler_damped(model: &Model, s: &[f64]) -> Vec<f64> {
+    // Ziegler's pendulum plus ∂D/∂a' = c(2a' − b'), ∂D/∂b' = c(b' − a').
+    let (m, l, k, p, c) = (
+        value(model, "m"),
+        value(model, "l"),
+        value(model, "k"),
+        value(model, "P"),
+        value(model, "c"),
+    );
+    let (a, b, va, vb) = (s[0], s[1], s[2], s[3]);
+    let delta = a - b;
+    let inertia = m * l * l;
+    let f1 = -inertia * vb * vb * delta.sin() - k * a + k * (b - a) + p * l * delta.sin()
+        - c * (2.0 * va - vb);
+    let f2 = inertia * va * va * delta.sin() - k * (b - a) - c * (vb - va);
+    let (m11, m12, m22) = (3.0 * inertia, inertia * delta.cos(), inertia);
+    let det = m11 * m22 - m12 * m12;
+    vec![(m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det]
+}
+
+fn cart_pendulum_pd(model: &Model, s: &[f64]) -> Vec<f64> {
+    // (M + m) x'' + m l cos θ θ'' = m l sin θ θ'² − kx x − cx x' + ka θ
+    // m l cos θ x'' + m l² θ'' = m g l sin θ − kp θ − kd θ'
+    let v = |name: &str| value(model, name);
+    let (big_m, m, l, g) = (v("M"), v("m"), v("l"), v("g"));
+    let (kp, kd, kx, cx, ka) = (v("kp"), v("kd"), v("kx"), v("cx"), v("ka"));
+    let (x, th, vx, vth) = (s[0], s[1], s[2], s[3]);
+    let f1 = m * l * th.sin() * vth * vth - kx * x - cx * vx + ka * th;
+    let f2 = m * g * l * th.sin() - kp * th - kd * vth;
+    let (m11, m12, m22) = (big_m + m, m * l * th.cos(), m * l * l);
+    let det = m11 * m22 - m12 * m12;
+    vec![(m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det]
+}
+
+fn machine_mounts(model: &Model, s: &[f64]) -> Vec<f64> {
+    let v = |name: &str| value(model, name);
+    let (m, j, a, b) = (v("m"), v("J"), v("a"), v("b"));
+    let (k1, k2, c1, c2) = (v("k1"), v("k2"), v("c1"), v("c2"));
+    let (z, phi, vz, vphi) = (s[0], s[1], s[2], s[3]);
+    let rear = k1 * (z - a * phi) + c1 * (vz - a * vphi);
+    let front = k2 * (z + b * phi) + c2 * (vz + b * vphi);
+    vec![-(rear + front) / m, (a * rear - b * front) / j]
+}
+
 fn quarter_car(model: &Model, s: &[f64]) -> Vec<f64> {
     let (ms, mu, ks, kt, cs) = (
         value(model, "ms"),
@@ -681,6 +725,27 @@ fn cases() -> Vec<Case> {
             overrides: &["P=1.7"],
             scale: angles,
             accelerations: ziegler,
+            energies: None,
+        },
+        Case {
+            file: "ziegler_damped.vib",
+            overrides: &["P=1.7"],
+            scale: angles,
+            accelerations: ziegler_damped,
+            energies: None,
+        },
+        Case {
+            file: "cart_pendulum_pd.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: cart_pendulum_pd,
+            energies: None,
+        },
+        Case {
+            file: "machine_mounts.vib",
+            overrides: &[],
+            scale: metres,
+            accelerations: machine_mounts,
             energies: None,
         },
         Case {
