@@ -364,6 +364,34 @@ impl Study {
         find_equilibria(&ranges, &mut residual, &mut jacobian, DEFAULT_BUDGET)
     }
 
+    /// How far a followed equilibrium may move between neighbouring
+    /// parameter sets before the full search decides: 5 % of the diagonal
+    /// of the coordinates' ranges.
+    pub fn reach(&self) -> f64 {
+        let diagonal = self
+            .model
+            .coords
+            .iter()
+            .map(|c| (c.range.1 - c.range.0).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        0.05 * diagonal.max(1e-9)
+    }
+
+    /// The equilibrium nearest `at` at the parameter set, by the full search.
+    pub fn nearest_equilibrium(
+        &self,
+        ws: &mut Workspace,
+        set: &ParameterSet,
+        at: &[f64],
+    ) -> Option<Vec<f64>> {
+        let distance = super::sweep::branches::distance;
+        self.equilibria(ws, set)
+            .points
+            .into_iter()
+            .min_by(|x, y| distance(x, at).total_cmp(&distance(y, at)))
+    }
+
     /// True when the forces balance at q (the tolerance of `analyze`).
     fn balanced(&self, ws: &mut Workspace, q: &[f64], set: &ParameterSet) -> bool {
         let mut g = vec![0.0; self.n];

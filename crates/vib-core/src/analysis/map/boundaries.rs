@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use super::{Grid, MAP_BISECTION_TOLERANCE};
 use crate::analysis::study::PointLabel;
 use crate::analysis::sweep::TransitionKind;
-use crate::analysis::sweep::snap::{candidates, solve_linear};
+use crate::analysis::sweep::snap::{candidates, condition_text, solve_linear};
 use crate::symbolic::{Id, SymId, Tape};
 
 /// Most bisection steps on one edge.
@@ -144,15 +144,7 @@ impl Conditions {
             let Ok(tape) = Tape::compile(&store, &outputs, &inputs) else {
                 continue;
             };
-            let depends_on_position = q.iter().any(|&s| store.depends_on(f, s));
-            let name = if depends_on_position || n > 1 {
-                name.to_string()
-            } else {
-                let simplified = store.simplify(f);
-                let expanded = store.expand(simplified);
-                let expanded = store.simplify(expanded);
-                format!("{} = 0", store.text(expanded))
-            };
+            let name = condition_text(&mut store, f, &q, name);
             list.push(Condition { name, tape });
         }
         Conditions { list, n }

@@ -264,16 +264,10 @@ pub fn map(
         axis.is_damping = is_damping_parameter(&study, axis.index);
     }
     let axes = [axis_a, axis_b];
-    let diagonal = model
-        .coords
-        .iter()
-        .map(|c| (c.range.1 - c.range.0).powi(2))
-        .sum::<f64>()
-        .sqrt();
     let grid = Grid {
         study: &study,
         axes: &axes,
-        reach: 0.05 * diagonal.max(1e-9),
+        reach: study.reach(),
     };
     let mut notes = Vec::new();
     if study.linearization().time_terms.any() {
@@ -282,16 +276,7 @@ pub fn map(
     let (a0, b0) = (axes[0].values[0], axes[1].values[0]);
     let mut ws = study.workspace();
     let start_set = grid.set(a0, b0);
-    let search = study.equilibria(&mut ws, &start_set);
-    let start = search
-        .points
-        .iter()
-        .min_by(|x, y| {
-            let dx = super::sweep::branches::distance(x, at);
-            let dy = super::sweep::branches::distance(y, at);
-            dx.total_cmp(&dy)
-        })
-        .cloned();
+    let start = study.nearest_equilibrium(&mut ws, &start_set, at);
     let start = match start {
         Some(q) => q,
         None => {

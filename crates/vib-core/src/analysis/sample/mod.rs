@@ -298,23 +298,9 @@ pub fn sample(
     }
     let mut ws = study.workspace();
     let nominal = study.base();
-    let search = study.equilibria(&mut ws, &nominal);
-    let equilibrium = search
-        .points
-        .iter()
-        .min_by(|x, y| {
-            let d = super::sweep::branches::distance;
-            d(x, request.at).total_cmp(&d(y, request.at))
-        })
-        .cloned();
+    let equilibrium = study.nearest_equilibrium(&mut ws, &nominal, request.at);
     let from = equilibrium.clone().unwrap_or_else(|| request.at.to_vec());
-    let diagonal = model
-        .coords
-        .iter()
-        .map(|c| (c.range.1 - c.range.0).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let reach = 0.05 * diagonal.max(1e-9);
+    let reach = study.reach();
     let names = study.names().to_vec();
     let samples: Vec<SampleResult> = range
         .into_par_iter()

@@ -207,15 +207,7 @@ pub(crate) fn exact(context: &Context, kind: TransitionKind, ends: &Ends) -> Opt
         let Some((p_root, q_root)) = problem.solve(store, f) else {
             continue;
         };
-        let depends_on_position = q.iter().any(|&s| store.depends_on(f, s));
-        let condition = if depends_on_position || n > 1 {
-            name.to_string()
-        } else {
-            let simplified = store.simplify(f);
-            let expanded = store.expand(simplified);
-            let expanded = store.simplify(expanded);
-            format!("{} = 0", store.text(expanded))
-        };
+        let condition = condition_text(store, f, &q, name);
         return Some(Found {
             si: p_root,
             position: q_root,
@@ -223,6 +215,20 @@ pub(crate) fn exact(context: &Context, kind: TransitionKind, ends: &Ends) -> Opt
         });
     }
     None
+}
+
+/// How a condition is printed: its name for several coordinates or where
+/// it depends on the position, else `EXPR = 0` simplified and expanded.
+pub(crate) fn condition_text(store: &mut Store, f: Id, q: &[SymId], name: &str) -> String {
+    let depends_on_position = q.iter().any(|&s| store.depends_on(f, s));
+    if depends_on_position || q.len() > 1 {
+        name.to_string()
+    } else {
+        let simplified = store.simplify(f);
+        let expanded = store.expand(simplified);
+        let expanded = store.simplify(expanded);
+        format!("{} = 0", store.text(expanded))
+    }
 }
 
 /// R(q, p) = 0 and one condition f(q, p) = 0, to be solved near a start.
