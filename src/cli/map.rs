@@ -3,7 +3,7 @@
 //! [`crate::report::study_plot::map_plot`].
 
 use super::analyze::point_to_si;
-use super::{CliError, check_svg_name, CommandOutput, MapArgs, ModelInput, OutputFile};
+use super::{CliError, CommandOutput, MapArgs, ModelInput, OutputFile, check_svg_name};
 use crate::analysis::map::{MapError, map};
 use crate::analysis::sweep::SweepParameter;
 use crate::report::map::{map_json_text, map_text};

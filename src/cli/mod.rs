@@ -23,8 +23,8 @@ mod frf;
 mod identify;
 pub mod lsp;
 mod map;
-mod sample;
 mod progress;
+mod sample;
 mod simulate;
 mod sweep;
 

@@ -3,7 +3,9 @@
 //! files; printed by [`crate::report::sample`].
 
 use super::analyze::point_to_si;
-use super::{CliError, check_svg_name, CommandOutput, ModelInput, OutputFile, SampleArgs, read_text};
+use super::{
+    CliError, CommandOutput, ModelInput, OutputFile, SampleArgs, check_svg_name, read_text,
+};
 use crate::analysis::sample::{SampleError, SampleRequest, SampleRun, merge, sample};
 use crate::report::sample::{read_shard, sample_json_text, sample_plot, sample_text};
 

@@ -25,7 +25,7 @@ mod nvim;
 mod plots;
 mod simulate;
 mod student;
-mod studies;
 mod student2;
+mod studies;
 mod sweep;
 mod sweep_identify;

@@ -337,7 +337,9 @@ impl Study {
         let n = self.n;
         let mut out = vec![0.0; 3 * n * n];
         self.load(ws, q, set);
-        self.matrices.eval(&ws.inputs, &mut ws.matrices, &mut out);
+        // As `analyze` evaluates them: terms that cancel are exactly 0.
+        self.matrices
+            .eval_cancelling(&ws.inputs, &mut ws.matrices, &mut out);
         if out.iter().any(|v| !v.is_finite()) {
             return None;
         }
