@@ -92,6 +92,10 @@ pub enum Command {
     Fmt(FmtArgs),
     /// A Language Server Protocol server on stdin/stdout, for editors.
     Lsp,
+    /// A two-parameter stability map: labels, boundaries, areas.
+    Map(MapArgs),
+    /// Uncertainty of ωn, ζ and stability under parameter distributions.
+    Sample(SampleArgs),
 }
 
 /// `vib fmt FILE [--check] [-w]`
@@ -105,10 +109,6 @@ pub struct FmtArgs {
     /// Write the file in place (whole or not at all) instead of printing it.
     #[arg(short = 'w', long = "write")]
     pub write: bool,
-    /// A two-parameter stability map: labels, boundaries, areas.
-    Map(MapArgs),
-    /// Uncertainty of ωn, ζ and stability under parameter distributions.
-    Sample(SampleArgs),
 }
 
 /// `vib check FILE`
