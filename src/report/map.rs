@@ -18,6 +18,7 @@ fn symbol(label: PointLabel) -> char {
         PointLabel::Stability(Stability::Undetermined) => '?',
         PointLabel::Stability(Stability::UnstableFlutter) => 'F',
         PointLabel::Stability(Stability::UnstableDivergent) => 'D',
+        PointLabel::Stability(Stability::UnstableParametric) => 'P',
         PointLabel::NoEquilibrium => '.',
     }
 }

@@ -19,6 +19,7 @@ pub fn label_colour(label: PointLabel) -> &'static str {
         PointLabel::Stability(Stability::Undetermined) => "#BDBDBD",
         PointLabel::Stability(Stability::UnstableFlutter) => "#FDB462",
         PointLabel::Stability(Stability::UnstableDivergent) => "#F28E8E",
+        PointLabel::Stability(Stability::UnstableParametric) => "#BEAED4",
         PointLabel::NoEquilibrium => "#FFFFFF",
     }
 }

@@ -75,7 +75,8 @@ impl PointLabel {
             PointLabel::Stability(Stability::Undetermined) => 2,
             PointLabel::Stability(Stability::UnstableFlutter) => 3,
             PointLabel::Stability(Stability::UnstableDivergent) => 4,
-            PointLabel::NoEquilibrium => 5,
+            PointLabel::Stability(Stability::UnstableParametric) => 5,
+            PointLabel::NoEquilibrium => 6,
         }
     }
 
@@ -91,7 +92,11 @@ impl PointLabel {
     pub fn is_unstable(&self) -> bool {
         matches!(
             self,
-            PointLabel::Stability(Stability::UnstableFlutter | Stability::UnstableDivergent)
+            PointLabel::Stability(
+                Stability::UnstableFlutter
+                    | Stability::UnstableDivergent
+                    | Stability::UnstableParametric
+            )
         )
     }
 }
@@ -284,6 +289,7 @@ impl Study {
                 potential: Vec::new(),
                 dissipation: Vec::new(),
                 forces: Vec::new(),
+                constraints: Vec::new(),
                 init: None,
                 warnings: Vec::new(),
             };
