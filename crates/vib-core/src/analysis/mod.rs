@@ -17,6 +17,7 @@ pub mod identify;
 pub mod map;
 pub mod modes;
 pub mod named;
+pub mod periodic;
 mod note;
 pub mod sample;
 pub mod signs;

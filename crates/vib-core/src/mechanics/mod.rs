@@ -7,6 +7,7 @@ pub mod constraints;
 pub mod contacts;
 pub mod derive;
 pub mod forcing;
+pub mod full_jacobian;
 pub mod lagrange;
 pub mod linearize;
 pub mod periodic;

@@ -152,8 +152,9 @@ pub fn tangent(
 }
 
 /// Newton on [G(x); d·(x − anchor) / scale²] = 0 from `start`. Returns the
-/// converged point's evaluation and the iterations, or None where Newton
-/// does not converge within the bound.
+/// converged point, the evaluation of its last iterate (at most
+/// `tolerance` away) and the iterations, or None where Newton does not
+/// converge within the bound.
 pub fn correct<C: Curve>(
     curve: &mut C,
     options: &ContinuationOptions,
@@ -163,24 +164,12 @@ pub fn correct<C: Curve>(
 ) -> Result<Option<(DVector<f64>, Evaluation<C::Data>, usize)>, ContinuationError<C::Error>> {
     let scale = &options.scale;
     let mut x = start.clone();
-    let mut last_update = f64::INFINITY;
     let mut previous_update = f64::INFINITY;
-    for iteration in 0..=options.max_newton {
+    for iteration in 0..options.max_newton {
         let evaluation = curve.evaluate(&x).map_err(ContinuationError::Curve)?;
         let residual_size = evaluation.residual.amax();
         if !residual_size.is_finite() {
             return Ok(None);
-        }
-        if last_update <= options.tolerance && residual_size <= options.residual_tolerance {
-            return Ok(Some((x, evaluation, iteration)));
-        }
-        // Diverging: a smaller step is needed.
-        if iteration >= 3 && last_update > previous_update && last_update > 1e3 * options.tolerance
-        {
-            return Ok(None);
-        }
-        if iteration == options.max_newton {
-            break;
         }
         let rows = evaluation.residual.len();
         let matrix = bordered(&evaluation.jacobian, scale, direction);
@@ -193,9 +182,20 @@ pub fn correct<C: Curve>(
         if update.iter().any(|v| !v.is_finite()) {
             return Ok(None);
         }
+        let size = norm(scale, &update);
+        // Converged: the update is below the tolerance. The evaluation (and
+        // its data) is the one at x before this last, negligible update;
+        // Newton's quadratic convergence makes x + update the better point.
+        if size <= options.tolerance && residual_size <= options.residual_tolerance {
+            x += &update;
+            return Ok(Some((x, evaluation, iteration + 1)));
+        }
+        // Diverging: a smaller step is needed.
+        if iteration >= 2 && size > previous_update && size > 1e3 * options.tolerance {
+            return Ok(None);
+        }
         x += &update;
-        previous_update = last_update;
-        last_update = norm(scale, &update);
+        previous_update = size;
     }
     Ok(None)
 }
