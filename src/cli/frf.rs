@@ -40,7 +40,18 @@ fn values_in_si(
     default_scale: f64,
     dimension: units::Dimension,
 ) -> Result<Vec<f64>, CliError> {
-    let scale = match &spec.unit {
+    let scale = scale_to_si(spec, option, default_scale, dimension)?;
+    Ok(spec.values().into_iter().map(|v| v * scale).collect())
+}
+
+/// The factor from the sweep's written values to SI.
+fn scale_to_si(
+    spec: &SweepSpec,
+    option: &str,
+    default_scale: f64,
+    dimension: units::Dimension,
+) -> Result<f64, CliError> {
+    Ok(match &spec.unit {
         None => default_scale,
         Some(unit) => {
             let resolved = resolve_unit_text(unit)
@@ -55,8 +66,7 @@ fn values_in_si(
             }
             resolved.scale
         }
-    };
-    Ok(spec.values().into_iter().map(|v| v * scale).collect())
+    })
 }
 
 /// Runs `vib frf` on a checked model. Once the sweep is made and its plot
@@ -91,6 +101,11 @@ pub fn run_frf(
                 )));
             };
             let parameter = &model.params[p];
+            if args.nonlinear {
+                let scale =
+                    scale_to_si(spec, "--param", parameter.unit_scale, parameter.dimension)?;
+                return super::frf_nonlinear::run_nonlinear(input, args, p, spec, scale);
+            }
             let values = values_in_si(spec, "--param", parameter.unit_scale, parameter.dimension)?;
             (Drive::Parameter(p), values)
         }

@@ -14,12 +14,14 @@
 
 mod analyze;
 pub mod args;
+mod backbone;
 mod check;
 mod eom;
 mod export;
 mod flags;
 mod fmt;
 mod frf;
+mod frf_nonlinear;
 mod identify;
 pub mod lsp;
 mod map;
@@ -36,6 +38,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 pub use analyze::run_analyze;
 pub use args::{Point, SweepSpec};
+pub use backbone::run_backbone;
 pub use check::run_check;
 pub use eom::run_eom;
 pub use export::{run_completions, run_export};
@@ -96,6 +99,27 @@ pub enum Command {
     Map(MapArgs),
     /// Uncertainty of ωn, ζ and stability under parameter distributions.
     Sample(SampleArgs),
+    /// The free periodic motions of a mode against amplitude (backbone curve).
+    Backbone(BackboneArgs),
+}
+
+/// `vib backbone FILE [--mode K] [--to AMPLITUDE] [--json] [--plot FILE.svg]`
+#[derive(Debug, Clone, clap::Args)]
+pub struct BackboneArgs {
+    /// The model file.
+    pub file: PathBuf,
+    /// The linear mode the family starts from (1 = the lowest).
+    #[arg(long, default_value_t = 1)]
+    pub mode: usize,
+    /// The last amplitude, in the leading coordinate's unit or with a unit ('90 deg').
+    #[arg(long, value_name = "AMPLITUDE")]
+    pub to: Option<String>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw frequency against amplitude into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 /// `vib fmt FILE [--check] [-w]`
@@ -323,6 +347,9 @@ pub struct FrfArgs {
     /// Draw a Bode diagram into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// The periodic steady states of the full nonlinear model (with --param).
+    #[arg(long, requires = "param", conflicts_with = "output")]
+    pub nonlinear: bool,
 }
 
 /// `vib identify DATA.csv [--column NAME] [--json] [--model FILE]`
@@ -626,6 +653,7 @@ fn dispatch(
             }
             _ => run_sample(None, args),
         },
+        Command::Backbone(args) => on_model(&load(&args.file)?, |m| run_backbone(m, args)),
         Command::Identify(args) => {
             let data = read_text(&args.data)?;
             let model = match &args.model {

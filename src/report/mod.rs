@@ -9,6 +9,8 @@ pub mod frf;
 pub mod identify;
 pub mod json;
 pub mod map;
+pub mod periodic;
+pub mod periodic_plot;
 pub mod plot;
 pub mod sample;
 pub mod strutt;

@@ -96,14 +96,13 @@ const UNBOUNDED_PERIOD: f64 = 4.0;
 /// The most points of one family.
 const MAX_POINTS: usize = 2_000;
 
-/// The backbone of mode `mode` (1-based) of a model, to amplitude `to`
-/// (SI) or the leading coordinate's range.
-pub fn backbone(
+/// The linear mode `mode` (1-based) at the first stable equilibrium:
+/// ω_n, its shape, the analysis and the equilibrium's index.
+fn linear_mode(
     model: &Model,
     derived: &mut Derived,
     mode: usize,
-    to: Option<f64>,
-) -> Result<Backbone, PeriodicError> {
+) -> Result<(f64, Vec<f64>, crate::analysis::Analysis, usize), PeriodicError> {
     let analysis = crate::analysis::analyze_derived(model, derived, &[])?;
     let (index, equilibrium) = stable_equilibrium(&analysis).ok_or(
         PeriodicError::NoStableEquilibrium("no family of free periodic motions starts there"),
@@ -125,11 +124,33 @@ pub fn backbone(
             mode,
             modes: modes.len(),
         })?;
+    Ok((omega_n, shape, analysis, index))
+}
+
+/// The coordinate that leads mode `mode`'s shape (the unit of `--to`).
+pub fn leading_coordinate(
+    model: &Model,
+    derived: &mut Derived,
+    mode: usize,
+) -> Result<usize, PeriodicError> {
+    let (_, shape, _, _) = linear_mode(model, derived, mode)?;
+    Ok(leading(&shape))
+}
+
+/// The backbone of mode `mode` (1-based) of a model, to amplitude `to`
+/// (SI) or the leading coordinate's range.
+pub fn backbone(
+    model: &Model,
+    derived: &mut Derived,
+    mode: usize,
+    to: Option<f64>,
+) -> Result<Backbone, PeriodicError> {
+    let (omega_n, shape, analysis, index) = linear_mode(model, derived, mode)?;
     let (mut equations, left_out) = FullEquations::conservative(derived, Backend::Native)?;
     if equations.time_dependent {
         return Err(PeriodicError::TimeInEnergies);
     }
-    let centre = equilibrium.values.clone();
+    let centre = analysis.equilibria[index].values.clone();
     let lead = leading(&shape);
     let saddles: Vec<Vec<f64>> = analysis
         .equilibria
