@@ -104,7 +104,7 @@ fn linear_mode(
     mode: usize,
 ) -> Result<(f64, Vec<f64>, crate::analysis::Analysis, usize), PeriodicError> {
     let analysis = crate::analysis::analyze_derived(model, derived, &[])?;
-    let (index, equilibrium) = stable_equilibrium(&analysis).ok_or(
+    let (index, equilibrium) = stable_equilibrium(&analysis.equilibria).ok_or(
         PeriodicError::NoStableEquilibrium("no family of free periodic motions starts there"),
     )?;
     let modes: Vec<(f64, Vec<f64>)> = equilibrium
@@ -434,6 +434,44 @@ impl Family<'_> {
             BackboneEnd::UnboundedPeriod
         }
     }
+}
+
+/// The period of the free orbit of a one-coordinate model through the
+/// turning point `turning` (at rest there), by Newton from the linear
+/// period; None where it does not converge.
+pub fn period_through(
+    equations: &mut FullEquations,
+    centre: f64,
+    turning: f64,
+    omega_n: f64,
+) -> Option<f64> {
+    if equations.n() != 1 || !(omega_n > 0.0) {
+        return None;
+    }
+    let linear_period = 2.0 * std::f64::consts::PI / omega_n;
+    let scale = (turning - centre).abs();
+    if !(scale > 0.0 && scale.is_finite()) {
+        return None;
+    }
+    let mut system = OrbitSystem::new(
+        equations,
+        OrbitKind::Free,
+        [linear_period / scale, omega_n / scale],
+    );
+    let mut curve = FreeCurve {
+        system: &mut system,
+        lead: 0,
+        centre: vec![centre],
+    };
+    let x0 = DVector::from_vec(vec![turning, scale, 0.0]);
+    let mut options = ContinuationOptions::new(3);
+    options.scale = vec![scale; 3];
+    options.tolerance = 1e-10;
+    options.residual_tolerance = 1e-6 * scale * omega_n.max(1.0);
+    let direction = DVector::from_vec(vec![1.0, 0.0, 0.0]);
+    let continuation = Continuation::start(&mut curve, options, &x0, &direction).ok()?;
+    let period = continuation.last().data.period;
+    (period > 0.0 && period.is_finite()).then_some(period)
 }
 
 fn start_error(e: ContinuationError<FlowError>) -> PeriodicError {

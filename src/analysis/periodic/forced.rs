@@ -368,6 +368,52 @@ pub fn nonlinear_response(
     stop: f64,
     step: f64,
 ) -> Result<NonlinearResponse, PeriodicError> {
+    response(model, derived, parameter, (start, stop, step), true, None)
+}
+
+/// The stable equilibrium a response starts from, its oscillating modes
+/// (ω_n, shape) and the other equilibria.
+pub(crate) struct StartPoint {
+    pub(crate) centre: Vec<f64>,
+    pub(crate) oscillating: Vec<(f64, Vec<f64>)>,
+    pub(crate) saddles: Vec<Vec<f64>>,
+}
+
+impl StartPoint {
+    /// From an analysis' equilibria: the first stable one.
+    pub(crate) fn of(equilibria: &[crate::analysis::Equilibrium]) -> Result<Self, PeriodicError> {
+        let (_, equilibrium) = stable_equilibrium(equilibria)
+            .ok_or(PeriodicError::NoStableEquilibrium("there is no steady state to follow"))?;
+        let centre = equilibrium.values.clone();
+        let oscillating = equilibrium
+            .modes
+            .iter()
+            .filter(|m| m.phase.is_none())
+            .filter_map(|m| Some((m.omega_n?, m.shape.iter().map(|(_, v)| *v).collect())))
+            .collect();
+        let saddles = equilibria
+            .iter()
+            .filter(|e| !e.requested && e.values != centre)
+            .map(|e| e.values.clone())
+            .collect();
+        Ok(StartPoint {
+            centre,
+            oscillating,
+            saddles,
+        })
+    }
+}
+
+/// As [`nonlinear_response`], without the linear curve and the backbones
+/// of the plot when `overlays` is false.
+pub(crate) fn response(
+    model: &Model,
+    derived: &mut Derived,
+    parameter: usize,
+    (start, stop, step): (f64, f64, f64),
+    overlays: bool,
+    given: Option<StartPoint>,
+) -> Result<NonlinearResponse, PeriodicError> {
     if !(start > 0.0 && stop > 0.0 && start.is_finite() && stop.is_finite() && start != stop) {
         return Err(PeriodicError::BadRange);
     }
@@ -376,22 +422,18 @@ pub fn nonlinear_response(
     } else {
         (stop - start).abs() / 100.0
     };
-    let analysis = crate::analysis::analyze_derived(model, derived, &[])?;
-    let (_, equilibrium) = stable_equilibrium(&analysis)
-        .ok_or(PeriodicError::NoStableEquilibrium("there is no steady state to follow"))?;
-    let centre = equilibrium.values.clone();
-    let oscillating: Vec<(f64, Vec<f64>)> = equilibrium
-        .modes
-        .iter()
-        .filter(|m| m.phase.is_none())
-        .filter_map(|m| Some((m.omega_n?, m.shape.iter().map(|(_, v)| *v).collect())))
-        .collect();
-    let saddles: Vec<Vec<f64>> = analysis
-        .equilibria
-        .iter()
-        .filter(|e| !e.requested && e.values != centre)
-        .map(|e| e.values.clone())
-        .collect();
+    let start_point = match given {
+        Some(point) => point,
+        None => {
+            let analysis = crate::analysis::analyze_derived(model, derived, &[])?;
+            StartPoint::of(&analysis.equilibria)?
+        }
+    };
+    let StartPoint {
+        centre,
+        oscillating,
+        saddles,
+    } = start_point;
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let symbol = derived
         .params
@@ -416,10 +458,10 @@ pub fn nonlinear_response(
             centre: centre.clone(),
         };
         let (x, _) = linear.response(start)?;
-        const GRID: usize = 400;
+        let grid: usize = if overlays { 400 } else { 0 };
         let mut largest = x.iter().fold(0.0f64, |s, v| s.max(v.norm()));
-        for k in 0..=GRID {
-            let omega = low + (high - low) * k as f64 / GRID as f64;
+        for k in 0..=grid {
+            let omega = low + (high - low) * k as f64 / grid.max(1) as f64;
             if let Ok((xs, _)) = linear.response(omega) {
                 let amplitudes: Vec<f64> = xs.iter().map(|v| v.norm()).collect();
                 largest = largest.max(amplitudes.iter().fold(0.0f64, |s, v| s.max(*v)));
@@ -569,7 +611,10 @@ pub fn nonlinear_response(
         .collect();
     let quasi_periodic = quasi_periodic_ranges(&bifurcations);
     drop(system);
-    let backbones = overlay_backbones(
+    let backbones = if !overlays {
+        Vec::new()
+    } else {
+        overlay_backbones(
         derived,
         &oscillating,
         &centre,
@@ -577,7 +622,8 @@ pub fn nonlinear_response(
         &saddles,
         &points,
         (low, high),
-    );
+    )
+    };
     Ok(NonlinearResponse {
         parameter: parameter_name,
         branches: vec![ResponseBranch { points }],

@@ -10,6 +10,7 @@
 
 pub mod backbone;
 pub mod forced;
+mod honesty;
 pub mod orbit;
 #[cfg(test)]
 mod tests;
@@ -20,7 +21,9 @@ pub use forced::{
     ResponseBranch, ResponsePoint, nonlinear_response,
 };
 
-use crate::analysis::{Analysis, AnalyzeError, Equilibrium, Stability};
+pub(crate) use honesty::honesty_notes;
+
+use crate::analysis::{AnalyzeError, Equilibrium, Stability};
 use crate::mechanics::MechanicsError;
 use crate::numeric::continuation::ContinuationError;
 use crate::numeric::variational::FlowError;
@@ -85,8 +88,8 @@ impl From<ContinuationError<FlowError>> for PeriodicError {
 
 /// The first equilibrium of an analysis that is stable (asymptotically or
 /// marginally), with its index.
-pub(crate) fn stable_equilibrium(analysis: &Analysis) -> Option<(usize, &Equilibrium)> {
-    analysis.equilibria.iter().enumerate().find(|(_, e)| {
+pub(crate) fn stable_equilibrium(equilibria: &[Equilibrium]) -> Option<(usize, &Equilibrium)> {
+    equilibria.iter().enumerate().find(|(_, e)| {
         !e.requested
             && matches!(
                 e.stability,

@@ -18,7 +18,7 @@ pub mod map;
 pub mod modes;
 pub mod named;
 pub mod periodic;
-mod note;
+pub(crate) mod note;
 pub mod sample;
 pub mod signs;
 pub mod simulation;

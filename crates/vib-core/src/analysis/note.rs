@@ -123,6 +123,30 @@ pub enum Note {
         /// Why, in words.
         reason: String,
     },
+    /// The motion from `init` has an amplitude at which the full
+    /// equations' period (the backbone's, spec §3.9) differs from the
+    /// linear period by more than 1 %.
+    NonlinearPeriod {
+        /// The coordinate.
+        coordinate: String,
+        /// Its amplitude max |q − q0|, in its declared unit.
+        amplitude: f64,
+        /// The declared unit (empty for none).
+        unit: String,
+        /// The true period (s).
+        period: f64,
+        /// The linear period 2π/ω_n (s).
+        linear_period: f64,
+    },
+    /// The periodic steady state of the full equations at a driving
+    /// frequency differs from the linear one by more than 5 % in amplitude.
+    NonlinearSteadyState {
+        /// Ω (rad/s).
+        omega: f64,
+        /// Per coordinate: name, nonlinear and linear amplitude (declared
+        /// unit) and the declared unit.
+        amplitudes: Vec<(String, f64, f64, String)>,
+    },
 }
 
 impl Note {
@@ -230,6 +254,42 @@ impl Note {
                 "no Floquet multipliers at equilibrium {number}, its stability undetermined: \
                  {reason}"
             ),
+            Note::NonlinearPeriod {
+                coordinate,
+                amplitude,
+                unit,
+                period,
+                linear_period,
+            } => {
+                let change = (period / linear_period - 1.0) * 100.0;
+                format!(
+                    "the motion from `init` reaches the amplitude {coordinate} = {}{}, where the \
+                     full equations' period is {} s, {} % {} than the linear period {} s (the \
+                     backbone there; `vib backbone`)",
+                    format_number(*amplitude),
+                    with_space(unit),
+                    format_number(*period),
+                    format_number(change.abs()),
+                    if change > 0.0 { "longer" } else { "shorter" },
+                    format_number(*linear_period)
+                )
+            }
+            Note::NonlinearSteadyState { omega, amplitudes } => format!(
+                "the periodic steady state of the full equations at Ω = {} rad/s differs from \
+                 the linear one by more than 5 %: {}, reached sweeping Ω up from low frequency \
+                 (`vib frf --nonlinear` follows every branch)",
+                format_number(*omega),
+                amplitudes
+                    .iter()
+                    .map(|(name, nonlinear, linear, unit)| format!(
+                        "{name} = {}{u} (linear {}{u})",
+                        format_number(*nonlinear),
+                        format_number(*linear),
+                        u = with_space(unit)
+                    ))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             Note::NotAnEquilibrium { point } => format!(
                 "the point {point} given with {} is not an equilibrium: the linearisation there \
                  ignores the static force",
@@ -241,6 +301,14 @@ impl Note {
     /// Whether the note's library wording contains `pattern`.
     pub fn contains(&self, pattern: &str) -> bool {
         self.to_string().contains(pattern)
+    }
+}
+
+fn with_space(unit: &str) -> String {
+    if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
     }
 }
 

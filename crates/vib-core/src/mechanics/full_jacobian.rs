@@ -187,6 +187,24 @@ impl FullEquations {
     }
 }
 
+/// True when every residual is linear in the coordinates, velocities and
+/// accelerations jointly (each first derivative free of all of them): the
+/// linearisation is then the model itself.
+pub fn is_linear(derived: &Derived) -> bool {
+    let mut store = derived.store.clone();
+    let motion: Vec<SymId> = derived.coordinates.iter().flatten().copied().collect();
+    for d in &derived.derivations {
+        for &s in &motion {
+            let first = store.diff(d.equation, s);
+            let first = store.simplify(first);
+            if motion.iter().any(|&m| store.depends_on(first, m)) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 fn push_once(list: &mut Vec<LeftOut>, item: LeftOut) {
     if !list.contains(&item) {
         list.push(item);
