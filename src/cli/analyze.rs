@@ -54,8 +54,9 @@ pub fn run_analyze(input: &ModelInput, args: &AnalyzeArgs) -> Result<CommandOutp
         .iter()
         .map(|p| point_to_si(model, p))
         .collect::<Result<Vec<_>, _>>()?;
-    let analysis = analyze(model, &points)
+    let mut analysis = analyze(model, &points)
         .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
+    crate::analysis::periodic::add_honesty_notes(model, &mut analysis);
     let mut output = if args.json {
         let text = crate::report::json::analysis(&analysis, flag)
             .map_err(|e| CliError::Failed(format!("cannot write JSON: {e}")))?;

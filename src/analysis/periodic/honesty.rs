@@ -6,7 +6,7 @@
 
 use super::backbone::period_through;
 use super::forced::{StartPoint, response};
-use crate::analysis::Equilibrium;
+use crate::analysis::{Analysis, Equilibrium};
 use crate::analysis::forced::SteadyState;
 use crate::analysis::free_response::FreeResponse;
 use crate::analysis::note::Note;
@@ -20,8 +20,31 @@ const PERIOD_CHANGE: f64 = 0.01;
 /// The steady-state amplitude changes by more than this fraction: a note.
 const AMPLITUDE_CHANGE: f64 = 0.05;
 
+/// Adds to an analysis of `model` the notes on its free response and
+/// steady state where the full equations differ from the linear answer
+/// (`vib analyze` only: a sweep's rows do not get them).
+pub fn add_honesty_notes(model: &Model, analysis: &mut Analysis) {
+    let Ok(mut derived) = crate::mechanics::derive(model) else {
+        return;
+    };
+    let found: Vec<Equilibrium> = analysis
+        .equilibria
+        .iter()
+        .filter(|e| !e.requested)
+        .cloned()
+        .collect();
+    let notes = honesty_notes(
+        model,
+        &mut derived,
+        &found,
+        analysis.free_response.as_ref(),
+        analysis.steady_state.as_ref(),
+    );
+    analysis.notes.extend(notes);
+}
+
 /// The notes for an analysis' free response and steady state.
-pub(crate) fn honesty_notes(
+fn honesty_notes(
     model: &Model,
     derived: &mut Derived,
     equilibria: &[Equilibrium],

@@ -21,7 +21,7 @@ pub use forced::{
     ResponseBranch, ResponsePoint, nonlinear_response,
 };
 
-pub(crate) use honesty::honesty_notes;
+pub use honesty::add_honesty_notes;
 
 use crate::analysis::{AnalyzeError, Equilibrium, Stability};
 use crate::mechanics::MechanicsError;

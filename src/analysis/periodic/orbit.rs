@@ -109,7 +109,7 @@ impl<'e> OrbitSystem<'e> {
     /// The flow over one period from `z0`, keeping the states.
     pub fn period(&mut self, z0: &[f64]) -> Result<Flow, FlowError> {
         let options = FlowOptions {
-            rtol: 1e-11,
+            rtol: 1e-10,
             atol: 1e-14,
             min_steps: (self.steps / 2).max(64),
             max_steps: 1 << 17,

@@ -452,13 +452,6 @@ pub fn analyze_derived(
         notes.retain(|n| *n != Note::ParametricLeftOut);
     }
     notes.extend(forced_notes.into_iter().map(Note::SteadyState));
-    notes.extend(super::periodic::honesty_notes(
-        model,
-        derived,
-        &equilibria[..found],
-        free.as_ref(),
-        steady_state.as_ref(),
-    ));
     Ok(Analysis {
         model: model.title.clone(),
         coordinates: model
