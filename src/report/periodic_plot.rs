@@ -18,9 +18,8 @@ use crate::analysis::periodic::{Backbone, NonlinearResponse, OrbitStability};
 use crate::model::Model;
 use crate::report::svg::{LinePlot, line_plot};
 
-const WIDTH: u32 = 860;
+const WIDTH: u32 = 900;
 const PANEL_HEIGHT: u32 = 340;
-const LEGEND_STRIP: u32 = 230;
 
 /// One drawn line: its points, colour, dashed or not, width.
 struct Line {
@@ -257,7 +256,7 @@ pub fn response_plot(response: &NonlinearResponse, model: &Model) -> Result<Stri
     ];
     if !response.backbones.is_empty() {
         entries.push(Entry {
-            name: "backbone (unforced, undamped)".into(),
+            name: "backbone (free, undamped)".into(),
             colour: backbone_colour,
             dashed: false,
             dot: false,
@@ -293,6 +292,13 @@ fn draw(
     if panels.is_empty() {
         return Err(PlotError::NoSeries);
     }
+    // The legend's strip right of the data, as wide as its longest entry.
+    let strip = entries
+        .iter()
+        .map(|e| text_width(&e.name, LEGEND_FONT))
+        .fold(0.0, f64::max)
+        .ceil() as u32
+        + 70;
     let title_height = 40u32;
     let height = title_height + PANEL_HEIGHT * panels.len() as u32 + 20;
     let mut svg = String::new();
@@ -319,7 +325,7 @@ fn draw(
                 let y_ticks = TickFormat::for_range(&p.y);
                 let mut chart = ChartBuilder::on(&area)
                     .margin_left(15)
-                    .margin_right(15 + LEGEND_STRIP)
+                    .margin_right(15 + strip)
                     .margin_top(8)
                     .margin_bottom(4)
                     .x_label_area_size(45)

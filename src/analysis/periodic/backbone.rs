@@ -36,6 +36,9 @@ pub struct BackbonePoint {
     pub ratio: f64,
     /// Every coordinate's amplitude max |q_j − q0_j| (SI).
     pub amplitudes: Named<f64>,
+    /// The state [q, q'] at the turning point the orbit starts from (SI).
+    #[serde(skip)]
+    pub start: Vec<f64>,
 }
 
 /// Where the followed family stops.
@@ -222,6 +225,7 @@ pub fn backbone_of(
 struct FreeData {
     period: f64,
     amplitudes: Vec<f64>,
+    start: Vec<f64>,
 }
 
 /// The shooting problem of the free family as a curve.
@@ -295,6 +299,7 @@ impl Curve for FreeCurve<'_, '_> {
             data: FreeData {
                 period: self.system.factors[0] * z[2 * n],
                 amplitudes,
+                start: z[..2 * n].to_vec(),
             },
         })
     }
@@ -413,6 +418,7 @@ impl Family<'_> {
                 .cloned()
                 .zip(p.data.amplitudes.iter().copied())
                 .collect(),
+            start: p.data.start.clone(),
         }
     }
 

@@ -473,6 +473,21 @@ pub(crate) fn response(
     if !(scale > 0.0 && scale.is_finite()) {
         return Err(PeriodicError::SingularStart);
     }
+    // Where Newton from the linear orbit at START fails (the response is
+    // far from linear there), the branch is followed from a lower
+    // frequency, where it is closer to linear, up to START.
+    let mut approaches = Vec::new();
+    for divisor in [2.0, 4.0, 8.0] {
+        let omega = start / divisor;
+        if let Ok((x, _)) = (Linear {
+            equations: &mut equations,
+            centre: centre.clone(),
+        })
+        .response(omega)
+        {
+            approaches.push((omega, x));
+        }
+    }
     // The reference phase: the forcing's largest component at START.
     let force = Linear {
         equations: &mut equations,
@@ -486,12 +501,16 @@ pub(crate) fn response(
         system: &mut system,
         centre: centre.clone(),
     };
-    let mut x0 = DVector::zeros(2 * n + 1);
-    for j in 0..n {
-        x0[j] = centre[j] + start_x[j].re;
-        x0[n + j] = (Complex64::new(0.0, start) * start_x[j]).re;
-    }
-    x0[2 * n] = start / factor;
+    let orbit_guess = |omega: f64, x: &[Complex64]| {
+        let mut x0 = DVector::zeros(2 * n + 1);
+        for j in 0..n {
+            x0[j] = centre[j] + x[j].re;
+            x0[n + j] = (Complex64::new(0.0, omega) * x[j]).re;
+        }
+        x0[2 * n] = omega / factor;
+        x0
+    };
+    let x0 = orbit_guess(start, &start_x);
     let range = high - low;
     let mut options = ContinuationOptions::new(2 * n + 1);
     for (c, s) in options.scale.iter_mut().enumerate() {
@@ -512,13 +531,27 @@ pub(crate) fn response(
     let sign = if up { 1.0 } else { -1.0 };
     let mut direction = DVector::zeros(2 * n + 1);
     direction[2 * n] = sign;
+    let x0 = match Continuation::start(&mut curve, options.clone(), &x0, &direction) {
+        Ok(c) => c.last().x.clone(),
+        Err(first) => {
+            let mut found = None;
+            for (omega, x) in &approaches {
+                let guess = orbit_guess(*omega, x);
+                if let Some(x) = approach(&mut curve, &options, &guess, n, start, max_points_of(range, step)) {
+                    found = Some(x);
+                    break;
+                }
+            }
+            found.ok_or_else(|| PeriodicError::Start(first.to_string()))?
+        }
+    };
     let mut continuation = Continuation::start(&mut curve, options.clone(), &x0, &direction)
         .map_err(|e| PeriodicError::Start(e.to_string()))?;
     let mut all: Vec<(Point<ForcedData>, PointKind)> =
         vec![(continuation.last().clone(), PointKind::End)];
     let mut folds = Vec::new();
     let mut bifurcations = Vec::new();
-    let max_points = 50 * ((range / step).ceil() as usize).min(100_000) + 2_000;
+    let max_points = max_points_of(range, step);
     let omega_of = |p: &Point<ForcedData>| p.data.omega;
     let end = loop {
         if all.len() >= max_points {
@@ -638,6 +671,38 @@ pub(crate) fn response(
         end,
         range: (start, stop),
     })
+}
+
+/// The most points of one branch.
+fn max_points_of(range: f64, step: f64) -> usize {
+    50 * ((range / step).ceil() as usize).min(100_000) + 2_000
+}
+
+/// Follows the branch from the orbit near `guess` (at a lower frequency)
+/// up to Ω = `target`: the unknowns there, or None.
+fn approach(
+    curve: &mut ForcedCurve,
+    options: &ContinuationOptions,
+    guess: &DVector<f64>,
+    n: usize,
+    target: f64,
+    max_points: usize,
+) -> Option<DVector<f64>> {
+    let mut direction = DVector::zeros(2 * n + 1);
+    direction[2 * n] = 1.0;
+    let mut continuation = Continuation::start(curve, options.clone(), guess, &direction).ok()?;
+    for _ in 0..max_points {
+        let previous = continuation.last().clone();
+        let point = continuation.advance().ok()?;
+        if point.data.omega >= target {
+            let at = locate(continuation.curve(), options, &previous, &point, |p| {
+                p.data.omega - target
+            })
+            .ok()?;
+            return Some(at.x);
+        }
+    }
+    None
 }
 
 /// Between two successive Neimark–Sacker points the orbit is unstable
