@@ -18,18 +18,17 @@ pub fn run_nonlinear(
     scale: f64,
 ) -> Result<CommandOutput, CliError> {
     let model = &input.model;
-    let mut derived = derive(model)
-        .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
+    let mut derived =
+        derive(model).map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
     let (start, stop, step) = (spec.start * scale, spec.stop * scale, spec.step * scale);
-    let response = nonlinear_response(model, &mut derived, p, start, stop, step).map_err(|e| {
-        match e {
+    let response =
+        nonlinear_response(model, &mut derived, p, start, stop, step).map_err(|e| match e {
             PeriodicError::BadRange => CliError::Usage(format!("--param {}: {e}", spec.text)),
             PeriodicError::NotDriven | PeriodicError::Parametric => {
                 CliError::Usage(format!("--nonlinear: {e}"))
             }
             other => CliError::Failed(format!("{}: {other}", input.file_name)),
-        }
-    })?;
+        })?;
     let mut output = if args.json {
         CommandOutput::text(crate::report::periodic::response_json(&response))
     } else {

@@ -6,10 +6,10 @@
 use std::fmt::Write;
 
 use crate::analysis::format_number;
+use crate::analysis::periodic::forced::{PointKind, ResponseEnd};
 use crate::analysis::periodic::{
     Backbone, BackboneEnd, BifurcationKind, JumpDirection, NonlinearResponse, OrbitStability,
 };
-use crate::analysis::periodic::forced::{PointKind, ResponseEnd};
 use crate::format::format_significant;
 use crate::mechanics::full_jacobian::LeftOut;
 use crate::model::Model;
@@ -167,7 +167,9 @@ fn bracket(unit: &str) -> String {
 /// The swept parameter's value in its declared unit.
 fn parameter_value(model: &Model, name: &str, si: f64, digits: usize) -> String {
     let p = model.params.iter().find(|p| p.name == name);
-    let (scale, unit) = p.map(|p| (p.unit_scale, p.unit.as_str())).unwrap_or((1.0, ""));
+    let (scale, unit) = p
+        .map(|p| (p.unit_scale, p.unit.as_str()))
+        .unwrap_or((1.0, ""));
     let value = si / scale;
     let text = if digits > 5 {
         format_significant(value, digits)
@@ -329,7 +331,10 @@ pub fn response_text(response: &NonlinearResponse, model: &Model) -> String {
     match response.end {
         ResponseEnd::Stop => {}
         ResponseEnd::TurnedBack => {
-            let _ = writeln!(out, "\n  the branch turned back past the start and was left there");
+            let _ = writeln!(
+                out,
+                "\n  the branch turned back past the start and was left there"
+            );
         }
         ResponseEnd::NoConvergence => {
             let _ = writeln!(
@@ -338,7 +343,10 @@ pub fn response_text(response: &NonlinearResponse, model: &Model) -> String {
             );
         }
         ResponseEnd::Budget => {
-            let _ = writeln!(out, "\n  the point budget ran out before the end of the range");
+            let _ = writeln!(
+                out,
+                "\n  the point budget ran out before the end of the range"
+            );
         }
     }
     out

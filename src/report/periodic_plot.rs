@@ -221,7 +221,11 @@ pub fn response_plot(response: &NonlinearResponse, model: &Model) -> Result<Stri
         // The linear peak may be far above the true response (or
         // unbounded): show it up to three times the nonlinear maximum.
         let top = largest.max(linear_peak.min(3.0 * largest));
-        let top = if top > 0.0 && top.is_finite() { top } else { 1.0 };
+        let top = if top > 0.0 && top.is_finite() {
+            top
+        } else {
+            1.0
+        };
         let unit = if c.unit.is_empty() {
             String::new()
         } else {
@@ -313,7 +317,11 @@ fn draw(
                     plotters::style::text_anchor::VPos::Top,
                 ),
             );
-            root.draw(&Text::new(title.to_string(), ((WIDTH / 2) as i32, 12), style))?;
+            root.draw(&Text::new(
+                title.to_string(),
+                ((WIDTH / 2) as i32, 12),
+                style,
+            ))?;
             let mut overlay = Overlay::default();
             let mut top = title_height;
             for (index, p) in panels.iter().enumerate() {

@@ -22,6 +22,7 @@ mod export_run;
 mod frf;
 mod lsp;
 mod nvim;
+mod periodic;
 mod plots;
 mod simulate;
 mod student;

@@ -165,7 +165,11 @@ pub fn backbone(
     let (target, end) = match to {
         Some(a) => (a, BackboneEnd::To),
         None => {
-            let (lo, hi) = model.coords.get(lead).map(|c| c.range).unwrap_or((0.0, 0.0));
+            let (lo, hi) = model
+                .coords
+                .get(lead)
+                .map(|c| c.range)
+                .unwrap_or((0.0, 0.0));
             let c = centre.get(lead).copied().unwrap_or(0.0);
             ((hi - c).min(c - lo), BackboneEnd::Range)
         }
@@ -190,7 +194,11 @@ fn leading(shape: &[f64]) -> usize {
         .iter()
         .enumerate()
         .fold((0, 0.0f64), |(k, best), (j, v)| {
-            if v.abs() > best { (j, v.abs()) } else { (k, best) }
+            if v.abs() > best {
+                (j, v.abs())
+            } else {
+                (k, best)
+            }
         })
         .0
 }
@@ -351,8 +359,8 @@ impl Family<'_> {
         options.residual_tolerance = 1e-6 * scale * self.omega_n.max(1.0);
         let mut direction = DVector::zeros(2 * n + 1);
         direction[lead] = 1.0;
-        let mut continuation =
-            Continuation::start(&mut curve, options.clone(), &x0, &direction).map_err(start_error)?;
+        let mut continuation = Continuation::start(&mut curve, options.clone(), &x0, &direction)
+            .map_err(start_error)?;
         let mut points = vec![continuation.last().clone()];
         let end = loop {
             if points.len() >= MAX_POINTS {
@@ -405,7 +413,12 @@ impl Family<'_> {
         })
     }
 
-    fn backbone_point(&self, p: &Point<FreeData>, lead: usize, linear_period: f64) -> BackbonePoint {
+    fn backbone_point(
+        &self,
+        p: &Point<FreeData>,
+        lead: usize,
+        linear_period: f64,
+    ) -> BackbonePoint {
         let period = p.data.period;
         BackbonePoint {
             amplitude: p.data.amplitudes.get(lead).copied().unwrap_or(f64::NAN),

@@ -192,7 +192,11 @@ struct ForcedData {
 
 impl ForcedData {
     fn stability(&self) -> OrbitStability {
-        if self.multipliers.iter().all(|m| m.norm() <= 1.0 + UNIT_CIRCLE) {
+        if self
+            .multipliers
+            .iter()
+            .all(|m| m.norm() <= 1.0 + UNIT_CIRCLE)
+        {
             OrbitStability::Stable
         } else {
             OrbitStability::Unstable
@@ -298,10 +302,12 @@ impl Linear<'_> {
         let mut stiffness_first: Option<Vec<f64>> = None;
         for k in 0..SAMPLES {
             let t = period * k as f64 / SAMPLES as f64;
-            self.equations.motion(t, &self.centre, &zero, omega, &mut motion);
+            self.equations
+                .motion(t, &self.centre, &zero, omega, &mut motion);
             let angle = -omega * t;
             for i in 0..n {
-                force[i] += Complex64::from_polar(motion[n * n + i], angle) * (2.0 / SAMPLES as f64);
+                force[i] +=
+                    Complex64::from_polar(motion[n * n + i], angle) * (2.0 / SAMPLES as f64);
             }
             if k % 16 == 0 {
                 self.equations
@@ -322,7 +328,8 @@ impl Linear<'_> {
                 }
             }
         }
-        self.equations.motion(0.0, &self.centre, &zero, omega, &mut motion);
+        self.equations
+            .motion(0.0, &self.centre, &zero, omega, &mut motion);
         self.equations
             .derivatives(0.0, &self.centre, &zero, &zero, omega, &mut derivatives);
         let nn = n * n;
@@ -346,11 +353,19 @@ fn phase_lag(force: &[Complex64], x: Complex64) -> f64 {
     let reference = force
         .iter()
         .fold((0.0f64, 0.0f64), |(best, arg), f| {
-            if f.norm() > best { (f.norm(), f.arg()) } else { (best, arg) }
+            if f.norm() > best {
+                (f.norm(), f.arg())
+            } else {
+                (best, arg)
+            }
         })
         .1;
     let lag = (reference - x.arg()).rem_euclid(2.0 * std::f64::consts::PI);
-    if lag >= 2.0 * std::f64::consts::PI { 0.0 } else { lag }
+    if lag >= 2.0 * std::f64::consts::PI {
+        0.0
+    } else {
+        lag
+    }
 }
 
 fn named<T: Clone>(names: &[String], values: &[T]) -> Named<T> {
@@ -382,8 +397,9 @@ pub(crate) struct StartPoint {
 impl StartPoint {
     /// From an analysis' equilibria: the first stable one.
     pub(crate) fn of(equilibria: &[crate::analysis::Equilibrium]) -> Result<Self, PeriodicError> {
-        let (_, equilibrium) = stable_equilibrium(equilibria)
-            .ok_or(PeriodicError::NoStableEquilibrium("there is no steady state to follow"))?;
+        let (_, equilibrium) = stable_equilibrium(equilibria).ok_or(
+            PeriodicError::NoStableEquilibrium("there is no steady state to follow"),
+        )?;
         let centre = equilibrium.values.clone();
         let oscillating = equilibrium
             .modes
@@ -537,7 +553,14 @@ pub(crate) fn response(
             let mut found = None;
             for (omega, x) in &approaches {
                 let guess = orbit_guess(*omega, x);
-                if let Some(x) = approach(&mut curve, &options, &guess, n, start, max_points_of(range, step)) {
+                if let Some(x) = approach(
+                    &mut curve,
+                    &options,
+                    &guess,
+                    n,
+                    start,
+                    max_points_of(range, step),
+                ) {
                     found = Some(x);
                     break;
                 }
@@ -648,14 +671,14 @@ pub(crate) fn response(
         Vec::new()
     } else {
         overlay_backbones(
-        derived,
-        &oscillating,
-        &centre,
-        &names,
-        &saddles,
-        &points,
-        (low, high),
-    )
+            derived,
+            &oscillating,
+            &centre,
+            &names,
+            &saddles,
+            &points,
+            (low, high),
+        )
     };
     Ok(NonlinearResponse {
         parameter: parameter_name,

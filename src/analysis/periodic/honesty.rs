@@ -6,10 +6,10 @@
 
 use super::backbone::period_through;
 use super::forced::{StartPoint, response};
-use crate::analysis::{Analysis, Equilibrium};
 use crate::analysis::forced::SteadyState;
 use crate::analysis::free_response::FreeResponse;
 use crate::analysis::note::Note;
+use crate::analysis::{Analysis, Equilibrium};
 use crate::mechanics::full_jacobian::{FullEquations, is_linear};
 use crate::mechanics::{CompiledSystem, Derived};
 use crate::model::Model;

@@ -79,7 +79,11 @@ impl<'e> OrbitSystem<'e> {
     fn constants(&self, z: &[f64]) -> (f64, f64, f64) {
         let n = self.n;
         match self.kind {
-            OrbitKind::Free => (self.factors[0] * z[2 * n], self.factors[1] * z[2 * n + 1], 0.0),
+            OrbitKind::Free => (
+                self.factors[0] * z[2 * n],
+                self.factors[1] * z[2 * n + 1],
+                0.0,
+            ),
             OrbitKind::Forced => {
                 let omega = self.factors[0] * z[2 * n];
                 (2.0 * std::f64::consts::PI / omega, 0.0, omega)
@@ -121,7 +125,12 @@ impl<'e> OrbitSystem<'e> {
     }
 
     /// q, dq/dτ and d²q/dτ² of coordinate j at an augmented state.
-    pub fn derivatives_of(&mut self, tau: f64, z: &[f64], j: usize) -> Result<[f64; 3], NumericError> {
+    pub fn derivatives_of(
+        &mut self,
+        tau: f64,
+        z: &[f64],
+        j: usize,
+    ) -> Result<[f64; 3], NumericError> {
         let n = self.n;
         let (period, epsilon, omega) = self.constants(z);
         let (q, rest) = z.split_at(n);
@@ -359,7 +368,8 @@ mod tests {
         // cos(2π s) near s = 1/2 on a step of 1/64 of the period: the trough −1.
         let w = 2.0 * std::f64::consts::PI;
         let at = |s: f64| [(w * s).cos(), -w * (w * s).sin(), -w * w * (w * s).cos()];
-        let extreme = hermite_extreme(1.0 / 64.0, at(0.49), at(0.49 + 1.0 / 64.0)).unwrap_or(f64::NAN);
+        let extreme =
+            hermite_extreme(1.0 / 64.0, at(0.49), at(0.49 + 1.0 / 64.0)).unwrap_or(f64::NAN);
         assert!((extreme + 1.0).abs() < 1e-10, "{extreme}");
     }
 
@@ -369,7 +379,10 @@ mod tests {
             .map(|k| {
                 let tau = k as f64 / 32.0;
                 let angle = 2.0 * std::f64::consts::PI * tau;
-                (tau, vec![0.3 + 2.0 * (angle - 0.4).cos() + 0.1 * (3.0 * angle).sin()])
+                (
+                    tau,
+                    vec![0.3 + 2.0 * (angle - 0.4).cos() + 0.1 * (3.0 * angle).sin()],
+                )
             })
             .collect();
         let x = first_harmonic(&states, 0);

@@ -22,7 +22,11 @@ fn pendulum_period_at_90_degrees_is_the_elliptic_integrals() {
     // 4 sqrt(l/g) K(sin 45°), K(m = 1/2) = 1.854074677301372.
     let exact = 4.0 * (1.0f64 / 9.81).sqrt() * 1.854_074_677_301_372;
     let error = (last.period - exact).abs() / exact;
-    eprintln!("pendulum 90°: T = {} vs {exact}: {error:e}, {} points", last.period, b.points.len());
+    eprintln!(
+        "pendulum 90°: T = {} vs {exact}: {error:e}, {} points",
+        last.period,
+        b.points.len()
+    );
     assert!(error < 1e-8, "T = {} vs {exact}: {error:e}", last.period);
     // 1.18034 times the linear period.
     assert!((1.0 / last.ratio - 1.18034).abs() < 5e-6);
@@ -73,13 +77,21 @@ fn elliptic_k(m: f64) -> f64 {
 
 /// One period of the free motion from `state` by vib's Dormand–Prince at
 /// rtol 1e-12 (another integrator than the shooting's Gauss–Legendre).
-fn return_after(model: &crate::model::Model, derived: &crate::mechanics::Derived, state: &[f64], period: f64) -> Vec<f64> {
+fn return_after(
+    model: &crate::model::Model,
+    derived: &crate::mechanics::Derived,
+    state: &[f64],
+    period: f64,
+) -> Vec<f64> {
     let mut system = crate::mechanics::CompiledSystem::new(derived, model).unwrap();
     let mut options = crate::numeric::Options::new(period);
     options.rtol = 1e-12;
     options.atol = 1e-14;
     let mut last = state.to_vec();
-    crate::numeric::integrate(&mut system, 0.0, state, &options, &mut |_, y| last = y.to_vec()).unwrap();
+    crate::numeric::integrate(&mut system, 0.0, state, &options, &mut |_, y| {
+        last = y.to_vec()
+    })
+    .unwrap();
     last
 }
 
@@ -101,7 +113,10 @@ fn two_dof_nonlinear_normal_modes_close_under_direct_simulation() {
             .zip(&last.start)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0f64, f64::max);
-        assert!(error < 1e-8, "mode {mode}: the orbit returns to within {error:e}");
+        assert!(
+            error < 1e-8,
+            "mode {mode}: the orbit returns to within {error:e}"
+        );
     }
 }
 
@@ -116,7 +131,11 @@ fn duffing_folds_agree_with_an_independent_shooting() {
     assert_eq!(r.folds.len(), 2);
     for (fold, reference) in r.folds.iter().zip([1.353_282_434_866, 1.133_792_812_182]) {
         let error = (fold.omega - reference).abs() / reference;
-        assert!(error < 1e-10, "fold at {} against {reference}: {error:e}", fold.omega);
+        assert!(
+            error < 1e-10,
+            "fold at {} against {reference}: {error:e}",
+            fold.omega
+        );
     }
     // Sweeping up the response jumps down at the upper fold, sweeping down up at the lower.
     assert_eq!(r.jumps.len(), 2);
@@ -149,6 +168,9 @@ fn duffing_folds_agree_with_an_independent_shooting() {
     .unwrap();
     let shooting = first.amplitude.get("x").copied().unwrap();
     assert!((first.omega - 1.0).abs() < 1e-12);
-    assert!((shooting - largest).abs() < 2e-6, "{shooting} against {largest}");
+    assert!(
+        (shooting - largest).abs() < 2e-6,
+        "{shooting} against {largest}"
+    );
     assert!((shooting - 0.635).abs() < 5e-4);
 }

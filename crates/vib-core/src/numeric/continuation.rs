@@ -285,9 +285,11 @@ impl<'c, C: Curve> Continuation<'c, C> {
                 self.step = step * 0.5;
                 continue;
             };
-            let Some(tangent) =
-                tangent(&evaluation.jacobian, &self.options.scale, &self.last.tangent)
-            else {
+            let Some(tangent) = tangent(
+                &evaluation.jacobian,
+                &self.options.scale,
+                &self.last.tangent,
+            ) else {
                 self.step = step * 0.5;
                 continue;
             };
@@ -336,10 +338,11 @@ pub fn between<C: Curve>(
 ) -> Result<Point<C::Data>, ContinuationError<C::Error>> {
     let chord = &b.x - &a.x;
     let anchor = &a.x + &chord * sigma;
-    let (x, evaluation, iterations) = correct(curve, options, &anchor, &anchor, &chord)?
-        .ok_or(ContinuationError::NoConvergence {
+    let (x, evaluation, iterations) = correct(curve, options, &anchor, &anchor, &chord)?.ok_or(
+        ContinuationError::NoConvergence {
             step: norm(&options.scale, &chord),
-        })?;
+        },
+    )?;
     let tangent = tangent(&evaluation.jacobian, &options.scale, &a.tangent)
         .ok_or(ContinuationError::Singular)?;
     Ok(Point {

@@ -10,6 +10,7 @@
 //! every accepted step (the last one ends at `t_end` exactly).
 
 mod contact;
+pub mod continuation;
 mod dopri;
 pub mod eigen;
 mod error;
@@ -18,7 +19,6 @@ mod friction;
 mod mechanical;
 pub(crate) mod roots;
 mod rows;
-pub mod continuation;
 pub mod variational;
 use crate::setting::Setting;
 pub use contact::Contact;

@@ -1,0 +1,118 @@
+//! `vib backbone` and `vib frf --nonlinear` end to end (spec §3.9): the JSON
+//! keys of §4.1 and §3.9 in order, the last backbone point exactly at
+//! `--to` in a written unit, usage errors (exit 2) and the plots. The
+//! accuracy against closed forms and independent computations is tested in
+//! the library (`analysis::periodic::tests`).
+
+use crate::common::{run_vib, scratch_file, vib_json};
+
+use serde_json::Value;
+
+fn keys(value: &Value) -> Vec<String> {
+    value
+        .as_object()
+        .map(|o| o.keys().cloned().collect())
+        .unwrap_or_default()
+}
+
+const FREE_DUFFING: &str = "param m = 1 kg\nparam k = 1 N/m\nparam a = 0.5 N/m^3\n\
+    coord x mm\nkinetic 1/2*m*x'^2\npotential 1/2*k*x^2 + 1/4*a*x^4\n";
+
+#[test]
+fn backbone_json_has_the_keys_of_the_spec_and_ends_at_to() {
+    let model = scratch_file("backbone", "duffing.vib", FREE_DUFFING);
+    let model = model.to_string_lossy();
+    let json = vib_json(&["backbone", &model, "--to", "0.3 m", "--json"]);
+    assert_eq!(
+        keys(&json),
+        ["mode", "equilibrium", "omega_n", "points", "end"]
+    );
+    assert_eq!(json["end"], "to");
+    assert_eq!(json["mode"], 1);
+    let points = json["points"].as_array().cloned().unwrap_or_default();
+    assert!(points.len() > 3);
+    assert_eq!(
+        keys(&points[0]),
+        ["amplitude", "omega", "period", "ratio", "amplitudes"]
+    );
+    let last = &points[points.len() - 1];
+    // `--to 0.3 m` on a coordinate declared in mm: SI in the JSON, exactly there.
+    let amplitude = last["amplitude"].as_f64().unwrap_or(f64::NAN);
+    assert!((amplitude - 0.3).abs() < 1e-10, "{amplitude}");
+    let ratio = last["ratio"].as_f64().unwrap_or(f64::NAN);
+    assert!(ratio > 1.0 && ratio < 1.02, "hardening: {ratio}");
+}
+
+#[test]
+fn nonlinear_frf_json_has_the_keys_of_the_spec() {
+    let json = vib_json(&[
+        "frf",
+        "examples/duffing_hardening.vib",
+        "--param",
+        "w=0.4:0.6:0.1",
+        "--nonlinear",
+        "--json",
+    ]);
+    assert_eq!(
+        keys(&json),
+        ["parameter", "branches", "folds", "jumps", "bifurcations"]
+    );
+    assert_eq!(json["parameter"], "w");
+    let point = &json["branches"][0]["points"][0];
+    assert_eq!(
+        keys(point),
+        ["omega", "amplitude", "harmonic", "multipliers", "stability"]
+    );
+    assert_eq!(point["stability"], "stable");
+    assert_eq!(keys(&point["multipliers"][0]), ["re", "im"]);
+    assert_eq!(point["harmonic"]["x"].as_array().map(Vec::len), Some(2));
+    let last = json["branches"][0]["points"]
+        .as_array()
+        .and_then(|p| p.last().cloned())
+        .unwrap_or(Value::Null);
+    assert_eq!(last["omega"].as_f64(), Some(0.6));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let model = scratch_file("backbone-usage", "duffing.vib", FREE_DUFFING);
+    let model = model.to_string_lossy();
+    let (code, _, stderr) = run_vib(&["backbone", &model, "--mode", "2"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("no mode 2"), "{stderr}");
+    let (code, _, stderr) = run_vib(&["backbone", &model, "--to", "3 kg"]);
+    assert_eq!(code, 2, "{stderr}");
+    let (code, _, stderr) = run_vib(&["backbone", &model, "--plot", "x.png"]);
+    assert_eq!(code, 2, "{stderr}");
+    let (code, _, stderr) = run_vib(&[
+        "frf",
+        "examples/duffing_hardening.vib",
+        "--param",
+        "w=0.5:0.4:0.1",
+        "--nonlinear",
+        "--output",
+        "x",
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+}
+
+#[test]
+fn nonlinear_frf_plot_is_written() {
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-nlplot", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let plot = dir.join("duffing.svg");
+    let plot_name = plot.to_string_lossy();
+    let (code, _, stderr) = run_vib(&[
+        "frf",
+        "examples/duffing_hardening.vib",
+        "--param",
+        "w=0.4:0.6:0.1",
+        "--nonlinear",
+        "--plot",
+        &plot_name,
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let svg = std::fs::read_to_string(&plot).unwrap_or_default();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains("class=\"legend\"") && svg.contains("linear response"));
+}
