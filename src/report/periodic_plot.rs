@@ -13,10 +13,9 @@ use plotters::prelude::*;
 use super::plot::PlotError;
 use super::plot::axes::{MAX_TICKS, TickFormat, padded};
 use super::plot::curve::{Frame, LEGEND_FONT, Overlay, coordinate, escape, hex, text_width};
-use super::plot::{Series, colour};
+use super::plot::{Figure, Layout, Panel, Series, colour, figure};
 use crate::analysis::periodic::{Backbone, NonlinearResponse, OrbitStability};
 use crate::model::Model;
-use crate::report::svg::{LinePlot, line_plot};
 
 const WIDTH: u32 = 900;
 const PANEL_HEIGHT: u32 = 340;
@@ -402,20 +401,23 @@ pub fn backbone_plot(backbone: &Backbone, model: &Model) -> Result<String, PlotE
     } else {
         format!(" [{unit}]")
     };
-    line_plot(&LinePlot {
+    figure(&Figure {
         title: match &model.title {
             Some(t) => format!("{t}: backbone of mode {}", backbone.mode),
             None => format!("Backbone of mode {}", backbone.mode),
         },
-        x_label: format!("amplitude of {name}{unit}"),
-        y_label: "ω/ω_n".to_string(),
-        series: vec![Series {
-            name: format!("mode {}", backbone.mode),
-            points: backbone
-                .points
-                .iter()
-                .map(|p| (p.amplitude / scale, p.ratio))
-                .collect(),
+        panels: vec![Panel {
+            x_label: format!("amplitude of {name}{unit}"),
+            y_label: "ω/ω_n".to_string(),
+            series: vec![Series {
+                name: format!("mode {}", backbone.mode),
+                points: backbone
+                    .points
+                    .iter()
+                    .map(|p| (p.amplitude / scale, p.ratio))
+                    .collect(),
+            }],
         }],
+        layout: Layout::SharedX,
     })
 }
