@@ -1,6 +1,6 @@
 //! `vib frf --nonlinear` of the hardening Duffing oscillator
 //! (examples/duffing_hardening.vib) from w = 0.5 to 2 rad/s through its two
-//! folds, about 200 branch points, as a whole process (parse, derive,
+//! folds, 196 branch points, as a whole process (parse, derive,
 //! shooting with the variational equations, continuation, fold location,
 //! Floquet multipliers, the JSON written). Goal (issue 23): at most 1/20 of
 //! a SciPy shooting + pseudo-arclength continuation of the same curve
@@ -21,7 +21,7 @@ fn main() {
         "frf",
         &model,
         "--param",
-        "w=0.5:2:0.0075",
+        "w=0.5:2:0.04",
         "--nonlinear",
         "--json",
     ];

@@ -151,6 +151,10 @@ pub fn tangent(
     (size > 0.0 && size.is_finite()).then(|| t / size)
 }
 
+/// A converged correction: the point, the evaluation of its last iterate
+/// and the iterations taken.
+pub type Corrected<D> = (DVector<f64>, Evaluation<D>, usize);
+
 /// Newton on [G(x); d·(x − anchor) / scale²] = 0 from `start`. Returns the
 /// converged point, the evaluation of its last iterate (at most
 /// `tolerance` away) and the iterations, or None where Newton does not
@@ -161,7 +165,7 @@ pub fn correct<C: Curve>(
     start: &DVector<f64>,
     anchor: &DVector<f64>,
     direction: &DVector<f64>,
-) -> Result<Option<(DVector<f64>, Evaluation<C::Data>, usize)>, ContinuationError<C::Error>> {
+) -> Result<Option<Corrected<C::Data>>, ContinuationError<C::Error>> {
     let scale = &options.scale;
     let mut x = start.clone();
     let mut previous_update = f64::INFINITY;
@@ -364,51 +368,33 @@ pub fn locate<C: Curve>(
     b: &Point<C::Data>,
     mut test: impl FnMut(&Point<C::Data>) -> f64,
 ) -> Result<Point<C::Data>, ContinuationError<C::Error>> {
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    let (mut f_lo, mut f_hi) = (test(a), test(b));
-    let mut best = if f_lo.abs() < f_hi.abs() {
+    let (f_a, f_b) = (test(a), test(b));
+    let mut best = if f_a.abs() < f_b.abs() {
         a.clone()
     } else {
         b.clone()
     };
-    if f_lo == 0.0 || f_hi == 0.0 || f_lo.signum() == f_hi.signum() {
+    if f_a == 0.0 || f_b == 0.0 || f_a.signum() == f_b.signum() {
         return Ok(best);
     }
-    let mut best_size = f_lo.abs().min(f_hi.abs());
-    let mut kept = 0;
-    for _ in 0..100 {
-        if hi - lo <= 1e-13 {
-            break;
-        }
-        let mut sigma = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-        if !(sigma > lo && sigma < hi) {
-            sigma = 0.5 * (lo + hi);
-        }
-        let point = between(curve, options, a, b, sigma)?;
-        let f = test(&point);
-        if f.abs() < best_size {
-            best_size = f.abs();
-            best = point;
-        }
-        if f == 0.0 || !f.is_finite() {
-            break;
-        }
-        if f.signum() == f_hi.signum() {
-            hi = sigma;
-            f_hi = f;
-            if kept == 1 {
-                f_lo *= 0.5;
+    let mut best_size = f_a.abs().min(f_b.abs());
+    // The trial points are corrected onto the curve; the best one is kept.
+    super::roots::illinois(
+        |sigma| {
+            let point = between(curve, options, a, b, sigma)?;
+            let f = test(&point);
+            if f.is_finite() && f.abs() < best_size {
+                best_size = f.abs();
+                best = point;
             }
-            kept = 1;
-        } else {
-            lo = sigma;
-            f_lo = f;
-            if kept == -1 {
-                f_hi *= 0.5;
-            }
-            kept = -1;
-        }
-    }
+            Ok(if f.is_finite() { f } else { 0.0 })
+        },
+        0.0,
+        f_a,
+        1.0,
+        f_b,
+        1e-13,
+    )?;
     Ok(best)
 }
 

@@ -464,7 +464,7 @@ pub fn period_through(
     turning: f64,
     omega_n: f64,
 ) -> Option<f64> {
-    if equations.n() != 1 || !(omega_n > 0.0) {
+    if equations.n() != 1 || omega_n.is_nan() || omega_n <= 0.0 {
         return None;
     }
     let linear_period = 2.0 * std::f64::consts::PI / omega_n;

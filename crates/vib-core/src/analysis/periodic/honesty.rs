@@ -118,7 +118,7 @@ fn period_note(
     free: &FreeResponse,
 ) -> Option<Note> {
     let coordinate = model.coords.first()?;
-    if model.coords.len() != 1 || !(free.omega_n > 0.0) {
+    if model.coords.len() != 1 || free.omega_n.is_nan() || free.omega_n <= 0.0 {
         return None;
     }
     let centre = *equilibria.get(free.equilibrium)?.values.first()?;
