@@ -644,6 +644,34 @@ fn cases() -> Vec<Case> {
             energies: None,
         },
         Case {
+            file: "duffing_hardening.vib",
+            overrides: &[],
+            scale: (2.0, 3.0),
+            accelerations: duffing,
+            energies: None,
+        },
+        Case {
+            file: "duffing_softening.vib",
+            overrides: &[],
+            scale: (1.0, 3.0),
+            accelerations: duffing,
+            energies: None,
+        },
+        Case {
+            file: "forced_pendulum.vib",
+            overrides: &[],
+            scale: (3.0, 5.0),
+            accelerations: forced_pendulum,
+            energies: None,
+        },
+        Case {
+            file: "cubic_two_dof.vib",
+            overrides: &[],
+            scale: (2.0, 3.0),
+            accelerations: cubic_two_dof,
+            energies: None,
+        },
+        Case {
             file: "forced_oscillator.vib",
             overrides: &[],
             scale: (0.5, 5.0),
@@ -780,6 +808,48 @@ fn cases() -> Vec<Case> {
 }
 
 // The forced examples at t = 0 (the rhs is evaluated there).
+/// m x'' + c x' + k x + a x³ = F0 cos(w t), at t = 0.
+fn duffing(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, c, k, a, f0) = (
+        value(model, "m"),
+        value(model, "c"),
+        value(model, "k"),
+        value(model, "a"),
+        value(model, "F0"),
+    );
+    vec![(f0 - c * s[1] - k * s[0] - a * s[0].powi(3)) / m]
+}
+
+/// m l² θ'' + c θ' + m g l sin θ = M0 cos(w t), at t = 0.
+fn forced_pendulum(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, g, l, c, m0) = (
+        value(model, "m"),
+        value(model, "g"),
+        value(model, "l"),
+        value(model, "c"),
+        value(model, "M0"),
+    );
+    vec![(m0 - c * s[1] - m * g * l * s[0].sin()) / (m * l * l)]
+}
+
+/// Newton for each mass: the cubic spring grounds the first, k2 joins them;
+/// F0 cos(w t) on the first, at t = 0.
+fn cubic_two_dof(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k, k2, a, c, f0) = (
+        value(model, "m"),
+        value(model, "k"),
+        value(model, "k2"),
+        value(model, "a"),
+        value(model, "c"),
+        value(model, "F0"),
+    );
+    let (x1, x2, v1, v2) = (s[0], s[1], s[2], s[3]);
+    vec![
+        (f0 - c * v1 - k * x1 - a * x1.powi(3) + k2 * (x2 - x1)) / m,
+        (-c * v2 - k2 * (x2 - x1)) / m,
+    ]
+}
+
 fn forced_oscillator(model: &Model, s: &[f64]) -> Vec<f64> {
     let (m, c, k, f0) = (
         value(model, "m"),
