@@ -53,8 +53,8 @@ pub fn run_backbone(input: &ModelInput, args: &BackboneArgs) -> Result<CommandOu
     if let Some(path) = &args.plot {
         super::check_svg_name("--plot", path)?;
     }
-    let mut derived = derive(model)
-        .map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
+    let mut derived =
+        derive(model).map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
     // `--to` is in the unit of the mode's leading coordinate.
     let to = match &args.to {
         None => None,

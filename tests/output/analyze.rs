@@ -70,7 +70,16 @@ fn analyze_json_of_every_example() {
         let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("read: {e}"));
         let model = vib::model::check_source(&source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
         let analysis = vib::analysis::analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
-        let library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
+        let mut library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
+        // The command adds the notes of the nonlinear check (spec §3.9,
+        // computed by `vib analyze` only) after the library's own.
+        let mut json = json;
+        let notes = |v: &mut Value| match v.get_mut("notes").map(Value::take) {
+            Some(Value::Array(notes)) => notes,
+            _ => Vec::new(),
+        };
+        let (printed, own) = (notes(&mut json), notes(&mut library));
+        assert!(printed.starts_with(&own), "{}: notes {printed:?}", path.display());
         assert_json_close(&json, &library, &path.display().to_string());
         insta::assert_snapshot!(text);
     });
@@ -147,7 +156,16 @@ fn analyze_of_every_constrained_example() {
         let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("read: {e}"));
         let model = vib::model::check_source(&source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
         let analysis = vib::analysis::analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
-        let library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
+        let mut library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
+        // The command adds the notes of the nonlinear check (spec §3.9,
+        // computed by `vib analyze` only) after the library's own.
+        let mut json = json;
+        let notes = |v: &mut Value| match v.get_mut("notes").map(Value::take) {
+            Some(Value::Array(notes)) => notes,
+            _ => Vec::new(),
+        };
+        let (printed, own) = (notes(&mut json), notes(&mut library));
+        assert!(printed.starts_with(&own), "{}: notes {printed:?}", path.display());
         assert_json_close(&json, &library, &path.display().to_string());
         assert_eq!(
             json["degrees_of_freedom"],
