@@ -79,7 +79,11 @@ fn analyze_json_of_every_example() {
             _ => Vec::new(),
         };
         let (printed, own) = (notes(&mut json), notes(&mut library));
-        assert!(printed.starts_with(&own), "{}: notes {printed:?}", path.display());
+        assert!(
+            printed.starts_with(&own),
+            "{}: notes {printed:?}",
+            path.display()
+        );
         assert_json_close(&json, &library, &path.display().to_string());
         insta::assert_snapshot!(text);
     });
@@ -165,7 +169,11 @@ fn analyze_of_every_constrained_example() {
             _ => Vec::new(),
         };
         let (printed, own) = (notes(&mut json), notes(&mut library));
-        assert!(printed.starts_with(&own), "{}: notes {printed:?}", path.display());
+        assert!(
+            printed.starts_with(&own),
+            "{}: notes {printed:?}",
+            path.display()
+        );
         assert_json_close(&json, &library, &path.display().to_string());
         assert_eq!(
             json["degrees_of_freedom"],
