@@ -60,8 +60,23 @@ fn equations(name: &str, source: &str) -> Vec<String> {
 
 #[test]
 fn every_example_is_formatted_and_formatting_keeps_its_equations() {
-    let names = example_names();
+    let mut names = example_names();
     assert!(names.len() > 30, "{names:?}");
+    // The constrained examples live in a folder of their own.
+    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/constraints");
+    let mut constrained: Vec<String> = std::fs::read_dir(&folder)
+        .map(|entries| {
+            entries
+                .filter_map(Result::ok)
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|name| name.ends_with(".vib"))
+                .map(|name| format!("constraints/{name}"))
+                .collect()
+        })
+        .unwrap_or_default();
+    constrained.sort();
+    assert!(constrained.len() >= 4, "{constrained:?}");
+    names.extend(constrained);
     for name in names {
         let source = example_source(&name);
         let formatted = format_source(&source).unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -3,13 +3,13 @@
 //! and the free response — as the data behind `vib analyze` and its JSON.
 
 use super::free_response::{ModalProblem, modal_free_response};
-use super::modes::{ModalBasis, Parts, modal_analysis};
+use super::modes::{Parts, modal_analysis};
 use super::named::Named;
 use super::stability::{
-    StateEigen, gyroscopic_part_alone_stabilises, state_eigen, stiffness_positive_definite,
+    gyroscopic_part_alone_stabilises, state_eigen, stiffness_positive_definite,
 };
 use super::{
-    AnalysisError, ComplexValue, DEFAULT_BUDGET, EquilibriumSearch, FreeResponse, Mode, Stability,
+    AnalysisError, ComplexValue, DEFAULT_BUDGET, EquilibriumSearch, FreeResponse, Stability,
     classify_stability, find_equilibria, free_response,
 };
 use crate::mechanics::linearize::TimeTerms;
@@ -20,6 +20,7 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 pub use super::note::Note;
+pub use super::point::{AnalyzeError, Equilibrium};
 
 /// A coordinate as listed in the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -28,73 +29,6 @@ pub struct CoordinateInfo {
     pub name: String,
     /// SI unit (`m`, `rad`, or empty).
     pub unit: String,
-}
-
-/// The linearisation about one point.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Equilibrium {
-    /// The point, by coordinate name, in SI.
-    pub point: Named<f64>,
-    /// M.
-    pub mass_matrix: Vec<Vec<f64>>,
-    /// C.
-    pub damping_matrix: Vec<Vec<f64>>,
-    /// K.
-    pub stiffness_matrix: Vec<Vec<f64>>,
-    /// The non-classical parts present (§3.2).
-    pub parts: Parts,
-    /// Eigenvalues of the state matrix, sorted.
-    pub eigenvalues: Vec<ComplexValue>,
-    /// The stability label.
-    pub stability: Stability,
-    /// `K > 0` (one coordinate) or Sylvester's criterion (2–3 conservative
-    /// coordinates) in the parameters, at a parameter-free position.
-    pub stability_condition: Option<String>,
-    /// Which modes `modes` are; `None` where M is singular.
-    pub modal_basis: Option<ModalBasis>,
-    /// The normal modes ascending in ω², or the complex modes by |λ|.
-    pub modes: Vec<Mode>,
-    /// A periodic model's multipliers and exponents (§3.7); M, C, K are
-    /// then those at t = 0, and `modes` and `eigenvalues` are empty.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub floquet: Option<super::floquet::Floquet>,
-    /// Real eigenvalues ≠ 0: non-oscillating motions (text: time constants).
-    #[serde(skip)]
-    pub real_motions: Vec<f64>,
-    /// Coordinates along which M is singular here (empty when it is not).
-    #[serde(skip)]
-    pub singular_coordinates: Vec<String>,
-    /// Stable although K is not positive definite: the gyroscopic terms hold it.
-    #[serde(skip)]
-    pub gyroscopic_stabilisation: bool,
-    /// The model is linear (see [`Linearized::linear`]).
-    #[serde(skip)]
-    pub linear_model: bool,
-    /// The conditions were simplified with the parameters' declared signs.
-    #[serde(skip)]
-    pub signs_assumed: bool,
-    /// Stable although K is not positive definite, held by the damping or
-    /// feedback (the gyroscopic part alone would not hold it).
-    #[serde(skip)]
-    pub velocity_stabilisation: bool,
-    /// The state eigenvalues and eigenvectors.
-    #[serde(skip)]
-    pub eigen: Option<StateEigen>,
-    /// With damping: the condition for asymptotic stability (`c > 0`).
-    #[serde(skip)]
-    pub damping_condition: Option<String>,
-    /// The point in coordinate order.
-    #[serde(skip)]
-    pub values: Vec<f64>,
-    /// True for a point given with `--at` that is not an equilibrium.
-    #[serde(skip)]
-    pub not_an_equilibrium: bool,
-    /// True for a point given with `--at`.
-    #[serde(skip)]
-    pub requested: bool,
-    /// A constrained model's multipliers and constraint forces here (§3.8).
-    #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    pub constraint_data: Option<super::constrained::EquilibriumConstraints>,
 }
 
 /// Everything `vib analyze` reports.
@@ -124,17 +58,6 @@ pub struct Analysis {
     /// Why there is no free response although the model has `init`.
     #[serde(skip)]
     pub no_free_response: Option<String>,
-}
-
-/// Why a model could not be analysed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum AnalyzeError {
-    /// The symbolic stage failed.
-    #[error("{0}")]
-    Mechanics(#[from] MechanicsError),
-    /// The numeric stage failed (e.g. a coordinate without inertia).
-    #[error("{0}")]
-    Numeric(#[from] AnalysisError),
 }
 
 /// The compiled linearisation: residual g, its Jacobian, M, C, K, all at rest.

@@ -19,6 +19,7 @@ pub mod modes;
 pub mod named;
 pub(crate) mod note;
 pub mod periodic;
+mod point;
 pub mod sample;
 pub mod signs;
 pub mod simulation;
@@ -27,11 +28,12 @@ pub mod study;
 pub mod sweep;
 
 pub use crate::format::{self, format_number};
-pub use driver::{Analysis, AnalyzeError, Equilibrium, analyze, analyze_derived};
+pub use driver::{Analysis, analyze, analyze_derived};
 pub use equilibria::{DEFAULT_BUDGET, EquilibriumSearch, find_equilibria};
 pub use free_response::{FreeResponse, ResponseForm, free_response};
 pub use modes::{DampingClass, Mode, modes};
 pub use named::Named;
+pub use point::{AnalyzeError, Equilibrium};
 pub use stability::{ComplexValue, Stability, classify_stability, state_eigenvalues};
 
 use nalgebra::DMatrix;

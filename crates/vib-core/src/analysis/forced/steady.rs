@@ -3,7 +3,8 @@
 //! solution as an expression, and the total response from `init`.
 
 use super::*;
-use crate::analysis::{Equilibrium, Named, Stability, free_response};
+use crate::analysis::point::Equilibrium;
+use crate::analysis::{Named, Stability, free_response};
 use crate::mechanics::Derived;
 use crate::mechanics::forcing::{Forcing, harmonic_forcing};
 use crate::model::Model;

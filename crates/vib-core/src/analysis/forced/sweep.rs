@@ -3,7 +3,8 @@
 //! solve per frequency, with the peaks and antiresonances of each output.
 
 use super::*;
-use crate::analysis::{AnalyzeError, Named, Stability};
+use crate::analysis::point::AnalyzeError;
+use crate::analysis::{Named, Stability};
 use crate::mechanics::forcing::harmonic_forcing;
 use crate::mechanics::{Derived, MechanicsError};
 use crate::model::Model;
