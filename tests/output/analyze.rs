@@ -60,6 +60,30 @@ fn analyze_text_of_every_example() {
     });
 }
 
+/// `vib analyze --json` of `path` is the library's analysis of it (numbers
+/// within 4 ulp); the command may add the notes of the nonlinear check
+/// (spec §3.9, computed by `vib analyze` only) after the library's own.
+/// Returns the checked model.
+fn assert_prints_the_library_analysis(path: &std::path::Path, printed: &Value) -> vib::Model {
+    let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("read: {e}"));
+    let model = vib::model::check_source(&source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
+    let analysis = vib::analysis::analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let mut library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
+    let mut json = printed.clone();
+    let notes = |v: &mut Value| match v.get_mut("notes").map(Value::take) {
+        Some(Value::Array(notes)) => notes,
+        _ => Vec::new(),
+    };
+    let (printed_notes, own) = (notes(&mut json), notes(&mut library));
+    assert!(
+        printed_notes.starts_with(&own),
+        "{}: notes {printed_notes:?}",
+        path.display()
+    );
+    assert_json_close(&json, &library, &path.display().to_string());
+    model
+}
+
 #[test]
 fn analyze_json_of_every_example() {
     insta::glob!("../../examples", "*.vib", |path| {
@@ -67,24 +91,7 @@ fn analyze_json_of_every_example() {
         let json: Value = serde_json::from_str(&text)
             .unwrap_or_else(|error| panic!("{}: not JSON: {error}", path.display()));
         // The command prints the library's analysis.
-        let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("read: {e}"));
-        let model = vib::model::check_source(&source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
-        let analysis = vib::analysis::analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
-        let mut library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
-        // The command adds the notes of the nonlinear check (spec §3.9,
-        // computed by `vib analyze` only) after the library's own.
-        let mut json = json;
-        let notes = |v: &mut Value| match v.get_mut("notes").map(Value::take) {
-            Some(Value::Array(notes)) => notes,
-            _ => Vec::new(),
-        };
-        let (printed, own) = (notes(&mut json), notes(&mut library));
-        assert!(
-            printed.starts_with(&own),
-            "{}: notes {printed:?}",
-            path.display()
-        );
-        assert_json_close(&json, &library, &path.display().to_string());
+        assert_prints_the_library_analysis(path, &json);
         insta::assert_snapshot!(text);
     });
 }
@@ -157,24 +164,7 @@ fn analyze_of_every_constrained_example() {
         let json_text = analyze(path, &["--json"]);
         let json: Value = serde_json::from_str(&json_text)
             .unwrap_or_else(|error| panic!("{}: not JSON: {error}", path.display()));
-        let source = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("read: {e}"));
-        let model = vib::model::check_source(&source, &[]).unwrap_or_else(|e| panic!("{e:?}"));
-        let analysis = vib::analysis::analyze(&model, &[]).unwrap_or_else(|e| panic!("{e}"));
-        let mut library = serde_json::to_value(&analysis).unwrap_or_else(|e| panic!("{e}"));
-        // The command adds the notes of the nonlinear check (spec §3.9,
-        // computed by `vib analyze` only) after the library's own.
-        let mut json = json;
-        let notes = |v: &mut Value| match v.get_mut("notes").map(Value::take) {
-            Some(Value::Array(notes)) => notes,
-            _ => Vec::new(),
-        };
-        let (printed, own) = (notes(&mut json), notes(&mut library));
-        assert!(
-            printed.starts_with(&own),
-            "{}: notes {printed:?}",
-            path.display()
-        );
-        assert_json_close(&json, &library, &path.display().to_string());
+        let model = assert_prints_the_library_analysis(path, &json);
         assert_eq!(
             json["degrees_of_freedom"],
             Value::from(model.coords.len() - 1)

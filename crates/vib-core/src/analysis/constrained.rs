@@ -18,7 +18,7 @@ use super::free_response::{ModalProblem, modal_free_response};
 use super::modes::{Parts, modal_analysis};
 use super::named::Named;
 use super::stability::state_eigen;
-use super::{AnalysisError, ComplexValue, FreeResponse, Mode, Stability, classify_stability};
+use super::{AnalysisError, FreeResponse, Mode, Stability, classify_stability};
 use crate::mechanics::{Derived, MechanicsError};
 use crate::model::Model;
 use crate::symbolic::{SymId, Tape};
@@ -666,22 +666,7 @@ fn linearize_on_manifold(
         model_shape(mode, &z, &names);
     }
     e.stability = classify_stability(&eigen.values, eigen.defective_imaginary);
-    e.real_motions = eigen
-        .values
-        .iter()
-        .filter(|v| v.im == 0.0 && v.re != 0.0)
-        .map(|v| v.re)
-        .collect();
-    e.eigenvalues = eigen
-        .values
-        .iter()
-        .copied()
-        .map(ComplexValue::from)
-        .collect();
-    e.parts = parts;
-    e.modal_basis = Some(basis_kind);
-    e.modes = modes;
-    e.eigen = Some(eigen);
+    e.set_modal_results(eigen, parts, basis_kind, modes);
     Ok(e)
 }
 

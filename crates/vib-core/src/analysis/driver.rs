@@ -9,8 +9,8 @@ use super::stability::{
     gyroscopic_part_alone_stabilises, state_eigen, stiffness_positive_definite,
 };
 use super::{
-    AnalysisError, ComplexValue, DEFAULT_BUDGET, EquilibriumSearch, FreeResponse, Stability,
-    classify_stability, find_equilibria, free_response,
+    AnalysisError, DEFAULT_BUDGET, EquilibriumSearch, FreeResponse, Stability, classify_stability,
+    find_equilibria, free_response,
 };
 use crate::mechanics::linearize::TimeTerms;
 use crate::mechanics::{Derived, MechanicsError, derive};
@@ -579,22 +579,7 @@ fn linearize_at(
     e.gyroscopic_stabilisation =
         held && parts.gyroscopic && gyroscopic_part_alone_stabilises(&m, &c, &k);
     e.velocity_stabilisation = held && !e.gyroscopic_stabilisation;
-    e.real_motions = eigen
-        .values
-        .iter()
-        .filter(|v| v.im == 0.0 && v.re != 0.0)
-        .map(|v| v.re)
-        .collect();
-    e.eigenvalues = eigen
-        .values
-        .iter()
-        .copied()
-        .map(ComplexValue::from)
-        .collect();
-    e.parts = parts;
-    e.modal_basis = Some(basis);
-    e.modes = mode_list;
-    e.eigen = Some(eigen);
+    e.set_modal_results(eigen, parts, basis, mode_list);
     let mut signs_used = false;
     let (stability_condition, damping_condition) = match names.len() {
         1 => conditions(model, derived, lin, point[0], &mut signs_used),

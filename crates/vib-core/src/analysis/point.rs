@@ -90,3 +90,33 @@ pub enum AnalyzeError {
     #[error("{0}")]
     Numeric(#[from] AnalysisError),
 }
+
+impl Equilibrium {
+    /// Fills the results of the state eigenproblem and the modal analysis:
+    /// the eigenvalues, the non-oscillating motions (real λ ≠ 0), the parts,
+    /// the modal basis and the modes.
+    pub(crate) fn set_modal_results(
+        &mut self,
+        eigen: StateEigen,
+        parts: Parts,
+        basis: ModalBasis,
+        modes: Vec<Mode>,
+    ) {
+        self.real_motions = eigen
+            .values
+            .iter()
+            .filter(|v| v.im == 0.0 && v.re != 0.0)
+            .map(|v| v.re)
+            .collect();
+        self.eigenvalues = eigen
+            .values
+            .iter()
+            .copied()
+            .map(ComplexValue::from)
+            .collect();
+        self.parts = parts;
+        self.modal_basis = Some(basis);
+        self.modes = modes;
+        self.eigen = Some(eigen);
+    }
+}
