@@ -70,7 +70,9 @@ fn nonlinear_frf_json_has_the_keys_of_the_spec() {
         .as_array()
         .and_then(|p| p.last().cloned())
         .unwrap_or(Value::Null);
-    assert_eq!(last["omega"].as_f64(), Some(0.6));
+    // The end is located on the branch by root finding: within a few ulps of `to`.
+    let omega = last["omega"].as_f64().unwrap_or(f64::NAN);
+    assert!((omega - 0.6).abs() < 1e-12, "{omega}");
 }
 
 #[test]

@@ -155,6 +155,18 @@ impl Store {
         top - class_base
     }
 
+    /// The function of a factor `f(a)` or `f(a)^n` (so `sin(θ)*cos(θ)` reads in [`Fun`]'s order).
+    fn factor_function(&self, f: Id) -> Option<Fun> {
+        let base = match self.node(f) {
+            Node::Pow(b, _) => *b,
+            _ => f,
+        };
+        match self.node(base) {
+            Node::Call(fun, _) => Some(*fun),
+            _ => None,
+        }
+    }
+
     fn factor_key(&self, f: Id) -> (u8, u32) {
         let base = match self.node(f) {
             Node::Pow(b, _) => *b,
@@ -285,7 +297,12 @@ impl Printer<'_> {
         let mut numerator: Vec<(Id, Option<Num>)> = Vec::new();
         let mut denominator: Vec<(Id, Option<Num>)> = Vec::new();
         let mut sorted = factors.to_vec();
-        sorted.sort_by(|&a, &b| s.factor_key(a).cmp(&s.factor_key(b)).then(a.cmp(&b)));
+        sorted.sort_by(|&a, &b| {
+            s.factor_key(a)
+                .cmp(&s.factor_key(b))
+                .then_with(|| s.factor_function(a).cmp(&s.factor_function(b)))
+                .then_with(|| s.cmp_structure(a, b))
+        });
         for f in sorted {
             match s.node(f) {
                 Node::Pow(b, x) => match s.as_num(*x) {

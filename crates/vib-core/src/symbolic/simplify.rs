@@ -210,7 +210,11 @@ impl Store {
                         continue;
                     }
                     let (c, rest) = self.divide_out(t, &[(b1, 1), (b2, 1)]);
-                    let (lo, hi) = if a1 < a2 { (a1, a2) } else { (a2, a1) };
+                    let (lo, hi) = if self.cmp_structure(a1, a2).is_lt() {
+                        (a1, a2)
+                    } else {
+                        (a2, a1)
+                    };
                     let key = match (f1, f2) {
                         (Fun::Cos, Fun::Cos) => (Pair::CosCos, rest, lo, hi),
                         (Fun::Sin, Fun::Sin) => (Pair::SinSin, rest, lo, hi),
@@ -247,19 +251,20 @@ impl Store {
                 let Some((j, c2)) = found else { continue };
                 let same = c2 == c;
                 // The combined form's coefficient belongs to the cos·cos or the
-                // sin(a)·cos(b) term with a < b, so the result reads sin(a − b).
+                // sin(a)·cos(b) term with a before b, so the result reads sin(a − b).
+                let a_first = self.cmp_structure(a, b).is_lt();
                 let (lead_c, fun, plus) = match pair {
                     Pair::CosCos => (c, Fun::Cos, !same),
                     Pair::SinSin => (c2, Fun::Cos, !same),
                     Pair::SinCos => {
-                        if a < b {
+                        if a_first {
                             (c, Fun::Sin, same)
                         } else {
                             (c2, Fun::Sin, same)
                         }
                     }
                 };
-                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                let (lo, hi) = if a_first { (a, b) } else { (b, a) };
                 let angle = if plus {
                     self.add2(lo, hi)
                 } else {

@@ -6,6 +6,7 @@
 
 use super::number::Num;
 use rustc_hash::FxHasher;
+use std::cmp::Ordering;
 use std::hash::{Hash, Hasher};
 
 pub use rustc_hash::FxHashMap as FxMap;
@@ -30,7 +31,8 @@ impl SymId {
 pub use crate::function::Fun;
 
 /// A node of the store, borrowed from it. Children of `Add` and `Mul` are
-/// sorted by id; a `Mul` holds at most one numeric coefficient, first. The
+/// sorted by [`Store::cmp_structure`] (never by id, so printed and exported
+/// term order does not depend on the order nodes were made); a `Mul` holds at most one numeric coefficient, first. The
 /// fields are references into the store (so matching reads like matching a
 /// `&Node` did), and the same type is the interning table's key: a lookup
 /// hashes and compares a slice of the child arena and allocates nothing.
@@ -50,12 +52,26 @@ pub enum Node<'a> {
     Call(&'a Fun, &'a Id),
 }
 
-impl Node<'_> {
-    fn hash_value(&self) -> u64 {
-        let mut hasher = FxHasher::default();
-        self.hash(&mut hasher);
-        hasher.finish()
+/// The tag of each node kind in [`Store::structural_hash`] and [`Store::cmp_structure`].
+fn kind_tag(node: &Node<'_>) -> u8 {
+    match node {
+        Node::Num(_) => 0,
+        Node::Sym(_) => 1,
+        Node::Add(_) => 2,
+        Node::Mul(_) => 3,
+        Node::Pow(..) => 4,
+        Node::Call(..) => 5,
     }
+}
+
+/// The final mix of a structural hash (MurmurHash3's fmix64), so that the
+/// interning table's probe bits are spread whatever the structure.
+fn avalanche(mut h: u64) -> u64 {
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
+    h ^ (h >> 33)
 }
 
 /// A node as stored: numbers are indices into the number table, child lists
@@ -143,7 +159,9 @@ pub struct Store {
     masks: Vec<u64>,
     min_ranks: Vec<u32>,
     max_ranks: Vec<u32>,
-    /// The hash of each node (so growing the table rehashes nothing).
+    /// The structural hash of each node (so growing the table rehashes
+    /// nothing): computed from its children's hashes, never their ids, it is
+    /// also the key of the canonical order of children ([`Store::cmp_structure`]).
     hashes: Vec<u64>,
     /// Ids by the hash of their node: the interning table.
     table: hashbrown::HashTable<Id>,
@@ -168,6 +186,8 @@ struct AddScratch {
     stack: Vec<Id>,
     /// (rest, coefficient, the term itself)
     parts: Vec<(Id, Num, Id)>,
+    /// The numeric terms.
+    numbers: Vec<Num>,
     out: Vec<Id>,
 }
 
@@ -178,6 +198,8 @@ struct MulScratch {
     stack: Vec<Id>,
     /// (base, exponent, the factor itself)
     parts: Vec<(Id, Id, Id)>,
+    /// The numeric factors.
+    numbers: Vec<Num>,
     out: Vec<Id>,
 }
 
@@ -472,10 +494,85 @@ impl Store {
         self.max_rank(id) < RANK_TIME
     }
 
+    /// The hash of a node from its own data and its children's structural
+    /// hashes: equal structures hash alike whatever their ids.
+    pub(crate) fn structural_hash(&self, node: Node<'_>) -> u64 {
+        let mut hasher = FxHasher::default();
+        kind_tag(&node).hash(&mut hasher);
+        match node {
+            Node::Num(n) => n.hash(&mut hasher),
+            Node::Sym(s) => s.0.hash(&mut hasher),
+            Node::Add(xs) | Node::Mul(xs) => {
+                xs.len().hash(&mut hasher);
+                for x in xs {
+                    self.hashes[x.0 as usize].hash(&mut hasher);
+                }
+            }
+            Node::Pow(b, e) => {
+                self.hashes[b.0 as usize].hash(&mut hasher);
+                self.hashes[e.0 as usize].hash(&mut hasher);
+            }
+            Node::Call(f, a) => {
+                f.hash(&mut hasher);
+                self.hashes[a.0 as usize].hash(&mut hasher);
+            }
+        }
+        avalanche(hasher.finish())
+    }
+
+    /// The canonical order of the children of sums and products: by the
+    /// largest display rank of a symbol in them (numbers, then constants in
+    /// declaration order, then time, coordinates, velocities,
+    /// accelerations), then by structural hash, then (on the rare equal
+    /// hash) by structure. A total order that never looks at ids.
+    pub fn cmp_structure(&self, a: Id, b: Id) -> Ordering {
+        if a == b {
+            return Ordering::Equal;
+        }
+        let (i, j) = (a.0 as usize, b.0 as usize);
+        (self.max_ranks[i], self.hashes[i])
+            .cmp(&(self.max_ranks[j], self.hashes[j]))
+            .then_with(|| self.cmp_shapes(a, b))
+    }
+
+    /// [`Store::cmp_structure`] of two different nodes with equal keys: kind,
+    /// then data, then children in order.
+    fn cmp_shapes(&self, a: Id, b: Id) -> Ordering {
+        let (x, y) = (self.node(a), self.node(b));
+        kind_tag(&x).cmp(&kind_tag(&y)).then_with(|| match (x, y) {
+            (Node::Num(m), Node::Num(n)) => m.total_cmp(*n).then_with(|| match (m, n) {
+                (Num::Rat(p, q), Num::Rat(r, s)) => (p, q).cmp(&(r, s)),
+                _ => Ordering::Equal,
+            }),
+            (Node::Sym(s), Node::Sym(t)) => s.cmp(t),
+            (Node::Add(xs), Node::Add(ys)) | (Node::Mul(xs), Node::Mul(ys)) => {
+                self.cmp_lists(xs, ys)
+            }
+            (Node::Pow(b, e), Node::Pow(c, f)) => self
+                .cmp_structure(*b, *c)
+                .then_with(|| self.cmp_structure(*e, *f)),
+            (Node::Call(f, u), Node::Call(g, v)) => {
+                f.cmp(g).then_with(|| self.cmp_structure(*u, *v))
+            }
+            _ => Ordering::Equal,
+        })
+    }
+
+    /// Lists compared by [`Store::cmp_structure`]: length, then child by child.
+    pub(crate) fn cmp_lists(&self, xs: &[Id], ys: &[Id]) -> Ordering {
+        xs.len().cmp(&ys.len()).then_with(|| {
+            xs.iter()
+                .zip(ys)
+                .map(|(&x, &y)| self.cmp_structure(x, y))
+                .find(|o| o.is_ne())
+                .unwrap_or(Ordering::Equal)
+        })
+    }
+
     /// The id of a node without a child list or number (a symbol, power or call).
     fn intern_leaf(&mut self, packed: Packed) -> Id {
         let key = self.unpack(&packed);
-        let hash = key.hash_value();
+        let hash = self.structural_hash(key);
         if let Some(id) = self.lookup(key, hash) {
             return id;
         }
@@ -484,7 +581,7 @@ impl Store {
 
     fn intern_num(&mut self, n: Num) -> Id {
         let key = Node::Num(&n);
-        let hash = key.hash_value();
+        let hash = self.structural_hash(key);
         if let Some(id) = self.lookup(key, hash) {
             return id;
         }
@@ -505,7 +602,7 @@ impl Store {
         } else {
             Node::Mul(children)
         };
-        let hash = key.hash_value();
+        let hash = self.structural_hash(key);
         if let Some(id) = self.lookup(key, hash) {
             return id;
         }

@@ -45,7 +45,7 @@ impl Store {
                     return (n, known);
                 }
                 let key = Node::Mul(self.span(start + 1, len - 1));
-                let hash = key.hash_value();
+                let hash = self.structural_hash(key);
                 let rest = match self.lookup(key, hash) {
                     Some(found) => found,
                     None => {
@@ -64,7 +64,7 @@ impl Store {
     }
 
     /// The product node of factors already in canonical order (a numeric
-    /// coefficient first, then by id, no two with one base).
+    /// coefficient first, then by [`Store::cmp_structure`], no two with one base).
     pub(crate) fn intern_product(&mut self, factors: &[Id]) -> Id {
         self.intern_list(false, factors)
     }
@@ -136,9 +136,11 @@ impl Store {
         let stack = &mut scratch.stack;
         stack.clear();
         stack.extend(terms.iter().rev().copied());
+        let numbers = &mut scratch.numbers;
+        numbers.clear();
         while let Some(t) = stack.pop() {
             match self.node(t) {
-                Node::Num(n) => constant = constant.add(*n),
+                Node::Num(n) => numbers.push(*n),
                 Node::Add(xs) => stack.extend(xs.iter().rev().copied()),
                 _ => {
                     let (c, rest) = self.split_coefficient(t);
@@ -146,7 +148,12 @@ impl Store {
                 }
             }
         }
-        parts.sort_unstable_by_key(|p| p.0);
+        for n in in_fixed_order(numbers) {
+            constant = constant.add(*n);
+        }
+        // Grouped by rest; like terms' coefficients in value order, so a
+        // float sum does not depend on the order the terms came in.
+        parts.sort_unstable_by(|x, y| x.0.cmp(&y.0).then_with(|| x.1.total_cmp(y.1)));
         let out = &mut scratch.out;
         out.clear();
         let mut i = 0;
@@ -175,7 +182,7 @@ impl Store {
             0 => ZERO,
             1 => out[0],
             _ => {
-                out.sort_unstable();
+                out.sort_unstable_by(|&a, &b| self.cmp_structure(a, b));
                 self.intern_list(true, out)
             }
         }
@@ -231,15 +238,20 @@ impl Store {
         let stack = &mut scratch.stack;
         stack.clear();
         stack.extend_from_slice(factors);
+        let numbers = &mut scratch.numbers;
+        numbers.clear();
         while let Some(f) = stack.pop() {
             match self.node(f) {
-                Node::Num(n) => coefficient = coefficient.mul(*n),
+                Node::Num(n) => numbers.push(*n),
                 Node::Mul(xs) => stack.extend(xs.iter().copied()),
                 _ => {
                     let (base, exponent) = self.base_and_exponent(f);
                     parts.push((base, exponent, f));
                 }
             }
+        }
+        for n in in_fixed_order(numbers) {
+            coefficient = coefficient.mul(*n);
         }
         if coefficient.is_zero() {
             return ZERO;
@@ -290,7 +302,7 @@ impl Store {
             *out = again;
             return product;
         }
-        out.sort_unstable();
+        out.sort_unstable_by(|&a, &b| self.cmp_structure(a, b));
         match out.len() {
             0 => self.num(coefficient),
             1 => {
@@ -376,7 +388,14 @@ impl Store {
                 let lead = xs
                     .iter()
                     .filter(|&&x| !matches!(self.node(x), Node::Num(_)))
-                    .min_by_key(|&&x| (self.min_rank(x), self.without_coefficient(x)));
+                    .min_by(|&&x, &&y| {
+                        self.min_rank(x).cmp(&self.min_rank(y)).then_with(|| {
+                            self.cmp_lists(
+                                &self.without_coefficient(x),
+                                &self.without_coefficient(y),
+                            )
+                        })
+                    });
                 match lead {
                     Some(&x) => self.looks_negative(x),
                     None => false,
@@ -455,6 +474,16 @@ impl Store {
         }
         self.intern_leaf(Packed::Call(f, argument))
     }
+}
+
+/// The numbers of a sum or product in an order fixed by their values when a
+/// float is among them (float arithmetic is not associative); as they came
+/// otherwise (exact arithmetic is).
+fn in_fixed_order(numbers: &mut [Num]) -> &[Num] {
+    if numbers.len() > 1 && numbers.iter().any(|n| !n.is_exact()) {
+        numbers.sort_unstable_by(|a, b| a.total_cmp(*b));
+    }
+    numbers
 }
 
 /// b^e for numbers when the result is a number: exact rational powers where
