@@ -5,6 +5,7 @@
 
 use serde_json::{Value, json};
 
+use crate::analysis::floquet::Resonance;
 use crate::analysis::format_number;
 use crate::analysis::map::StabilityMap;
 use crate::analysis::study::PointLabel;
@@ -67,6 +68,9 @@ pub fn map_text(map: &StabilityMap) -> String {
             label.label(),
             format!("{:.1}", 100.0 * share)
         ));
+        if *label == PointLabel::Stability(Stability::UnstableParametric) {
+            out.push_str(&resonance_shares(map));
+        }
     }
     let rows = a.values.len();
     let columns = b.values.len();
@@ -122,11 +126,40 @@ pub fn map_text(map: &StabilityMap) -> String {
                 .as_deref()
                 .unwrap_or("none known (bisected)")
         ));
+        if let Some(resonance) = boundary.resonance {
+            out.push_str(&format!("    resonance: {}\n", resonance.label()));
+        }
     }
     if !map.notes.is_empty() {
         out.push_str("\nnotes:\n");
         for note in &map.notes {
             out.push_str(&format!("  {note}\n"));
+        }
+    }
+    out
+}
+
+/// The shares of the grid of each resonance of `unstable_parametric`.
+fn resonance_shares(map: &StabilityMap) -> String {
+    let total = map.labels.iter().map(Vec::len).sum::<usize>().max(1) as f64;
+    let mut out = String::new();
+    for resonance in [
+        Resonance::Period2T,
+        Resonance::PeriodT,
+        Resonance::Combination,
+    ] {
+        let count = map
+            .resonances
+            .iter()
+            .flatten()
+            .filter(|r| **r == Some(resonance))
+            .count();
+        if count > 0 {
+            out.push_str(&format!(
+                "      resonance {:<11} {:>6} %\n",
+                resonance.label(),
+                format!("{:.1}", 100.0 * count as f64 / total)
+            ));
         }
     }
     out
@@ -148,14 +181,21 @@ pub fn map_json_text(map: &StabilityMap) -> Result<String, serde_json::Error> {
         "labels": map.labels.iter()
             .map(|row| row.iter().map(|l| l.label()).collect::<Vec<_>>())
             .collect::<Vec<_>>(),
-        "boundaries": map.boundaries.iter().map(|boundary| json!({
-            "from": boundary.from.label(),
-            "to": boundary.to.label(),
-            "condition": boundary.condition,
-            "points": boundary.points.iter()
-                .map(|p| vec![number(p[0]), number(p[1])])
-                .collect::<Vec<_>>(),
-        })).collect::<Vec<_>>(),
+        "boundaries": map.boundaries.iter().map(|boundary| {
+            let mut value = json!({
+                "from": boundary.from.label(),
+                "to": boundary.to.label(),
+                "condition": boundary.condition,
+                "points": boundary.points.iter()
+                    .map(|p| vec![number(p[0]), number(p[1])])
+                    .collect::<Vec<_>>(),
+            });
+            // A periodic model's boundaries name their resonance (§3.7).
+            if let (Some(resonance), Some(object)) = (boundary.resonance, value.as_object_mut()) {
+                object.insert("resonance".to_string(), json!(resonance.label()));
+            }
+            value
+        }).collect::<Vec<_>>(),
         "notes": map.notes.iter().map(ToString::to_string).collect::<Vec<_>>(),
     });
     Ok(format!("{}\n", serde_json::to_string_pretty(&value)?))

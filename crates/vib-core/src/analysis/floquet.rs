@@ -147,11 +147,37 @@ impl PeriodicSystem {
         }
     }
 
+    /// The system of an n-coordinate tape with inputs (q, t, extra…) about
+    /// `point`, evaluated by `evaluator` (a caller scanning parameters
+    /// shares one generated code), with the `extra` inputs (parameters).
+    pub fn with_evaluator(
+        n: usize,
+        evaluator: Evaluator,
+        point: &[f64],
+        extra: &[f64],
+    ) -> PeriodicSystem {
+        let mut inputs = point.to_vec();
+        inputs.resize(n, 0.0);
+        inputs.push(0.0);
+        inputs.extend_from_slice(extra);
+        PeriodicSystem {
+            n,
+            evaluator,
+            inputs,
+            out: vec![0.0; n + 3 * n * n],
+        }
+    }
+
+    /// The evaluator back (to reuse for the next point).
+    pub fn into_evaluator(self) -> Evaluator {
+        self.evaluator
+    }
+
     /// E(q0, 0, 0, t) and (M, C, K) at t.
     pub fn at(&mut self, t: f64) -> (Vec<f64>, [DMatrix<f64>; 3]) {
         let n = self.n;
-        if let Some(last) = self.inputs.last_mut() {
-            *last = t;
+        if let Some(time) = self.inputs.get_mut(n) {
+            *time = t;
         }
         self.evaluator.eval(&self.inputs, &mut self.out);
         let block = |k: usize| DMatrix::from_row_slice(n, n, &self.out[n + k * n * n..][..n * n]);
@@ -406,6 +432,28 @@ pub fn singular_mass_at(system: &mut PeriodicSystem, times: &[f64]) -> Option<f6
         })
 }
 
+/// True when K(t) stacked over the sample times has full column rank: the
+/// point at rest is pinned by the t-terms (see [`PeriodicModel::isolated`]).
+pub fn isolated_at(system: &mut PeriodicSystem, times: &[f64]) -> bool {
+    let n = system.n;
+    let mut stacked = DMatrix::<f64>::zeros(n * times.len(), n);
+    for (row, &t) in times.iter().enumerate() {
+        let (_, [_, _, k]) = system.at(t);
+        stacked.view_mut((row * n, 0), (n, n)).copy_from(&k);
+    }
+    if stacked.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
+    let Some(svd) =
+        nalgebra::linalg::SVD::try_new(stacked, false, false, f64::EPSILON, MAX_EIGEN_ITERATIONS)
+    else {
+        return false;
+    };
+    let values = svd.singular_values;
+    let largest = values.max();
+    largest > 0.0 && values.min() > 1e-9 * largest
+}
+
 /// Why the Floquet analysis of a point gave no multipliers.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FloquetFailure {
@@ -476,27 +524,7 @@ impl PeriodicModel {
     /// has full column rank.
     pub fn isolated(&self, point: &[f64]) -> bool {
         let mut system = PeriodicSystem::new(&self.linearization, point);
-        let n = self.linearization.n;
-        let mut stacked = DMatrix::<f64>::zeros(n * self.times.len(), n);
-        for (row, &t) in self.times.iter().enumerate() {
-            let (_, [_, _, k]) = system.at(t);
-            stacked.view_mut((row * n, 0), (n, n)).copy_from(&k);
-        }
-        if stacked.iter().any(|v| !v.is_finite()) {
-            return false;
-        }
-        let Some(svd) = nalgebra::linalg::SVD::try_new(
-            stacked,
-            false,
-            false,
-            f64::EPSILON,
-            MAX_EIGEN_ITERATIONS,
-        ) else {
-            return false;
-        };
-        let values = svd.singular_values;
-        let largest = values.max();
-        largest > 0.0 && values.min() > 1e-9 * largest
+        isolated_at(&mut system, &self.times)
     }
 
     /// Replaces the time-invariant analysis of `e` (equilibrium `number`,

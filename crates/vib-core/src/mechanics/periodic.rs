@@ -57,16 +57,56 @@ pub fn time_dependence(store: &mut Store, equations: &[Id]) -> TimeDependence {
     let Some(t) = store.time_if_used() else {
         return TimeDependence::None;
     };
+    let Some(arguments) = trig_arguments(store, equations, t) else {
+        return TimeDependence::NotPeriodic;
+    };
+    if arguments.is_empty() {
+        return TimeDependence::None;
+    }
+    let mut frequencies = Vec::with_capacity(arguments.len());
+    for argument in arguments {
+        match frequency(store, argument, t) {
+            Some(omega) => frequencies.push(omega),
+            None => return TimeDependence::NotPeriodic,
+        }
+    }
+    match common_period(&frequencies) {
+        Some(periodicity) => TimeDependence::Periodic(periodicity),
+        None => TimeDependence::NotPeriodic,
+    }
+}
+
+/// The frequencies Ω_k of the t-terms as expressions of the parameters
+/// (∂/∂t of each sin/cos argument), for callers that vary the parameters
+/// (`vib map`): `None` where some t-term is not periodic in form or a
+/// slope is not constant; empty where nothing depends on t.
+pub fn frequency_expressions(store: &mut Store, equations: &[Id]) -> Option<Vec<Id>> {
+    let Some(t) = store.time_if_used() else {
+        return Some(Vec::new());
+    };
+    let arguments = trig_arguments(store, equations, t)?;
+    let mut slopes = Vec::with_capacity(arguments.len());
+    for argument in arguments {
+        let slope = store.diff(argument, t);
+        let slope = store.simplify(slope);
+        if !store.is_constant(slope) {
+            return None;
+        }
+        slopes.push(slope);
+    }
+    Some(slopes)
+}
+
+/// The arguments of the sin/cos that hold t, in walk order; `None` where t
+/// appears outside any sin/cos (`t*x`, `exp(-t)`).
+fn trig_arguments(store: &Store, equations: &[Id], t: SymId) -> Option<Vec<Id>> {
     let mut stack: Vec<Id> = equations
         .iter()
         .copied()
         .filter(|&e| store.depends_on(e, t))
         .collect();
-    if stack.is_empty() {
-        return TimeDependence::None;
-    }
     let mut seen: FxMap<Id, ()> = FxMap::default();
-    let mut frequencies: Vec<f64> = Vec::new();
+    let mut arguments: Vec<Id> = Vec::new();
     while let Some(x) = stack.pop() {
         if !store.may_depend(x, t) || seen.insert(x, ()).is_some() {
             continue;
@@ -82,19 +122,12 @@ pub fn time_dependence(store: &mut Store, equations: &[Id]) -> TimeDependence {
         };
         match visit {
             Visit::Skip => {}
-            // t outside any sin/cos: `t*x`, `exp(-t)`.
-            Visit::Time => return TimeDependence::NotPeriodic,
+            Visit::Time => return None,
             Visit::Children(children) => stack.extend(children),
-            Visit::Trig(argument) => match frequency(store, argument, t) {
-                Some(omega) => frequencies.push(omega),
-                None => return TimeDependence::NotPeriodic,
-            },
+            Visit::Trig(argument) => arguments.push(argument),
         }
     }
-    match common_period(&frequencies) {
-        Some(periodicity) => TimeDependence::Periodic(periodicity),
-        None => TimeDependence::NotPeriodic,
-    }
+    Some(arguments)
 }
 
 /// Ω of an argument Ω t + φ(q) with Ω constant and non-zero, as |Ω|.
@@ -203,6 +236,16 @@ pub fn periodic_linearization(
     store: &mut Store,
     equations: &[Id],
 ) -> Result<PeriodicLinearization, crate::symbolic::UnboundSymbol> {
+    periodic_linearization_with(store, equations, &[])
+}
+
+/// As [`periodic_linearization`], with `extra` symbols (parameters) as
+/// tape inputs after t: inputs (q_1 … q_n, t, extra…).
+pub fn periodic_linearization_with(
+    store: &mut Store,
+    equations: &[Id],
+    extra: &[SymId],
+) -> Result<PeriodicLinearization, crate::symbolic::UnboundSymbol> {
     let coordinates = store.coordinates().to_vec();
     let n = coordinates.len();
     let t = store.time();
@@ -228,6 +271,7 @@ pub fn periodic_linearization(
     outputs.extend(stiffness);
     let mut inputs: Vec<SymId> = coordinates.iter().map(|c| c[0]).collect();
     inputs.push(t);
+    inputs.extend_from_slice(extra);
     let tape = Tape::compile(store, &outputs, &inputs)?;
     Ok(PeriodicLinearization { n, tape })
 }

@@ -9,11 +9,16 @@
 //! once for the whole map with both parameters as inputs and solved by
 //! Newton's method together with the equilibrium conditions. Else the
 //! point is snapped to 0 where 0 lies in the final bracket (a damping
-//! parameter's own boundary), else it is the bisected midpoint.
+//! parameter's own boundary), else it is the bisected midpoint. On a
+//! periodic one-coordinate model's edge whose transition margins differ in
+//! sign, the crossing is the margin's root instead: the transition curve
+//! |tr Φ(T)| = 1 + det Φ(T) itself ([`super::floquet`]).
 
 use rayon::prelude::*;
 
-use super::{Grid, MAP_BISECTION_TOLERANCE};
+use super::floquet::{FloquetPoint, FloquetStudy};
+use super::{Grid, MAP_BISECTION_TOLERANCE, MapWorkspace};
+use crate::analysis::floquet::Resonance;
 use crate::analysis::study::PointLabel;
 use crate::analysis::sweep::TransitionKind;
 use crate::analysis::sweep::snap::{candidates, condition_text, solve_linear};
@@ -77,6 +82,8 @@ pub struct BoundaryPoint {
     pub b: f64,
     /// How the value was obtained.
     pub snap: PointSnap,
+    /// For a periodic model: the resonance on the unstable side.
+    pub resonance: Option<Resonance>,
 }
 
 /// A symbolic condition compiled for the map: rows [R_1…R_n, f], each its
@@ -100,7 +107,12 @@ impl Conditions {
             list: Vec::new(),
             n,
         };
-        if !(1..=3).contains(&n) || study.model().lets.iter().any(|l| l.constant) {
+        // A periodic model's conditions are Floquet's, not those of the
+        // time-free part.
+        if !(1..=3).contains(&n)
+            || study.model().lets.iter().any(|l| l.constant)
+            || grid.floquet.is_some()
+        {
             return empty;
         }
         let derived = study.derived();
@@ -190,6 +202,7 @@ pub(crate) fn locate(
     grid: &Grid,
     labels: &[Vec<PointLabel>],
     positions: &[Vec<Option<Vec<f64>>>],
+    floquet: &[Vec<Option<FloquetPoint>>],
 ) -> Vec<BoundaryPoint> {
     let conditions = Conditions::new(grid);
     let nodes = boundary_nodes(labels);
@@ -206,8 +219,8 @@ pub(crate) fn locate(
     let mut points: Vec<BoundaryPoint> = crossings
         .par_iter()
         .map_init(
-            || grid.study.workspace(),
-            |ws, &edge| refine(grid, &conditions, ws, labels, positions, edge),
+            || grid.workspace(),
+            |ws, &edge| refine(grid, &conditions, ws, labels, positions, floquet, edge),
         )
         .flatten()
         .collect();
@@ -229,6 +242,7 @@ pub(crate) fn locate(
             a,
             b,
             snap: PointSnap::Node,
+            resonance: resonance_at(floquet, node.i, node.j),
         });
     }
     points
@@ -295,12 +309,18 @@ fn ends(grid: &Grid, edge: Edge) -> Option<[(f64, f64); 2]> {
     Some([first, second])
 }
 
+/// The resonance of the grid point (i, j), if it is parametric.
+fn resonance_at(floquet: &[Vec<Option<FloquetPoint>>], i: usize, j: usize) -> Option<Resonance> {
+    floquet.get(i)?.get(j).copied().flatten()?.resonance
+}
+
 fn refine(
     grid: &Grid,
     conditions: &Conditions,
-    ws: &mut crate::analysis::study::Workspace,
+    ws: &mut MapWorkspace,
     labels: &[Vec<PointLabel>],
     positions: &[Vec<Option<Vec<f64>>>],
+    floquet: &[Vec<Option<FloquetPoint>>],
     edge: Edge,
 ) -> Option<BoundaryPoint> {
     let [start, end] = ends(grid, edge)?;
@@ -320,6 +340,34 @@ fn refine(
         0 => (start.0, end.0),
         _ => (start.1, end.1),
     };
+    let resonance = resonance_at(floquet, i2, j2).or(resonance_at(floquet, edge.i, edge.j));
+    let end_margin = |i: usize, j: usize| {
+        let f = floquet.get(i).and_then(|r| r.get(j)).copied().flatten()?;
+        Some((f.margin?, f.determinant))
+    };
+    let margins = [end_margin(edge.i, edge.j), end_margin(i2, j2)];
+    if let ([Some(f0), Some(f1)], Some(q0)) = (margins, &p0) {
+        let mut from = q0.clone();
+        let margin = |s: f64| -> Option<(f64, f64)> {
+            let (a, b) = at(s);
+            let cell = grid.point(ws, a, b, &from);
+            let f = cell.floquet?;
+            from = cell.position?;
+            Some((f.margin?, f.determinant))
+        };
+        if let Some((value, condition)) = FloquetStudy::crossing([s0, s1], [f0, f1], margin) {
+            let (a, bv) = at(value);
+            return Some(BoundaryPoint {
+                edge,
+                first,
+                second: last,
+                a: clean_zero(a),
+                b: clean_zero(bv),
+                snap: PointSnap::Exact(condition.to_string()),
+                resonance,
+            });
+        }
+    }
     let n = grid.study.coordinates();
     let fallback = vec![0.0; n];
     let mut b = Bisected {
@@ -339,7 +387,8 @@ fn refine(
             break;
         }
         let (ma, mb) = at(mid);
-        let (q, label, _) = grid.point(ws, ma, mb, &b.lo_position);
+        let cell = grid.point(ws, ma, mb, &b.lo_position);
+        let (q, label) = (cell.position, cell.label);
         let (low, high) = (first.rank().min(last.rank()), first.rank().max(last.rank()));
         if label != first && label != last && low < label.rank() && label.rank() < high {
             // The midpoint is on the boundary itself (`stable` exactly
@@ -403,6 +452,7 @@ fn refine(
         a: clean_zero(a),
         b: clean_zero(bv),
         snap: snapped,
+        resonance,
     })
 }
 

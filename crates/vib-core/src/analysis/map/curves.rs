@@ -7,6 +7,7 @@
 
 use super::Axis;
 use super::boundaries::{BoundaryPoint, Edge, NODE, PointSnap};
+use crate::analysis::floquet::Resonance;
 use crate::analysis::study::PointLabel;
 
 /// One boundary curve between two labels.
@@ -20,6 +21,9 @@ pub struct Boundary {
     pub condition: Option<String>,
     /// The points (A, B) in SI, in curve order.
     pub points: Vec<[f64; 2]>,
+    /// For a periodic model: the resonance on the unstable side (of most
+    /// of its points).
+    pub resonance: Option<Resonance>,
 }
 
 /// The pair of a point, more stable label first.
@@ -148,6 +152,7 @@ pub(crate) fn join(points: &[BoundaryPoint], axes: &[Axis; 2]) -> Vec<Boundary> 
                 to: key.1,
                 condition: majority(chosen.iter().map(|p| condition_of(p, axes))),
                 points: chosen.iter().map(|p| [p.a, p.b]).collect(),
+                resonance: majority(chosen.iter().map(|p| p.resonance)),
             });
         }
     }
@@ -156,8 +161,8 @@ pub(crate) fn join(points: &[BoundaryPoint], axes: &[Axis; 2]) -> Vec<Boundary> 
 
 /// The most frequent condition (ties: the first seen); `None` when no
 /// point has one.
-fn majority(conditions: impl Iterator<Item = Option<String>>) -> Option<String> {
-    let mut counts: Vec<(String, usize)> = Vec::new();
+fn majority<T: PartialEq>(conditions: impl Iterator<Item = Option<T>>) -> Option<T> {
+    let mut counts: Vec<(T, usize)> = Vec::new();
     for c in conditions.flatten() {
         match counts.iter_mut().find(|(name, _)| *name == c) {
             Some((_, n)) => *n += 1,

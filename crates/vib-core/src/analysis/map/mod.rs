@@ -5,7 +5,9 @@
 //! to 1e-10 relative and snapped to a symbolic condition where one is
 //! known, [`boundaries`]), the boundary points of one pair of labels joined
 //! into curves ([`curves`]), the labels' areas, and the destabilisation
-//! paradox note ([`paradox`]). The model is derived once
+//! paradox note ([`paradox`]). A periodic model gets §3.7's Floquet labels
+//! and, for one coordinate, boundaries on its transition curves
+//! ([`floquet`]). The model is derived once
 //! ([`crate::analysis::study::Study`]); the grid rows are evaluated in
 //! parallel, each row followed from its first point, so the result does
 //! not depend on the number of threads. Typed results only: the text, JSON
@@ -13,13 +15,17 @@
 
 pub mod boundaries;
 pub mod curves;
+mod floquet;
 pub mod paradox;
 
 use rayon::prelude::*;
 
+use super::Stability;
+use super::floquet::Resonance;
 use super::study::{ParameterSet, PointLabel, Study, StudyError, Workspace};
 use super::sweep::SweepParameter;
 use crate::model::{Model, Override, OverrideError, override_value};
+use floquet::{FloquetGap, FloquetPoint, FloquetStudy, FloquetWorkspace};
 
 pub use boundaries::{BoundaryPoint, PointSnap};
 pub use curves::Boundary;
@@ -85,9 +91,22 @@ pub enum MapNote {
     /// The boundary's limit as a damping parameter tends to 0 differs from
     /// its value at 0 (Ziegler's destabilisation paradox).
     Paradox(Paradox),
-    /// Terms that depend on t are left out of the linearisation (a periodic
-    /// model's Floquet labels are not mapped yet).
+    /// Terms that depend on t are left out of the linearisation (they are
+    /// not periodic, or do not multiply the motion).
     TimeTermsLeftOut,
+    /// Grid points of a periodic model without Floquet multipliers
+    /// (labelled `undetermined`) or not balanced at every t.
+    FloquetGaps {
+        /// The t-terms have no common period (a frequency is 0).
+        no_period: usize,
+        /// M(t) is singular within the period.
+        singular_mass: usize,
+        /// The monodromy or its eigenvalues failed.
+        failed: usize,
+        /// The followed point does not balance at every t (labelled all
+        /// the same, as `analyze` labels it).
+        unbalanced: usize,
+    },
     /// No equilibrium at the first grid point: the branch is followed from
     /// the `--at` point itself.
     NoStartEquilibrium,
@@ -113,8 +132,37 @@ impl std::fmt::Display for MapNote {
             MapNote::Paradox(p) => write!(f, "{p}"),
             MapNote::TimeTermsLeftOut => write!(
                 f,
-                "terms that depend on t are left out of the equilibria and the linearisation (as in analyze); Floquet labels of periodic models are not mapped"
+                "terms that depend on t are left out of the equilibria and the linearisation (as in analyze)"
             ),
+            MapNote::FloquetGaps {
+                no_period,
+                singular_mass,
+                failed,
+                unbalanced,
+            } => {
+                let mut parts = Vec::new();
+                if *no_period > 0 {
+                    parts.push(format!(
+                        "at {no_period} grid point(s) the t-terms have no common period (undetermined)"
+                    ));
+                }
+                if *singular_mass > 0 {
+                    parts.push(format!(
+                        "at {singular_mass} grid point(s) M(t) is singular within the period (undetermined)"
+                    ));
+                }
+                if *failed > 0 {
+                    parts.push(format!(
+                        "at {failed} grid point(s) the monodromy could not be computed (undetermined)"
+                    ));
+                }
+                if *unbalanced > 0 {
+                    parts.push(format!(
+                        "at {unbalanced} grid point(s) the followed point does not balance at every t (its Floquet label is given as analyze gives it)"
+                    ));
+                }
+                write!(f, "{}", parts.join("; "))
+            }
             MapNote::NoStartEquilibrium => write!(
                 f,
                 "there is no equilibrium at the first grid point: the branch is followed from the --at point"
@@ -143,6 +191,9 @@ pub struct StabilityMap {
     pub axes: [Axis; 2],
     /// `labels[i][j]`: the label at A = `axes[0].values[i]`, B = `axes[1].values[j]`.
     pub labels: Vec<Vec<PointLabel>>,
+    /// For a periodic model: the resonance of each `unstable_parametric`
+    /// grid point (§3.7); empty otherwise.
+    pub resonances: Vec<Vec<Option<Resonance>>>,
     /// The followed equilibrium at each grid point (`None`: none there).
     pub positions: Vec<Vec<Option<Vec<f64>>>>,
     /// The boundaries, one per curve.
@@ -211,9 +262,38 @@ pub(crate) struct Grid<'a> {
     /// How far a followed equilibrium may move between neighbours before
     /// the full search decides.
     pub(crate) reach: f64,
+    /// The Floquet labels of a periodic model.
+    pub(crate) floquet: Option<&'a FloquetStudy>,
+}
+
+/// One thread's scratch space of a map.
+pub(crate) struct MapWorkspace {
+    pub(crate) study: Workspace,
+    floquet: Option<FloquetWorkspace>,
+}
+
+/// One grid point's result.
+#[derive(Debug, Clone)]
+pub(crate) struct Cell {
+    /// The followed equilibrium (`None`: none here).
+    pub(crate) position: Option<Vec<f64>>,
+    /// Its label.
+    pub(crate) label: PointLabel,
+    /// The equilibria are not isolated here.
+    pub(crate) not_isolated: bool,
+    /// A periodic model's Floquet result.
+    pub(crate) floquet: Option<FloquetPoint>,
 }
 
 impl Grid<'_> {
+    /// A fresh workspace for one thread.
+    pub(crate) fn workspace(&self) -> MapWorkspace {
+        MapWorkspace {
+            study: self.study.workspace(),
+            floquet: self.floquet.map(FloquetStudy::workspace),
+        }
+    }
+
     /// The parameter set at (a, b) in SI.
     pub(crate) fn set(&self, a: f64, b: f64) -> ParameterSet {
         self.study
@@ -221,26 +301,35 @@ impl Grid<'_> {
     }
 
     /// The followed equilibrium and its label at (a, b) from `from`.
-    pub(crate) fn point(
-        &self,
-        ws: &mut Workspace,
-        a: f64,
-        b: f64,
-        from: &[f64],
-    ) -> (Option<Vec<f64>>, PointLabel, bool) {
+    pub(crate) fn point(&self, ws: &mut MapWorkspace, a: f64, b: f64, from: &[f64]) -> Cell {
         let set = self.set(a, b);
-        match self.study.follow(ws, &set, from, self.reach) {
-            Some((q, not_isolated)) => {
-                let label = self.study.label_at(ws, &set, &q, not_isolated);
-                (Some(q), label, not_isolated)
+        let Some((q, not_isolated)) = self.study.follow(&mut ws.study, &set, from, self.reach)
+        else {
+            return Cell {
+                position: None,
+                label: PointLabel::NoEquilibrium,
+                not_isolated: false,
+                floquet: None,
+            };
+        };
+        let (label, floquet) = match (self.floquet, ws.floquet.as_mut()) {
+            (Some(study), Some(fws)) => {
+                let point = study.at(fws, &set, &q, not_isolated);
+                (PointLabel::Stability(point.stability), Some(point))
             }
-            None => (None, PointLabel::NoEquilibrium, false),
+            _ => (
+                self.study.label_at(&mut ws.study, &set, &q, not_isolated),
+                None,
+            ),
+        };
+        Cell {
+            position: Some(q),
+            label,
+            not_isolated,
+            floquet,
         }
     }
 }
-
-/// One grid point's result.
-type Cell = (Option<Vec<f64>>, PointLabel, bool);
 
 /// Maps the model over the grid of `a` × `b` at the branch nearest `at`
 /// (SI, coordinate order).
@@ -264,19 +353,21 @@ pub fn map(
         axis.is_damping = is_damping_parameter(&study, axis.index);
     }
     let axes = [axis_a, axis_b];
+    let periodic = FloquetStudy::new(&study);
     let grid = Grid {
         study: &study,
         axes: &axes,
         reach: study.reach(),
+        floquet: periodic.as_ref(),
     };
     let mut notes = Vec::new();
-    if study.linearization().time_terms.any() {
+    if periodic.is_none() && study.linearization().time_terms.any() {
         notes.push(MapNote::TimeTermsLeftOut);
     }
     let (a0, b0) = (axes[0].values[0], axes[1].values[0]);
-    let mut ws = study.workspace();
+    let mut ws = grid.workspace();
     let start_set = grid.set(a0, b0);
-    let start = study.nearest_equilibrium(&mut ws, &start_set, at);
+    let start = study.nearest_equilibrium(&mut ws.study, &start_set, at);
     let start = match start {
         Some(q) => q,
         None => {
@@ -289,8 +380,8 @@ pub fn map(
     let mut from = start;
     for &value in &axes[0].values {
         let cell = grid.point(&mut ws, value, b0, &from);
-        if let Some(q) = &cell.0 {
-            from = q.clone();
+        if let Some(q) = &cell.position {
+            from.clone_from(q);
         }
         column.push(cell);
     }
@@ -298,16 +389,16 @@ pub fn map(
         .into_par_iter()
         .enumerate()
         .map_init(
-            || study.workspace(),
+            || grid.workspace(),
             |ws, (i, first)| {
                 let a_value = axes[0].values[i];
-                let mut from = first.0.clone().unwrap_or_else(|| at.to_vec());
+                let mut from = first.position.clone().unwrap_or_else(|| at.to_vec());
                 let mut row = Vec::with_capacity(axes[1].values.len());
                 row.push(first);
                 for &b_value in axes[1].values.iter().skip(1) {
                     let cell = grid.point(ws, a_value, b_value, &from);
-                    if let Some(q) = &cell.0 {
-                        from = q.clone();
+                    if let Some(q) = &cell.position {
+                        from.clone_from(q);
                     }
                     row.push(cell);
                 }
@@ -315,21 +406,41 @@ pub fn map(
             },
         )
         .collect();
-    let not_isolated = rows.iter().flatten().filter(|c| c.2).count();
+    let not_isolated = rows
+        .iter()
+        .flatten()
+        .filter(|c| c.not_isolated && c.label == PointLabel::Stability(Stability::Undetermined))
+        .count();
     if not_isolated > 0 {
         notes.push(MapNote::NotIsolated {
             count: not_isolated,
         });
     }
+    if periodic.is_some()
+        && let Some(note) = floquet_gaps(&rows)
+    {
+        notes.push(note);
+    }
     let labels: Vec<Vec<PointLabel>> = rows
         .iter()
-        .map(|row| row.iter().map(|c| c.1).collect())
+        .map(|row| row.iter().map(|c| c.label).collect())
         .collect();
+    let floquet: Vec<Vec<Option<FloquetPoint>>> = rows
+        .iter()
+        .map(|row| row.iter().map(|c| c.floquet).collect())
+        .collect();
+    let resonances: Vec<Vec<Option<Resonance>>> = match periodic {
+        Some(_) => floquet
+            .iter()
+            .map(|row| row.iter().map(|f| f.and_then(|f| f.resonance)).collect())
+            .collect(),
+        None => Vec::new(),
+    };
     let positions: Vec<Vec<Option<Vec<f64>>>> = rows
         .into_iter()
-        .map(|row| row.into_iter().map(|c| c.0).collect())
+        .map(|row| row.into_iter().map(|c| c.position).collect())
         .collect();
-    let points = boundaries::locate(&grid, &labels, &positions);
+    let points = boundaries::locate(&grid, &labels, &positions, &floquet);
     let bisected: Vec<&BoundaryPoint> = points
         .iter()
         .filter(|p| matches!(p.snap, PointSnap::Bisected { .. }))
@@ -357,11 +468,37 @@ pub fn map(
         coordinates: study.names().to_vec(),
         axes,
         labels,
+        resonances,
         positions,
         boundaries,
         areas,
         notes,
     })
+}
+
+/// The note on the grid points whose Floquet label leaves something out.
+fn floquet_gaps(rows: &[Vec<Cell>]) -> Option<MapNote> {
+    let count = |gap: FloquetGap| {
+        rows.iter()
+            .flatten()
+            .filter(|c| c.floquet.is_some_and(|f| f.failure == Some(gap)))
+            .count()
+    };
+    let note = MapNote::FloquetGaps {
+        no_period: count(FloquetGap::NoPeriod),
+        singular_mass: count(FloquetGap::SingularMass),
+        failed: count(FloquetGap::Failed),
+        unbalanced: count(FloquetGap::Unbalanced),
+    };
+    match note {
+        MapNote::FloquetGaps {
+            no_period: 0,
+            singular_mass: 0,
+            failed: 0,
+            unbalanced: 0,
+        } => None,
+        note => Some(note),
+    }
 }
 
 /// True when the dissipation function is linear in the parameter and

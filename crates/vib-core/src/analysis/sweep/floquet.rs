@@ -64,11 +64,16 @@ pub(crate) fn transition_curve_crossing(
     } else {
         lo + (hi - lo) / 2.0
     };
-    let undamped = floquet.is_some_and(|f: Floquet| (f.determinant - 1.0).abs() <= UNDAMPED);
-    let condition = if undamped {
+    let condition = transition_condition(floquet.map_or(f64::NAN, |f: Floquet| f.determinant));
+    Some((root * context.scale, lo_position, condition.to_string()))
+}
+
+/// The transition curve's condition at a crossing with det Φ(T) =
+/// `determinant`: |tr Φ(T)| = 2 where the model is undamped (det = 1).
+pub(crate) fn transition_condition(determinant: f64) -> &'static str {
+    if (determinant - 1.0).abs() <= UNDAMPED {
         "|tr Φ(T)| = 2"
     } else {
         "|tr Φ(T)| = 1 + det Φ(T)"
-    };
-    Some((root * context.scale, lo_position, condition.to_string()))
+    }
 }

@@ -10,7 +10,7 @@
 //! through a callback.
 
 pub mod branches;
-mod floquet;
+pub(crate) mod floquet;
 pub mod snap;
 pub mod transitions;
 
