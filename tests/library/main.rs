@@ -20,6 +20,7 @@ mod linear_systems;
 mod model;
 mod readme_example;
 mod studies;
+mod studies_floquet;
 mod symbolic_derive;
 mod tidy;
 mod typed_errors;

@@ -18,7 +18,7 @@ use vib::analysis::study::PointLabel;
 use vib::analysis::sweep::SweepParameter;
 use vib::model::{check_source, parse_override};
 
-fn axis(name: &str, start: f64, stop: f64, step: f64) -> SweepParameter {
+pub(crate) fn axis(name: &str, start: f64, stop: f64, step: f64) -> SweepParameter {
     let count = ((stop - start) / step + 1e-9).floor() as usize;
     SweepParameter {
         name: name.to_string(),
@@ -62,7 +62,18 @@ fn analyze_label(file: &str, map: &StabilityMap, i: usize, j: usize) -> PointLab
 
 fn assert_labels_agree(file: &str, a: SweepParameter, b: SweepParameter) -> StabilityMap {
     let model = example_model(file, &[]);
-    let result = map(&model, &a, &b, &vec![0.0; model.coords.len()]).unwrap();
+    assert_labels_agree_at(file, a, b, &vec![0.0; model.coords.len()])
+}
+
+/// As [`assert_labels_agree`], for the branch nearest `at` (SI).
+pub(crate) fn assert_labels_agree_at(
+    file: &str,
+    a: SweepParameter,
+    b: SweepParameter,
+    at: &[f64],
+) -> StabilityMap {
+    let model = example_model(file, &[]);
+    let result = map(&model, &a, &b, at).unwrap();
     for i in 0..result.axes[0].values.len() {
         for j in 0..result.axes[1].values.len() {
             let direct = analyze_label(file, &result, i, j);

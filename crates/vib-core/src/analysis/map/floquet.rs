@@ -125,14 +125,13 @@ impl FloquetStudy {
     }
 
     /// The label of the point at rest `q` of the parameter set `set`
-    /// (`not_isolated`: the time-free part's equilibria are not isolated
-    /// there; the point is then labelled only where the t-terms pin it).
+    /// (`undetermined` where it is not isolated: K(t) is singular in one
+    /// direction at every t, as `analyze` leaves it).
     pub(crate) fn at(
         &self,
         ws: &mut FloquetWorkspace,
         set: &ParameterSet,
         q: &[f64],
-        not_isolated: bool,
     ) -> FloquetPoint {
         self.frequencies
             .eval(&set.0, &mut ws.scratch, &mut ws.frequencies);
@@ -148,7 +147,7 @@ impl FloquetStudy {
             .take()
             .unwrap_or_else(|| self.evaluator.clone());
         let mut system = PeriodicSystem::with_evaluator(self.n, evaluator, q, &set.0);
-        let point = self.classify(&mut system, &periodicity, not_isolated);
+        let point = self.classify(&mut system, &periodicity);
         ws.evaluator = Some(system.into_evaluator());
         point
     }
@@ -157,11 +156,12 @@ impl FloquetStudy {
         &self,
         system: &mut PeriodicSystem,
         periodicity: &crate::mechanics::periodic::Periodicity,
-        not_isolated: bool,
     ) -> FloquetPoint {
         let times = sample_times(periodicity);
-        if not_isolated && !isolated_at(system, &times) {
-            // As `analyze`: equilibria that are not isolated are undetermined.
+        // As `analyze`: equilibria that are not isolated are undetermined.
+        // K(t) singular at every t in one direction makes the time-free
+        // part's singular too, whether or not Newton's method saw it.
+        if !isolated_at(system, &times) {
             return FloquetPoint {
                 failure: None,
                 ..FloquetPoint::gap(FloquetGap::Failed)

@@ -314,7 +314,7 @@ impl Grid<'_> {
         };
         let (label, floquet) = match (self.floquet, ws.floquet.as_mut()) {
             (Some(study), Some(fws)) => {
-                let point = study.at(fws, &set, &q, not_isolated);
+                let point = study.at(fws, &set, &q);
                 (PointLabel::Stability(point.stability), Some(point))
             }
             _ => (
