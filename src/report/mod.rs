@@ -13,7 +13,6 @@ pub mod periodic;
 pub mod periodic_plot;
 pub mod plot;
 pub mod sample;
-pub mod strutt;
 pub mod study_plot;
 pub mod sweep;
 pub mod sweep_plot;

@@ -205,10 +205,16 @@ pub fn map_plot(map: &StabilityMap) -> String {
     let mut svg = String::new();
     open(&mut svg, width, height, &title);
     let (bx, by) = (cell_bounds(&xs), cell_bounds(&ys));
+    // One rectangle per run of equal labels along B (a fine grid stays small).
     for (i, row) in map.labels.iter().enumerate() {
-        for (j, label) in row.iter().enumerate() {
-            let (Some(&(x0, x1)), Some(&(y0, y1))) = (bx.get(i), by.get(j)) else {
-                continue;
+        let mut start = 0;
+        while start < row.len() {
+            let label = row[start];
+            let end = start + row[start..].iter().take_while(|&&l| l == label).count();
+            let (Some(&(x0, x1)), Some(&(y0, _)), Some(&(_, y1))) =
+                (bx.get(i), by.get(start), by.get(end - 1))
+            else {
+                break;
             };
             let (left, right) = (frame.px(x0), frame.px(x1));
             let (top, bottom) = (frame.py(y1), frame.py(y0));
@@ -219,8 +225,9 @@ pub fn map_plot(map: &StabilityMap) -> String {
                 coordinate(top),
                 coordinate((right - left).max(0.0) + 0.3),
                 coordinate((bottom - top).max(0.0) + 0.3),
-                label_colour(*label)
+                label_colour(label)
             );
+            start = end;
         }
     }
     for boundary in &map.boundaries {

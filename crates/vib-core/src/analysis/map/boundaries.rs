@@ -377,14 +377,18 @@ fn refine(
         hi_position: p1.clone().unwrap_or(fallback),
         second: last,
     };
-    for _ in 0..MAX_EDGE_BISECTIONS {
+    // One bisection step; false once the bracket is final (the fine
+    // tolerance, the midpoint on the boundary, or the step budget).
+    let mut steps = 0;
+    let mut bisect = |b: &mut Bisected| -> bool {
+        steps += 1;
         let size = b.lo.abs().max(b.hi.abs());
-        if (b.hi - b.lo).abs() <= MAP_BISECTION_TOLERANCE * size {
-            break;
+        if steps > MAX_EDGE_BISECTIONS || (b.hi - b.lo).abs() <= MAP_BISECTION_TOLERANCE * size {
+            return false;
         }
         let mid = b.lo + (b.hi - b.lo) / 2.0;
         if mid == b.lo || mid == b.hi {
-            break;
+            return false;
         }
         let (ma, mb) = at(mid);
         let cell = grid.point(ws, ma, mb, &b.lo_position);
@@ -399,7 +403,7 @@ fn refine(
                 b.lo_position = q.clone();
                 b.hi_position = q;
             }
-            break;
+            return false;
         }
         if label == first {
             b.lo = mid;
@@ -418,19 +422,47 @@ fn refine(
                 b.hi_position = q;
             }
         }
+        true
+    };
+    // First to the width at which the decisions below are already made (a
+    // crossing at 0, a snap's start): the rest of the bisection only where
+    // they are not.
+    let edge_width = (s1 - s0).abs();
+    let zero_band = THIRD_LABEL_WIDTH * edge_width;
+    let mut more = true;
+    while more && (b.hi - b.lo).abs() > zero_band {
+        more = bisect(&mut b);
     }
-    let mid = b.lo + (b.hi - b.lo) / 2.0;
     // A crossing at 0 (a damping parameter's own boundary) within the
     // labels' tolerance band of it is at 0.
     let edge_holds_zero = s0.min(s1) <= 0.0 && s0.max(s1) >= 0.0;
-    let zero_inside =
-        edge_holds_zero && b.lo.abs().min(b.hi.abs()) <= THIRD_LABEL_WIDTH * (s1 - s0).abs();
-    let exact = match (&p0, &p1) {
-        (Some(q0), Some(q1)) if !zero_inside => {
-            snap(grid, conditions, edge, [s0, s1], [q0, q1], &b)
-        }
-        _ => None,
+    let zero_inside = |b: &Bisected| {
+        edge_holds_zero && b.lo.abs().min(b.hi.abs()) <= THIRD_LABEL_WIDTH * edge_width
     };
+    // The final bracket lies inside this one: where it holds 0, or lies
+    // farther than the band from 0, the zero test's answer is known now.
+    let (lo, hi) = (b.lo.min(b.hi), b.lo.max(b.hi));
+    let zero_known =
+        !edge_holds_zero || (lo <= 0.0 && hi >= 0.0) || lo > zero_band || hi < -zero_band;
+    let mut exact = None;
+    if zero_known
+        && !zero_inside(&b)
+        && let (Some(q0), Some(q1)) = (&p0, &p1)
+    {
+        exact = snap(grid, conditions, edge, [s0, s1], [q0, q1], &b);
+    }
+    if exact.is_none() && !(zero_known && zero_inside(&b)) {
+        while more {
+            more = bisect(&mut b);
+        }
+        if !zero_inside(&b)
+            && let (Some(q0), Some(q1)) = (&p0, &p1)
+        {
+            exact = snap(grid, conditions, edge, [s0, s1], [q0, q1], &b);
+        }
+    }
+    let zero_inside = zero_inside(&b);
+    let mid = b.lo + (b.hi - b.lo) / 2.0;
     let (value, snapped) = match exact {
         Some((value, name)) => (value, PointSnap::Exact(name)),
         None if zero_inside => (0.0, PointSnap::Zero),
