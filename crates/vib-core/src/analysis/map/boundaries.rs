@@ -242,7 +242,15 @@ pub(crate) fn locate(
             a,
             b,
             snap: PointSnap::Node,
-            resonance: resonance_at(floquet, node.i, node.j),
+            // The node's own label is between: the resonance is its
+            // unstable neighbour's.
+            resonance: [(1, 0), (0, 1), (-1, 0), (0, -1)]
+                .iter()
+                .find_map(|&(di, dj)| {
+                    let i = node.i.checked_add_signed(di)?;
+                    let j = node.j.checked_add_signed(dj)?;
+                    resonance_at(floquet, i, j)
+                }),
         });
     }
     points

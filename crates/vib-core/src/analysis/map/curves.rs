@@ -26,12 +26,14 @@ pub struct Boundary {
     pub resonance: Option<Resonance>,
 }
 
-/// The pair of a point, more stable label first.
-fn pair(point: &BoundaryPoint) -> (PointLabel, PointLabel) {
+/// The pair of a point, more stable label first. with the resonance of a
+/// periodic model's unstable side (two tongues that bound one narrow
+/// stable strip are two curves).
+fn pair(point: &BoundaryPoint) -> (PointLabel, PointLabel, Option<Resonance>) {
     if point.first.rank() <= point.second.rank() {
-        (point.first, point.second)
+        (point.first, point.second, point.resonance)
     } else {
-        (point.second, point.first)
+        (point.second, point.first, point.resonance)
     }
 }
 
@@ -66,7 +68,7 @@ fn cell_edges(i: usize, j: usize) -> [Edge; 4] {
 
 /// Joins the points into curves, pairs in order of first appearance.
 pub(crate) fn join(points: &[BoundaryPoint], axes: &[Axis; 2]) -> Vec<Boundary> {
-    let mut pairs: Vec<(PointLabel, PointLabel)> = Vec::new();
+    let mut pairs: Vec<(PointLabel, PointLabel, Option<Resonance>)> = Vec::new();
     for p in points {
         let key = pair(p);
         if !pairs.contains(&key) {
@@ -152,7 +154,7 @@ pub(crate) fn join(points: &[BoundaryPoint], axes: &[Axis; 2]) -> Vec<Boundary> 
                 to: key.1,
                 condition: majority(chosen.iter().map(|p| condition_of(p, axes))),
                 points: chosen.iter().map(|p| [p.a, p.b]).collect(),
-                resonance: majority(chosen.iter().map(|p| p.resonance)),
+                resonance: key.2,
             });
         }
     }
@@ -161,8 +163,8 @@ pub(crate) fn join(points: &[BoundaryPoint], axes: &[Axis; 2]) -> Vec<Boundary> 
 
 /// The most frequent condition (ties: the first seen); `None` when no
 /// point has one.
-fn majority<T: PartialEq>(conditions: impl Iterator<Item = Option<T>>) -> Option<T> {
-    let mut counts: Vec<(T, usize)> = Vec::new();
+fn majority(conditions: impl Iterator<Item = Option<String>>) -> Option<String> {
+    let mut counts: Vec<(String, usize)> = Vec::new();
     for c in conditions.flatten() {
         match counts.iter_mut().find(|(name, _)| *name == c) {
             Some((_, n)) => *n += 1,
