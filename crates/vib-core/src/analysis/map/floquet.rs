@@ -203,7 +203,8 @@ impl FloquetStudy {
         if f1.abs() <= ON_CURVE && f0.abs() > ON_CURVE {
             return Some((s1, transition_condition(det1)));
         }
-        if !(f0 * f1 < 0.0) {
+        // NaN margins never bracket a root.
+        if (f0 * f1).partial_cmp(&0.0) != Some(std::cmp::Ordering::Less) {
             return None;
         }
         let (mut lo, mut f_lo, mut hi, mut f_hi) = (s0, f0, s1, f1);
