@@ -140,27 +140,19 @@ impl std::fmt::Display for MapNote {
                 failed,
                 unbalanced,
             } => {
-                let mut parts = Vec::new();
-                if *no_period > 0 {
-                    parts.push(format!(
-                        "at {no_period} grid point(s) the t-terms have no common period (undetermined)"
-                    ));
-                }
-                if *singular_mass > 0 {
-                    parts.push(format!(
-                        "at {singular_mass} grid point(s) M(t) is singular within the period (undetermined)"
-                    ));
-                }
-                if *failed > 0 {
-                    parts.push(format!(
-                        "at {failed} grid point(s) the monodromy could not be computed (undetermined)"
-                    ));
-                }
-                if *unbalanced > 0 {
-                    parts.push(format!(
-                        "at {unbalanced} grid point(s) the followed point does not balance at every t (its Floquet label is given as analyze gives it)"
-                    ));
-                }
+                let parts: Vec<String> = [
+                    (no_period, "the t-terms have no common period (undetermined)"),
+                    (singular_mass, "M(t) is singular within the period (undetermined)"),
+                    (failed, "the monodromy could not be computed (undetermined)"),
+                    (
+                        unbalanced,
+                        "the followed point does not balance at every t (its Floquet label is given as analyze gives it)",
+                    ),
+                ]
+                .iter()
+                .filter(|(count, _)| **count > 0)
+                .map(|(count, what)| format!("at {count} grid point(s) {what}"))
+                .collect();
                 write!(f, "{}", parts.join("; "))
             }
             MapNote::NoStartEquilibrium => write!(
