@@ -292,6 +292,15 @@ pub fn run_simulate(
     let linear_about = if args.linear {
         Some(match &args.at {
             Some(p) => point_to_si(model, p)?,
+            // The origin is seldom on the constraints: their default is
+            // the stable equilibrium nearest the initial state.
+            None if !model.constraints.is_empty() => {
+                crate::analysis::constrained_linear::default_point(model).map_err(|why| {
+                    CliError::Usage(format!(
+                        "--linear of a model with constraints: {why}; give the point with --at"
+                    ))
+                })?
+            }
             None => vec![0.0; model.coords.len()],
         })
     } else {

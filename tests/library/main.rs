@@ -10,6 +10,7 @@ mod common;
 
 mod bad_inputs;
 mod constraints;
+mod constraints_follow;
 mod contacts;
 mod course_examples;
 mod derivation;

@@ -30,9 +30,6 @@ pub enum ConstrainedStartError {
         /// |Φ| / ‖∇Φ‖.
         distance: f64,
     },
-    /// `--linear` (not available with constraints).
-    #[error("simulate --linear is not available for a model with constraints")]
-    Linear,
     /// Coulomb friction with constraints (not available).
     #[error(
         "Coulomb friction (`sign` of a velocity) together with constraints cannot be simulated"
@@ -49,15 +46,14 @@ pub fn simulate_constrained(
     dt: Option<f64>,
     mut notes: Vec<Note>,
 ) -> Result<Run, SimulateError> {
-    let derived = crate::mechanics::derive(model).map_err(SimulateError::Derive)?;
-    if settings.linear_about.is_some() {
-        return Err(SimulateError::Constrained(ConstrainedStartError::Linear));
-    }
-    if derived
-        .mass_form
-        .rhs
-        .iter()
-        .any(|&f| crate::mechanics::linearize::has_velocity_sign(&derived.store, f))
+    let mut derived = crate::mechanics::derive(model).map_err(SimulateError::Derive)?;
+    // The linearisation leaves friction out (the note says so).
+    if settings.linear_about.is_none()
+        && derived
+            .mass_form
+            .rhs
+            .iter()
+            .any(|&f| crate::mechanics::linearize::has_velocity_sign(&derived.store, f))
     {
         return Err(SimulateError::Constrained(ConstrainedStartError::Friction));
     }
@@ -133,7 +129,17 @@ pub fn simulate_constrained(
         row.extend([kinetic, potential, kinetic + potential]);
         sink.row(&row);
     };
-    let stats = crate::numeric::integrate(&mut system, 0.0, &start, &options, &mut record)?;
+    let stats = match &settings.linear_about {
+        Some(point) => super::constrained_linear::simulate_linear(
+            model,
+            &mut derived,
+            point,
+            &start,
+            &options,
+            sink,
+        )?,
+        None => crate::numeric::integrate(&mut system, 0.0, &start, &options, &mut record)?,
+    };
     if let Some(e) = failure {
         return Err(e.into());
     }

@@ -310,6 +310,10 @@ pub enum SimulateError {
     /// A constrained model's run cannot start (spec §3.8).
     #[error("{0}")]
     Constrained(#[from] super::constrained_simulation::ConstrainedStartError),
+    /// The linearisation on the constraints about the requested point could
+    /// not be formed (the constraints dependent there, or its analysis failed).
+    #[error("the linearisation on the constraints: {0}")]
+    LinearOnConstraints(String),
     /// The linearised model was asked for about a point that is no equilibrium.
     #[error("{}", self.describe(Setting::name))]
     NotAnEquilibrium {
@@ -330,6 +334,7 @@ impl SimulateError {
             | SimulateError::Linearize(error) => error.to_string(),
             SimulateError::Numeric(error) => error.describe(name),
             SimulateError::Constrained(error) => error.to_string(),
+            SimulateError::LinearOnConstraints(_) => self.to_string(),
             SimulateError::NotAnEquilibrium { names, point } => format!(
                 "{}: {} is not an equilibrium (give one with {}; `vib analyze` lists them)",
                 name(Setting::Linear),

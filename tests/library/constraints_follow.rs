@@ -1,0 +1,145 @@
+//! Constraints beyond the analysis at the model's values (spec §3.8):
+//! `simulate --linear` on the constraints against the hand-reduced linear
+//! motion, and `frf --param` of a parameter the constrained linearisation
+//! depends on against the hand-reduced receptance.
+
+use vib::analysis::simulation::{CollectedRows, Settings, simulate};
+use vib::model::{Model, check_source};
+use vib::numeric::Method;
+
+fn model_of(path: &str) -> Model {
+    let full = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    let source = std::fs::read_to_string(&full).unwrap_or_else(|e| panic!("{path}: {e}"));
+    check_source(&source, &[]).unwrap_or_else(|e| panic!("{path}: {e:?}"))
+}
+
+fn run_linear(model: &Model, point: Vec<f64>, t_end: f64, every: f64) -> CollectedRows {
+    let settings = Settings {
+        method: Method::Rk45,
+        dt: None,
+        rtol: 1e-12,
+        atol: 1e-14,
+        t_end: Some(t_end),
+        every: Some(every),
+        linear_about: Some(point),
+        backend: vib::symbolic::Backend::Interpreter,
+    };
+    let mut rows = CollectedRows::default();
+    simulate(model, &settings, &mut rows).unwrap_or_else(|e| panic!("{e}"));
+    rows
+}
+
+fn column(rows: &CollectedRows, name: &str) -> Vec<f64> {
+    let index = rows
+        .header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {:?}", rows.header));
+    rows.rows.iter().map(|r| r[index]).collect()
+}
+
+#[test]
+fn linear_bead_on_the_hoop_is_the_hand_reduced_oscillator() {
+    // Hand reduction: θ from the bottom, x = R sin θ, z = −R cos θ;
+    // L = ½ m R² θ'² + ½ m W² R² sin²θ + m g R cos θ, rest at
+    // cos θ* = g/(R W²), linearised δθ'' = −W² sin²θ* δθ. In arc length
+    // η = R δθ along the tangent t = (cos θ*, sin θ*): η(t) = η0 cos ω t,
+    // η0 = t·(q_init − q0) (from rest). The x equation
+    // m x'' − m W² x + 2 λ x = 0 linearised at x0 gives
+    // λ = m W²/2 − m δx''/(2 x0) = m W²/2 + m ω² δx/(2 x0).
+    let (m, g, r, w) = (0.1f64, 9.81f64, 0.5f64, 10.0f64);
+    let cos = g / (r * w * w);
+    let sin = (1.0 - cos * cos).sqrt();
+    let (x0, z0) = (r * sin, -r * cos);
+    let omega = w * sin;
+    let (xi, zi) = (r * 1f64.sin(), -r * 1f64.cos());
+    let eta0 = cos * (xi - x0) + sin * (zi - z0);
+    let model = model_of("examples/constraints/bead_on_hoop.vib");
+    let rows = run_linear(&model, vec![x0, z0], 2.0, 0.05);
+    let (t, x, z) = (column(&rows, "t"), column(&rows, "x"), column(&rows, "z"));
+    let lambda = column(&rows, "λ_hoop");
+    let energy = column(&rows, "energy");
+    assert_eq!(t.len(), 41);
+    for i in 0..t.len() {
+        let eta = eta0 * (omega * t[i]).cos();
+        assert!(
+            (x[i] - x0 - cos * eta).abs() <= 1e-8 * r,
+            "x at t = {}",
+            t[i]
+        );
+        assert!(
+            (z[i] - z0 - sin * eta).abs() <= 1e-8 * r,
+            "z at t = {}",
+            t[i]
+        );
+        let expected = m * w * w / 2.0 + m * omega * omega * cos * eta / (2.0 * x0);
+        assert!(
+            (lambda[i] - expected).abs() <= 1e-8 * expected,
+            "λ at t = {}: {} vs {expected}",
+            t[i],
+            lambda[i]
+        );
+        let e0 = 0.5 * m * omega * omega * eta0 * eta0;
+        assert!(
+            (energy[i] - e0).abs() <= 1e-9 * e0,
+            "energy at t = {}",
+            t[i]
+        );
+    }
+}
+
+#[test]
+fn linear_cartesian_pendulum_swings_along_x_with_the_tension_m_g() {
+    // About the bottom (0, −l) the tangent is x: x = x_init cos(√(g/l) t),
+    // y = −l, and the tension's first-order change is 0 (it is m g plus
+    // second-order terms).
+    let (m, g, l) = (1.0f64, 9.81f64, 0.8f64);
+    let model = model_of("examples/constraints/cartesian_pendulum.vib");
+    // The default point: the stable equilibrium nearest the init.
+    let point =
+        vib::analysis::constrained_linear::default_point(&model).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        point[0].abs() <= 1e-12 && (point[1] + l).abs() <= 1e-12,
+        "{point:?}"
+    );
+    let rows = run_linear(&model, point, 3.0, 0.1);
+    let xi = l * 60f64.to_radians().sin();
+    let omega = (g / l).sqrt();
+    let (t, x, y) = (column(&rows, "t"), column(&rows, "x"), column(&rows, "y"));
+    let lambda = column(&rows, "λ_rod");
+    for i in 0..t.len() {
+        let expected = xi * (omega * t[i]).cos();
+        assert!((x[i] - expected).abs() <= 1e-8 * l, "x at t = {}", t[i]);
+        assert!((y[i] + l).abs() <= 1e-12, "y at t = {}", t[i]);
+        assert!(
+            (lambda[i] - m * g).abs() <= 1e-9 * m * g,
+            "λ at t = {}",
+            t[i]
+        );
+    }
+}
+
+#[test]
+fn linear_about_a_point_off_the_constraints_is_an_error() {
+    let model = model_of("examples/constraints/cartesian_pendulum.vib");
+    let settings = Settings {
+        method: Method::Rk45,
+        dt: None,
+        rtol: 1e-9,
+        atol: 1e-12,
+        t_end: Some(1.0),
+        every: Some(0.1),
+        linear_about: Some(vec![0.0, 0.0]),
+        backend: vib::symbolic::Backend::Interpreter,
+    };
+    let mut rows = CollectedRows::default();
+    let error = simulate(&model, &settings, &mut rows).err();
+    assert!(
+        matches!(
+            error,
+            Some(vib::analysis::simulation::SimulateError::NotAnEquilibrium { .. })
+        ),
+        "{error:?}"
+    );
+    assert!(rows.rows.is_empty());
+}
