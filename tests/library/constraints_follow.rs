@@ -143,3 +143,87 @@ fn linear_about_a_point_off_the_constraints_is_an_error() {
     );
     assert!(rows.rows.is_empty());
 }
+
+/// The bead on the turning hoop with a damper on x and the horizontal
+/// force F cos(W t): its forcing's frequency is the hoop's speed.
+fn driven_hoop(w: f64) -> Model {
+    let source = format!(
+        "param m = 0.1 kg\nparam g = 9.81 m/s^2\nparam R = 0.5 m\nparam W = {w} rad/s\n\
+         param c = 0.05 N*s/m\nparam F = 0.2 N\ncoord x m in [-1, 1]\ncoord z m in [-1, 1]\n\
+         kinetic 1/2*m*(x'^2 + z'^2) + 1/2*m*W^2*x^2\npotential m*g*z\n\
+         dissipation 1/2*c*x'^2\nforce x = F*cos(W*t)\nconstraint hoop: x^2 + z^2 = R^2\n"
+    );
+    check_source(&source, &[]).unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+fn sweep_w(model: &Model, values: &[f64]) -> vib::analysis::forced::FrequencySweep {
+    let mut derived = vib::mechanics::derive(model).unwrap_or_else(|e| panic!("{e}"));
+    let w = model
+        .params
+        .iter()
+        .position(|p| p.name == "W")
+        .unwrap_or(usize::MAX);
+    vib::analysis::forced::frequency_sweep(
+        model,
+        &mut derived,
+        &vib::analysis::forced::Drive::Parameter(w),
+        values,
+        None,
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn close(a: f64, b: f64, tolerance: f64) -> bool {
+    (a - b).abs() <= tolerance * b.abs().max(1e-300)
+}
+
+#[test]
+fn frf_over_the_hoops_speed_at_the_bottom_is_the_hand_reduced_receptance() {
+    // Hand reduction at the bottom (stable for W² < g/R): θ from the
+    // bottom, m R² θ'' + c R² θ' + (m g R − m W² R²) θ = F R cos(W t), so at
+    // Ω = W: X_θ = F R / (m g R − 2 m W² R² + i W c R²), X_x = R X_θ, X_z = 0.
+    // The stiffness follows W while the rest does not move.
+    let (m, g, r, c, f) = (0.1f64, 9.81f64, 0.5f64, 0.05f64, 0.2f64);
+    let values = [0.5, 1.0, 2.0, 2.9, 3.1, 4.0];
+    let sweep = sweep_w(&driven_hoop(1.0), &values);
+    for (i, &w) in values.iter().enumerate() {
+        let re = m * g * r - 2.0 * m * w * w * r * r;
+        let im = w * c * r * r;
+        let x = r * f * r / (re * re + im * im).sqrt();
+        let got = sweep.rows.amplitude(0)[i];
+        assert!(close(got, x, 1e-9), "W = {w}: |X_x| {got} vs {x}");
+        assert!(sweep.rows.amplitude(1)[i] <= 1e-12 * x, "W = {w}: X_z");
+        let lag = im.atan2(re);
+        let phase = sweep.rows.phase_lag(0)[i];
+        assert!((phase - lag).abs() <= 1e-9, "W = {w}: lag {phase} vs {lag}");
+    }
+}
+
+#[test]
+fn frf_over_the_hoops_speed_off_centre_follows_the_moving_rest() {
+    // For W² > g/R the bead rests where cos θ* = g/(R W²), which moves
+    // with W. Hand reduction there: M_θ = m R², C_θ = c R² cos²θ*,
+    // K_θ = m W² R² sin²θ*, Q_θ = F R cos θ*; at Ω = W,
+    // K_θ − W² M_θ = −m W² R² cos²θ*, so X_x = R cos θ* X_θ =
+    // F / (−m W² + i c W) and |X_z| = tan θ* |X_x|.
+    let (m, g, r, c, f) = (0.1f64, 9.81f64, 0.5f64, 0.05f64, 0.2f64);
+    let values = [5.0, 5.5, 6.0, 7.0, 8.0, 10.0];
+    let sweep = sweep_w(&driven_hoop(6.0), &values);
+    assert!(
+        sweep.notes.iter().any(|n| n.contains("solved again")),
+        "{:?}",
+        sweep.notes
+    );
+    for (i, &w) in values.iter().enumerate() {
+        let cos = g / (r * w * w);
+        let tan = (1.0 - cos * cos).sqrt() / cos;
+        let x = f / (w * (m * m * w * w + c * c).sqrt());
+        let (got_x, got_z) = (sweep.rows.amplitude(0)[i], sweep.rows.amplitude(1)[i]);
+        assert!(close(got_x, x, 1e-9), "W = {w}: |X_x| {got_x} vs {x}");
+        assert!(
+            close(got_z, tan * x, 1e-9),
+            "W = {w}: |X_z| {got_z} vs {}",
+            tan * x
+        );
+    }
+}

@@ -141,14 +141,13 @@ fn balancing_multipliers(g: &DMatrix<f64>, e: &DVector<f64>) -> DVector<f64> {
     solve(&gram, &(-(g * e))).unwrap_or_else(|| DVector::zeros(g.nrows()))
 }
 
-/// Newton's method on F(q, λ) = [E + Φ_qᵀλ; Φ] from `start`.
 /// A point where Newton's method converged.
-struct Converged {
-    q: Vec<f64>,
-    lambda: Vec<f64>,
+pub(crate) struct Converged {
+    pub q: Vec<f64>,
+    pub lambda: Vec<f64>,
     /// The balance's Jacobian is singular with independent constraints:
     /// the equilibria form a continuum through this point.
-    not_isolated: bool,
+    pub not_isolated: bool,
 }
 
 /// True when `jac` (the Jacobian of [E + Φ_qᵀλ; Φ]) is singular while the
@@ -174,22 +173,61 @@ fn not_isolated(jac: &DMatrix<f64>, g: &DMatrix<f64>) -> bool {
 }
 
 fn newton(lin: &mut Linearized, manifold: &mut Manifold, start: &[f64]) -> Option<Converged> {
-    let (n, m) = (manifold.n, manifold.m);
-    let mut q = DVector::from_column_slice(start);
+    let n = manifold.n;
     let mut e = vec![0.0; n];
     let mut k = vec![0.0; n * n];
-    let mut lambda: Option<DVector<f64>> = None;
-    for _ in 0..NEWTON_ITERATIONS {
-        if !lin.residual(q.as_slice(), &mut e) || !lin.jacobian(q.as_slice(), &mut k) {
+    let mut eval = |q: &[f64]| -> Option<Balance> {
+        if !lin.residual(q, &mut e) || !lin.jacobian(q, &mut k) {
             return None;
         }
-        let (phi, g, h) = manifold.at(q.as_slice());
-        let ev = DVector::from_column_slice(&e);
+        let (phi, g, h) = manifold.at(q);
+        Some(Balance {
+            residual: DVector::from_column_slice(&e),
+            jacobian: DMatrix::from_row_slice(n, n, &k),
+            phi,
+            gradient: g,
+            hessians: h,
+        })
+    };
+    newton_from(&mut eval, start, None)
+}
+
+/// E(q0, 0, 0), ∂E/∂q, Φ, Φ_q and ∇²Φ_k at one point.
+pub(crate) struct Balance {
+    pub residual: DVector<f64>,
+    pub jacobian: DMatrix<f64>,
+    pub phi: DVector<f64>,
+    pub gradient: DMatrix<f64>,
+    pub hessians: Vec<DMatrix<f64>>,
+}
+
+/// Newton's method on F(q, λ) = [E + Φ_qᵀλ; Φ] from `start` (and
+/// `lambda`, else the balancing multipliers there), with `eval` giving
+/// the balance at a point.
+pub(crate) fn newton_from(
+    eval: &mut dyn FnMut(&[f64]) -> Option<Balance>,
+    start: &[f64],
+    lambda: Option<&[f64]>,
+) -> Option<Converged> {
+    let n = start.len();
+    let mut q = DVector::from_column_slice(start);
+    let mut lambda: Option<DVector<f64>> = lambda.map(DVector::from_column_slice);
+    for _ in 0..NEWTON_ITERATIONS {
+        let Balance {
+            residual: ev,
+            jacobian: mut stiffness,
+            phi,
+            gradient: g,
+            hessians: h,
+        } = eval(q.as_slice())?;
+        let m = phi.len();
+        if lambda.as_ref().is_some_and(|l| l.len() != m) {
+            return None;
+        }
         let l = lambda
             .take()
             .unwrap_or_else(|| balancing_multipliers(&g, &ev));
         let mut jac = DMatrix::<f64>::zeros(n + m, n + m);
-        let mut stiffness = DMatrix::from_row_slice(n, n, &k);
         for (lk, hk) in l.iter().zip(&h) {
             stiffness += hk * *lk;
         }
@@ -852,24 +890,49 @@ pub fn augmented_matrices(e: &Equilibrium) -> Option<Augmented> {
         return None;
     }
     let n = e.mass_matrix.len();
-    let m = data.gradient.nrows();
+    let matrix = |rows: &[Vec<f64>]| -> Option<DMatrix<f64>> {
+        let flat: Option<Vec<f64>> = (0..n * n)
+            .map(|k| rows.get(k / n).and_then(|r| r.get(k % n)).copied())
+            .collect();
+        Some(DMatrix::from_row_slice(n, n, &flat?))
+    };
+    Some(augment(
+        &matrix(&e.mass_matrix)?,
+        &matrix(&e.damping_matrix)?,
+        &matrix(&e.stiffness_matrix)?,
+        &data.gradient,
+    ))
+}
+
+/// The augmented system of M, C, K + Σλ∇²Φ (n × n) bordered by Φ_q (m × n).
+pub(crate) fn augment(
+    mass: &DMatrix<f64>,
+    damping: &DMatrix<f64>,
+    stiffness: &DMatrix<f64>,
+    gradient: &DMatrix<f64>,
+) -> Augmented {
+    let n = mass.nrows();
+    let m = gradient.nrows();
     let size = n + m;
-    let mut mass = vec![0.0; size * size];
-    let mut damping = vec![0.0; size * size];
-    let mut stiffness = vec![0.0; size * size];
+    let mut out = (
+        size,
+        vec![0.0; size * size],
+        vec![0.0; size * size],
+        vec![0.0; size * size],
+    );
     for i in 0..n {
         for j in 0..n {
-            mass[i * size + j] = *e.mass_matrix.get(i)?.get(j)?;
-            damping[i * size + j] = *e.damping_matrix.get(i)?.get(j)?;
-            stiffness[i * size + j] = *e.stiffness_matrix.get(i)?.get(j)?;
+            out.1[i * size + j] = mass[(i, j)];
+            out.2[i * size + j] = damping[(i, j)];
+            out.3[i * size + j] = stiffness[(i, j)];
         }
     }
     for k in 0..m {
         for j in 0..n {
-            let g = data.gradient[(k, j)];
-            stiffness[(n + k) * size + j] = g;
-            stiffness[j * size + n + k] = g;
+            let g = gradient[(k, j)];
+            out.3[(n + k) * size + j] = g;
+            out.3[j * size + n + k] = g;
         }
     }
-    Some((size, mass, damping, stiffness))
+    out
 }

@@ -3,6 +3,7 @@
 //! solve per frequency, with the peaks and antiresonances of each output.
 
 use super::*;
+use crate::analysis::constrained_follow::FollowedConstraints;
 use crate::analysis::point::AnalyzeError;
 use crate::analysis::{Named, Stability};
 use crate::mechanics::forcing::harmonic_forcing;
@@ -102,15 +103,17 @@ pub enum SweepFailure {
         /// The symbol's name.
         symbol: String,
     },
-    /// The model has constraints: the frequency response on the constraint
-    /// manifold is not implemented yet (refused, not answered wrongly).
+    /// The equilibrium on the constraints, followed in the swept parameter,
+    /// was lost (Newton's method did not converge, or the constraints are
+    /// dependent there).
     #[error(
-        "the frequency response of a model with constraints ({}) whose linearisation changes with the swept parameter is not implemented yet: sweep a unit input force on a coordinate instead",
-        .names.join(", ")
+        "the equilibrium on the constraints was not found again at {name} = {value}: the response there and beyond is not computed; sweep a shorter range"
     )]
-    Constrained {
-        /// The constraints' names.
-        names: Vec<String>,
+    ConstrainedEquilibriumLost {
+        /// The parameter's name.
+        name: String,
+        /// Its value (SI).
+        value: f64,
     },
 }
 
@@ -171,6 +174,11 @@ struct ParameterDrive {
     values: Vec<f64>,
     matrix_values: Vec<f64>,
     point: Vec<f64>,
+    /// With constraints, where the linearisation follows the parameter:
+    /// the equilibrium on them solved again at each value.
+    followed: Option<FollowedConstraints>,
+    /// The first value where the followed equilibrium was not found.
+    lost: Option<f64>,
 }
 
 impl ParameterDrive {
@@ -192,6 +200,16 @@ impl ParameterDrive {
             let (mass, rest) = self.matrix_values.split_at(nn);
             let (damping, stiffness) = rest.split_at(nn);
             system.set_matrices(mass, damping, stiffness);
+        }
+        if let Some(followed) = &mut self.followed {
+            match followed.augmented_at(p) {
+                Some((_, mass, damping, stiffness)) => {
+                    system.set_matrices(&mass, &damping, &stiffness)
+                }
+                None => {
+                    self.lost.get_or_insert(p);
+                }
+            }
         }
         self.values[0]
     }
@@ -235,21 +253,20 @@ pub fn frequency_sweep(
     let unknowns = system.n();
     let undamped = e.damping_matrix.iter().flatten().all(|&c| c == 0.0);
     let mut notes = Vec::new();
+    let multipliers: Option<Vec<f64>> = e
+        .constraint_data
+        .as_ref()
+        .map(|c| c.multipliers.iter().map(|(_, l)| *l).collect());
     let mut parameter_drive = match drive {
         Drive::Input(_) => None,
-        Drive::Parameter(p) => Some(parameter_drive(model, derived, *p, &e.values, &mut notes)?),
+        Drive::Parameter(p) => Some(parameter_drive(
+            model,
+            derived,
+            *p,
+            (&e.values, multipliers.as_deref()),
+            &mut notes,
+        )?),
     };
-    // A linearisation that follows the parameter is the unconstrained one:
-    // on the constraints it is not followed yet.
-    if constrained
-        && parameter_drive
-            .as_ref()
-            .is_some_and(|d| d.matrices.is_some())
-    {
-        return Err(SweepFailure::Constrained {
-            names: model.constraints.iter().map(|c| c.name.clone()).collect(),
-        });
-    }
     let outputs: Vec<usize> = match output {
         Some(j) => vec![j],
         None => (0..n).collect(),
@@ -315,6 +332,16 @@ pub fn frequency_sweep(
         peaks.extend(p);
         antiresonances.extend(a);
     }
+    if let Some(value) = parameter_drive.as_ref().and_then(|d| d.lost) {
+        return Err(SweepFailure::ConstrainedEquilibriumLost {
+            name: match drive {
+                Drive::Parameter(p) => model.params.get(*p).map(|p| p.name.clone()),
+                Drive::Input(_) => None,
+            }
+            .unwrap_or_default(),
+            value,
+        });
+    }
     Ok(FrequencySweep {
         equilibrium: names
             .iter()
@@ -353,7 +380,7 @@ fn parameter_drive(
     model: &Model,
     derived: &mut Derived,
     p: usize,
-    point: &[f64],
+    (point, multipliers): (&[f64], Option<&[f64]>),
     notes: &mut Vec<String>,
 ) -> Result<ParameterDrive, SweepFailure> {
     let name = model
@@ -427,7 +454,39 @@ fn parameter_drive(
     matrices.extend(&lin.damping);
     matrices.extend(&lin.stiffness);
     let moves = lin.residual.iter().any(|&g| store.depends_on(g, symbol));
-    let matrix_tape = if matrices.iter().any(|&m| store.depends_on(m, symbol)) {
+    let constraints_move = derived
+        .constraints
+        .phi
+        .iter()
+        .chain(&derived.constraints.gradient)
+        .chain(&derived.constraints.hessians)
+        .any(|&g| store.depends_on(g, symbol));
+    let changes = matrices.iter().any(|&m| store.depends_on(m, symbol));
+    if let Some(lambda) = multipliers
+        && (moves || changes || constraints_move)
+    {
+        // On the constraints even a fixed point has multipliers that follow
+        // the parameter: solve the equilibrium again at each value.
+        if moves || constraints_move {
+            notes.push(format!(
+                "the equilibrium on the constraints depends on '{name}': it is solved again at each value, followed from its rest at the model's value"
+            ));
+        }
+        let followed = FollowedConstraints::new(derived, symbol, point, lambda).map_err(unbound)?;
+        let n = point.len();
+        return Ok(ParameterDrive {
+            scratch: forcing_tape.scratch(),
+            values: vec![0.0; 1 + 2 * n],
+            forcing: forcing_tape,
+            matrix_scratch: Vec::new(),
+            matrix_values: Vec::new(),
+            matrices: None,
+            point: point.to_vec(),
+            followed: Some(followed),
+            lost: None,
+        });
+    }
+    let matrix_tape = if changes {
         let mut inputs: Vec<_> = derived.coordinates.iter().map(|c| c[0]).collect();
         inputs.push(symbol);
         Some(Tape::compile(store, &matrices, &inputs).map_err(unbound)?)
@@ -448,5 +507,7 @@ fn parameter_drive(
         matrix_values: vec![0.0; 3 * n * n],
         matrices: matrix_tape,
         point: point.to_vec(),
+        followed: None,
+        lost: None,
     })
 }
