@@ -227,3 +227,46 @@ fn frf_over_the_hoops_speed_off_centre_follows_the_moving_rest() {
         );
     }
 }
+
+fn conditions_of(path: &str) -> Vec<Option<String>> {
+    let analysis = vib::analysis::analyze(&model_of(path), &[]).unwrap_or_else(|e| panic!("{e}"));
+    analysis
+        .equilibria
+        .iter()
+        .map(|e| e.stability_condition.clone())
+        .collect()
+}
+
+#[test]
+fn stability_conditions_on_the_constraints_are_the_reduced_stiffness() {
+    // Hoop bottom: K_r = m g/R − m W² per unit arc (hand reduction), so
+    // stable iff g > R W² (the off-centre rests exist iff g < R W²; their
+    // position R sin θ* is no parameter: no condition, with the note).
+    assert_eq!(
+        conditions_of("examples/constraints/bead_on_hoop.vib"),
+        [
+            None,
+            Some("4*(g - R*W^2)*m*R > 0".to_string()),
+            Some("false".to_string()),
+            None
+        ]
+    );
+    // Cartesian pendulum: K_r = m g/l at the bottom, −m g/l at the top.
+    assert_eq!(
+        conditions_of("examples/constraints/cartesian_pendulum.vib"),
+        [Some("m*g/l > 0".to_string()), Some("false".to_string())]
+    );
+    // Block and bob at rest (x, φ of the rod, hand-reduced):
+    // M = [[M + m, m l], [m l, m l²]], K = [[k, 0], [0, m g l]] is positive
+    // definite iff k > 0 and m g l > 0; on the tangent basis of ∇Φ =
+    // (0, 0, −2l) the minors carry the positive factors 4 l² and 16 l⁴.
+    let block = conditions_of("examples/constraints/block_and_bob.vib");
+    assert_eq!(
+        block,
+        [Some("4*(m*g + k*l)*l > 0 and 16*m*k*g*l^3 > 0".to_string())]
+    );
+    assert_eq!(
+        conditions_of("examples/constraints/rolling_disk_constrained.vib"),
+        [Some("r^2*k > 0".to_string())]
+    );
+}

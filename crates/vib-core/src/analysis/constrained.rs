@@ -339,10 +339,13 @@ fn search(model: &Model, lin: &mut Linearized, manifold: &mut Manifold) -> (Vec<
         found.sort_by(|a, b| distance(&a.0).total_cmp(&distance(&b.0)));
         found.truncate(1);
     }
-    let clean = |x: f64| if x.abs() < 1e-14 { 0.0 } else { x };
+    // Newton stops within 1e-13 of the scale: what is below 1e-12 of a
+    // coordinate's range is its rounding (the top of a hoop at x = 7e-14).
     for (q, _) in &mut found {
-        for v in q.iter_mut() {
-            *v = clean(*v);
+        for (v, &(lo, hi)) in q.iter_mut().zip(&ranges) {
+            if v.abs() <= 1e-12 * (hi - lo).abs().max(1.0) {
+                *v = 0.0;
+            }
         }
     }
     found.sort_by(|a, b| {
@@ -518,7 +521,7 @@ pub fn analyze_constrained(
         }
     }
     if lin.friction.iter().any(|&f| f) {
-        notes.push(Note::FrictionLeftOutSimulated);
+        notes.push(Note::FrictionLeftOutConstrained);
     }
     let (found, continuum) = search(model, &mut lin, &mut manifold);
     if continuum {
@@ -535,6 +538,7 @@ pub fn analyze_constrained(
         equilibria.push(e);
     }
     let count = equilibria.len();
+    conditions(model, derived, &mut equilibria, &mut notes);
     for point in extra_points {
         let mut e = vec![0.0; n];
         lin.residual(point, &mut e);
@@ -935,4 +939,56 @@ pub(crate) fn augment(
         }
     }
     out
+}
+
+/// The symbolic stability condition of each equilibrium (one constraint),
+/// with one note per reason for those that have none.
+fn conditions(
+    model: &Model,
+    derived: &mut Derived,
+    equilibria: &mut [Equilibrium],
+    notes: &mut Vec<Note>,
+) {
+    use super::constrained_condition::{NoCondition, condition};
+    let lin = (derived.constraints.len() == 1).then(|| derived.linearize());
+    let mut missing: Vec<(NoCondition, Vec<usize>)> = Vec::new();
+    for (index, e) in equilibria.iter_mut().enumerate() {
+        let Some(data) = e.constraint_data.as_ref().filter(|d| !d.dependent) else {
+            continue;
+        };
+        if e.stability == Stability::Undetermined && e.eigen.is_none() {
+            continue;
+        }
+        let mut signs_used = false;
+        let found = match &lin {
+            Some(lin) => condition(
+                model,
+                derived,
+                lin,
+                &e.values,
+                &data.gradient,
+                &mut signs_used,
+            ),
+            None => Err(NoCondition::SeveralConstraints),
+        };
+        match found {
+            Ok(text) => {
+                e.signs_assumed = signs_used;
+                e.stability_condition = Some(text);
+            }
+            Err(why) => match missing.iter_mut().find(|(w, _)| *w == why) {
+                Some((_, numbers)) => numbers.push(index + 1),
+                None => missing.push((why, vec![index + 1])),
+            },
+        }
+    }
+    if equilibria.iter().any(|e| e.signs_assumed) {
+        notes.push(Note::DeclaredSigns);
+    }
+    for (why, numbers) in missing {
+        notes.push(Note::ConstrainedNoCondition {
+            numbers,
+            reason: why.to_string(),
+        });
+    }
 }

@@ -30,11 +30,25 @@ pub enum ConstrainedStartError {
         /// |Φ| / ‖∇Φ‖.
         distance: f64,
     },
-    /// Coulomb friction with constraints (not available).
+    /// Coulomb friction with constraints (not available): the stick–slip
+    /// integration holds a stuck contact as one more constraint on free
+    /// coordinates, and does not solve its force together with the
+    /// multipliers of holonomic constraints.
     #[error(
-        "Coulomb friction (`sign` of a velocity) together with constraints cannot be simulated"
+        "Coulomb friction together with constraints cannot be simulated: the equation of {} holds \
+         `sign` of a velocity. vib's stick–slip integration holds a stuck contact as one more \
+         constraint on independent coordinates; with holonomic constraints its friction force \
+         would have to be solved together with the multipliers λ (and a friction limit set by a \
+         normal force that is a constraint force would need λ, which is no value in expressions), \
+         which is not implemented. Instead eliminate the constraint by hand (coordinates along \
+         it, so that the friction acts on an independent coordinate), or replace the friction by \
+         a viscous `dissipation`; `simulate --linear` runs, leaving the friction out",
+        .coordinates.join(", ")
     )]
-    Friction,
+    Friction {
+        /// The coordinates whose equations hold the friction.
+        coordinates: Vec<String>,
+    },
 }
 
 /// Integrates a constrained model (called by [`super::simulation::simulate`]).
@@ -48,14 +62,20 @@ pub fn simulate_constrained(
 ) -> Result<Run, SimulateError> {
     let mut derived = crate::mechanics::derive(model).map_err(SimulateError::Derive)?;
     // The linearisation leaves friction out (the note says so).
-    if settings.linear_about.is_none()
-        && derived
-            .mass_form
-            .rhs
-            .iter()
-            .any(|&f| crate::mechanics::linearize::has_velocity_sign(&derived.store, f))
-    {
-        return Err(SimulateError::Constrained(ConstrainedStartError::Friction));
+    let with_friction: Vec<String> = derived
+        .mass_form
+        .rhs
+        .iter()
+        .zip(&model.coords)
+        .filter(|(f, _)| crate::mechanics::linearize::has_velocity_sign(&derived.store, **f))
+        .map(|(_, c)| c.name.clone())
+        .collect();
+    if settings.linear_about.is_none() && !with_friction.is_empty() {
+        return Err(SimulateError::Constrained(
+            ConstrainedStartError::Friction {
+                coordinates: with_friction,
+            },
+        ));
     }
     let mut system = ConstrainedSystem::new(&derived, model).map_err(SimulateError::Compile)?;
     let n = system.coordinates();

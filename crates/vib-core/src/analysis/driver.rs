@@ -169,7 +169,11 @@ fn clean(x: f64) -> f64 {
 }
 
 /// q as an exact multiple of π/2 (for angles) or exactly 0, if it is one.
-fn exact_position(store: &mut crate::symbolic::Store, q: f64, angle: bool) -> Option<Id> {
+pub(crate) fn exact_position(
+    store: &mut crate::symbolic::Store,
+    q: f64,
+    angle: bool,
+) -> Option<Id> {
     if q == 0.0 {
         return Some(store.zero());
     }
@@ -607,7 +611,7 @@ fn exact_point(model: &Model, derived: &mut Derived, point: &[f64]) -> Option<Fx
 }
 
 /// `e > 0` simplified, or `true`/`false` when no parameter is left in it.
-fn positive(store: &mut crate::symbolic::Store, e: Id, signs_used: &mut bool) -> String {
+pub(crate) fn positive(store: &mut crate::symbolic::Store, e: Id, signs_used: &mut bool) -> String {
     let e = store.simplify(e);
     let (e, rewritten) = super::signs::with_declared_signs(store, e);
     *signs_used |= rewritten;

@@ -6,6 +6,7 @@
 //! symbolic side lives elsewhere.
 
 pub mod constrained;
+pub mod constrained_condition;
 pub mod constrained_follow;
 pub mod constrained_linear;
 pub mod constrained_simulation;

@@ -73,6 +73,9 @@ pub enum Note {
     /// The linearisation leaves out the Coulomb friction of a model with
     /// several coordinates; the simulation includes it.
     FrictionLeftOutSimulated,
+    /// The linearisation leaves out the Coulomb friction of a model with
+    /// constraints, whose simulation refuses it too.
+    FrictionLeftOutConstrained,
     /// The linearisation leaves out the Coulomb friction of the one
     /// coordinate; with the friction force F at rest and the stiffness K,
     /// the amplitude falls by 4F/K per cycle and the motion ends within F/K
@@ -95,6 +98,14 @@ pub enum Note {
     NotAnEquilibrium {
         /// The point, as `describe_point` writes it.
         point: String,
+    },
+    /// Equilibria on the constraints without a symbolic stability
+    /// condition, and why.
+    ConstrainedNoCondition {
+        /// The equilibria's numbers in the report (from 1).
+        numbers: Vec<usize>,
+        /// Why (see `constrained_condition::NoCondition`).
+        reason: String,
     },
     /// The constraints' gradients are dependent at an equilibrium or point
     /// (rank of Φ_q below m): its stability is undetermined.
@@ -206,6 +217,9 @@ impl Note {
                 parameters (a parameter declared positive is taken as positive)"
                 .to_string(),
             Note::FrictionLeftOut => FRICTION_LEFT_OUT.to_string(),
+            Note::FrictionLeftOutConstrained => format!(
+                "{FRICTION_LEFT_OUT}; with constraints `simulate` cannot include it either (eliminate the constraint by hand to simulate the friction)"
+            ),
             Note::FrictionLeftOutSimulated => {
                 format!("{FRICTION_LEFT_OUT}; the simulation includes it")
             }
@@ -233,6 +247,15 @@ impl Note {
                 )
             }
             Note::SteadyState(note) => note.to_string(),
+            Note::ConstrainedNoCondition { numbers, reason } => format!(
+                "no symbolic stability condition at equilibri{} {}: {reason}",
+                if numbers.len() == 1 { "um" } else { "a" },
+                numbers
+                    .iter()
+                    .map(|n| n.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             Note::ConstraintsDependent {
                 requested,
                 number,

@@ -105,7 +105,11 @@ pub enum Note {
     },
     /// `linear_about` was asked for a model with Coulomb friction, which
     /// the linearisation leaves out (§3.2: `sign` terms contribute nothing).
-    LinearWithoutFriction,
+    LinearWithoutFriction {
+        /// The model has constraints: the full simulation cannot include
+        /// the friction either.
+        constrained: bool,
+    },
     /// The rows are further apart than 1/8 of the shortest period
     /// (`period`, s): a plot of them aliases.
     CoarseRows {
@@ -179,10 +183,15 @@ impl Note {
                 format_number(*fast),
                 format_number(*slow)
             ),
-            Note::LinearWithoutFriction => format!(
+            Note::LinearWithoutFriction { constrained } => format!(
                 "{} leaves the Coulomb friction out (its `sign` terms contribute nothing to the \
-                 linearisation); simulate without it to include the friction",
-                name(Setting::Linear)
+                 linearisation); {}",
+                name(Setting::Linear),
+                if *constrained {
+                    "with constraints the full simulation cannot include it either"
+                } else {
+                    "simulate without it to include the friction"
+                }
             ),
             Note::ManyRows { rows } => format!(
                 "the run will write about {} rows (over a million); give {} to write one row \
@@ -254,7 +263,7 @@ impl Note {
         match self {
             Note::TEnd { .. } | Note::Dt { .. } => "note: using ",
             Note::ManyRows { .. } | Note::CoarseRows { .. } => "warning: ",
-            Note::LinearWithoutFriction => "note: ",
+            Note::LinearWithoutFriction { .. } => "note: ",
             Note::ProjectedVelocities { .. } => "warning: ",
         }
     }
@@ -480,7 +489,9 @@ pub fn simulate(
         }
     }
     if settings.linear_about.is_some() && system.has_friction() {
-        notes.push(Note::LinearWithoutFriction);
+        notes.push(Note::LinearWithoutFriction {
+            constrained: !model.constraints.is_empty(),
+        });
     }
     if !model.constraints.is_empty() {
         // It says the notes itself, with the projected velocities' warning.
