@@ -10,7 +10,7 @@
 
 use nalgebra::DMatrix;
 
-use super::driver::{exact_position, leading_minors, positive};
+use super::driver::{all_positive, exact_position, leading_minors};
 use crate::mechanics::Derived;
 use crate::mechanics::linearize::Linearization;
 use crate::model::Model;
@@ -111,7 +111,7 @@ pub fn condition(
     if derived.constraints.len() != 1 || gradient.nrows() != 1 || gradient.ncols() != n {
         return Err(NoCondition::SeveralConstraints);
     }
-    if n < 2 || n > 4 {
+    if !(2..=4).contains(&n) {
         return Err(NoCondition::TooManyDegrees);
     }
     let timed = derived.store.time_if_used().is_some_and(|t| {
@@ -208,20 +208,5 @@ pub fn condition(
     } else {
         leading_minors(store, &reduced, d)
     };
-    let parts: Vec<String> = minors
-        .into_iter()
-        .map(|minor| {
-            let expanded = store.expand(minor);
-            positive(store, expanded, signs_used)
-        })
-        .collect();
-    if parts.iter().any(|p| p == "false") {
-        return Ok("false".to_string());
-    }
-    let open: Vec<String> = parts.into_iter().filter(|p| p != "true").collect();
-    Ok(if open.is_empty() {
-        "true".to_string()
-    } else {
-        open.join(" and ")
-    })
+    Ok(all_positive(store, minors, signs_used))
 }

@@ -611,7 +611,7 @@ fn exact_point(model: &Model, derived: &mut Derived, point: &[f64]) -> Option<Fx
 }
 
 /// `e > 0` simplified, or `true`/`false` when no parameter is left in it.
-pub(crate) fn positive(store: &mut crate::symbolic::Store, e: Id, signs_used: &mut bool) -> String {
+fn positive(store: &mut crate::symbolic::Store, e: Id, signs_used: &mut bool) -> String {
     let e = store.simplify(e);
     let (e, rewritten) = super::signs::with_declared_signs(store, e);
     *signs_used |= rewritten;
@@ -714,6 +714,16 @@ fn sylvester_condition(
         }
     }
     let minors = leading_minors(store, &k, n);
+    Some(all_positive(store, minors, signs_used))
+}
+
+/// Every expression of `minors` positive, joined by `and` (`false` when one
+/// never is, `true` when each always is).
+pub(crate) fn all_positive(
+    store: &mut crate::symbolic::Store,
+    minors: Vec<Id>,
+    signs_used: &mut bool,
+) -> String {
     let parts: Vec<String> = minors
         .into_iter()
         .map(|minor| {
@@ -722,13 +732,13 @@ fn sylvester_condition(
         })
         .collect();
     if parts.iter().any(|p| p == "false") {
-        return Some("false".to_string());
+        return "false".to_string();
     }
     let open: Vec<String> = parts.into_iter().filter(|p| p != "true").collect();
     if open.is_empty() {
-        Some("true".to_string())
+        "true".to_string()
     } else {
-        Some(open.join(" and "))
+        open.join(" and ")
     }
 }
 
