@@ -1,7 +1,8 @@
 //! Property tests of the expression store's kernels: interning through the
 //! child arena agrees with the obvious `HashMap<Vec<Id>, Id>` (one id per
 //! node, rebuilding creates nothing), and the cached coefficient split and
-//! the fast paths of `add` and `mul` give back canonical terms unchanged.
+//! the fast paths of `add` and `mul` give back canonical terms unchanged,
+//! and the order of children does not depend on ids.
 
 use crate::symbolic::{ast, build, fixture};
 use proptest::prelude::*;
@@ -115,5 +116,45 @@ proptest! {
             }
         }
         prop_assert_eq!(f.store.len(), len);
+    }
+
+    /// The stored order of children is structural: the same expression built
+    /// after other nodes (so with other ids) has its children in the same
+    /// order, read in store-independent form, and cmp_structure is a total
+    /// order that agrees with it.
+    #[test]
+    fn child_order_does_not_depend_on_ids(e in ast(), junk in ast()) {
+        let mut plain = fixture();
+        let id = build(&mut plain, &e);
+        let mut later = fixture();
+        build(&mut later, &junk);
+        let id2 = build(&mut later, &e);
+        prop_assert_eq!(shape(&plain.store, id), shape(&later.store, id2));
+        let nodes = reachable(&later.store, &[id2]);
+        for &a in &nodes {
+            for &b in &nodes {
+                let (x, y) = (later.store.cmp_structure(a, b), later.store.cmp_structure(b, a));
+                prop_assert_eq!(x, y.reverse());
+                prop_assert_eq!(x.is_eq(), a == b);
+            }
+        }
+    }
+}
+
+/// A node written out with its children in stored order, without ids.
+fn shape(store: &Store, id: Id) -> String {
+    let list = |xs: &[Id]| {
+        xs.iter()
+            .map(|&x| shape(store, x))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    match store.node(id) {
+        Node::Num(n) => format!("{n:?}"),
+        Node::Sym(s) => format!("s{}", s.index()),
+        Node::Add(xs) => format!("+({})", list(xs)),
+        Node::Mul(xs) => format!("*({})", list(xs)),
+        Node::Pow(b, e) => format!("^({},{})", shape(store, *b), shape(store, *e)),
+        Node::Call(f, a) => format!("{f:?}({})", shape(store, *a)),
     }
 }

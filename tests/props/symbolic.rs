@@ -1,6 +1,7 @@
 //! Property tests of the symbolic core: derivatives agree with central
-//! finite differences, simplification never changes a value, and printing
-//! then parsing gives back the same expression.
+//! finite differences, the one-pass gradient gives the nodes `diff` gives,
+//! simplification never changes a value, and printing then parsing gives
+//! back the same expression.
 
 use proptest::prelude::*;
 use vib::symbolic::{Fun, FxMap, Id, Store, SymId};
@@ -191,6 +192,26 @@ proptest! {
         let (p, q) = (at(&f, dt, x, v, 1.3, -0.7), at(&f, chain, x, v, 1.3, -0.7));
         prop_assume!(p.is_finite() && q.is_finite());
         prop_assert!(close(p, q, 1e-9));
+    }
+
+    #[test]
+    fn one_pass_gradient_is_diff_by_each_symbol(e in ast(), e2 in ast()) {
+        // The same nodes as `diff` symbol by symbol, for any order of the
+        // symbols (a repeated one too), and of a sum of two expressions
+        // whose subterms the walk shares.
+        let mut f = fixture();
+        let one = build(&mut f, &e);
+        let other = build(&mut f, &e2);
+        let both = f.store.add2(one, other);
+        let wrt = [f.x, f.v, f.a, f.b, f.x];
+        for id in [one, both] {
+            let gradient = f.store.gradient(id, &wrt);
+            prop_assert_eq!(gradient.len(), wrt.len());
+            for (k, &s) in wrt.iter().enumerate() {
+                let d = f.store.diff(id, s);
+                prop_assert_eq!(gradient[k], d, "∂/∂{}", f.store.symbol(s).name);
+            }
+        }
     }
 }
 

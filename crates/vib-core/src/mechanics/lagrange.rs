@@ -39,18 +39,22 @@ pub struct Derivation {
 /// Forms and simplifies Lagrange's equation for every coordinate.
 pub fn lagrange_equations(store: &mut Store, energies: &Energies) -> Vec<Derivation> {
     let coordinates = store.coordinates().to_vec();
+    let qs: Vec<SymId> = coordinates.iter().map(|c| c[0]).collect();
+    let vs: Vec<SymId> = coordinates.iter().map(|c| c[1]).collect();
+    // Every partial of each energy in one walk (the nodes `diff` gives).
+    let n = coordinates.len();
+    let kinetic = store.gradient(energies.kinetic, &[vs.as_slice(), &qs].concat());
+    let (kinetic_by_v, kinetic_by_q) = kinetic.split_at(n);
+    let potential_by_q = store.gradient(energies.potential, &qs);
+    let dissipation_by_v = store.gradient(energies.dissipation, &vs);
     let mut out = Vec::with_capacity(coordinates.len());
-    for (i, &[q, v, _]) in coordinates.iter().enumerate() {
-        let momentum = store.diff(energies.kinetic, v);
-        let momentum = store.simplify(momentum);
+    for i in 0..n {
+        let momentum = store.simplify(kinetic_by_v[i]);
         let momentum_rate = store.time_derivative(momentum);
         let momentum_rate = store.simplify(momentum_rate);
-        let kinetic_gradient = store.diff(energies.kinetic, q);
-        let kinetic_gradient = store.simplify(kinetic_gradient);
-        let potential_gradient = store.diff(energies.potential, q);
-        let potential_gradient = store.simplify(potential_gradient);
-        let dissipation_gradient = store.diff(energies.dissipation, v);
-        let dissipation_gradient = store.simplify(dissipation_gradient);
+        let kinetic_gradient = store.simplify(kinetic_by_q[i]);
+        let potential_gradient = store.simplify(potential_by_q[i]);
+        let dissipation_gradient = store.simplify(dissipation_by_v[i]);
         let force = energies.forces.get(i).copied().unwrap_or(store.zero());
         let force = store.simplify(force);
         let minus_kg = store.neg(kinetic_gradient);
@@ -94,8 +98,7 @@ pub fn mass_matrix_form(store: &mut Store, equations: &[Id]) -> MassMatrixForm {
     let mut rhs = Vec::with_capacity(equations.len());
     let map: crate::symbolic::FxMap<SymId, Id> = accelerations.iter().map(|&a| (a, zero)).collect();
     for &e in equations {
-        for &a in &accelerations {
-            let m = store.diff(e, a);
+        for m in store.gradient(e, &accelerations) {
             mass.push(store.simplify(m));
         }
         let rest = store.substitute(e, &map);

@@ -3,7 +3,7 @@
 //! expansion of products and integer powers of sums.
 
 use super::number::Num;
-use super::store::{Fun, FxMap, Id, Node, Shape, Span, Store, SymId, SymKind};
+use super::store::{Fun, FxMap, Id, Mask, Node, Shape, Store, SymId, SymKind};
 
 /// Products of sums larger than this many terms are left unexpanded, so a
 /// pathological input cannot exhaust memory.
@@ -82,7 +82,7 @@ impl Store {
     }
 
     /// f'(a) for an elementary function.
-    fn function_derivative(&mut self, f: Fun, a: Id) -> Id {
+    pub(crate) fn function_derivative(&mut self, f: Fun, a: Id) -> Id {
         let one = self.one();
         match f {
             Fun::Sin => self.call(Fun::Cos, a),
@@ -121,30 +121,37 @@ impl Store {
     }
 
     /// d/dt by the chain rule: Σ ∂e/∂q·q' + ∂e/∂q'·q'' + ∂e/∂t.
+    /// The partials come from one [`Store::gradient`] walk.
     pub fn time_derivative(&mut self, e: Id) -> Id {
-        let mut terms = Vec::new();
         let coordinates = self.coordinates().to_vec();
-        for [q, v, a] in coordinates {
-            let dq = self.diff(e, q);
+        let mut wrt: Vec<SymId> = coordinates.iter().flat_map(|c| [c[0], c[1]]).collect();
+        let time = self.time_if_used();
+        wrt.extend(time);
+        let partials = self.gradient(e, &wrt);
+        let mut terms = Vec::new();
+        for (k, [_, v, a]) in coordinates.into_iter().enumerate() {
+            let dq = partials[2 * k];
             if dq != self.zero() {
                 let vn = self.sym(v);
                 terms.push(self.mul2(dq, vn));
             }
-            let dv = self.diff(e, v);
+            let dv = partials[2 * k + 1];
             if dv != self.zero() {
                 let an = self.sym(a);
                 terms.push(self.mul2(dv, an));
             }
         }
-        if let Some(t) = self.time_if_used() {
-            terms.push(self.diff(e, t));
+        if time.is_some()
+            && let Some(&dt) = partials.last()
+        {
+            terms.push(dt);
         }
         self.add(&terms)
     }
 
     /// Replaces symbols by expressions everywhere in `e`.
     pub fn substitute(&mut self, e: Id, map: &FxMap<SymId, Id>) -> Id {
-        let mask = map.keys().fold(0u64, |m, &s| m | Store::symbol_bit(s));
+        let mask = map.keys().fold(0, |m, &s| m | self.symbol_bit(s));
         let mut memo = FxMap::default();
         self.substitute_memo(e, map, mask, &mut memo)
     }
@@ -153,7 +160,7 @@ impl Store {
         &mut self,
         e: Id,
         map: &FxMap<SymId, Id>,
-        mask: u64,
+        mask: Mask,
         memo: &mut FxMap<Id, Id>,
     ) -> Id {
         if self.mask(e) & mask == 0 {
@@ -196,7 +203,14 @@ impl Store {
         self.replace_memo(e, from, to, mask, &mut memo)
     }
 
-    fn replace_memo(&mut self, e: Id, from: Id, to: Id, mask: u64, memo: &mut FxMap<Id, Id>) -> Id {
+    fn replace_memo(
+        &mut self,
+        e: Id,
+        from: Id,
+        to: Id,
+        mask: Mask,
+        memo: &mut FxMap<Id, Id>,
+    ) -> Id {
         if e == from {
             return to;
         }
@@ -272,7 +286,7 @@ impl Store {
             Shape::Mul(xs) => {
                 let ys: Vec<Id> = self.map_children(xs, |store, x| store.expand_memo(x, memo));
                 if ys == self.list(xs) && !ys.iter().any(|&y| self.term_count(y) > 1) {
-                    self.expand_monomial(e, xs);
+                    // A product without sums is expanded already.
                     e
                 } else {
                     self.distribute(&ys)
@@ -308,9 +322,7 @@ impl Store {
 
     /// The product of already expanded factors, multiplied out, factor by
     /// factor with like terms collected after each sum (so powers of sums
-    /// stay small). The nodes it creates, and their order, are what the
-    /// printed forms' order follows: the shortcuts here skip only work that
-    /// creates nothing.
+    /// stay small).
     fn distribute(&mut self, factors: &[Id]) -> Id {
         let total: usize = factors
             .iter()
@@ -352,18 +364,6 @@ impl Store {
             Some(sum) => sum,
             None => self.add(&acc),
         }
-    }
-
-    /// A canonical product with no sum among its factors, expanded as
-    /// [`Store::distribute`] would: its products of the first 2, 3, …
-    /// factors interned in that order (the product of canonical factors in
-    /// order is their list) and its coefficient split, with no work beyond.
-    fn expand_monomial(&mut self, e: Id, xs: Span) {
-        for j in 2..xs.len() {
-            let prefix = self.list(xs)[..j].to_vec();
-            self.intern_product(&prefix);
-        }
-        self.split_coefficient(e);
     }
 
     /// True when the expression holds a velocity or acceleration.

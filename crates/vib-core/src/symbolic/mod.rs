@@ -8,6 +8,7 @@
 mod calculus;
 mod codegen;
 mod compile;
+mod gradient;
 mod number;
 mod parse;
 mod print;

@@ -13,6 +13,12 @@ pub use rustc_hash::FxHashMap as FxMap;
 
 mod canonical;
 
+/// A set of symbol bits ([`Store::mask`]).
+pub type Mask = u128;
+
+/// The mask bits given to time and motion symbols; constants share the rest.
+const MOTION_BITS: u32 = 112;
+
 /// An expression: an index into the store.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Id(pub(crate) u32);
@@ -156,7 +162,8 @@ pub struct Store {
     /// Per node: the product without its numeric coefficient once
     /// [`Store::split_coefficient`] has looked it up ([`UNKNOWN`] before).
     rests: Vec<Id>,
-    masks: Vec<u64>,
+    /// Per node: the bits ([`Store::symbol_bit`]) of the symbols in it.
+    masks: Vec<Mask>,
     min_ranks: Vec<u32>,
     max_ranks: Vec<u32>,
     /// The structural hash of each node (so growing the table rehashes
@@ -167,6 +174,11 @@ pub struct Store {
     table: hashbrown::HashTable<Id>,
     symbols: Vec<Symbol>,
     symbol_nodes: Vec<Id>,
+    /// Per symbol: its bit in the masks.
+    symbol_bits: Vec<u8>,
+    /// The symbols of time and motion, and the constants, made so far.
+    motion_symbols: u32,
+    constant_symbols: u32,
     coordinates: Vec<[SymId; 3]>,
     time: Option<SymId>,
     pi: Option<SymId>,
@@ -247,6 +259,9 @@ impl Store {
             table: hashbrown::HashTable::new(),
             symbols: Vec::new(),
             symbol_nodes: Vec::new(),
+            symbol_bits: Vec::new(),
+            motion_symbols: 0,
+            constant_symbols: 0,
             coordinates: Vec::new(),
             time: None,
             pi: None,
@@ -382,6 +397,16 @@ impl Store {
     fn add_symbol(&mut self, name: &str, kind: SymKind, value: f64) -> SymId {
         let id = SymId(self.symbols.len() as u32);
         let rank = rank_class(kind) * 1_000_000 + self.symbols.len() as u32;
+        // Time and motion symbols, the ones derivatives are taken by, get a
+        // bit each while there are bits; constants share the last few.
+        let bit = if matches!(kind, SymKind::Constant | SymKind::Pi) {
+            self.constant_symbols += 1;
+            MOTION_BITS + (self.constant_symbols - 1) % (Mask::BITS - MOTION_BITS)
+        } else {
+            self.motion_symbols += 1;
+            (self.motion_symbols - 1) % MOTION_BITS
+        };
+        self.symbol_bits.push(bit as u8);
         self.symbols.push(Symbol {
             name: name.to_string(),
             kind,
@@ -464,19 +489,24 @@ impl Store {
         }
     }
 
-    /// A bitmask of the symbols an expression may depend on (symbol index mod 64).
-    pub fn mask(&self, id: Id) -> u64 {
+    /// A bitmask of the symbols an expression may depend on: every symbol
+    /// in it has its bit set ([`Store::symbol_bit`]; a bit shared by two
+    /// symbols can only say "maybe").
+    pub fn mask(&self, id: Id) -> Mask {
         self.masks[id.0 as usize]
     }
 
-    /// The bit of a symbol in [`Store::mask`].
-    pub fn symbol_bit(s: SymId) -> u64 {
-        1u64 << (s.0 % 64)
+    /// The bit of a symbol in [`Store::mask`]: the first 112 symbols of
+    /// time and motion (37 coordinates with t) have one each, the others
+    /// share them in turn; constants share the last 16.
+    pub fn symbol_bit(&self, s: SymId) -> Mask {
+        let bit = self.symbol_bits.get(s.index()).copied().unwrap_or(0);
+        1 << bit
     }
 
     /// True when the expression may depend on the symbol (false is certain).
     pub fn may_depend(&self, id: Id, s: SymId) -> bool {
-        self.mask(id) & Self::symbol_bit(s) != 0
+        self.mask(id) & self.symbol_bit(s) != 0
     }
 
     /// The smallest display rank of any symbol in the expression.
@@ -626,7 +656,7 @@ impl Store {
             Packed::Num(_) => (0, u32::MAX, 0),
             Packed::Sym(s) => {
                 let rank = self.symbols[s.0 as usize].rank;
-                (Self::symbol_bit(s), rank, rank)
+                (self.symbol_bit(s), rank, rank)
             }
             Packed::Add(start, len) | Packed::Mul(start, len) => {
                 let mut mask = 0;

@@ -63,12 +63,6 @@ impl Store {
         }
     }
 
-    /// The product node of factors already in canonical order (a numeric
-    /// coefficient first, then by [`Store::cmp_structure`], no two with one base).
-    pub(crate) fn intern_product(&mut self, factors: &[Id]) -> Id {
-        self.intern_list(false, factors)
-    }
-
     /// `coefficient * rest` where `rest` came from [`Store::split_coefficient`].
     pub fn scale(&mut self, coefficient: Num, rest: Id) -> Id {
         if coefficient.is_zero() {
