@@ -1,6 +1,6 @@
 //! Property tests (proptest) of the front end (whole files, statements), of
 //! the symbolic core, of the Coulomb contacts and of the machine code
-//! against the tape interpreter.
+//! against the tape interpreter (and the switch from one to the other).
 //!
 //! Each module keeps the seeds of past failures beside its source, as
 //! `tests/props/MODULE.proptest-regressions` (see [`config`]); commit them.
@@ -19,6 +19,8 @@ mod layout;
 mod native;
 mod statements;
 mod store;
+#[cfg(feature = "jit")]
+mod switch;
 mod symbolic;
 
 use proptest::test_runner::{Config, FileFailurePersistence};

@@ -412,6 +412,11 @@ pub fn simulate(
     let n = model.coords.len();
     let mut system = CompiledSystem::with_backend(&derived, model, settings.backend)
         .map_err(SimulateError::Compile)?;
+    if model.constraints.is_empty() && settings.linear_about.is_none() && !system.has_friction() {
+        // The rhs's machine code is generated while the modes are found and
+        // the first steps are interpreted (the same bits either way).
+        system.generate_native_in_background();
+    }
     let start = system.initial_state();
     let mut notes = Vec::new();
     let needs_modes = settings.t_end.is_none()

@@ -21,14 +21,16 @@ use super::contacts::{Contact, find_contacts, substitute_contacts};
 use super::derive::{Derived, MechanicsError};
 use crate::model::Model;
 use crate::numeric::{MechanicalSystem, NumericError, OdeSystem, OptionsError, check_state_length};
-use crate::symbolic::{Backend, Evaluator, NativeRhs, RhsOutputs, SymId, Tape, solve_mass_force};
+use crate::symbolic::{
+    Backend, Evaluator, NativeRhs, PendingRhs, RhsOutputs, SymId, Tape, code_generator,
+    solve_mass_force,
+};
 
 /// A model compiled for numeric integration.
 #[derive(Debug, Clone)]
 pub struct CompiledSystem {
     n: usize,
-    mass: Evaluator,
-    force: Evaluator,
+    mass_force: MassForce,
     /// The accelerations' tape: M and f in one tape, so shared subterms
     /// (q_i − q_j, sin, cos) are computed once per step; or, for one
     /// coordinate with a constant positive mass, q'' = f/M compiled as one
@@ -40,6 +42,10 @@ pub struct CompiledSystem {
     /// evaluation (None with the interpreter or where generation failed).
     native_rhs: Option<NativeRhs>,
     generated: bool,
+    /// The machine code being generated on a thread of its own
+    /// ([`CompiledSystem::generate_native_in_background`]); the interpreter
+    /// runs until a step boundary finds it done.
+    pending: Option<PendingRhs>,
     /// The interpreter's registers and the tape's outputs.
     scratch: Vec<f64>,
     rhs_values: Vec<f64>,
@@ -52,6 +58,60 @@ pub struct CompiledSystem {
     inputs: Vec<f64>,
     names: Vec<String>,
     initial: Vec<f64>,
+}
+
+/// The mass matrix and the forces for the [`MechanicalSystem`] driver.
+#[derive(Debug, Clone)]
+enum MassForce {
+    /// Without contacts: one tape of [M (n×n), f (n)], which shares their
+    /// subterms, compiled once (the rhs's tape itself where the addition
+    /// formulas save nothing); `values` holds its outputs.
+    Shared { both: Evaluator, values: Vec<f64> },
+    /// With contacts the forces take each contact's sign as an input and
+    /// the contact driver asks for M and f at different signs: two tapes.
+    Separate { mass: Evaluator, force: Evaluator },
+}
+
+impl MassForce {
+    fn evaluators(&mut self) -> Vec<&mut Evaluator> {
+        match self {
+            MassForce::Shared { both, .. } => vec![both],
+            MassForce::Separate { mass, force } => vec![mass, force],
+        }
+    }
+
+    fn is_native(&self) -> bool {
+        match self {
+            MassForce::Shared { both, .. } => both.is_native(),
+            MassForce::Separate { mass, force } => mass.is_native() && force.is_native(),
+        }
+    }
+
+    /// M into `m`.
+    fn mass(&mut self, n: usize, inputs: &[f64], m: &mut [f64]) {
+        match self {
+            MassForce::Shared { both, values } => {
+                both.eval(inputs, values);
+                for (out, &x) in m.iter_mut().zip(&values[..n * n]) {
+                    *out = x;
+                }
+            }
+            MassForce::Separate { mass, .. } => mass.eval(inputs, m),
+        }
+    }
+
+    /// f into `f`.
+    fn force(&mut self, n: usize, inputs: &[f64], f: &mut [f64]) {
+        match self {
+            MassForce::Shared { both, values } => {
+                both.eval(inputs, values);
+                for (out, &x) in f.iter_mut().zip(&values[n * n..]) {
+                    *out = x;
+                }
+            }
+            MassForce::Separate { force, .. } => force.eval(inputs, f),
+        }
+    }
 }
 
 /// Evaluations of the energies, the mass matrix, the forces or the contact
@@ -114,8 +174,18 @@ impl CompiledSystem {
             }
         }
         let contact_force = Tape::compile(&store, &slopes, &inputs).map_err(compile_error)?;
-        let mass = Tape::compile(&store, &masses, &inputs).map_err(compile_error)?;
-        let force = Tape::compile(&store, &forces, &inputs).map_err(compile_error)?;
+        let mut both = masses.clone();
+        both.extend_from_slice(&forces);
+        // Without contacts, [M, f] compiled plainly (for the driver) and for
+        // speed (for the rhs) in one pass, the same tape where the addition
+        // formulas save nothing.
+        let (plain, faster) = if found.contacts.is_empty() {
+            let (plain, faster) =
+                Tape::compile_both(&store, &both, &inputs).map_err(compile_error)?;
+            (Some(plain), faster)
+        } else {
+            (None, None)
+        };
         let direct = match (n, masses.first()) {
             (1, Some(&m)) if store.is_constant(m) => {
                 let positive = Tape::compile(&store, &[m], &inputs).is_ok_and(|t| {
@@ -137,10 +207,13 @@ impl CompiledSystem {
         let (rhs_tape, rhs_outputs) = match direct {
             Some(tape) => (tape, RhsOutputs::Accelerations),
             None => {
-                let mut both = masses.clone();
-                both.extend_from_slice(&forces);
-                let tape =
-                    Tape::compile_for_speed(&store, &both, &inputs).map_err(compile_error)?;
+                let tape = match (faster, &plain) {
+                    (Some(tape), _) => tape,
+                    (None, Some(tape)) => tape.clone(),
+                    (None, None) => {
+                        Tape::compile_for_speed(&store, &both, &inputs).map_err(compile_error)?
+                    }
+                };
                 (tape, RhsOutputs::MassAndForce)
             }
         };
@@ -156,6 +229,16 @@ impl CompiledSystem {
         // The energies (one evaluation per output row) and the tapes of the
         // contact driver are interpreted until they prove hot.
         let evaluator = |tape: Tape| Evaluator::tiered(tape, backend, NATIVE_AFTER);
+        let mass_force = match plain {
+            Some(tape) => MassForce::Shared {
+                values: vec![0.0; tape.outputs()],
+                both: evaluator(tape),
+            },
+            None => MassForce::Separate {
+                mass: evaluator(Tape::compile(&store, &masses, &inputs).map_err(compile_error)?),
+                force: evaluator(Tape::compile(&store, &forces, &inputs).map_err(compile_error)?),
+            },
+        };
         Ok(CompiledSystem {
             n,
             scratch: match backend {
@@ -168,8 +251,8 @@ impl CompiledSystem {
             backend,
             native_rhs: None,
             generated: false,
-            mass: evaluator(mass),
-            force: evaluator(force),
+            pending: None,
+            mass_force,
             energy: evaluator(energy),
             contact_force: evaluator(contact_force),
             inputs: vec![0.0; 2 * n + 1 + found.contacts.len()],
@@ -247,15 +330,41 @@ impl CompiledSystem {
     /// Generates the machine code of every tape now (with
     /// [`Backend::Native`]), as tests and benchmarks of it need.
     pub fn generate_native(&mut self) {
-        for evaluator in [
-            &mut self.mass,
-            &mut self.force,
-            &mut self.energy,
-            &mut self.contact_force,
-        ] {
+        for evaluator in self.mass_force.evaluators() {
             evaluator.generate();
         }
+        for evaluator in [&mut self.energy, &mut self.contact_force] {
+            evaluator.generate();
+        }
+        if let Some(pending) = self.pending.take() {
+            self.native_rhs = pending.wait();
+        }
         self.generate_rhs();
+    }
+
+    /// Starts generating the right-hand side's machine code on a thread of
+    /// its own (with [`Backend::Native`] and a code generator installed; a
+    /// no-op otherwise or once generated). Until it is done the interpreter
+    /// evaluates the rhs; the switch to the code happens after an accepted
+    /// step ([`OdeSystem::project`]), and since both give the same bits the
+    /// results do not depend on when it happens. A caller that integrates
+    /// starts it first and does its other work (the modes, the energies'
+    /// tape) while the code is generated.
+    pub fn generate_native_in_background(&mut self) {
+        if self.backend != Backend::Native || self.generated || code_generator().is_none() {
+            return;
+        }
+        self.generated = true;
+        self.scratch = self.rhs_tape.scratch();
+        self.pending = Some(PendingRhs::start(&self.rhs_tape, self.n, self.rhs_outputs));
+    }
+
+    /// Takes the background code once it is done.
+    fn take_pending(&mut self) {
+        if let Some(outcome) = self.pending.as_ref().and_then(PendingRhs::poll) {
+            self.native_rhs = outcome;
+            self.pending = None;
+        }
     }
 
     fn generate_rhs(&mut self) {
@@ -272,9 +381,9 @@ impl CompiledSystem {
     /// [`CompiledSystem::generate_native`]).
     pub fn is_all_native(&self) -> bool {
         self.native_rhs.is_some()
-            && [&self.mass, &self.force, &self.energy, &self.contact_force]
-                .iter()
-                .all(|e| e.is_native())
+            && self.mass_force.is_native()
+            && self.energy.is_native()
+            && self.contact_force.is_native()
     }
 
     /// True when the right-hand side runs as machine code (after a first evaluation).
@@ -311,6 +420,15 @@ impl OdeSystem for CompiledSystem {
             return Err(self.failure(t, y, dy));
         }
         self.rhs_otherwise(t, y, dy)
+    }
+
+    /// A step boundary: where the background machine code, once done,
+    /// takes over (the state is not changed).
+    fn project(&mut self, _t: f64, _y: &mut [f64]) -> Result<bool, NumericError> {
+        if self.pending.is_some() {
+            self.take_pending();
+        }
+        Ok(false)
     }
 }
 
@@ -377,7 +495,7 @@ impl MechanicalSystem for CompiledSystem {
         m: &mut [f64],
     ) -> Result<(), NumericError> {
         self.load(t, q, v, None);
-        self.mass.eval(&self.inputs, m);
+        self.mass_force.mass(self.n, &self.inputs, m);
         Ok(())
     }
 
@@ -390,7 +508,7 @@ impl MechanicalSystem for CompiledSystem {
         f: &mut [f64],
     ) -> Result<(), NumericError> {
         self.load(t, q, v, Some(signs));
-        self.force.eval(&self.inputs, f);
+        self.mass_force.force(self.n, &self.inputs, f);
         Ok(())
     }
 

@@ -3,11 +3,14 @@
 //! crate, with Cranelift), the one generator installed for the process,
 //! and the evaluators that use it — [`NativeTape`], [`NativeRhs`] and the
 //! tiered [`Evaluator`] — each falling back to the tape interpreter (the
-//! reference) when no generator is installed or generation fails. The core
-//! generates no code itself, so it builds without a compiler backend.
+//! reference) when no generator is installed or generation fails — and
+//! [`PendingRhs`], a right-hand side generated on a thread of its own while
+//! the caller interprets. The core generates no code itself, so it builds
+//! without a compiler backend.
 
 use std::fmt;
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::thread::JoinHandle;
 
 use super::compile::Tape;
 
@@ -162,6 +165,80 @@ impl NativeRhs {
     #[inline]
     pub fn eval(&self, y: &[f64], t: f64, extra: &[f64], dy: &mut [f64]) -> bool {
         self.code.eval(y, t, extra, dy)
+    }
+}
+
+/// The machine code of a right-hand side being generated on a thread of
+/// its own ([`PendingRhs::start`]), so that a caller interprets the tape
+/// meanwhile and switches once the code is there: the interpreter and the
+/// code give the same bits, so where the switch falls changes no result.
+/// Clones share the one generation.
+#[derive(Clone)]
+pub struct PendingRhs {
+    shared: Arc<Pending>,
+}
+
+struct Pending {
+    /// Set by the generating thread when it is done (None: generation failed).
+    done: OnceLock<Option<NativeRhs>>,
+    /// The generating thread, joined by [`PendingRhs::wait`].
+    thread: Mutex<Option<JoinHandle<()>>>,
+}
+
+impl fmt::Debug for PendingRhs {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("PendingRhs")
+            .field("done", &self.shared.done.get().is_some())
+            .finish()
+    }
+}
+
+impl PendingRhs {
+    /// Starts generating the right-hand side of `n` coordinates from `tape`
+    /// (see [`NativeRhs::compile`]) on a new thread; generates it here when
+    /// no thread can be started.
+    pub fn start(tape: &Tape, n: usize, outputs: RhsOutputs) -> PendingRhs {
+        let shared = Arc::new(Pending {
+            done: OnceLock::new(),
+            thread: Mutex::new(None),
+        });
+        let (theirs, tape_copy) = (Arc::clone(&shared), tape.clone());
+        // The generator runs today on the caller's (large) stack; it keeps one as large.
+        let spawned = std::thread::Builder::new()
+            .name("vib-codegen".to_string())
+            .stack_size(crate::stack::LARGE_STACK)
+            .spawn(move || {
+                let _ = theirs
+                    .done
+                    .set(NativeRhs::compile(&tape_copy, n, outputs).ok());
+            });
+        match spawned {
+            Ok(handle) => {
+                if let Ok(mut slot) = shared.thread.lock() {
+                    *slot = Some(handle);
+                }
+            }
+            Err(_) => {
+                let _ = shared.done.set(NativeRhs::compile(tape, n, outputs).ok());
+            }
+        }
+        PendingRhs { shared }
+    }
+
+    /// The outcome once generation has finished (`Some(None)`: it failed,
+    /// interpret), `None` while it runs. Never waits.
+    pub fn poll(&self) -> Option<Option<NativeRhs>> {
+        self.shared.done.get().cloned()
+    }
+
+    /// Waits for generation to finish; None when it failed (or its thread
+    /// panicked).
+    pub fn wait(&self) -> Option<NativeRhs> {
+        let handle = self.shared.thread.lock().ok().and_then(|mut h| h.take());
+        if let Some(handle) = handle {
+            let _ = handle.join();
+        }
+        self.shared.done.get().cloned().flatten()
     }
 }
 

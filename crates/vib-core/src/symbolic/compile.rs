@@ -295,11 +295,24 @@ impl Tape {
         outputs: &[Id],
         inputs: &[SymId],
     ) -> Result<Tape, UnboundSymbol> {
+        let (tape, faster) = Tape::compile_both(store, outputs, inputs)?;
+        Ok(faster.unwrap_or(tape))
+    }
+
+    /// [`Tape::compile`]'s tape, and [`Tape::compile_for_speed`]'s when it
+    /// differs (None when the addition formulas save nothing): one pass
+    /// gives both, for a caller that needs the first anyway.
+    pub fn compile_both(
+        store: &Store,
+        outputs: &[Id],
+        inputs: &[SymId],
+    ) -> Result<(Tape, Option<Tape>), UnboundSymbol> {
         let (tape, worth) = Tape::compile_with(store, outputs, inputs, false)?;
         if !worth {
-            return Ok(tape);
+            return Ok((tape, None));
         }
-        Tape::compile_with(store, outputs, inputs, true).map(|(tape, _)| tape)
+        let faster = Tape::compile_with(store, outputs, inputs, true)?.0;
+        Ok((tape, Some(faster)))
     }
 
     /// The tape, and (without `addition_formulas`) whether the addition
