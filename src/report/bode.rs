@@ -309,11 +309,7 @@ fn draw(
         let i = curves.iter().position(|c| c.name == p.output).unwrap_or(0);
         // An undamped peak is infinite: marked at the top of the curves.
         let a = p.amplitude.clamp(y_lo * 1.5, y_hi / 1.5);
-        amplitude.draw_series(std::iter::once(Circle::new(
-            (p.omega, a),
-            5,
-            colour(i).filled(),
-        )))?;
+        overlay.dot(&frame, (p.omega, a), 5.0, colour(i));
         // Peaks of several outputs at one frequency share one label.
         if labelled
             .iter()
@@ -328,20 +324,19 @@ fn draw(
             .filter(|q| (q.omega - p.omega).abs() < 0.04 * (hi - lo))
             .map(|q| q.amplitude.clamp(y_lo * 1.5, y_hi / 1.5))
             .fold(a, f64::max);
-        amplitude.draw_series(std::iter::once(Text::new(
-            format!("{} rad/s", format_number(p.omega)),
-            (p.omega + 0.012 * (hi - lo), a),
-            ("sans-serif", 13).into_font(),
-        )))?;
+        if let Some(at) = frame.map((p.omega + 0.012 * (hi - lo), a)) {
+            overlay.text(
+                at,
+                &format!("{} rad/s", format_number(p.omega)),
+                13.0,
+                "start",
+            );
+        }
     }
     for m in &sweep.antiresonances {
         let i = curves.iter().position(|c| c.name == m.output).unwrap_or(0);
         let a = m.amplitude.clamp(y_lo * 1.5, y_hi / 1.5);
-        amplitude.draw_series(std::iter::once(TriangleMarker::new(
-            (m.omega, a),
-            6,
-            colour(i).filled(),
-        )))?;
+        overlay.triangle(&frame, (m.omega, a), 6.0, colour(i));
     }
     let mut phase = ChartBuilder::on(&bottom)
         .margin_left(15)

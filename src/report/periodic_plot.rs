@@ -44,18 +44,7 @@ struct PanelData {
 }
 
 fn path(frame: &Frame, clip: &str, line: &Line) -> String {
-    let mut d = String::new();
-    let mut pen_down = false;
-    for &point in &line.points {
-        match frame.map(point) {
-            Some((x, y)) => {
-                let command = if pen_down { " " } else { "M" };
-                let _ = write!(d, "{command}{},{}", coordinate(x), coordinate(y));
-                pen_down = true;
-            }
-            None => pen_down = false,
-        }
-    }
+    let (d, _) = frame.path_data(&line.points);
     if d.is_empty() {
         return String::new();
     }

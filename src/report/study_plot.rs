@@ -9,7 +9,7 @@ use std::fmt::Write;
 use crate::analysis::map::StabilityMap;
 use crate::analysis::study::PointLabel;
 use crate::analysis::{Stability, format_number};
-use crate::report::plot::curve::{coordinate, escape, text_width};
+use crate::report::plot::curve::{Frame, cell, coordinate, escape, text_width};
 
 /// The fill of each label's region.
 pub fn label_colour(label: PointLabel) -> &'static str {
@@ -52,81 +52,58 @@ fn tick_text(value: f64) -> String {
     if text == "-0" { "0".to_string() } else { text }
 }
 
-/// A rectangle of the data area in pixels with its data ranges.
-struct Frame {
-    left: f64,
-    top: f64,
-    width: f64,
-    height: f64,
-    x: (f64, f64),
-    y: (f64, f64),
-}
-
-impl Frame {
-    fn px(&self, x: f64) -> f64 {
-        let (lo, hi) = self.x;
-        let span = if hi > lo { hi - lo } else { 1.0 };
-        self.left + (x - lo) / span * self.width
-    }
-
-    fn py(&self, y: f64) -> f64 {
-        let (lo, hi) = self.y;
-        let span = if hi > lo { hi - lo } else { 1.0 };
-        self.top + self.height - (y - lo) / span * self.height
-    }
-
-    /// The frame, ticks, tick labels and axis labels.
-    fn axes(&self, svg: &mut String, x_label: &str, y_label: &str) {
+/// The frame, ticks, tick labels and axis labels of a data area.
+fn axes(frame: &Frame, svg: &mut String, x_label: &str, y_label: &str) {
+    let _ = writeln!(
+        svg,
+        r##"<rect class="plot-area" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#000000" stroke-width="1"/>"##,
+        coordinate(frame.left),
+        coordinate(frame.top),
+        coordinate(frame.width()),
+        coordinate(frame.height())
+    );
+    let bottom = frame.bottom;
+    let (x, y) = (frame.x_range(), frame.y_range());
+    for t in ticks(x.start, x.end, 6) {
+        let x = frame.x_pixel(t);
         let _ = writeln!(
             svg,
-            r##"<rect class="plot-area" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#000000" stroke-width="1"/>"##,
-            coordinate(self.left),
-            coordinate(self.top),
-            coordinate(self.width),
-            coordinate(self.height)
-        );
-        let bottom = self.top + self.height;
-        for t in ticks(self.x.0, self.x.1, 6) {
-            let x = self.px(t);
-            let _ = writeln!(
-                svg,
-                r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#000000"/><text x="{0}" y="{3}" font-size="12" text-anchor="middle">{4}</text>"##,
-                coordinate(x),
-                coordinate(bottom),
-                coordinate(bottom + 5.0),
-                coordinate(bottom + 18.0),
-                escape(&tick_text(t))
-            );
-        }
-        for t in ticks(self.y.0, self.y.1, 5) {
-            let y = self.py(t);
-            let _ = writeln!(
-                svg,
-                r##"<line x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="#000000"/><text x="{3}" y="{4}" font-size="12" text-anchor="end">{5}</text>"##,
-                coordinate(self.left),
-                coordinate(y),
-                coordinate(self.left - 5.0),
-                coordinate(self.left - 8.0),
-                coordinate(y + 4.0),
-                escape(&tick_text(t))
-            );
-        }
-        let _ = writeln!(
-            svg,
-            r#"<text x="{}" y="{}" font-size="13" text-anchor="middle">{}</text>"#,
-            coordinate(self.left + self.width / 2.0),
-            coordinate(bottom + 36.0),
-            escape(x_label)
-        );
-        let (cx, cy) = (self.left - 48.0, self.top + self.height / 2.0);
-        let _ = writeln!(
-            svg,
-            r#"<text x="{0}" y="{1}" font-size="13" text-anchor="middle" transform="rotate(-90 {0} {1})">{2}</text>"#,
-            coordinate(cx),
-            coordinate(cy),
-            escape(y_label)
+            r##"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#000000"/><text x="{0}" y="{3}" font-size="12" text-anchor="middle">{4}</text>"##,
+            coordinate(x),
+            coordinate(bottom),
+            coordinate(bottom + 5.0),
+            coordinate(bottom + 18.0),
+            escape(&tick_text(t))
         );
     }
+    for t in ticks(y.start, y.end, 5) {
+        let y = frame.y_pixel(t);
+        let _ = writeln!(
+            svg,
+            r##"<line x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="#000000"/><text x="{3}" y="{4}" font-size="12" text-anchor="end">{5}</text>"##,
+            coordinate(frame.left),
+            coordinate(y),
+            coordinate(frame.left - 5.0),
+            coordinate(frame.left - 8.0),
+            coordinate(y + 4.0),
+            escape(&tick_text(t))
+        );
+    }
+    let _ = writeln!(
+        svg,
+        r#"<text x="{}" y="{}" font-size="13" text-anchor="middle">{}</text>"#,
+        coordinate(frame.left + frame.width() / 2.0),
+        coordinate(bottom + 36.0),
+        escape(x_label)
+    );
+    let (cx, cy) = (frame.left - 48.0, frame.top + frame.height() / 2.0);
+    let _ = writeln!(
+        svg,
+        r#"<text x="{0}" y="{1}" font-size="13" text-anchor="middle" transform="rotate(-90 {0} {1})">{2}</text>"#,
+        coordinate(cx),
+        coordinate(cy),
+        escape(y_label)
+    );
 }
 
 fn open(svg: &mut String, width: f64, height: f64, title: &str) {
@@ -188,16 +165,10 @@ pub fn map_plot(map: &StabilityMap) -> String {
         .map(|(t, _)| text_width(t, 12.0))
         .fold(text_width("boundary", 12.0), f64::max)
         + 40.0;
-    let frame = Frame {
-        left: 80.0,
-        top: 40.0,
-        width: 480.0,
-        height: 400.0,
-        x: range(&xs),
-        y: range(&ys),
-    };
-    let width = frame.left + frame.width + 20.0 + legend_width + 10.0;
-    let height = frame.top + frame.height + 55.0;
+    let ((xl, xh), (yl, yh)) = (range(&xs), range(&ys));
+    let frame = Frame::from_rect((80.0, 40.0), (480.0, 400.0), xl..xh, yl..yh);
+    let width = frame.right + 20.0 + legend_width + 10.0;
+    let height = frame.bottom + 55.0;
     let title = match &map.title {
         Some(t) => format!("{t}: stability map"),
         None => "Stability map".to_string(),
@@ -216,15 +187,12 @@ pub fn map_plot(map: &StabilityMap) -> String {
             else {
                 break;
             };
-            let (left, right) = (frame.px(x0), frame.px(x1));
-            let (top, bottom) = (frame.py(y1), frame.py(y0));
+            let (left, right) = (frame.x_pixel(x0), frame.x_pixel(x1));
+            let (top, bottom) = (frame.y_pixel(y1), frame.y_pixel(y0));
             let _ = writeln!(
                 svg,
-                r#"<rect x="{}" y="{}" width="{}" height="{}" fill="{}" shape-rendering="crispEdges"/>"#,
-                coordinate(left),
-                coordinate(top),
-                coordinate((right - left).max(0.0) + 0.3),
-                coordinate((bottom - top).max(0.0) + 0.3),
+                r#"<rect {} fill="{}" shape-rendering="crispEdges"/>"#,
+                cell((left, top), (right, bottom)),
                 label_colour(label)
             );
             start = end;
@@ -237,8 +205,8 @@ pub fn map_plot(map: &StabilityMap) -> String {
             .map(|p| {
                 format!(
                     "{},{}",
-                    coordinate(frame.px(a.declared(p[0]))),
-                    coordinate(frame.py(b.declared(p[1])))
+                    coordinate(frame.x_pixel(a.declared(p[0]))),
+                    coordinate(frame.y_pixel(b.declared(p[1])))
                 )
             })
             .collect();
@@ -248,9 +216,9 @@ pub fn map_plot(map: &StabilityMap) -> String {
             points.join(" ")
         );
     }
-    frame.axes(&mut svg, &a.axis_label(), &b.axis_label());
+    axes(&frame, &mut svg, &a.axis_label(), &b.axis_label());
     // The legend, to the right of the data area.
-    let lx = frame.left + frame.width + 20.0;
+    let lx = frame.right + 20.0;
     legend.push(("boundary".to_string(), "line"));
     for (k, (text, colour)) in legend.iter().enumerate() {
         let y = frame.top + 10.0 + 22.0 * k as f64;
@@ -356,42 +324,43 @@ pub fn histogram_plot(title: &str, panels: &[Histogram], columns: usize) -> Stri
             }
         }
         let top_count = counts.iter().copied().max().unwrap_or(1).max(1) as f64;
-        let frame = Frame {
-            left: pad_left + column as f64 * (panel_w + 90.0),
-            top: pad_top + row as f64 * (panel_h + 70.0),
-            width: panel_w,
-            height: panel_h,
-            x: (lo, hi),
-            y: (0.0, top_count * 1.05),
-        };
+        let frame = Frame::from_rect(
+            (
+                pad_left + column as f64 * (panel_w + 90.0),
+                pad_top + row as f64 * (panel_h + 70.0),
+            ),
+            (panel_w, panel_h),
+            lo..hi,
+            0.0..top_count * 1.05,
+        );
         let step = (hi - lo) / bins as f64;
         for (k, &count) in counts.iter().enumerate() {
-            let x0 = frame.px(lo + k as f64 * step);
-            let x1 = frame.px(lo + (k + 1) as f64 * step);
-            let y = frame.py(count as f64);
+            let x0 = frame.x_pixel(lo + k as f64 * step);
+            let x1 = frame.x_pixel(lo + (k + 1) as f64 * step);
+            let y = frame.y_pixel(count as f64);
             let _ = writeln!(
                 svg,
                 r##"<rect x="{}" y="{}" width="{}" height="{}" fill="#9ECAE1" stroke="#3182BD" stroke-width="0.5"/>"##,
                 coordinate(x0),
                 coordinate(y),
                 coordinate((x1 - x0).max(0.0)),
-                coordinate((frame.py(0.0) - y).max(0.0))
+                coordinate((frame.y_pixel(0.0) - y).max(0.0))
             );
         }
         for ((_, colour, dash), &q) in marks.iter().zip(&panel.quantiles) {
             if !q.is_finite() {
                 continue;
             }
-            let x = frame.px(q);
+            let x = frame.x_pixel(q);
             let _ = writeln!(
                 svg,
                 r#"<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="{colour}" stroke-width="2" stroke-dasharray="{dash}"/>"#,
                 coordinate(x),
                 coordinate(frame.top),
-                coordinate(frame.top + frame.height)
+                coordinate(frame.bottom)
             );
         }
-        frame.axes(&mut svg, &panel.label, "samples");
+        axes(&frame, &mut svg, &panel.label, "samples");
     }
     svg.push_str("</svg>\n");
     svg

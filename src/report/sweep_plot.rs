@@ -5,23 +5,30 @@
 //! Campbell diagram: forward whirl drawn solid with filled markers,
 //! backward whirl dashed with open markers, and the 1× line ω = Ω.
 //!
-//! Drawn with plotters on a canvas [`SCALE`] times the displayed size (the
-//! SVG's `viewBox`), so every coordinate has a quarter-pixel resolution.
+//! plotters draws the frames; the curves, markers and the legend are
+//! written at sub-pixel precision by [`crate::report::plot::curve`].
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::analysis::sweep::{Sweep, Whirl};
 use crate::report::plot::colour;
+use crate::report::plot::curve::{Frame, LegendEntry, Overlay, Stroke, Swatch};
 
-/// Displayed width and height in pixels.
+/// Width and height in pixels.
 pub const SIZE: (u32, u32) = (960, 680);
 
-/// Canvas units per displayed pixel.
-pub const SCALE: u32 = 4;
-
-/// Displayed width of the legend column.
+/// Width of the legend column.
 pub const LEGEND_WIDTH: u32 = 250;
+
+/// The dashes of a backward-whirl curve.
+const BACKWARD_DASH: &str = "6,4";
+/// The dashes of the 1× line.
+const ONE_X_DASH: &str = "3,6";
+/// The 1× line's grey (black at 55 % on white).
+const ONE_X_GREY: RGBColor = RGBColor(115, 115, 115);
+/// The forward/backward legend swatches' grey (black at 70 %).
+const WHIRL_GREY: RGBColor = RGBColor(77, 77, 77);
 
 /// One sample of a curve: x, ωn, ζ, whirl.
 type Sample = (f64, Option<f64>, Option<f64>, Option<Whirl>);
@@ -36,12 +43,8 @@ struct Curve {
     samples: Vec<Sample>,
 }
 
-fn s(pixels: f64) -> i32 {
-    (pixels * f64::from(SCALE)).round() as i32
-}
-
-fn font(size: f64) -> TextStyle<'static> {
-    ("sans-serif", size * f64::from(SCALE)).into_font().into()
+fn font(size: u32) -> TextStyle<'static> {
+    ("sans-serif", size).into_font().into()
 }
 
 /// The curves of every branch: at each sample a branch's modes continue
@@ -165,21 +168,22 @@ fn padded(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
 pub fn sweep_plot(result: &Sweep) -> Result<String, String> {
     let curves = curves(result);
     let mut svg = String::new();
-    draw(result, &curves, &mut svg).map_err(|e| e.to_string())?;
-    let (w, h) = SIZE;
-    let header = format!("<svg width=\"{}\" height=\"{}\" ", w * SCALE, h * SCALE);
-    let display = format!("<svg width=\"{w}\" height=\"{h}\" ");
-    Ok(svg.replacen(&header, &display, 1))
+    let overlay = {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        let overlay = draw(&root, result, &curves).map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+        overlay
+    };
+    Ok(overlay.finish(svg))
 }
 
-type Panel<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
 fn draw(
+    root: &Area<'_>,
     result: &Sweep,
     curves: &[Curve],
-    svg: &mut String,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let root = SVGBackend::with_string(svg, (SIZE.0 * SCALE, SIZE.1 * SCALE)).into_drawing_area();
+) -> Result<Overlay, Box<dyn std::error::Error>> {
     root.fill(&WHITE)?;
     let campbell = result.is_speed;
     let what = if campbell {
@@ -195,9 +199,9 @@ fn draw(
         None => what,
     };
     // Room above the title: it does not touch the top edge.
-    let root = root.margin(s(12.0), 0, 0, 0);
-    let root = root.titled(&title, font(20.0))?;
-    let (panels, legend) = root.split_horizontally(s(f64::from(SIZE.0 - LEGEND_WIDTH)));
+    let root = root.margin(12, 0, 0, 0);
+    let root = root.titled(&title, font(20))?;
+    let (panels, _) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
     let height = panels.dim_in_pixel().1;
     let (upper, lower) = panels.split_vertically((f64::from(height) * 0.6) as u32);
 
@@ -217,7 +221,9 @@ fn draw(
             .chain(std::iter::once(0.0)),
     );
     let x_label = super::sweep::parameter_heading(result);
-    panel(
+    let mut overlay = Overlay::default();
+    let top = panel(
+        &mut overlay,
         &upper,
         result,
         curves,
@@ -227,6 +233,7 @@ fn draw(
         campbell,
     )?;
     panel(
+        &mut overlay,
         &lower,
         result,
         curves,
@@ -235,24 +242,32 @@ fn draw(
         |sample| sample.2,
         false,
     )?;
-    draw_legend(&legend, curves, campbell, &result.parameter)?;
-    root.present()?;
-    Ok(())
+    let legend_left = f64::from(SIZE.0 - LEGEND_WIDTH) + 12.0;
+    overlay.legend_entries(
+        legend_left,
+        top,
+        &legend(curves, campbell, &result.parameter),
+    );
+    Ok(overlay)
 }
 
+/// Draws one panel's frame with plotters and its curves and markers into
+/// `overlay`; returns the top of its plotting area.
+#[allow(clippy::too_many_arguments)]
 fn panel(
-    area: &Panel,
+    overlay: &mut Overlay,
+    area: &Area,
     result: &Sweep,
     curves: &[Curve],
     (x_range, y_range): (std::ops::Range<f64>, std::ops::Range<f64>),
     (x_label, y_label): (&str, &str),
     y_of: impl Fn(&Sample) -> Option<f64>,
     campbell: bool,
-) -> Result<(), Box<dyn std::error::Error>> {
+) -> Result<f64, Box<dyn std::error::Error>> {
     let mut chart = ChartBuilder::on(area)
-        .margin(s(10.0))
-        .x_label_area_size(s(42.0))
-        .y_label_area_size(s(70.0))
+        .margin(10)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
         .build_cartesian_2d(x_range.clone(), y_range.clone())?;
     chart
         .configure_mesh()
@@ -262,14 +277,21 @@ fn panel(
         .y_labels(8)
         .max_light_lines(0)
         .bold_line_style(BLACK.mix(0.12))
-        .axis_style(BLACK.stroke_width(SCALE))
-        .label_style(font(13.0))
-        .axis_desc_style(font(15.0))
+        .axis_style(BLACK.stroke_width(1))
+        .label_style(font(13))
+        .axis_desc_style(font(15))
         // Tick labels a little away from their ticks.
-        .set_all_tick_mark_size(s(4.0))
+        .set_all_tick_mark_size(4)
         .x_label_offset(0)
         .y_label_offset(0)
         .draw()?;
+    let frame = Frame::new(
+        chart.plotting_area().get_pixel_range(),
+        x_range.clone(),
+        y_range,
+        false,
+    );
+    let clip = overlay.area(&frame);
     if campbell {
         // The 1× line ω = Ω (Ω in SI, the axis in the declared unit).
         let si = |x: f64| {
@@ -280,9 +302,12 @@ fn panel(
             }
         };
         let (a, b) = (x_range.start, x_range.end);
-        let line = [(a, si(a)), (b, si(b))];
-        let style = ShapeStyle::from(BLACK.mix(0.55)).stroke_width(SCALE * 3 / 2);
-        chart.draw_series(DashedLineSeries::new(line, s(3.0), s(6.0), style))?;
+        let stroke = Stroke {
+            colour: ONE_X_GREY,
+            width: 1.5,
+            dash: Some(ONE_X_DASH),
+        };
+        overlay.line(&frame, &clip, "1× line", &[(a, si(a)), (b, si(b))], stroke);
     }
     for (index, curve) in curves.iter().enumerate() {
         let colour = colour(index);
@@ -313,44 +338,29 @@ fn panel(
             }
             previous = Some((y, whirl));
         }
-        let line = ShapeStyle::from(colour).stroke_width(SCALE * 2);
         for (whirl, points) in &runs {
-            if *whirl == Some(Whirl::Backward) {
-                chart.draw_series(DashedLineSeries::new(points.clone(), s(6.0), s(4.0), line))?;
-            } else {
-                chart.draw_series(LineSeries::new(points.iter().copied(), line))?;
-            }
+            let dash = (*whirl == Some(Whirl::Backward)).then_some(BACKWARD_DASH);
+            let stroke = Stroke {
+                colour,
+                width: 2.0,
+                dash,
+            };
+            overlay.line(&frame, &clip, &curve.label, points, stroke);
         }
         for sample in &curve.samples {
             let Some(y) = y_of(sample).filter(|y| y.is_finite()) else {
                 continue;
             };
             let open = campbell && sample.3 == Some(Whirl::Backward);
-            let fill = if open {
-                ShapeStyle::from(WHITE).filled()
-            } else {
-                ShapeStyle::from(colour).filled()
-            };
-            let edge = ShapeStyle::from(colour).stroke_width(SCALE);
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((sample.0, y))
-                    + Circle::new((0, 0), s(3.5), fill)
-                    + Circle::new((0, 0), s(3.5), edge),
-            ))?;
+            overlay.marker(&frame, &clip, (sample.0, y), 3.5, colour, open);
         }
     }
-    Ok(())
+    Ok(frame.top)
 }
 
-fn draw_legend(
-    area: &Panel,
-    curves: &[Curve],
-    campbell: bool,
-    parameter: &str,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let x0 = s(12.0);
-    let mut y = s(40.0);
-    let step = s(22.0);
+/// The legend: one entry per drawn curve, then for a Campbell diagram the
+/// whirl styles and the 1× line.
+fn legend(curves: &[Curve], campbell: bool, parameter: &str) -> Vec<LegendEntry> {
     // Only curves that are drawn get an entry (a branch whose modes never
     // have a frequency or a ζ draws nothing).
     let drawn = |curve: &Curve| {
@@ -359,57 +369,40 @@ fn draw_legend(
             .iter()
             .any(|s| s.1.is_some_and(f64::is_finite) || s.2.is_some_and(f64::is_finite))
     };
-    for (index, curve) in curves.iter().enumerate().filter(|(_, c)| drawn(c)) {
-        let colour = colour(index);
-        area.draw(&Rectangle::new(
-            [(x0, y - s(4.0)), (x0 + s(20.0), y + s(4.0))],
-            colour.filled(),
-        ))?;
-        area.draw(&Text::new(
-            curve.label.clone(),
-            (x0 + s(28.0), y - s(7.0)),
-            font(13.0),
-        ))?;
-        y += step;
-    }
+    let mut entries: Vec<LegendEntry> = curves
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| drawn(c))
+        .map(|(index, curve)| LegendEntry {
+            name: curve.label.clone(),
+            colour: colour(index),
+            swatch: Swatch::Line(None),
+        })
+        .collect();
     if campbell {
-        y += step / 2;
-        let grey = BLACK.mix(0.7);
-        let solid = ShapeStyle::from(grey).stroke_width(SCALE * 2);
-        area.draw(&PathElement::new(vec![(x0, y), (x0 + s(20.0), y)], solid))?;
-        area.draw(&Circle::new((x0 + s(10.0), y), s(3.5), grey.filled()))?;
-        area.draw(&Text::new(
-            "forward whirl",
-            (x0 + s(28.0), y - s(7.0)),
-            font(13.0),
-        ))?;
-        y += step;
-        for k in 0..2 {
-            let a = x0 + k * s(12.0);
-            area.draw(&PathElement::new(vec![(a, y), (a + s(7.0), y)], solid))?;
-        }
-        area.draw(&Circle::new((x0 + s(10.0), y), s(3.5), WHITE.filled()))?;
-        area.draw(&Circle::new(
-            (x0 + s(10.0), y),
-            s(3.5),
-            grey.stroke_width(SCALE),
-        ))?;
-        area.draw(&Text::new(
-            "backward whirl",
-            (x0 + s(28.0), y - s(7.0)),
-            font(13.0),
-        ))?;
-        y += step;
-        let thin = ShapeStyle::from(BLACK.mix(0.55)).stroke_width(SCALE * 3 / 2);
-        for k in 0..3 {
-            let a = x0 + k * s(8.0);
-            area.draw(&PathElement::new(vec![(a, y), (a + s(4.0), y)], thin))?;
-        }
-        area.draw(&Text::new(
-            format!("1× line: ω = {parameter}"),
-            (x0 + s(28.0), y - s(7.0)),
-            font(13.0),
-        ))?;
+        entries.extend([
+            LegendEntry {
+                name: "forward whirl".to_string(),
+                colour: WHIRL_GREY,
+                swatch: Swatch::Marked {
+                    dash: None,
+                    open: false,
+                },
+            },
+            LegendEntry {
+                name: "backward whirl".to_string(),
+                colour: WHIRL_GREY,
+                swatch: Swatch::Marked {
+                    dash: Some(BACKWARD_DASH),
+                    open: true,
+                },
+            },
+            LegendEntry {
+                name: format!("1× line: ω = {parameter}"),
+                colour: ONE_X_GREY,
+                swatch: Swatch::Line(Some(ONE_X_DASH)),
+            },
+        ]);
     }
-    Ok(())
+    entries
 }

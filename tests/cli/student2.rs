@@ -612,9 +612,10 @@ fn sweep_plots_carry_the_model_name_only_drawn_legends_and_the_zero_frequency_po
         "{svg}"
     );
     // 9 + 9 markers on the ω panel (mode 1 through ω = 0 at W = 5), 8 + 9
-    // on the ζ panel, two in the legend, each a filled and an edged circle
-    // (73 with the legend's whirl markers drawn once each).
-    assert_eq!(svg.matches("<circle").count(), 73, "{svg}");
+    // on the ζ panel, each one circle with its edge, and the legend's
+    // forward and backward whirl markers.
+    assert_eq!(svg.matches("<circle class=\"marker\"").count(), 35, "{svg}");
+    assert_eq!(svg.matches("<circle").count(), 37, "{svg}");
     // The upside-down pendulum has no ω_n and no ζ: no legend entry.
     let pendulum = crate::common::example("pendulum_equilibria.vib")
         .display()

@@ -326,9 +326,10 @@ fn the_campbell_plot_has_two_panels_markers_and_the_legend_outside_the_data() {
     ]);
     assert_eq!(status, 0, "{stderr}");
     let svg = std::fs::read_to_string(&svg_path).unwrap_or_default();
-    // Drawn on a canvas 4× the displayed size: quarter-pixel coordinates.
+    // Drawn at the displayed size, the curves and markers at sub-pixel
+    // precision (report::plot::curve).
     assert!(
-        svg.contains("width=\"960\" height=\"680\" viewBox=\"0 0 3840 2720\""),
+        svg.contains("width=\"960\" height=\"680\" viewBox=\"0 0 960 680\""),
         "{}",
         &svg[..200.min(svg.len())]
     );
@@ -366,7 +367,7 @@ fn the_campbell_plot_has_two_panels_markers_and_the_legend_outside_the_data() {
         .filter(|(_, body)| body.contains("mode"))
         .collect();
     assert_eq!(legend.len(), 2, "one entry per branch and mode: {texts:?}");
-    let data_right = 4.0 * (960.0 - 250.0);
+    let data_right = 960.0 - 250.0;
     for (x, body) in legend {
         assert!(
             *x > data_right,
@@ -377,9 +378,12 @@ fn the_campbell_plot_has_two_panels_markers_and_the_legend_outside_the_data() {
             "legend entry {body} left of a marker"
         );
     }
-    // The backward whirl is dashed: more line pieces than the forward runs.
-    assert!(
-        svg.matches("<polyline").count() > 4,
-        "no dashed backward curve"
-    );
+    // The backward whirl is dashed, the forward whirl solid.
+    let curves: Vec<&str> = svg.split("<path class=\"curve\"").skip(1).collect();
+    let dashed = curves
+        .iter()
+        .filter(|c| c.contains("stroke-dasharray=\"6,4\""))
+        .count();
+    assert!(dashed >= 2, "{dashed} dashed backward curves");
+    assert!(curves.len() > dashed, "no solid forward curve");
 }

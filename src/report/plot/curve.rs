@@ -1,10 +1,13 @@
-//! Curves at sub-pixel precision. plotters places everything on whole
-//! pixels, which draws a slowly varying curve as a staircase; so plotters
-//! draws the frame (axes, grid, labels) and the curves, markers and legends
-//! are written here as SVG elements with fractional coordinates, added to
-//! the document before its end. A [`Frame`] maps data to pixels exactly as
-//! plotters maps its grid (without the rounding); an [`Overlay`] collects
-//! the elements.
+//! The one way vib's plots reach sub-pixel precision. plotters places
+//! everything on whole pixels, which draws a slowly varying curve as a
+//! staircase; so plotters draws only the frame (axes, grid, tick and axis
+//! labels), and everything placed by data (curves, markers, cells, legends)
+//! is written here as SVG elements with fractional coordinates, added to the
+//! document before its end. A [`Frame`] maps data to pixels (exactly as
+//! plotters maps its grid, without the rounding; plots written without
+//! plotters build one from their rectangle with [`Frame::from_rect`]);
+//! every pixel number is printed by [`coordinate`] (two decimals at most);
+//! an [`Overlay`] collects the elements.
 
 use std::fmt::Write as _;
 use std::ops::Range;
@@ -61,9 +64,67 @@ impl Frame {
         }
     }
 
+    /// The frame of a rectangle `width` by `height` pixels with its top left
+    /// corner at (`left`, `top`), showing `x` by `y` (linear axes), for a plot
+    /// written without plotters.
+    pub fn from_rect(
+        (left, top): (f64, f64),
+        (width, height): (f64, f64),
+        x: Range<f64>,
+        y: Range<f64>,
+    ) -> Frame {
+        Frame {
+            left,
+            top,
+            right: left + width,
+            bottom: top + height,
+            x,
+            y,
+            log_y: false,
+        }
+    }
+
     /// The width of the plotting area in pixels.
     pub fn width(&self) -> f64 {
         self.right - self.left
+    }
+
+    /// The height of the plotting area in pixels.
+    pub fn height(&self) -> f64 {
+        self.bottom - self.top
+    }
+
+    /// The x range shown.
+    pub fn x_range(&self) -> Range<f64> {
+        self.x.clone()
+    }
+
+    /// The y range shown (of the values, also on a logarithmic axis).
+    pub fn y_range(&self) -> Range<f64> {
+        if self.log_y {
+            self.y.start.exp()..self.y.end.exp()
+        } else {
+            self.y.clone()
+        }
+    }
+
+    /// The pixel column of `x`; a value outside the range maps outside the
+    /// frame, limited to a few frames' distance.
+    pub fn x_pixel(&self, x: f64) -> f64 {
+        let fx = (x - self.x.start) / span(&self.x);
+        self.left + fx.clamp(-3.0, 4.0) * (self.right - self.left)
+    }
+
+    /// The pixel row of `y` on a linear axis (of ln y on a logarithmic one),
+    /// limited as [`Frame::x_pixel`].
+    fn y_pixel_linear(&self, y: f64) -> f64 {
+        let fy = (y - self.y.start) / span(&self.y);
+        self.bottom + fy.clamp(-3.0, 4.0) * (self.top - self.bottom)
+    }
+
+    /// The pixel row of `y` (linear axes only: see [`Frame::map`]).
+    pub fn y_pixel(&self, y: f64) -> f64 {
+        self.y_pixel_linear(y)
     }
 
     /// The pixel of a data point, or `None` for a point that cannot be shown
@@ -79,12 +140,100 @@ impl Frame {
         if !(x.is_finite() && y.is_finite()) {
             return None;
         }
-        let fx = (x - self.x.start) / (self.x.end - self.x.start);
-        let fy = (y - self.y.start) / (self.y.end - self.y.start);
-        let px = self.left + fx.clamp(-3.0, 4.0) * (self.right - self.left);
-        let py = self.bottom + fy.clamp(-3.0, 4.0) * (self.top - self.bottom);
+        let (px, py) = (self.x_pixel(x), self.y_pixel_linear(y));
         (px.is_finite() && py.is_finite()).then_some((px, py))
     }
+
+    /// The SVG path data (`M x,y x,y …`) of `points` joined in order, a
+    /// point that cannot be shown breaking the line, with the pixels of the
+    /// points shown.
+    pub fn path_data(&self, points: &[(f64, f64)]) -> (String, Vec<(f64, f64)>) {
+        let mut d = String::new();
+        let mut pen_down = false;
+        let mut mapped = Vec::with_capacity(points.len());
+        for &point in points {
+            match self.map(point) {
+                Some((x, y)) => {
+                    let command = if pen_down { " " } else { "M" };
+                    let _ = write!(d, "{command}{},{}", coordinate(x), coordinate(y));
+                    pen_down = true;
+                    mapped.push((x, y));
+                }
+                None => pen_down = false,
+            }
+        }
+        (d, mapped)
+    }
+}
+
+/// How a line is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stroke {
+    /// Its colour.
+    pub colour: RGBColor,
+    /// Its width in pixels.
+    pub width: f64,
+    /// Dash and gap lengths in pixels (`Some("6,4")`), or solid.
+    pub dash: Option<&'static str>,
+}
+
+impl Stroke {
+    /// A solid line.
+    pub fn solid(colour: RGBColor, width: f64) -> Stroke {
+        Stroke {
+            colour,
+            width,
+            dash: None,
+        }
+    }
+
+    /// The stroke attributes of an SVG element.
+    fn attributes(&self) -> String {
+        let mut out = format!(
+            "stroke=\"{}\" stroke-width=\"{}\"",
+            hex(self.colour),
+            coordinate(self.width)
+        );
+        if let Some(dash) = self.dash {
+            let _ = write!(out, " stroke-dasharray=\"{dash}\"");
+        }
+        out
+    }
+}
+
+/// How a legend entry's swatch is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Swatch {
+    /// A line in the entry's colour (3 px wide), dashed with `Some(dash)`.
+    Line(Option<&'static str>),
+    /// A line (2 px, dashed with `Some(dash)`) with a marker on it, filled
+    /// or, when `open`, white inside.
+    Marked {
+        /// The line's dashes.
+        dash: Option<&'static str>,
+        /// A white marker with a coloured edge.
+        open: bool,
+    },
+    /// A filled circle.
+    Dot,
+}
+
+/// One legend row: a name, its colour and its swatch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegendEntry {
+    /// The text.
+    pub name: String,
+    /// The swatch's colour.
+    pub colour: RGBColor,
+    /// How the swatch is drawn.
+    pub swatch: Swatch,
+}
+
+/// The length of a range; an empty or reversed one (a single grid value)
+/// counts as one unit long, so that its values map to the frame's start.
+fn span(range: &Range<f64>) -> f64 {
+    let span = range.end - range.start;
+    if span > 0.0 { span } else { 1.0 }
 }
 
 /// SVG elements to add to a plotters document.
@@ -106,6 +255,22 @@ pub fn coordinate(value: f64) -> String {
         text.to_owned()
     }
 }
+
+/// The position and size attributes (`x=… y=… width=… height=…`) of a
+/// grid cell from its top left to its bottom right pixel, 0.3 px larger
+/// each way so that anti-aliased neighbours leave no light seam.
+pub fn cell((left, top): (f64, f64), (right, bottom): (f64, f64)) -> String {
+    format!(
+        "x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"",
+        coordinate(left),
+        coordinate(top),
+        coordinate((right - left).max(0.0) + CELL_OVERLAP),
+        coordinate((bottom - top).max(0.0) + CELL_OVERLAP)
+    )
+}
+
+/// How far a grid cell reaches over its neighbours, in pixels.
+const CELL_OVERLAP: f64 = 0.3;
 
 /// `#RRGGBB` of a colour.
 pub fn hex(colour: RGBColor) -> String {
@@ -178,31 +343,81 @@ impl Overlay {
         points: &[(f64, f64)],
         colour: RGBColor,
     ) {
-        let mut d = String::new();
-        let mut pen_down = false;
-        let mut mapped = Vec::with_capacity(points.len());
-        for &point in points {
-            match frame.map(point) {
-                Some((x, y)) => {
-                    let command = if pen_down { " " } else { "M" };
-                    let _ = write!(d, "{command}{},{}", coordinate(x), coordinate(y));
-                    pen_down = true;
-                    mapped.push((x, y));
-                }
-                None => pen_down = false,
-            }
+        let mapped = self.line(frame, clip, name, points, Stroke::solid(colour, 2.0));
+        if (mapped.len() as f64) * PIXELS_PER_MARKED_SAMPLE < frame.width() || mapped.len() == 1 {
+            self.markers(clip, &mapped, &hex(colour));
         }
-        let colour = hex(colour);
+    }
+
+    /// A line through `points` (in order; a point that cannot be shown
+    /// breaks it) drawn with `stroke`, clipped to the frame's area `clip`,
+    /// without markers. `name` becomes its `<title>`. Returns the pixels of
+    /// the points shown.
+    pub fn line(
+        &mut self,
+        frame: &Frame,
+        clip: &str,
+        name: &str,
+        points: &[(f64, f64)],
+        stroke: Stroke,
+    ) -> Vec<(f64, f64)> {
+        let (d, mapped) = frame.path_data(points);
         if !d.is_empty() {
             let _ = writeln!(
                 self.body,
-                "<path class=\"curve\" clip-path=\"url(#{clip})\" d=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\" stroke-linejoin=\"round\" stroke-linecap=\"round\"><title>{}</title></path>",
+                "<path class=\"curve\" clip-path=\"url(#{clip})\" d=\"{}\" fill=\"none\" {} stroke-linejoin=\"round\" stroke-linecap=\"round\"><title>{}</title></path>",
                 d,
+                stroke.attributes(),
                 escape(name)
             );
         }
-        if (mapped.len() as f64) * PIXELS_PER_MARKED_SAMPLE < frame.width() || mapped.len() == 1 {
-            self.markers(clip, &mapped, &colour);
+        mapped
+    }
+
+    /// A marker of radius `r` at a data point, clipped to `clip`: filled
+    /// with `colour`, or white inside a `colour` edge when `open`.
+    pub fn marker(
+        &mut self,
+        frame: &Frame,
+        clip: &str,
+        point: (f64, f64),
+        r: f64,
+        colour: RGBColor,
+        open: bool,
+    ) {
+        if let Some((x, y)) = frame.map(point) {
+            let fill = if open {
+                "#FFFFFF".to_owned()
+            } else {
+                hex(colour)
+            };
+            let _ = writeln!(
+                self.body,
+                "<circle class=\"marker\" clip-path=\"url(#{clip})\" cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{fill}\" stroke=\"{}\" stroke-width=\"1\"/>",
+                coordinate(x),
+                coordinate(y),
+                coordinate(r),
+                hex(colour)
+            );
+        }
+    }
+
+    /// A filled triangle pointing up, its corners `r` pixels from a data
+    /// point.
+    pub fn triangle(&mut self, frame: &Frame, point: (f64, f64), r: f64, colour: RGBColor) {
+        if let Some((x, y)) = frame.map(point) {
+            let side = r * 3f64.sqrt() / 2.0;
+            let _ = writeln!(
+                self.body,
+                "<polygon points=\"{},{} {},{} {},{}\" fill=\"{}\"/>",
+                coordinate(x),
+                coordinate(y - r),
+                coordinate(x - side),
+                coordinate(y + r / 2.0),
+                coordinate(x + side),
+                coordinate(y + r / 2.0),
+                hex(colour)
+            );
         }
     }
 
@@ -240,7 +455,20 @@ impl Overlay {
     /// line swatch and the name of each entry, one per row. Returns the
     /// box's width and height.
     pub fn legend(&mut self, x: f64, y: f64, entries: &[(String, RGBColor)]) -> (f64, f64) {
-        let (width, height) = legend_size(entries);
+        let entries: Vec<LegendEntry> = entries
+            .iter()
+            .map(|(name, colour)| LegendEntry {
+                name: name.clone(),
+                colour: *colour,
+                swatch: Swatch::Line(None),
+            })
+            .collect();
+        self.legend_entries(x, y, &entries)
+    }
+
+    /// A legend box as [`Overlay::legend`], each entry with its own swatch.
+    pub fn legend_entries(&mut self, x: f64, y: f64, entries: &[LegendEntry]) -> (f64, f64) {
+        let (width, height) = legend_size(entries.iter().map(|e| e.name.as_str()));
         let _ = write!(
             self.body,
             "<g class=\"legend\"><rect class=\"legend-box\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#FFFFFF\" stroke=\"#000000\" stroke-opacity=\"0.4\"/>",
@@ -249,19 +477,49 @@ impl Overlay {
             coordinate(width),
             coordinate(height)
         );
-        for (row, (name, colour)) in entries.iter().enumerate() {
+        for (row, entry) in entries.iter().enumerate() {
             let middle = y + LEGEND_PADDING + (row as f64 + 0.5) * LEGEND_ROW;
-            let _ = write!(
-                self.body,
-                "<line x1=\"{}\" y1=\"{m}\" x2=\"{}\" y2=\"{m}\" stroke=\"{}\" stroke-width=\"3\"/>\
-                 <text x=\"{}\" y=\"{m}\" dy=\"0.35em\" font-family=\"sans-serif\" font-size=\"{}\" fill=\"#000000\">{}</text>",
+            let m = coordinate(middle);
+            let colour = hex(entry.colour);
+            let (x1, x2) = (
                 coordinate(x + LEGEND_PADDING),
                 coordinate(x + LEGEND_PADDING + SWATCH),
-                hex(*colour),
+            );
+            let centre = coordinate(x + LEGEND_PADDING + SWATCH / 2.0);
+            let dash = |dash: Option<&str>| {
+                dash.map(|d| format!(" stroke-dasharray=\"{d}\""))
+                    .unwrap_or_default()
+            };
+            match entry.swatch {
+                Swatch::Line(dashes) => {
+                    let _ = write!(
+                        self.body,
+                        "<line x1=\"{x1}\" y1=\"{m}\" x2=\"{x2}\" y2=\"{m}\" stroke=\"{colour}\" stroke-width=\"3\"{}/>",
+                        dash(dashes)
+                    );
+                }
+                Swatch::Marked { dash: dashes, open } => {
+                    let fill = if open { "#FFFFFF" } else { colour.as_str() };
+                    let _ = write!(
+                        self.body,
+                        "<line x1=\"{x1}\" y1=\"{m}\" x2=\"{x2}\" y2=\"{m}\" stroke=\"{colour}\" stroke-width=\"2\"{}/>\
+                         <circle cx=\"{centre}\" cy=\"{m}\" r=\"3.5\" fill=\"{fill}\" stroke=\"{colour}\" stroke-width=\"1\"/>",
+                        dash(dashes)
+                    );
+                }
+                Swatch::Dot => {
+                    let _ = write!(
+                        self.body,
+                        "<circle cx=\"{centre}\" cy=\"{m}\" r=\"4.5\" fill=\"{colour}\"/>"
+                    );
+                }
+            }
+            let _ = write!(
+                self.body,
+                "<text x=\"{}\" y=\"{m}\" dy=\"0.35em\" font-family=\"sans-serif\" font-size=\"{}\" fill=\"#000000\">{}</text>",
                 coordinate(x + 2.0 * LEGEND_PADDING + SWATCH),
                 coordinate(LEGEND_FONT),
-                escape(name),
-                m = coordinate(middle),
+                escape(&entry.name),
             );
         }
         self.body.push_str("</g>\n");
@@ -302,15 +560,16 @@ const LEGEND_ROW: f64 = 20.0;
 /// Length of a legend's line swatch.
 const SWATCH: f64 = 22.0;
 
-/// The width and height of the legend box of `entries`.
-pub fn legend_size(entries: &[(String, RGBColor)]) -> (f64, f64) {
-    let longest = entries
-        .iter()
-        .map(|(name, _)| text_width(name, LEGEND_FONT))
-        .fold(0.0, f64::max);
+/// The width and height of the legend box of entries named `names`.
+pub fn legend_size<'a>(names: impl Iterator<Item = &'a str>) -> (f64, f64) {
+    let (mut longest, mut rows) = (0.0f64, 0usize);
+    for name in names {
+        longest = longest.max(text_width(name, LEGEND_FONT));
+        rows += 1;
+    }
     (
         3.0 * LEGEND_PADDING + SWATCH + longest,
-        2.0 * LEGEND_PADDING + LEGEND_ROW * entries.len() as f64,
+        2.0 * LEGEND_PADDING + LEGEND_ROW * rows as f64,
     )
 }
 

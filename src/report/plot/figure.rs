@@ -114,7 +114,7 @@ pub fn figure(figure: &Figure) -> Result<String, PlotError> {
     let strip = prepared
         .iter()
         .filter(|p| !p.legend.is_empty())
-        .map(|p| legend_size(&p.legend).0 + 20.0)
+        .map(|p| legend_size(p.legend.iter().map(|(name, _)| name.as_str())).0 + 20.0)
         .fold(0.0, f64::max)
         .ceil() as u32;
     let heights = panel_heights(figure.layout, prepared.len());

@@ -1,8 +1,11 @@
-//! Plots as SVG, shared by `simulate --plot`, `simulate --phase-plot`, the
-//! line plots of other commands ([`crate::report::svg`]) and the Bode
-//! diagram: [`figure`] lays out stacked panels with plotters drawing the
-//! frames, [`curve`] draws the curves, markers and legends at sub-pixel
-//! precision, [`axes`] picks the ranges and tick labels.
+//! Plots as SVG, shared by every plot of vib (`simulate --plot` and
+//! `--phase-plot`, the sweep and Campbell plot, the Bode diagram, the
+//! nonlinear response and backbone, the stability map, the histograms and
+//! the Strutt chart): [`figure`] lays out stacked panels with plotters
+//! drawing the frames, [`axes`] picks the ranges and tick labels, and
+//! [`curve`] is the one way data reaches pixels: an unrounded [`curve::Frame`]
+//! mapping and [`curve::coordinate`]'s two decimals, with the curves,
+//! markers, cells and legends written over plotters' whole-pixel frame.
 
 pub mod axes;
 pub mod curve;
