@@ -55,9 +55,16 @@ fn assert_json_close(actual: &Value, expected: &Value, at: &str) {
 
 #[test]
 fn analyze_text_of_every_example() {
+    // The snapshot, and spec §3.1 on the same output (one `vib analyze`
+    // process per example: the driven nonlinear ones take seconds each).
+    let mut files = 0;
     insta::glob!("../../examples", "*.vib", |path| {
-        insta::assert_snapshot!(analyze(path, &[]));
+        let text = analyze(path, &[]);
+        assert_no_trivial_factors(path, &text);
+        files += 1;
+        insta::assert_snapshot!(text);
     });
+    assert!(files >= 20);
 }
 
 /// `vib analyze --json` of `path` is the library's analysis of it (numbers
@@ -109,23 +116,19 @@ fn printed_expressions(text: &str) -> Vec<String> {
         .collect()
 }
 
-#[test]
-fn printed_expressions_hold_no_trivial_factors() {
-    // Spec §3.1: no `1*`, `+ -`, `0*` or `x^1` in printed equations.
-    let files = crate::common::example_files();
-    let mut bad = Vec::new();
-    for path in &files {
-        for expression in printed_expressions(&analyze(path, &[])) {
-            let padded = format!(" {expression} ");
-            for pattern in [" 1*", "(1*", "+ -", "- -", " 0*", "^1 ", "^1*", "^1)"] {
-                if padded.contains(pattern) {
-                    bad.push(format!("{}: '{pattern}' in {expression}", path.display()));
-                }
-            }
+/// Spec §3.1: no `1*`, `+ -`, `0*` or `x^1` in the printed equations of
+/// `text`, the output of `vib analyze` of `path`.
+fn assert_no_trivial_factors(path: &Path, text: &str) {
+    for expression in printed_expressions(text) {
+        let padded = format!(" {expression} ");
+        for pattern in [" 1*", "(1*", "+ -", "- -", " 0*", "^1 ", "^1*", "^1)"] {
+            assert!(
+                !padded.contains(pattern),
+                "{}: '{pattern}' in {expression}",
+                path.display()
+            );
         }
     }
-    assert!(files.len() >= 20);
-    assert!(bad.is_empty(), "{bad:#?}");
 }
 
 #[test]
@@ -150,16 +153,7 @@ fn analyze_of_every_constrained_example() {
     // free responses without trivial factors.
     insta::glob!("../../examples/constraints", "*.vib", |path| {
         let text = analyze(path, &[]);
-        for expression in printed_expressions(&text) {
-            let padded = format!(" {expression} ");
-            for pattern in [" 1*", "(1*", "+ -", "- -", " 0*", "^1 ", "^1*", "^1)"] {
-                assert!(
-                    !padded.contains(pattern),
-                    "{}: {expression}",
-                    path.display()
-                );
-            }
-        }
+        assert_no_trivial_factors(path, &text);
         insta::assert_snapshot!("constrained_text", text);
         let json_text = analyze(path, &["--json"]);
         let json: Value = serde_json::from_str(&json_text)
