@@ -21,11 +21,13 @@
 //!   (this crate) is the command. With the default feature `jit` the
 //!   `vib-jit` crate generates machine code with Cranelift ([`install_jit`]).
 //!
-//! The library API is the crate root: check a model, derive its equations,
-//! analyse it, and integrate the compiled system with any integrator. The
-//! stage modules stay public for finer work (the symbolic core, the
-//! integrators' options); `cli` is the command itself. The README's library
-//! example is this one (a test keeps the two equal):
+//! The library API is the crate root, which is vib-core's (see its docs for
+//! the studies: sweep, frequency response, stability map, sampling): check a
+//! model, derive its equations, analyse it, and integrate the compiled
+//! system with any integrator. The stage modules stay public for finer work
+//! (the symbolic core, the integrators' options); `cli` is the command
+//! itself. The README's library example is this one (a test keeps the two
+//! equal):
 //!
 //! ```
 //! use vib::{CompiledSystem, Method, OdeSystem, Options, analyze, check_source, derive, integrate};
@@ -63,20 +65,14 @@
 
 #[doc(hidden)]
 pub mod cli;
-#[doc(hidden)]
-pub mod lsp;
+pub(crate) mod lsp;
 pub mod report;
 
-pub use vib_core::{
-    analysis, diagnostics, format, function, mechanics, model, numeric, rational, setting, span,
-    stack, symbolic, syntax, units,
-};
-
-pub use vib_core::{
-    Analysis, AnalyzeError, CompiledSystem, Derived, Diagnostic, Equilibrium, MechanicsError,
-    Method, Mode, Model, NumericError, OdeSystem, Options, Override, Stability, Stats, analyze,
-    check_source, derive, integrate, render_diagnostics,
-};
+// The core's API is vib's: its stage modules under their own names
+// (`vib::analysis` is `vib_core::analysis`) and its root items (parse,
+// check, derive, analyze, simulate, sweep, frequency_sweep, map, sample,
+// backbone, identify, with their results and errors).
+pub use vib_core::*;
 
 /// Installs the Cranelift code generator (feature `jit`, on by default), so
 /// that `Backend::Native` evaluators run machine code; without the feature

@@ -6,38 +6,39 @@
 //! symbolic side lives elsewhere.
 
 pub mod constrained;
-pub mod constrained_condition;
-pub mod constrained_follow;
+pub(crate) mod constrained_condition;
+pub(crate) mod constrained_follow;
 pub mod constrained_linear;
-pub mod constrained_simulation;
+pub(crate) mod constrained_simulation;
 pub mod driver;
-pub mod equilibria;
+pub(crate) mod equilibria;
 pub mod export_plan;
 pub mod floquet;
 pub mod forced;
-pub mod free_response;
+pub(crate) mod free_response;
 pub mod identify;
 pub mod map;
 pub mod modes;
-pub mod named;
+pub(crate) mod named;
 pub(crate) mod note;
 pub mod periodic;
 mod point;
 pub mod sample;
-pub mod signs;
+pub(crate) mod signs;
 pub mod simulation;
-pub mod stability;
+pub(crate) mod stability;
 pub mod study;
 pub mod sweep;
 
 pub use crate::format::{self, format_number};
+pub use constrained_simulation::ConstrainedStartError;
 pub use driver::{Analysis, analyze, analyze_derived};
 pub use equilibria::{DEFAULT_BUDGET, EquilibriumSearch, find_equilibria};
 pub use free_response::{FreeResponse, ResponseForm, free_response};
 pub use modes::{DampingClass, Mode, modes};
 pub use named::Named;
 pub use point::{AnalyzeError, Equilibrium};
-pub use stability::{ComplexValue, Stability, classify_stability, state_eigenvalues};
+pub use stability::{ComplexValue, Stability, StateEigen, classify_stability, state_eigenvalues};
 
 use nalgebra::DMatrix;
 
