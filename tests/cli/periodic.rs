@@ -118,3 +118,95 @@ fn nonlinear_frf_plot_is_written() {
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert!(svg.contains("class=\"legend\"") && svg.contains("linear response"));
 }
+
+/// `bifurcations` of a `--json` run as (kind, omega).
+fn bifurcations(json: &Value) -> Vec<(String, f64)> {
+    json["bifurcations"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default()
+        .iter()
+        .map(|b| {
+            (
+                b["kind"].as_str().unwrap_or("").to_string(),
+                b["omega"].as_f64().unwrap_or(f64::NAN),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn nonlinear_absorber_has_two_neimark_sacker_points_and_a_quasi_periodic_band() {
+    // Independent reference: SciPy shooting (DOP853 rtol 1e-12, Newton on
+    // y(T) − y0 with the variational equations, brentq on |μ| − 1 of the
+    // complex pair; benches/scipy/bifurcations.py): the pair leaves the
+    // unit circle at w = 1.1432438833 and comes back at 1.2729829685.
+    let args = [
+        "frf",
+        "examples/nonlinear_absorber.vib",
+        "--param",
+        "w=1.1:1.3:0.05",
+        "--nonlinear",
+    ];
+    let json = vib_json(&[&args[..], &["--json"]].concat());
+    let found = bifurcations(&json);
+    assert_eq!(found.len(), 2, "{found:?}");
+    for ((kind, omega), reference) in found.iter().zip([1.1432438833, 1.2729829685]) {
+        assert_eq!(kind, "neimark_sacker");
+        assert!((omega - reference).abs() < 1e-8 * reference, "{omega}");
+    }
+    // Between the two the orbit is unstable through a complex pair outside the circle.
+    let points = json["branches"][0]["points"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
+    for p in &points {
+        let omega = p["omega"].as_f64().unwrap_or(f64::NAN);
+        if omega > 1.15 && omega < 1.265 {
+            assert_eq!(p["stability"], "unstable", "w = {omega}");
+            let outside = p["multipliers"].as_array().cloned().unwrap_or_default();
+            assert!(outside.iter().any(|m| {
+                let (re, im) = (
+                    m["re"].as_f64().unwrap_or(0.0),
+                    m["im"].as_f64().unwrap_or(0.0),
+                );
+                im.abs() > 1e-6 && re.hypot(im) > 1.0
+            }));
+        }
+    }
+    let (code, stdout, stderr) = run_vib(&args);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains(
+            "no stable periodic response between w = 1.14324388 rad/s and 1.27298297 rad/s: \
+             quasi-periodic motion"
+        ),
+        "{stdout}"
+    );
+    assert_eq!(stdout.matches("Neimark–Sacker").count(), 2, "{stdout}");
+}
+
+#[test]
+fn escape_oscillator_period_doubles() {
+    // Independent reference: SciPy shooting as above, brentq on det(Φ + I):
+    // a real multiplier through −1 at w = 0.7620284616 (the other 0.43844).
+    let args = [
+        "frf",
+        "examples/escape_oscillator.vib",
+        "--param",
+        "w=1.1:0.7:-0.05",
+        "--nonlinear",
+    ];
+    let json = vib_json(&[&args[..], &["--json"]].concat());
+    let found = bifurcations(&json);
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert_eq!(found[0].0, "period_doubling");
+    assert!((found[0].1 - 0.7620284616).abs() < 1e-8 * 0.762, "{found:?}");
+    let (code, stdout, stderr) = run_vib(&args);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("period doubling (a multiplier through −1) at w = 0.762028462 rad/s"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("quasi-periodic"), "{stdout}");
+}

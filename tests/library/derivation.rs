@@ -676,6 +676,20 @@ fn cases() -> Vec<Case> {
             energies: None,
         },
         Case {
+            file: "nonlinear_absorber.vib",
+            overrides: &[],
+            scale: (2.0, 3.0),
+            accelerations: nonlinear_absorber,
+            energies: None,
+        },
+        Case {
+            file: "escape_oscillator.vib",
+            overrides: &[],
+            scale: (0.9, 2.0),
+            accelerations: escape_oscillator,
+            energies: None,
+        },
+        Case {
             file: "forced_oscillator.vib",
             overrides: &[],
             scale: (0.5, 5.0),

@@ -47,6 +47,38 @@ pub(super) fn cubic_two_dof(model: &Model, s: &[f64]) -> Vec<f64> {
     ]
 }
 
+/// Newton for each mass: the machine on k1 and c1, the absorber joined to it
+/// by k2 (e + k3/k2 e³, e = x2 − x1) and c2; F0 cos(w t) on the machine, at t = 0.
+pub(super) fn nonlinear_absorber(model: &Model, s: &[f64]) -> Vec<f64> {
+    let v = |name| value(model, name);
+    let (m1, k1, c1, m2, k2, k3, c2, f0) = (
+        v("m1"),
+        v("k1"),
+        v("c1"),
+        v("m2"),
+        v("k2"),
+        v("k3"),
+        v("c2"),
+        v("F0"),
+    );
+    let (x1, x2, v1, v2) = (s[0], s[1], s[2], s[3]);
+    let (e, ev) = (x2 - x1, v2 - v1);
+    let joint = k2 * e + k3 * e.powi(3) + c2 * ev;
+    vec![(f0 - k1 * x1 - c1 * v1 + joint) / m1, -joint / m2]
+}
+
+/// m x'' + c x' + k x − b x² = F0 cos(w t), at t = 0.
+pub(super) fn escape_oscillator(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, k, b, c, f0) = (
+        value(model, "m"),
+        value(model, "k"),
+        value(model, "b"),
+        value(model, "c"),
+        value(model, "F0"),
+    );
+    vec![(f0 - c * s[1] - k * s[0] + b * s[0] * s[0]) / m]
+}
+
 pub(super) fn forced_oscillator(model: &Model, s: &[f64]) -> Vec<f64> {
     let (m, c, k, f0) = (
         value(model, "m"),

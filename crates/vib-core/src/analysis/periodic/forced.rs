@@ -665,7 +665,7 @@ pub(crate) fn response(
             kind: *kind,
         })
         .collect();
-    let quasi_periodic = quasi_periodic_ranges(&bifurcations);
+    let quasi_periodic = quasi_periodic_ranges(&points, &bifurcations);
     drop(system);
     let backbones = if !overlays {
         Vec::new()
@@ -728,18 +728,38 @@ fn approach(
     None
 }
 
-/// Between two successive Neimark–Sacker points the orbit is unstable
-/// with a complex pair outside the circle: no stable periodic response.
-fn quasi_periodic_ranges(bifurcations: &[Bifurcation]) -> Vec<(f64, f64)> {
-    let ns: Vec<f64> = bifurcations
-        .iter()
-        .filter(|b| b.kind == BifurcationKind::NeimarkSacker)
-        .map(|b| b.omega)
-        .collect();
-    ns.chunks(2)
-        .filter(|pair| pair.len() == 2)
-        .map(|pair| (pair[0].min(pair[1]), pair[0].max(pair[1])))
-        .collect()
+/// Between two successive Neimark–Sacker points of the branch whose orbits
+/// in between are all unstable (a complex pair outside the circle): no
+/// stable periodic response on this branch there.
+fn quasi_periodic_ranges(points: &[ResponsePoint], bifurcations: &[Bifurcation]) -> Vec<(f64, f64)> {
+    let is_ns = |p: &ResponsePoint| {
+        p.kind == PointKind::Bifurcation
+            && bifurcations
+                .iter()
+                .any(|b| b.kind == BifurcationKind::NeimarkSacker && b.omega == p.omega)
+    };
+    let mut ranges = Vec::new();
+    let mut last: Option<usize> = None;
+    for (k, p) in points.iter().enumerate() {
+        if !is_ns(p) {
+            continue;
+        }
+        if let Some(first) = last {
+            let between = &points[first + 1..k];
+            if !between.is_empty()
+                && between
+                    .iter()
+                    .all(|q| q.stability == OrbitStability::Unstable)
+            {
+                let (a, b) = (points[first].omega, p.omega);
+                ranges.push((a.min(b), a.max(b)));
+                last = None;
+                continue;
+            }
+        }
+        last = Some(k);
+    }
+    ranges
 }
 
 /// The jump at each fold: to the stable orbit of the same Ω elsewhere on
