@@ -201,7 +201,10 @@ fn escape_oscillator_period_doubles() {
     let found = bifurcations(&json);
     assert_eq!(found.len(), 1, "{found:?}");
     assert_eq!(found[0].0, "period_doubling");
-    assert!((found[0].1 - 0.7620284616).abs() < 1e-8 * 0.762, "{found:?}");
+    assert!(
+        (found[0].1 - 0.7620284616).abs() < 1e-8 * 0.762,
+        "{found:?}"
+    );
     let (code, stdout, stderr) = run_vib(&args);
     assert_eq!(code, 0, "{stderr}");
     assert!(

@@ -731,7 +731,10 @@ fn approach(
 /// Between two successive Neimark–Sacker points of the branch whose orbits
 /// in between are all unstable (a complex pair outside the circle): no
 /// stable periodic response on this branch there.
-fn quasi_periodic_ranges(points: &[ResponsePoint], bifurcations: &[Bifurcation]) -> Vec<(f64, f64)> {
+fn quasi_periodic_ranges(
+    points: &[ResponsePoint],
+    bifurcations: &[Bifurcation],
+) -> Vec<(f64, f64)> {
     let is_ns = |p: &ResponsePoint| {
         p.kind == PointKind::Bifurcation
             && bifurcations
