@@ -158,6 +158,15 @@ pub enum Note {
         /// unit) and the declared unit.
         amplitudes: Vec<(String, f64, f64, String)>,
     },
+    /// The check of the driven steady state against the full equations
+    /// gave up: the continuation up from low frequency did not reach Ω
+    /// within its budget of points.
+    NonlinearSteadyStateUnchecked {
+        /// Ω (rad/s).
+        omega: f64,
+        /// The budget of continuation points.
+        points: usize,
+    },
 }
 
 impl Note {
@@ -312,6 +321,12 @@ impl Note {
                     ))
                     .collect::<Vec<_>>()
                     .join(", ")
+            ),
+            Note::NonlinearSteadyStateUnchecked { omega, points } => format!(
+                "the steady state at Ω = {} rad/s is not checked against the full equations: \
+                 sweeping Ω up from low frequency did not reach it (at most {points} orbits; `vib frf \
+                 --nonlinear` follows every branch)",
+                format_number(*omega)
             ),
             Note::NotAnEquilibrium { point } => format!(
                 "the point {point} given with {} is not an equilibrium: the linearisation there \

@@ -383,7 +383,7 @@ pub fn nonlinear_response(
     stop: f64,
     step: f64,
 ) -> Result<NonlinearResponse, PeriodicError> {
-    response(model, derived, parameter, (start, stop, step), true, None)
+    response(model, derived, parameter, (start, stop, step), true, None, None)
 }
 
 /// The stable equilibrium a response starts from, its oscillating modes
@@ -429,6 +429,7 @@ pub(crate) fn response(
     (start, stop, step): (f64, f64, f64),
     overlays: bool,
     given: Option<StartPoint>,
+    budget: Option<usize>,
 ) -> Result<NonlinearResponse, PeriodicError> {
     if !(start > 0.0 && stop > 0.0 && start.is_finite() && stop.is_finite() && start != stop) {
         return Err(PeriodicError::BadRange);
@@ -559,7 +560,7 @@ pub(crate) fn response(
                     &guess,
                     n,
                     start,
-                    max_points_of(range, step),
+                    budget.unwrap_or_else(|| max_points_of(range, step)),
                 ) {
                     found = Some(x);
                     break;
@@ -574,7 +575,7 @@ pub(crate) fn response(
         vec![(continuation.last().clone(), PointKind::End)];
     let mut folds = Vec::new();
     let mut bifurcations = Vec::new();
-    let max_points = max_points_of(range, step);
+    let max_points = budget.unwrap_or_else(|| max_points_of(range, step));
     let omega_of = |p: &Point<ForcedData>| p.data.omega;
     let end = loop {
         if all.len() >= max_points {

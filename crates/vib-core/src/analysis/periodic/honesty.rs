@@ -19,6 +19,9 @@ use crate::symbolic::Backend;
 const PERIOD_CHANGE: f64 = 0.01;
 /// The steady-state amplitude changes by more than this fraction: a note.
 const AMPLITUDE_CHANGE: f64 = 0.05;
+/// The most continuation points the steady-state check may take from below
+/// the lowest resonance up to the forcing frequency (analyze stays quick).
+const STEADY_BUDGET: usize = 150;
 
 /// Adds to an analysis of `model` the notes on its free response and
 /// steady state where the full equations differ from the linear answer
@@ -190,11 +193,15 @@ fn steady_note(
         (low, omega, (omega - low) / 10.0),
         false,
         Some(StartPoint::of(equilibria).ok()?),
+        Some(STEADY_BUDGET),
     )
     .ok()?;
     let last = result.branches.first()?.points.last()?;
     if (last.omega - omega).abs() > 1e-9 * omega {
-        return None;
+        return Some(Note::NonlinearSteadyStateUnchecked {
+            omega,
+            points: STEADY_BUDGET,
+        });
     }
     let mut differs = false;
     let mut amplitudes = Vec::new();
