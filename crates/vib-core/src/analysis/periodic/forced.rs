@@ -383,7 +383,15 @@ pub fn nonlinear_response(
     stop: f64,
     step: f64,
 ) -> Result<NonlinearResponse, PeriodicError> {
-    response(model, derived, parameter, (start, stop, step), true, None, None)
+    response(
+        model,
+        derived,
+        parameter,
+        (start, stop, step),
+        true,
+        None,
+        None,
+    )
 }
 
 /// The stable equilibrium a response starts from, its oscillating modes
