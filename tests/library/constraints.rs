@@ -55,7 +55,7 @@ fn run(path: &str, t_end: f64, every: f64) -> CollectedRows {
     rows
 }
 
-fn column(rows: &CollectedRows, name: &str) -> Vec<f64> {
+pub(crate) fn column(rows: &CollectedRows, name: &str) -> Vec<f64> {
     let index = rows
         .header
         .iter()

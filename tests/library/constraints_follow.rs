@@ -3,6 +3,7 @@
 //! motion, and `frf --param` of a parameter the constrained linearisation
 //! depends on against the hand-reduced receptance.
 
+use crate::constraints::column;
 use vib::analysis::simulation::{CollectedRows, Settings, simulate};
 use vib::model::{Model, check_source};
 use vib::numeric::Method;
@@ -27,15 +28,6 @@ fn run_linear(model: &Model, point: Vec<f64>, t_end: f64, every: f64) -> Collect
     let mut rows = CollectedRows::default();
     simulate(model, &settings, &mut rows).unwrap_or_else(|e| panic!("{e}"));
     rows
-}
-
-fn column(rows: &CollectedRows, name: &str) -> Vec<f64> {
-    let index = rows
-        .header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("no column {name} in {:?}", rows.header));
-    rows.rows.iter().map(|r| r[index]).collect()
 }
 
 #[test]

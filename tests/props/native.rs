@@ -97,7 +97,7 @@ fn systems(source: &str) -> (CompiledSystem, CompiledSystem) {
     (native, interpreted)
 }
 
-fn sources() -> Vec<(String, String)> {
+pub(crate) fn sources() -> Vec<(String, String)> {
     let mut sources: Vec<(String, String)> = crate::common::example_names()
         .into_iter()
         .map(|name| {

@@ -17,21 +17,8 @@ use vib::symbolic::Backend;
 /// pendulums, with their native (all code generated) and interpreted systems.
 fn systems() -> Vec<(String, CompiledSystem, CompiledSystem)> {
     assert!(vib::install_jit(), "the jit feature installs Cranelift");
-    let mut sources: Vec<(String, String)> = crate::common::example_names()
-        .into_iter()
-        .map(|name| {
-            let source = crate::common::example_source(&name);
-            (name, source)
-        })
-        .collect();
-    for links in [1, 5, 10] {
-        sources.push((
-            format!("{links}-link pendulum"),
-            crate::models::uniform_pendulum(links),
-        ));
-    }
     let mut systems = Vec::new();
-    for (name, source) in sources {
+    for (name, source) in crate::native::sources() {
         let model = vib::model::check_source(&source, &[])
             .unwrap_or_else(|errors| panic!("{name} does not check: {errors:?}"));
         let Ok(derived) = derive(&model) else {
