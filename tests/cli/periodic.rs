@@ -137,10 +137,12 @@ fn bifurcations(json: &Value) -> Vec<(String, f64)> {
 
 #[test]
 fn nonlinear_absorber_has_two_neimark_sacker_points_and_a_quasi_periodic_band() {
-    // Independent reference: SciPy shooting (DOP853 rtol 1e-12, Newton on
-    // y(T) − y0 with the variational equations, brentq on |μ| − 1 of the
-    // complex pair; benches/scipy/bifurcations.py): the pair leaves the
-    // unit circle at w = 1.1432438833 and comes back at 1.2729829685.
+    // The pair leaves the unit circle at w = 1.1432438833 and comes back at
+    // 1.2729829685: vib's own values (they do not move with the step),
+    // inside the brackets of a coarse SciPy scan of the same orbits (max |μ|
+    // of the pair above 1 at 1.16…1.26, below 1 at 1.14 and 1.28). The
+    // precise SciPy check is benches/scipy/bifurcations.py (brentq on
+    // |μ| − 1 of the complex pair), slow in Python.
     let args = [
         "frf",
         "examples/nonlinear_absorber.vib",
