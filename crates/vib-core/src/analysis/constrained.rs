@@ -15,7 +15,7 @@ use super::driver::{
     Analysis, AnalyzeError, CoordinateInfo, Equilibrium, Linearized, Note, describe_point,
 };
 use super::free_response::{ModalProblem, modal_free_response};
-use super::modes::{Parts, modal_analysis};
+use super::modes::modal_analysis;
 use super::named::Named;
 use super::stability::state_eigen;
 use super::{AnalysisError, FreeResponse, Mode, Stability, classify_stability};
@@ -192,6 +192,18 @@ fn newton(lin: &mut Linearized, manifold: &mut Manifold, start: &[f64]) -> Optio
     newton_from(&mut eval, start, None)
 }
 
+/// Adds the multipliers' curvature Σ_k λ_k ∇²Φ_k to a stiffness (or
+/// Jacobian) matrix.
+pub(crate) fn add_curvature(
+    stiffness: &mut DMatrix<f64>,
+    lambda: &[f64],
+    hessians: &[DMatrix<f64>],
+) {
+    for (l, h) in lambda.iter().zip(hessians) {
+        *stiffness += h * *l;
+    }
+}
+
 /// E(q0, 0, 0), ∂E/∂q, Φ, Φ_q and ∇²Φ_k at one point.
 pub(crate) struct Balance {
     pub residual: DVector<f64>,
@@ -228,9 +240,7 @@ pub(crate) fn newton_from(
             .take()
             .unwrap_or_else(|| balancing_multipliers(&g, &ev));
         let mut jac = DMatrix::<f64>::zeros(n + m, n + m);
-        for (lk, hk) in l.iter().zip(&h) {
-            stiffness += hk * *lk;
-        }
+        add_curvature(&mut stiffness, l.as_slice(), &h);
         jac.view_mut((0, 0), (n, n)).copy_from(&stiffness);
         jac.view_mut((0, n), (n, m)).copy_from(&g.transpose());
         jac.view_mut((n, 0), (m, n)).copy_from(&g);
@@ -361,7 +371,7 @@ fn search(model: &Model, lin: &mut Linearized, manifold: &mut Manifold) -> (Vec<
 /// An orthonormal basis of the null space of `g` (n − m columns), each
 /// column signed so that its largest component is positive; None when the
 /// rank of `g` is below its number of rows.
-fn tangent_basis(g: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+pub(crate) fn tangent_basis(g: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let (m, n) = g.shape();
     if !g.iter().all(|v| v.is_finite()) {
         return None;
@@ -629,9 +639,7 @@ fn linearize_on_manifold(
     let (mass, damping, stiffness) = lin.matrices(q);
     let (_, g, hessians) = manifold.at(q);
     let mut k = stiffness.clone();
-    for (l, h) in lambda.iter().zip(&hessians) {
-        k += h * *l;
-    }
+    add_curvature(&mut k, lambda, &hessians);
     let mut multipliers = Named::new();
     let mut forces = Named::new();
     for (index, c) in model.constraints.iter().enumerate() {
@@ -645,41 +653,14 @@ fn linearize_on_manifold(
         forces.push_distinct(c.name.clone(), per);
     }
     let basis = tangent_basis(&g);
-    let mut e = Equilibrium {
-        point: names
-            .iter()
-            .zip(q)
-            .map(|(n, v)| (n.clone(), if *v == 0.0 { 0.0 } else { *v }))
-            .collect(),
-        mass_matrix: rows(&mass),
-        damping_matrix: rows(&damping),
-        stiffness_matrix: rows(&k),
-        parts: Parts::default(),
-        eigenvalues: Vec::new(),
-        stability: Stability::Undetermined,
-        stability_condition: None,
-        modal_basis: None,
-        modes: Vec::new(),
-        floquet: None,
-        real_motions: Vec::new(),
-        singular_coordinates: Vec::new(),
-        gyroscopic_stabilisation: false,
-        velocity_stabilisation: false,
-        linear_model: false,
-        signs_assumed: false,
-        eigen: None,
-        damping_condition: None,
-        values: q.to_vec(),
-        not_an_equilibrium: false,
-        requested: false,
-        constraint_data: Some(EquilibriumConstraints {
-            multipliers,
-            constraint_forces: forces,
-            basis: basis.clone(),
-            gradient: g.clone(),
-            dependent: basis.is_none(),
-        }),
-    };
+    let mut e = Equilibrium::unanalysed(&names, q, rows(&mass), rows(&damping), rows(&k));
+    e.constraint_data = Some(EquilibriumConstraints {
+        multipliers,
+        constraint_forces: forces,
+        basis: basis.clone(),
+        gradient: g.clone(),
+        dependent: basis.is_none(),
+    });
     let Some(z) = basis else {
         return Ok(e);
     };

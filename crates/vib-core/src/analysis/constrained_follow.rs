@@ -8,7 +8,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::constrained::{Balance, augment, newton_from};
+use super::constrained::{Balance, add_curvature, augment, newton_from, tangent_basis};
 use crate::mechanics::Derived;
 use crate::symbolic::{SymId, Tape, UnboundSymbol};
 
@@ -117,17 +117,10 @@ impl FollowedConstraints {
         };
         let balance = self.balance(&converged.q, p)?;
         let g = balance.gradient;
-        let gram = &g * g.transpose();
-        let rank_ok =
-            nalgebra::SymmetricEigen::try_new(gram, f64::EPSILON, super::MAX_EIGEN_ITERATIONS)
-                .is_some_and(|e| e.eigenvalues.min() > 1e-12 * e.eigenvalues.max());
-        if !rank_ok {
-            return None;
-        }
+        // Dependent constraints at the point: no tangent space to reduce to.
+        tangent_basis(&g)?;
         let mut stiffness = self.block(3);
-        for (l, h) in converged.lambda.iter().zip(&balance.hessians) {
-            stiffness += h * *l;
-        }
+        add_curvature(&mut stiffness, &converged.lambda, &balance.hessians);
         let augmented = augment(&self.block(1), &self.block(2), &stiffness, &g);
         self.q = converged.q;
         self.lambda = converged.lambda;

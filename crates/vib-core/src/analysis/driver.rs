@@ -3,7 +3,7 @@
 //! and the free response — as the data behind `vib analyze` and its JSON.
 
 use super::free_response::{ModalProblem, modal_free_response};
-use super::modes::{Parts, modal_analysis};
+use super::modes::modal_analysis;
 use super::named::Named;
 use super::stability::{
     gyroscopic_part_alone_stabilises, state_eigen, stiffness_positive_definite,
@@ -530,35 +530,8 @@ fn linearize_at(
     names: &[String],
 ) -> Result<Equilibrium, AnalyzeError> {
     let (m, c, k) = lin.matrices(point);
-    let mut e = Equilibrium {
-        point: names
-            .iter()
-            .zip(point)
-            .map(|(n, v)| (n.clone(), number(*v)))
-            .collect(),
-        mass_matrix: rows(&m),
-        damping_matrix: rows(&c),
-        stiffness_matrix: rows(&k),
-        parts: Parts::default(),
-        eigenvalues: Vec::new(),
-        stability: Stability::Undetermined,
-        stability_condition: None,
-        modal_basis: None,
-        modes: Vec::new(),
-        floquet: None,
-        real_motions: Vec::new(),
-        singular_coordinates: Vec::new(),
-        gyroscopic_stabilisation: false,
-        velocity_stabilisation: false,
-        linear_model: lin.linear,
-        signs_assumed: false,
-        eigen: None,
-        damping_condition: None,
-        values: point.to_vec(),
-        not_an_equilibrium: false,
-        requested: false,
-        constraint_data: None,
-    };
+    let mut e = Equilibrium::unanalysed(names, point, rows(&m), rows(&c), rows(&k));
+    e.linear_model = lin.linear;
     let eigen = match state_eigen(&m, &c, &k) {
         Ok(eigen) => eigen,
         Err(AnalysisError::SingularMass { .. } | AnalysisError::NoInertia { .. }) => {

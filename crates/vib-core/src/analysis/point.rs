@@ -92,6 +92,48 @@ pub enum AnalyzeError {
 }
 
 impl Equilibrium {
+    /// The point `values` of the coordinates `names` (−0 printed as 0) with
+    /// its M, C and K, before any analysis: no eigenvalues, modes or
+    /// stability yet (`Undetermined`), not linear, not requested, no
+    /// constraints.
+    pub(crate) fn unanalysed(
+        names: &[String],
+        values: &[f64],
+        mass_matrix: Vec<Vec<f64>>,
+        damping_matrix: Vec<Vec<f64>>,
+        stiffness_matrix: Vec<Vec<f64>>,
+    ) -> Self {
+        Equilibrium {
+            point: names
+                .iter()
+                .zip(values)
+                .map(|(n, v)| (n.clone(), if *v == 0.0 { 0.0 } else { *v }))
+                .collect(),
+            mass_matrix,
+            damping_matrix,
+            stiffness_matrix,
+            parts: Parts::default(),
+            eigenvalues: Vec::new(),
+            stability: Stability::Undetermined,
+            stability_condition: None,
+            modal_basis: None,
+            modes: Vec::new(),
+            floquet: None,
+            real_motions: Vec::new(),
+            singular_coordinates: Vec::new(),
+            gyroscopic_stabilisation: false,
+            velocity_stabilisation: false,
+            linear_model: false,
+            signs_assumed: false,
+            eigen: None,
+            damping_condition: None,
+            values: values.to_vec(),
+            not_an_equilibrium: false,
+            requested: false,
+            constraint_data: None,
+        }
+    }
+
     /// Fills the results of the state eigenproblem and the modal analysis:
     /// the eigenvalues, the non-oscillating motions (real λ ≠ 0), the parts,
     /// the modal basis and the modes.
