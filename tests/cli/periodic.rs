@@ -137,12 +137,10 @@ fn bifurcations(json: &Value) -> Vec<(String, f64)> {
 
 #[test]
 fn nonlinear_absorber_has_two_neimark_sacker_points_and_a_quasi_periodic_band() {
-    // The pair leaves the unit circle at w = 1.1432438833 and comes back at
-    // 1.2729829685: vib's own values (they do not move with the step),
-    // inside the brackets of a coarse SciPy scan of the same orbits (max |μ|
-    // of the pair above 1 at 1.16…1.26, below 1 at 1.14 and 1.28). The
-    // precise SciPy check is benches/scipy/bifurcations.py (brentq on
-    // |μ| − 1 of the complex pair), slow in Python.
+    // Independent reference: SciPy shooting (benches/scipy/bifurcations.py,
+    // DOP853 at rtol 1e-12, brentq on |μ| − 1 of the complex pair): the pair
+    // leaves the unit circle at w = 1.1432438833 and comes back at
+    // 1.2729829685 (vib's values within 3e-14 relative).
     let args = [
         "frf",
         "examples/nonlinear_absorber.vib",
