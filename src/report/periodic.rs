@@ -329,7 +329,7 @@ pub fn response_text(response: &NonlinearResponse, model: &Model) -> String {
         );
     }
     match response.end {
-        ResponseEnd::Stop => {}
+        ResponseEnd::Stop | ResponseEnd::Fold => {}
         ResponseEnd::TurnedBack => {
             let _ = writeln!(
                 out,

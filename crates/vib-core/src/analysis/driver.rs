@@ -19,7 +19,7 @@ use crate::symbolic::{Fun, FxMap, Id, Num, SymId, Tape};
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-pub use super::note::Note;
+pub use super::note::{Note, SteadyAmplitudes, Sweep};
 pub use super::point::{AnalyzeError, Equilibrium};
 
 /// A coordinate as listed in the report.

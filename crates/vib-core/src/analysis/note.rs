@@ -154,19 +154,61 @@ pub enum Note {
     NonlinearSteadyState {
         /// Ω (rad/s).
         omega: f64,
-        /// Per coordinate: name, nonlinear and linear amplitude (declared
-        /// unit) and the declared unit.
-        amplitudes: Vec<(String, f64, f64, String)>,
+        /// The sweep direction that reached it.
+        sweep: Sweep,
+        /// Per coordinate: the nonlinear (one) and linear amplitude.
+        amplitudes: Vec<SteadyAmplitudes>,
+    },
+    /// Ω lies inside a hysteresis band of the full equations: sweeping up
+    /// and sweeping down reach two different stable periodic states there.
+    NonlinearSteadyStateBistable {
+        /// Ω (rad/s).
+        omega: f64,
+        /// Per coordinate: the amplitude reached sweeping up, then down,
+        /// and the linear one.
+        amplitudes: Vec<SteadyAmplitudes>,
+    },
+    /// The only periodic orbit of the full equations found at Ω is unstable
+    /// (a period doubling or Neimark–Sacker point lies before it).
+    NonlinearSteadyStateUnstable {
+        /// Ω (rad/s).
+        omega: f64,
+        /// Per coordinate: the unstable orbit's amplitude and the linear one.
+        amplitudes: Vec<SteadyAmplitudes>,
     },
     /// The check of the driven steady state against the full equations
-    /// gave up: the continuation up from low frequency did not reach Ω
-    /// within its budget of points.
+    /// gave up: neither the continuation up from low frequency nor the one
+    /// down from high frequency reached Ω within its budget of points
+    /// without a fold.
     NonlinearSteadyStateUnchecked {
         /// Ω (rad/s).
         omega: f64,
         /// The budget of continuation points.
         points: usize,
     },
+}
+
+/// Which way a sweep of the forcing frequency went.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sweep {
+    /// Up from below the lowest resonance.
+    Up,
+    /// Down from above the highest resonance.
+    Down,
+}
+
+/// One coordinate's steady-state amplitudes, in its declared unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadyAmplitudes {
+    /// The coordinate.
+    pub name: String,
+    /// The full equations' amplitudes (one state, or the states reached
+    /// sweeping up and down).
+    pub nonlinear: Vec<f64>,
+    /// The linear amplitude.
+    pub linear: f64,
+    /// The declared unit (empty for none).
+    pub unit: String,
 }
 
 impl Note {
@@ -306,26 +348,48 @@ impl Note {
                     format_number(*linear_period)
                 )
             }
-            Note::NonlinearSteadyState { omega, amplitudes } => format!(
+            Note::NonlinearSteadyState {
+                omega,
+                sweep,
+                amplitudes,
+            } => format!(
                 "the periodic steady state of the full equations at Ω = {} rad/s differs from \
-                 the linear one by more than 5 %: {}, reached sweeping Ω up from low frequency \
+                 the linear one by more than 5 %: {}, reached sweeping Ω {} \
                  (`vib frf --nonlinear` follows every branch)",
                 format_number(*omega),
+                list_amplitudes(amplitudes, None),
+                match sweep {
+                    Sweep::Up => "up from low frequency",
+                    Sweep::Down => "down from high frequency",
+                }
+            ),
+            Note::NonlinearSteadyStateBistable { omega, amplitudes } => format!(
+                "Ω = {} rad/s lies inside a hysteresis band of the full equations: two stable \
+                 periodic steady states, {} sweeping Ω up from low frequency and {} sweeping \
+                 down from high frequency ({}); which one the motion settles on depends on \
+                 its start (`vib frf --nonlinear` follows every branch)",
+                format_number(*omega),
+                list_amplitudes(amplitudes, Some(0)),
+                list_amplitudes(amplitudes, Some(1)),
                 amplitudes
                     .iter()
-                    .map(|(name, nonlinear, linear, unit)| format!(
-                        "{name} = {}{u} (linear {}{u})",
-                        format_number(*nonlinear),
-                        format_number(*linear),
-                        u = with_space(unit)
-                    ))
+                    .map(|a| format!("linear {}{}", format_number(a.linear), with_space(&a.unit)))
                     .collect::<Vec<_>>()
                     .join(", ")
             ),
+            Note::NonlinearSteadyStateUnstable { omega, amplitudes } => format!(
+                "the periodic orbit of the full equations at Ω = {} rad/s that a sweep reaches \
+                 is unstable: {}; the steady motion there is not periodic with the forcing's \
+                 period (`vib frf --nonlinear` locates the period doubling or Neimark–Sacker \
+                 point)",
+                format_number(*omega),
+                list_amplitudes(amplitudes, None)
+            ),
             Note::NonlinearSteadyStateUnchecked { omega, points } => format!(
                 "the steady state at Ω = {} rad/s is not checked against the full equations: \
-                 sweeping Ω up from low frequency did not reach it (at most {points} orbits; `vib frf \
-                 --nonlinear` follows every branch)",
+                 neither sweeping Ω up from low frequency nor down from high frequency reached \
+                 it before a fold (at most {points} orbits each; `vib frf --nonlinear` follows \
+                 every branch)",
                 format_number(*omega)
             ),
             Note::NotAnEquilibrium { point } => format!(
@@ -340,6 +404,28 @@ impl Note {
     pub fn contains(&self, pattern: &str) -> bool {
         self.to_string().contains(pattern)
     }
+}
+
+/// `x = 0.63523 m (linear 2 m), ...`; with `only`, that state's value
+/// alone, without the linear one.
+fn list_amplitudes(amplitudes: &[SteadyAmplitudes], only: Option<usize>) -> String {
+    amplitudes
+        .iter()
+        .map(|a| {
+            let u = with_space(&a.unit);
+            let value = |k: usize| format_number(a.nonlinear.get(k).copied().unwrap_or(f64::NAN));
+            match only {
+                Some(k) => format!("{} = {}{u}", a.name, value(k)),
+                None => format!(
+                    "{} = {}{u} (linear {}{u})",
+                    a.name,
+                    value(0),
+                    format_number(a.linear)
+                ),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn with_space(unit: &str) -> String {

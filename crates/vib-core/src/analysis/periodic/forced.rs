@@ -141,6 +141,9 @@ pub enum ResponseEnd {
     NoConvergence,
     /// The point budget ran out.
     Budget,
+    /// At the first fold (a check that follows one sweep direction only:
+    /// [`Limits::first_fold_ends`]).
+    Fold,
 }
 
 /// `vib frf --nonlinear` (spec §3.9).
@@ -394,6 +397,17 @@ pub fn nonlinear_response(
     )
 }
 
+/// Bounds on a response followed for a check rather than printed
+/// (`analyze`'s steady-state check): at most `points` orbits, and, with
+/// `first_fold_ends`, the branch ends at its first fold (where a slow
+/// sweep would jump) and is not sought from lower frequencies when Newton
+/// fails at START.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Limits {
+    pub(crate) points: usize,
+    pub(crate) first_fold_ends: bool,
+}
+
 /// The stable equilibrium a response starts from, its oscillating modes
 /// (ω_n, shape) and the other equilibria.
 pub(crate) struct StartPoint {
@@ -437,8 +451,10 @@ pub(crate) fn response(
     (start, stop, step): (f64, f64, f64),
     overlays: bool,
     given: Option<StartPoint>,
-    budget: Option<usize>,
+    limits: Option<Limits>,
 ) -> Result<NonlinearResponse, PeriodicError> {
+    let budget = limits.map(|l| l.points);
+    let first_fold_ends = limits.is_some_and(|l| l.first_fold_ends);
     if !(start > 0.0 && stop > 0.0 && start.is_finite() && stop.is_finite() && start != stop) {
         return Err(PeriodicError::BadRange);
     }
@@ -483,14 +499,19 @@ pub(crate) fn response(
             centre: centre.clone(),
         };
         let (x, _) = linear.response(start)?;
-        let grid: usize = if overlays { 400 } else { 0 };
+        // The linear peak in the range sets the continuation's scale (also
+        // without the overlays: a scale of the start's small amplitude
+        // makes the steps crawl up a resonance).
+        const GRID: usize = 400;
         let mut largest = x.iter().fold(0.0f64, |s, v| s.max(v.norm()));
-        for k in 0..=grid {
-            let omega = low + (high - low) * k as f64 / grid.max(1) as f64;
+        for k in 0..=GRID {
+            let omega = low + (high - low) * k as f64 / GRID as f64;
             if let Ok((xs, _)) = linear.response(omega) {
                 let amplitudes: Vec<f64> = xs.iter().map(|v| v.norm()).collect();
                 largest = largest.max(amplitudes.iter().fold(0.0f64, |s, v| s.max(*v)));
-                linear_curve.push((omega, amplitudes));
+                if overlays {
+                    linear_curve.push((omega, amplitudes));
+                }
             }
         }
         (x, largest)
@@ -558,6 +579,7 @@ pub(crate) fn response(
     direction[2 * n] = sign;
     let x0 = match Continuation::start(&mut curve, options.clone(), &x0, &direction) {
         Ok(c) => c.last().x.clone(),
+        Err(first) if first_fold_ends => return Err(PeriodicError::Start(first.to_string())),
         Err(first) => {
             let mut found = None;
             for (omega, x) in &approaches {
@@ -638,6 +660,29 @@ pub(crate) fn response(
             fa.total_cmp(&fb)
         });
         all.extend(specials);
+        if first_fold_ends && let Some(fold) = folds.first() {
+            if sign * (fold.omega - stop) < 0.0 {
+                break ResponseEnd::Fold;
+            }
+            // STOP lies between the last point and the fold: end there.
+            let (fold_point, _) = all
+                .iter()
+                .rev()
+                .find(|(_, kind)| *kind == PointKind::Fold)
+                .cloned()
+                .ok_or(PeriodicError::Start(String::new()))?;
+            all.retain(|(_, kind)| *kind != PointKind::Fold);
+            folds.clear();
+            let last = locate(
+                continuation.curve(),
+                &options,
+                &previous,
+                &fold_point,
+                |p| p.data.omega - stop,
+            )?;
+            all.push((last, PointKind::End));
+            break ResponseEnd::Stop;
+        }
         let past_stop = sign * (omega_of(&point) - stop) >= 0.0;
         if past_stop {
             let last = locate(continuation.curve(), &options, &previous, &point, |p| {

@@ -5,7 +5,7 @@
 //! (period) or 5 % (amplitude). Linear models are passed by at once.
 
 use super::backbone::period_through;
-use super::forced::{StartPoint, response};
+use super::steady_check::steady_note;
 use crate::analysis::forced::SteadyState;
 use crate::analysis::free_response::FreeResponse;
 use crate::analysis::note::Note;
@@ -17,11 +17,6 @@ use crate::symbolic::Backend;
 
 /// The period changes by more than this fraction: a note.
 const PERIOD_CHANGE: f64 = 0.01;
-/// The steady-state amplitude changes by more than this fraction: a note.
-const AMPLITUDE_CHANGE: f64 = 0.05;
-/// The most continuation points the steady-state check may take from below
-/// the lowest resonance up to the forcing frequency (analyze stays quick).
-const STEADY_BUDGET: usize = 150;
 
 /// Adds to an analysis of `model` the notes on its free response and
 /// steady state where the full equations differ from the linear answer
@@ -146,77 +141,4 @@ fn period_note(
         period,
         linear_period,
     })
-}
-
-fn steady_note(
-    model: &Model,
-    derived: &mut Derived,
-    equilibria: &[Equilibrium],
-    steady: &SteadyState,
-) -> Option<Note> {
-    let [row] = steady.frequencies.as_slice() else {
-        return None;
-    };
-    let omega = row.omega;
-    // The parameter that is the forcing's frequency: a value equal to Ω
-    // that the equations depend on.
-    // The parameter that is the forcing's frequency: a frequency equal to
-    // Ω whose derivative of the equations depends on t.
-    let per_second = crate::model::resolve_unit_text("1/s").ok()?.dimension;
-    let mut store = derived.store.clone();
-    let t = store.time();
-    let parameter = model.params.iter().enumerate().position(|(k, p)| {
-        p.dimension == per_second
-            && (p.value - omega).abs() <= 1e-12 * omega.abs()
-            && derived.params.get(k).is_some_and(|&s| {
-                derived.derivations.iter().any(|d| {
-                    let rate = store.diff(d.equation, s);
-                    let rate = store.simplify(rate);
-                    store.depends_on(rate, t)
-                })
-            })
-    })?;
-    let lowest = equilibria
-        .get(steady.equilibrium)?
-        .modes
-        .iter()
-        .filter_map(|m| m.omega_n)
-        .fold(f64::INFINITY, f64::min);
-    let low = 0.5 * omega.min(lowest);
-    if !(low > 0.0 && low < omega) {
-        return None;
-    }
-    let result = response(
-        model,
-        derived,
-        parameter,
-        (low, omega, (omega - low) / 10.0),
-        false,
-        Some(StartPoint::of(equilibria).ok()?),
-        Some(STEADY_BUDGET),
-    )
-    .ok()?;
-    let last = result.branches.first()?.points.last()?;
-    if (last.omega - omega).abs() > 1e-9 * omega {
-        return Some(Note::NonlinearSteadyStateUnchecked {
-            omega,
-            points: STEADY_BUDGET,
-        });
-    }
-    let mut differs = false;
-    let mut amplitudes = Vec::new();
-    for c in &model.coords {
-        let nonlinear = *last.amplitude.get(&c.name)?;
-        let linear = *row.amplitude.get(&c.name)?;
-        if (nonlinear - linear).abs() > AMPLITUDE_CHANGE * linear.abs().max(f64::MIN_POSITIVE) {
-            differs = true;
-        }
-        amplitudes.push((
-            c.name.clone(),
-            nonlinear / c.unit_scale,
-            linear / c.unit_scale,
-            c.unit.clone(),
-        ));
-    }
-    differs.then_some(Note::NonlinearSteadyState { omega, amplitudes })
 }

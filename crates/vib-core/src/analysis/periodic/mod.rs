@@ -12,6 +12,7 @@ pub mod backbone;
 pub mod forced;
 mod honesty;
 pub mod orbit;
+mod steady_check;
 #[cfg(test)]
 mod tests;
 

@@ -174,3 +174,56 @@ fn duffing_folds_agree_with_an_independent_shooting() {
     );
     assert!((shooting - 0.635).abs() < 5e-4);
 }
+
+/// The notes `vib analyze` adds to the analysis of an example.
+fn honesty_notes_of(file: &str) -> Vec<crate::analysis::driver::Note> {
+    let path = format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+    let source = std::fs::read_to_string(path).unwrap();
+    let model = crate::model::check_source(&source, &[]).unwrap();
+    let mut analysis = crate::analysis::analyze(&model, &[]).unwrap();
+    let before = analysis.notes.len();
+    add_honesty_notes(&model, &mut analysis);
+    analysis.notes.split_off(before)
+}
+
+#[test]
+fn softening_duffing_steady_state_is_reached_sweeping_down() {
+    use crate::analysis::driver::{Note, Sweep};
+    // Sweeping up, the branch turns back at its fold (w = 0.84356) and
+    // escapes over the saddles at x = ±√2; sweeping down from w = 2 it
+    // reaches w = 1. Reference: SciPy, 400 periods from rest (DOP853, rtol
+    // 1e-12) then shooting (fsolve on y(T) − y0): max |x| = 0.6298598261,
+    // multipliers 0.855 in modulus (stable); /tmp script described in the
+    // commit message.
+    let notes = honesty_notes_of("duffing_softening.vib");
+    let [
+        Note::NonlinearSteadyState {
+            omega,
+            sweep,
+            amplitudes,
+        },
+    ] = notes.as_slice()
+    else {
+        panic!("{notes:?}");
+    };
+    assert_eq!((*omega, *sweep), (1.0, Sweep::Down));
+    let x = amplitudes[0].nonlinear[0];
+    assert!((x - 0.629_859_826_1).abs() < 1e-7, "{x}");
+    assert!((amplitudes[0].linear - 2.0).abs() < 1e-9);
+}
+
+#[test]
+fn escape_oscillator_is_driven_inside_its_hysteresis_band() {
+    use crate::analysis::driver::Note;
+    // Two stable periodic states at w = 0.8: SciPy, 300 periods from rest
+    // and from (x, x') = (−0.5, 0) (DOP853, rtol 1e-12) then shooting:
+    // max |x| = 0.2153903620 and 0.7963622412.
+    let notes = honesty_notes_of("escape_oscillator.vib");
+    let [Note::NonlinearSteadyStateBistable { omega, amplitudes }] = notes.as_slice() else {
+        panic!("{notes:?}");
+    };
+    assert_eq!(*omega, 0.8);
+    let x = &amplitudes[0].nonlinear;
+    assert!((x[0] - 0.215_390_362_0).abs() < 1e-7, "{x:?}");
+    assert!((x[1] - 0.796_362_241_2).abs() < 1e-7, "{x:?}");
+}
