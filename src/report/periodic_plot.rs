@@ -1,7 +1,9 @@
 //! The plots of `vib frf --nonlinear` and `vib backbone`: amplitude against
 //! the forcing frequency per coordinate, stable orbits solid, unstable
-//! dashed, folds marked, with the linear response and the backbone for
-//! comparison; and a backbone's frequency against amplitude. plotters
+//! dashed, folds (circles), period doubling (squares) and Neimark–Sacker
+//! points (triangles) marked, the quasi-periodic band between two
+//! Neimark–Sacker points shaded, with the linear response and the backbone
+//! for comparison; and a backbone's frequency against amplitude. plotters
 //! draws the frames; the curves, markers and the legend (in a strip right
 //! of the data) are SVG elements written here at sub-pixel precision.
 
@@ -14,7 +16,7 @@ use super::plot::PlotError;
 use super::plot::axes::{MAX_TICKS, TickFormat, padded};
 use super::plot::curve::{Frame, LEGEND_FONT, Overlay, coordinate, escape, hex, text_width};
 use super::plot::{Figure, Layout, Panel, Series, colour, figure};
-use crate::analysis::periodic::{Backbone, NonlinearResponse, OrbitStability};
+use crate::analysis::periodic::{Backbone, BifurcationKind, NonlinearResponse, OrbitStability};
 use crate::model::Model;
 
 const WIDTH: u32 = 900;
@@ -28,18 +30,99 @@ struct Line {
     width: f64,
 }
 
+/// The marker of a special point of the branch.
+#[derive(Clone, Copy, PartialEq)]
+enum Marker {
+    /// A fold: a circle.
+    Fold,
+    /// A period doubling: a square.
+    PeriodDoubling,
+    /// A Neimark–Sacker point: a triangle.
+    NeimarkSacker,
+}
+
+impl Marker {
+    fn colour(self) -> RGBColor {
+        match self {
+            Marker::Fold => FOLD,
+            Marker::PeriodDoubling => PERIOD_DOUBLING,
+            Marker::NeimarkSacker => NEIMARK_SACKER,
+        }
+    }
+
+    fn class(self) -> &'static str {
+        match self {
+            Marker::Fold => "fold",
+            Marker::PeriodDoubling => "period-doubling",
+            Marker::NeimarkSacker => "neimark-sacker",
+        }
+    }
+
+    /// The SVG element of the marker centred at (x, y), `r` its half size.
+    fn svg(self, x: f64, y: f64, r: f64) -> String {
+        let fill = hex(self.colour());
+        let class = self.class();
+        match self {
+            Marker::Fold => format!(
+                "<circle class=\"{class}\" cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{fill}\"/>",
+                coordinate(x),
+                coordinate(y),
+                coordinate(r)
+            ),
+            Marker::PeriodDoubling => format!(
+                "<rect class=\"{class}\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{fill}\"/>",
+                coordinate(x - 0.9 * r),
+                coordinate(y - 0.9 * r),
+                coordinate(1.8 * r),
+                coordinate(1.8 * r)
+            ),
+            Marker::NeimarkSacker => format!(
+                "<path class=\"{class}\" d=\"M{},{} L{},{} L{},{} Z\" fill=\"{fill}\"/>",
+                coordinate(x),
+                coordinate(y - 1.2 * r),
+                coordinate(x + 1.1 * r),
+                coordinate(y + 0.8 * r),
+                coordinate(x - 1.1 * r),
+                coordinate(y + 0.8 * r)
+            ),
+        }
+    }
+}
+
+/// How a legend entry's swatch is drawn.
+#[derive(Clone, Copy, PartialEq)]
+enum Swatch {
+    /// A line, dashed or not.
+    Line { dashed: bool },
+    /// A marker.
+    Marker(Marker),
+    /// A shaded band.
+    Band,
+}
+
 /// A legend entry: its name and how its swatch is drawn.
 struct Entry {
     name: String,
     colour: RGBColor,
-    dashed: bool,
-    dot: bool,
+    swatch: Swatch,
+}
+
+impl Entry {
+    fn line(name: &str, colour: RGBColor, dashed: bool) -> Self {
+        Entry {
+            name: name.into(),
+            colour,
+            swatch: Swatch::Line { dashed },
+        }
+    }
 }
 
 struct PanelData {
     y_label: String,
     lines: Vec<Line>,
-    dots: Vec<(f64, f64)>,
+    markers: Vec<(Marker, (f64, f64))>,
+    /// Ranges of the x axis shaded over the panel's height.
+    bands: Vec<(f64, f64)>,
     y: Range<f64>,
 }
 
@@ -80,27 +163,37 @@ fn legend(x: f64, y: f64, entries: &[Entry]) -> String {
         coordinate(h)
     );
     for (row, e) in entries.iter().enumerate() {
-        let m = coordinate(y + PAD + (row as f64 + 0.5) * ROW);
-        if e.dot {
-            let _ = write!(
-                out,
-                "<circle cx=\"{}\" cy=\"{m}\" r=\"4.5\" fill=\"{}\"/>",
-                coordinate(x + PAD + SWATCH / 2.0),
-                hex(e.colour)
-            );
-        } else {
-            let dash = if e.dashed {
-                " stroke-dasharray=\"7,5\""
-            } else {
-                ""
-            };
-            let _ = write!(
-                out,
-                "<line x1=\"{}\" y1=\"{m}\" x2=\"{}\" y2=\"{m}\" stroke=\"{}\" stroke-width=\"2.5\"{dash}/>",
-                coordinate(x + PAD),
-                coordinate(x + PAD + SWATCH),
-                hex(e.colour)
-            );
+        let middle = y + PAD + (row as f64 + 0.5) * ROW;
+        let m = coordinate(middle);
+        match e.swatch {
+            Swatch::Marker(marker) => {
+                out.push_str(&marker.svg(x + PAD + SWATCH / 2.0, middle, 4.5));
+            }
+            Swatch::Band => {
+                let _ = write!(
+                    out,
+                    "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\" fill-opacity=\"{BAND_OPACITY}\"/>",
+                    coordinate(x + PAD),
+                    coordinate(middle - 7.0),
+                    coordinate(SWATCH),
+                    coordinate(14.0),
+                    hex(e.colour)
+                );
+            }
+            Swatch::Line { dashed } => {
+                let dash = if dashed {
+                    " stroke-dasharray=\"7,5\""
+                } else {
+                    ""
+                };
+                let _ = write!(
+                    out,
+                    "<line x1=\"{}\" y1=\"{m}\" x2=\"{}\" y2=\"{m}\" stroke=\"{}\" stroke-width=\"2.5\"{dash}/>",
+                    coordinate(x + PAD),
+                    coordinate(x + PAD + SWATCH),
+                    hex(e.colour)
+                );
+            }
         }
         let _ = write!(
             out,
@@ -116,6 +209,11 @@ fn legend(x: f64, y: f64, entries: &[Entry]) -> String {
 
 const GREY: RGBColor = RGBColor(127, 127, 127);
 const FOLD: RGBColor = RGBColor(214, 39, 40);
+const PERIOD_DOUBLING: RGBColor = RGBColor(148, 103, 189);
+const NEIMARK_SACKER: RGBColor = RGBColor(255, 127, 14);
+/// The quasi-periodic band's colour and opacity.
+const BAND: RGBColor = RGBColor(255, 127, 14);
+const BAND_OPACITY: &str = "0.15";
 
 /// The plot of `vib frf --nonlinear`.
 pub fn response_plot(response: &NonlinearResponse, model: &Model) -> Result<String, PlotError> {
@@ -196,15 +294,28 @@ pub fn response_plot(response: &NonlinearResponse, model: &Model) -> Result<Stri
                 width: 1.5,
             });
         }
-        let dots: Vec<(f64, f64)> = response
+        let at = |omega: f64, amplitude: &crate::analysis::Named<f64>| {
+            (
+                omega / x_scale,
+                amplitude.get(&c.name).copied().unwrap_or(f64::NAN) / scale,
+            )
+        };
+        let mut markers: Vec<(Marker, (f64, f64))> = response
             .folds
             .iter()
-            .map(|f| {
-                (
-                    f.omega / x_scale,
-                    f.amplitude.get(&c.name).copied().unwrap_or(f64::NAN) / scale,
-                )
-            })
+            .map(|f| (Marker::Fold, at(f.omega, &f.amplitude)))
+            .collect();
+        markers.extend(response.bifurcations.iter().map(|b| {
+            let marker = match b.kind {
+                BifurcationKind::PeriodDoubling => Marker::PeriodDoubling,
+                BifurcationKind::NeimarkSacker => Marker::NeimarkSacker,
+            };
+            (marker, at(b.omega, &b.amplitude))
+        }));
+        let bands = response
+            .quasi_periodic
+            .iter()
+            .map(|(a, b)| (a / x_scale, b / x_scale))
             .collect();
         // The linear peak may be far above the true response (or
         // unbounded): show it up to three times the nonlinear maximum.
@@ -222,44 +333,50 @@ pub fn response_plot(response: &NonlinearResponse, model: &Model) -> Result<Stri
         panels.push(PanelData {
             y_label: format!("amplitude of {}{unit}", c.name),
             lines,
-            dots,
+            markers,
+            bands,
             y: 0.0..top * 1.08,
         });
     }
     let mut entries = vec![
-        Entry {
-            name: "stable periodic response".into(),
-            colour: main,
-            dashed: false,
-            dot: false,
-        },
-        Entry {
-            name: "unstable".into(),
-            colour: main,
-            dashed: true,
-            dot: false,
-        },
-        Entry {
-            name: "linear response".into(),
-            colour: GREY,
-            dashed: false,
-            dot: false,
-        },
+        Entry::line("stable periodic response", main, false),
+        Entry::line("unstable", main, true),
+        Entry::line("linear response", GREY, false),
     ];
     if !response.backbones.is_empty() {
-        entries.push(Entry {
-            name: "backbone (free, undamped)".into(),
-            colour: backbone_colour,
-            dashed: false,
-            dot: false,
-        });
+        entries.push(Entry::line(
+            "backbone (free, undamped)",
+            backbone_colour,
+            false,
+        ));
     }
-    if !response.folds.is_empty() {
+    let has = |kind: BifurcationKind| response.bifurcations.iter().any(|b| b.kind == kind);
+    for (present, name, marker) in [
+        (!response.folds.is_empty(), "fold (jump)", Marker::Fold),
+        (
+            has(BifurcationKind::PeriodDoubling),
+            "period doubling",
+            Marker::PeriodDoubling,
+        ),
+        (
+            has(BifurcationKind::NeimarkSacker),
+            "Neimark–Sacker",
+            Marker::NeimarkSacker,
+        ),
+    ] {
+        if present {
+            entries.push(Entry {
+                name: name.into(),
+                colour: marker.colour(),
+                swatch: Swatch::Marker(marker),
+            });
+        }
+    }
+    if !response.quasi_periodic.is_empty() {
         entries.push(Entry {
-            name: "fold (jump)".into(),
-            colour: FOLD,
-            dashed: false,
-            dot: true,
+            name: "quasi-periodic motion".into(),
+            colour: BAND,
+            swatch: Swatch::Band,
         });
     }
     let x_label = if x_unit.is_empty() {
@@ -349,18 +466,32 @@ fn draw(
                     false,
                 );
                 let clip = overlay.area(&frame);
+                for &(a, b) in &p.bands {
+                    let (Some((xa, _)), Some((xb, _))) =
+                        (frame.map((a, p.y.start)), frame.map((b, p.y.start)))
+                    else {
+                        continue;
+                    };
+                    let (left, right) = (xa.min(xb).max(frame.left), xa.max(xb).min(frame.right));
+                    if right > left {
+                        let _ = writeln!(
+                            extra,
+                            "<rect class=\"quasi-periodic\" x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\" fill-opacity=\"{BAND_OPACITY}\"/>",
+                            coordinate(left),
+                            coordinate(frame.top),
+                            coordinate(right - left),
+                            coordinate(frame.bottom - frame.top),
+                            hex(BAND)
+                        );
+                    }
+                }
                 for line in &p.lines {
                     extra.push_str(&path(&frame, &clip, line));
                 }
-                for &dot in &p.dots {
-                    if let Some((px, py)) = frame.map(dot) {
-                        let _ = writeln!(
-                            extra,
-                            "<circle class=\"fold\" cx=\"{}\" cy=\"{}\" r=\"5\" fill=\"{}\"/>",
-                            coordinate(px),
-                            coordinate(py),
-                            hex(FOLD)
-                        );
+                for &(marker, point) in &p.markers {
+                    if let Some((px, py)) = frame.map(point) {
+                        extra.push_str(&marker.svg(px, py, 5.0));
+                        extra.push('\n');
                     }
                 }
                 if index == 0 && !entries.is_empty() {

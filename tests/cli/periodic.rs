@@ -119,6 +119,43 @@ fn nonlinear_frf_plot_is_written() {
     assert!(svg.contains("class=\"legend\"") && svg.contains("linear response"));
 }
 
+#[test]
+fn nonlinear_frf_plot_marks_bifurcations_and_shades_the_quasi_periodic_band() {
+    let dir = std::env::temp_dir().join(format!("vib-test-{}-nlbif", std::process::id()));
+    let _ = std::fs::create_dir_all(&dir);
+    let plot = |file: &str, range: &str, name: &str| {
+        let path = dir.join(name);
+        let (code, _, stderr) = run_vib(&[
+            "frf",
+            file,
+            "--param",
+            range,
+            "--nonlinear",
+            "--plot",
+            &path.to_string_lossy(),
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        std::fs::read_to_string(&path).unwrap_or_default()
+    };
+    // Two Neimark–Sacker points on each of the two panels, one in the
+    // legend; the band between them once per panel.
+    let absorber = plot(
+        "examples/nonlinear_absorber.vib",
+        "w=1.12:1.3:0.03",
+        "absorber.svg",
+    );
+    assert_eq!(absorber.matches("class=\"neimark-sacker\"").count(), 5);
+    assert_eq!(absorber.matches("class=\"quasi-periodic\"").count(), 2);
+    assert!(absorber.contains("Neimark–Sacker") && absorber.contains("quasi-periodic motion"));
+    let escape = plot(
+        "examples/escape_oscillator.vib",
+        "w=1.1:0.7:-0.02",
+        "escape.svg",
+    );
+    assert_eq!(escape.matches("class=\"period-doubling\"").count(), 2);
+    assert!(escape.contains("period doubling") && !escape.contains("quasi-periodic"));
+}
+
 /// `bifurcations` of a `--json` run as (kind, omega).
 fn bifurcations(json: &Value) -> Vec<(String, f64)> {
     json["bifurcations"]
