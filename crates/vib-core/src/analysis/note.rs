@@ -149,6 +149,40 @@ pub enum Note {
         /// The linear period 2π/ω_n (s).
         linear_period: f64,
     },
+    /// The motion from `init` of a model of several coordinates lies in
+    /// one linear mode (at least 95 % of the linearised energy), and that
+    /// mode's nonlinear normal mode at the same energy has a period more
+    /// than 1 % from the linear one.
+    NonlinearModalPeriod {
+        /// The mode (1-based).
+        mode: usize,
+        /// Its share of the linearised initial energy.
+        share: f64,
+        /// The coordinate that leads the mode.
+        coordinate: String,
+        /// Its amplitude on the nonlinear normal mode, in its declared unit.
+        amplitude: f64,
+        /// The declared unit (empty for none).
+        unit: String,
+        /// The nonlinear normal mode's period (s).
+        period: f64,
+        /// The linear period 2π/ω_n (s).
+        linear_period: f64,
+    },
+    /// The motion from `init` mixes linear modes, and at their shares of
+    /// the energy one mode's nonlinear normal mode has a period more than
+    /// 1 % from the linear one: the linear periods hold for small
+    /// amplitudes only.
+    NonlinearModesMixed {
+        /// The modes (1-based) with at least 5 % of the linearised energy, and their shares.
+        shares: Vec<(usize, f64)>,
+        /// The mode whose period changes most.
+        mode: usize,
+        /// Its nonlinear normal mode's period at its share of the energy (s).
+        period: f64,
+        /// Its linear period (s).
+        linear_period: f64,
+    },
     /// The periodic steady state of the full equations at a driving
     /// frequency differs from the linear one by more than 5 % in amplitude.
     NonlinearSteadyState {
@@ -348,6 +382,44 @@ impl Note {
                     format_number(*linear_period)
                 )
             }
+            Note::NonlinearModalPeriod {
+                mode,
+                share,
+                coordinate,
+                amplitude,
+                unit,
+                period,
+                linear_period,
+            } => format!(
+                "the motion from `init` lies in mode {mode} ({} % of its linearised energy) and \
+                 reaches the amplitude {coordinate} = {}{}, where that mode's nonlinear normal \
+                 mode has the period {} s, {} (the backbone at the same energy; `vib backbone \
+                 --mode {mode}`)",
+                format_number(100.0 * share),
+                format_number(*amplitude),
+                with_space(unit),
+                format_number(*period),
+                period_change(*period, *linear_period)
+            ),
+            Note::NonlinearModesMixed {
+                shares,
+                mode,
+                period,
+                linear_period,
+            } => format!(
+                "the motion from `init` mixes modes {} of its linearised energy: the free motion of the full equations \
+                 is not periodic in general, and the linear periods hold for small amplitudes \
+                 only; at its share of the energy mode {mode}'s nonlinear normal mode has the \
+                 period {} s, {} (`vib backbone --mode {mode}`)",
+                join_and(
+                    &shares
+                        .iter()
+                        .map(|(k, share)| format!("{k} ({} %)", format_number(100.0 * share)))
+                        .collect::<Vec<_>>()
+                ),
+                format_number(*period),
+                period_change(*period, *linear_period)
+            ),
             Note::NonlinearSteadyState {
                 omega,
                 sweep,
@@ -426,6 +498,25 @@ fn list_amplitudes(amplitudes: &[SteadyAmplitudes], only: Option<usize>) -> Stri
         })
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// `a, b and c`.
+fn join_and(items: &[String]) -> String {
+    match items.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+        _ => items.join(""),
+    }
+}
+
+/// `2.3 % longer than the linear period 2.0061 s`.
+fn period_change(period: f64, linear_period: f64) -> String {
+    let change = (period / linear_period - 1.0) * 100.0;
+    format!(
+        "{} % {} than the linear period {} s",
+        format_number(change.abs()),
+        if change > 0.0 { "longer" } else { "shorter" },
+        format_number(linear_period)
+    )
 }
 
 fn with_space(unit: &str) -> String {

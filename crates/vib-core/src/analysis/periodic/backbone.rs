@@ -183,13 +183,13 @@ pub fn backbone(
         names: &names,
         saddles: &saddles,
     };
-    let mut result = family.follow(&mut equations, target, end)?;
+    let mut result = family.follow(&mut equations, target, end, None)?;
     result.left_out = left_out;
     Ok(result)
 }
 
-/// The coordinate with the largest |shape| component.
-fn leading(shape: &[f64]) -> usize {
+/// The coordinate with the largest |shape| component (the first of equals).
+pub(crate) fn leading(shape: &[f64]) -> usize {
     shape
         .iter()
         .enumerate()
@@ -226,8 +226,34 @@ pub fn backbone_of(
     family: &Family,
     target: f64,
 ) -> Result<Backbone, PeriodicError> {
-    family.follow(equations, target, BackboneEnd::To)
+    family.follow(equations, target, BackboneEnd::To, None)
 }
+
+/// The orbit of `family` whose energy `energy(state)` (of its start
+/// [q, q'] in SI) reaches `level`, followed from the linear mode with
+/// `scale` an estimate of the leading coordinate's amplitude there; None
+/// where the family ends first or passes five times `scale`.
+pub fn orbit_at_energy(
+    equations: &mut FullEquations,
+    family: &Family,
+    scale: f64,
+    energy: &mut dyn FnMut(&[f64]) -> f64,
+    level: f64,
+) -> Option<BackbonePoint> {
+    let result = family
+        .follow(equations, scale, BackboneEnd::To, Some((energy, level)))
+        .ok()?;
+    (result.end == BackboneEnd::To)
+        .then(|| result.points.last().cloned())
+        .flatten()
+}
+
+/// The energy level a family is followed to, with the energy of a start.
+type EnergyStop<'f> = (&'f mut dyn FnMut(&[f64]) -> f64, f64);
+
+/// An energy-stopped family may overshoot its amplitude estimate by this
+/// factor before it is given up.
+const ENERGY_REACH: f64 = 5.0;
 
 #[derive(Debug, Clone)]
 struct FreeData {
@@ -314,11 +340,15 @@ impl Curve for FreeCurve<'_, '_> {
 }
 
 impl Family<'_> {
+    /// Follows the family to the leading amplitude `target`, or with
+    /// `energy` to that energy level (`target` then the amplitude's
+    /// estimate, which scales the unknowns).
     fn follow(
         &self,
         equations: &mut FullEquations,
         target: f64,
         end_at_target: BackboneEnd,
+        mut energy: Option<EnergyStop>,
     ) -> Result<Backbone, PeriodicError> {
         if !(target > 0.0 && target.is_finite()) {
             return Err(PeriodicError::BadTarget);
@@ -381,7 +411,19 @@ impl Family<'_> {
                 points.push(fold);
                 break BackboneEnd::Fold;
             }
-            if point.data.amplitudes[lead] >= target {
+            if let Some((energy_of, level)) = energy.as_mut() {
+                if energy_of(&point.data.start) >= *level {
+                    let last = locate(continuation.curve(), &options, &previous, &point, |p| {
+                        energy_of(&p.data.start) - *level
+                    })?;
+                    points.push(last);
+                    break end_at_target;
+                }
+                if point.data.amplitudes[lead] > ENERGY_REACH * target {
+                    points.push(point);
+                    break BackboneEnd::NoConvergence;
+                }
+            } else if point.data.amplitudes[lead] >= target {
                 let last = locate(continuation.curve(), &options, &previous, &point, |p| {
                     p.data.amplitudes[lead] - target
                 })?;

@@ -2,9 +2,12 @@
 //! the period of the motion from `init` at its true amplitude, and the
 //! periodic steady state of a driven nonlinear model at its Ω, each
 //! becoming a note when it differs from the linear value by more than 1 %
-//! (period) or 5 % (amplitude). Linear models are passed by at once.
+//! (period) or 5 % (amplitude). Linear models are passed by at once. One
+//! coordinate's period is here (the turning points of its energy); several
+//! coordinates' in `modal_period.rs`, the steady state in `steady_check.rs`.
 
 use super::backbone::period_through;
+use super::modal_period::modal_period_note;
 use super::steady_check::steady_note;
 use crate::analysis::forced::SteadyState;
 use crate::analysis::free_response::FreeResponse;
@@ -53,10 +56,13 @@ fn honesty_notes(
         return Vec::new();
     }
     let mut notes = Vec::new();
-    if let Some(free) = free
-        && let Some(note) = period_note(model, derived, equilibria, free)
-    {
-        notes.push(note);
+    if let Some(free) = free {
+        let note = if model.coords.len() == 1 {
+            period_note(model, derived, equilibria, free)
+        } else {
+            modal_period_note(model, derived, equilibria, free)
+        };
+        notes.extend(note);
     }
     if let Some(steady) = steady
         && let Some(note) = steady_note(model, derived, equilibria, steady)

@@ -11,6 +11,7 @@
 pub mod backbone;
 pub mod forced;
 mod honesty;
+mod modal_period;
 pub mod orbit;
 mod steady_check;
 #[cfg(test)]

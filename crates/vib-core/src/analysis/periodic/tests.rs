@@ -175,11 +175,20 @@ fn duffing_folds_agree_with_an_independent_shooting() {
     assert!((shooting - 0.635).abs() < 5e-4);
 }
 
+/// The source of an example.
+fn example(file: &str) -> String {
+    let path = format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(path).unwrap()
+}
+
 /// The notes `vib analyze` adds to the analysis of an example.
 fn honesty_notes_of(file: &str) -> Vec<crate::analysis::driver::Note> {
-    let path = format!("{}/../../examples/{file}", env!("CARGO_MANIFEST_DIR"));
-    let source = std::fs::read_to_string(path).unwrap();
-    let model = crate::model::check_source(&source, &[]).unwrap();
+    honesty_notes_in(&example(file))
+}
+
+/// The notes `vib analyze` adds to the analysis of a model.
+fn honesty_notes_in(source: &str) -> Vec<crate::analysis::driver::Note> {
+    let model = crate::model::check_source(source, &[]).unwrap();
     let mut analysis = crate::analysis::analyze(&model, &[]).unwrap();
     let before = analysis.notes.len();
     add_honesty_notes(&model, &mut analysis);
@@ -226,4 +235,78 @@ fn escape_oscillator_is_driven_inside_its_hysteresis_band() {
     let x = &amplitudes[0].nonlinear;
     assert!((x[0] - 0.215_390_362_0).abs() < 1e-7, "{x:?}");
     assert!((x[1] - 0.796_362_241_2).abs() < 1e-7, "{x:?}");
+}
+
+#[test]
+fn coupled_pendulums_in_one_mode_get_its_nonlinear_normal_modes_period() {
+    use crate::analysis::driver::Note;
+    // In phase the coupling spring never stretches: each pendulum swings
+    // alone, T = 4√(l/g)·K(sin²(θ0/2)) (SciPy ellipk: 2.152874666881 s at
+    // 60°). Out of phase (θ1 = −θ2 = θ), I θ'' = −mgl sin θ − 2kc θ: T =
+    // 4∫₀^θ0 dθ/√(2(U(θ0) − U(θ))/I), U = mgl(1 − cos θ) + kc θ² (SciPy quad
+    // with θ = θ0 sin φ, 1.711506094132 s at 30°).
+    let source = example("coupled_pendulums.vib");
+    for (init, mode, exact) in [
+        ("init θ1 = 60 deg, θ2 = 60 deg", 1, 2.152_874_666_881),
+        ("init θ1 = 30 deg, θ2 = -30 deg", 2, 1.711_506_094_132),
+    ] {
+        let source = source.replace("init θ1 = 60 deg, θ2 = 60 deg", init);
+        let notes = honesty_notes_in(&source);
+        let [
+            Note::NonlinearModalPeriod {
+                mode: found,
+                share,
+                period,
+                ..
+            },
+        ] = notes.as_slice()
+        else {
+            panic!("{init}: {notes:?}");
+        };
+        assert_eq!(*found, mode);
+        assert!((share - 1.0).abs() < 1e-12, "{share}");
+        assert!(
+            (period - exact).abs() < 1e-8 * exact,
+            "{init}: {period} against {exact}"
+        );
+    }
+}
+
+#[test]
+fn coupled_pendulums_mixing_modes_are_said_not_periodic() {
+    use crate::analysis::driver::Note;
+    // θ1 = 60°, θ2 = 0 splits between the two modes; mode 1's share s of
+    // the energy E = mgl(1 − cos 60°) + ½kc(π/3)² puts each pendulum of the
+    // in-phase mode at the energy sE/2 = mgl(1 − cos θa): its period is the
+    // pendulum's 4√(l/g)·K(sin²(θa/2)).
+    let source = example("coupled_pendulums.vib").replace(
+        "init θ1 = 60 deg, θ2 = 60 deg",
+        "init θ1 = 60 deg, θ2 = 0 deg",
+    );
+    let notes = honesty_notes_in(&source);
+    let [
+        Note::NonlinearModesMixed {
+            shares,
+            mode,
+            period,
+            linear_period,
+        },
+    ] = notes.as_slice()
+    else {
+        panic!("{notes:?}");
+    };
+    assert_eq!(shares.len(), 2);
+    assert!((shares[0].1 + shares[1].1 - 1.0).abs() < 1e-9);
+    assert_eq!(*mode, 1);
+    let (g, kc) = (9.81f64, 2.0f64);
+    let third = std::f64::consts::FRAC_PI_3;
+    let energy = g * 0.5 + 0.5 * kc * third * third;
+    let theta = (1.0 - shares[0].1 * energy / (2.0 * g)).acos();
+    let half = (theta / 2.0).sin();
+    let exact = 4.0 / g.sqrt() * elliptic_k(half * half);
+    assert!(
+        (period - exact).abs() < 1e-8 * exact,
+        "{period} against {exact}"
+    );
+    assert!((linear_period - 2.0 * std::f64::consts::PI / g.sqrt()).abs() < 1e-12);
 }
