@@ -676,6 +676,13 @@ fn cases() -> Vec<Case> {
             energies: None,
         },
         Case {
+            file: "coupled_pendulums.vib",
+            overrides: &[],
+            scale: (2.0, 3.0),
+            accelerations: coupled_pendulums,
+            energies: None,
+        },
+        Case {
             file: "nonlinear_absorber.vib",
             overrides: &[],
             scale: (2.0, 3.0),

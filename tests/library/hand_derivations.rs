@@ -197,3 +197,20 @@ pub(super) fn units_as_declared_energy(model: &Model, s: &[f64]) -> (f64, f64) {
         0.5 * k * (s[0] - d).powi(2) + 0.5 * kt * (s[0] / l).powi(2),
     )
 }
+
+/// Each pendulum m l² θᵢ'' = −m g l sin θᵢ ∓ kc (θ1 − θ2): the torsional
+/// spring pulls the angles together.
+pub(super) fn coupled_pendulums(model: &Model, s: &[f64]) -> Vec<f64> {
+    let (m, g, l, kc) = (
+        value(model, "m"),
+        value(model, "g"),
+        value(model, "l"),
+        value(model, "kc"),
+    );
+    let (a, b) = (s[0], s[1]);
+    let inertia = m * l * l;
+    vec![
+        (-m * g * l * a.sin() - kc * (a - b)) / inertia,
+        (-m * g * l * b.sin() + kc * (a - b)) / inertia,
+    ]
+}
