@@ -254,6 +254,8 @@ type EnergyStop<'f> = (&'f mut dyn FnMut(&[f64]) -> f64, f64);
 /// An energy-stopped family may overshoot its amplitude estimate by this
 /// factor before it is given up.
 const ENERGY_REACH: f64 = 5.0;
+/// The most points of an energy-stopped family (`analyze`'s period check).
+const ENERGY_POINTS: usize = 200;
 
 #[derive(Debug, Clone)]
 struct FreeData {
@@ -392,8 +394,13 @@ impl Family<'_> {
         let mut continuation = Continuation::start(&mut curve, options.clone(), &x0, &direction)
             .map_err(start_error)?;
         let mut points = vec![continuation.last().clone()];
+        let max_points = if energy.is_some() {
+            ENERGY_POINTS
+        } else {
+            MAX_POINTS
+        };
         let end = loop {
-            if points.len() >= MAX_POINTS {
+            if points.len() >= max_points {
                 break BackboneEnd::NoConvergence;
             }
             let previous = continuation.last().clone();
