@@ -202,8 +202,7 @@ fn softening_duffing_steady_state_is_reached_sweeping_down() {
     // escapes over the saddles at x = ±√2; sweeping down from w = 2 it
     // reaches w = 1. Reference: SciPy, 400 periods from rest (DOP853, rtol
     // 1e-12) then shooting (fsolve on y(T) − y0): max |x| = 0.6298598261,
-    // multipliers 0.855 in modulus (stable); /tmp script described in the
-    // commit message.
+    // multipliers 0.855 in modulus (stable): `python3 benches/scipy/honesty.py`.
     let notes = honesty_notes_of("duffing_softening.vib");
     let [
         Note::NonlinearSteadyState {
@@ -226,7 +225,7 @@ fn escape_oscillator_is_driven_inside_its_hysteresis_band() {
     use crate::analysis::driver::Note;
     // Two stable periodic states at w = 0.8: SciPy, 300 periods from rest
     // and from (x, x') = (−0.5, 0) (DOP853, rtol 1e-12) then shooting:
-    // max |x| = 0.2153903620 and 0.7963622412.
+    // max |x| = 0.2153903620 and 0.7963622412 (benches/scipy/honesty.py).
     let notes = honesty_notes_of("escape_oscillator.vib");
     let [Note::NonlinearSteadyStateBistable { omega, amplitudes }] = notes.as_slice() else {
         panic!("{notes:?}");
@@ -244,7 +243,7 @@ fn coupled_pendulums_in_one_mode_get_its_nonlinear_normal_modes_period() {
     // alone, T = 4√(l/g)·K(sin²(θ0/2)) (SciPy ellipk: 2.152874666881 s at
     // 60°). Out of phase (θ1 = −θ2 = θ), I θ'' = −mgl sin θ − 2kc θ: T =
     // 4∫₀^θ0 dθ/√(2(U(θ0) − U(θ))/I), U = mgl(1 − cos θ) + kc θ² (SciPy quad
-    // with θ = θ0 sin φ, 1.711506094132 s at 30°).
+    // with θ = θ0 sin φ, 1.711506094132 s at 30°; benches/scipy/honesty.py).
     let source = example("coupled_pendulums.vib");
     for (init, mode, exact) in [
         ("init θ1 = 60 deg, θ2 = 60 deg", 1, 2.152_874_666_881),
