@@ -4,7 +4,10 @@
 //! side compared with `to_bits` at every state a run visits and at random
 //! states, on every example and the 1-, 5- and 10-link pendulums; runs that
 //! switch at chosen steps against runs that never switch; and `simulate`'s
-//! rows with the background code against the interpreter's.
+//! rows with the background code against the interpreter's. The code
+//! generated on the background thread (Cranelift's single-pass register
+//! allocator there) and the code generated in place (the backtracking one)
+//! are both compared.
 
 use proptest::prelude::*;
 use vib::analysis::simulation::{CollectedRows, Settings, simulate};
@@ -14,8 +17,9 @@ use vib::symbolic::Backend;
 
 /// Every example that `CompiledSystem` compiles (constrained ones included:
 /// their unconstrained equations are a right-hand side too), and the
-/// pendulums, with their native (all code generated) and interpreted systems.
-fn systems() -> Vec<(String, CompiledSystem, CompiledSystem)> {
+/// pendulums, with their native (all code generated in place), background
+/// (the rhs generated on the background thread) and interpreted systems.
+fn systems() -> Vec<(String, CompiledSystem, CompiledSystem, CompiledSystem)> {
     assert!(vib::install_jit(), "the jit feature installs Cranelift");
     let mut systems = Vec::new();
     for (name, source) in crate::native::sources() {
@@ -24,7 +28,8 @@ fn systems() -> Vec<(String, CompiledSystem, CompiledSystem)> {
         let Ok(derived) = derive(&model) else {
             continue;
         };
-        let (Ok(mut native), Ok(interpreted)) = (
+        let (Ok(mut native), Ok(mut background), Ok(interpreted)) = (
+            CompiledSystem::with_backend(&derived, &model, Backend::Native),
             CompiledSystem::with_backend(&derived, &model, Backend::Native),
             CompiledSystem::with_backend(&derived, &model, Backend::Interpreter),
         ) else {
@@ -32,7 +37,14 @@ fn systems() -> Vec<(String, CompiledSystem, CompiledSystem)> {
         };
         native.generate_native();
         assert!(native.is_native(), "{name}: the rhs runs as machine code");
-        systems.push((name, native, interpreted));
+        background.generate_native_in_background();
+        // (waits for the background thread's code)
+        background.generate_native();
+        assert!(
+            background.is_native(),
+            "{name}: the background code is there"
+        );
+        systems.push((name, native, background, interpreted));
     }
     assert!(systems.len() > 40, "the examples are found and compile");
     systems
@@ -50,6 +62,7 @@ fn bits(result: Result<(), NumericError>, dy: &[f64]) -> Result<Vec<u64>, ()> {
 struct Both<'a> {
     name: &'a str,
     native: &'a mut CompiledSystem,
+    background: &'a mut CompiledSystem,
     interpreted: &'a mut CompiledSystem,
     scratch: Vec<f64>,
     compared: usize,
@@ -63,6 +76,13 @@ impl OdeSystem for Both<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
         let by_code = self.native.rhs(t, y, &mut self.scratch);
         let by_code = bits(by_code, &self.scratch);
+        let by_background = self.background.rhs(t, y, &mut self.scratch);
+        let by_background = bits(by_background, &self.scratch);
+        assert_eq!(
+            by_code, by_background,
+            "{}: background rhs at t = {t}",
+            self.name
+        );
         let by_tape = self.interpreted.rhs(t, y, dy);
         let failed = by_tape.is_err();
         assert_eq!(
@@ -86,11 +106,12 @@ impl OdeSystem for Both<'_> {
 #[test]
 fn the_rhs_has_the_same_bits_at_every_state_of_a_run() {
     let mut compared = 0;
-    for (name, mut native, mut interpreted) in systems() {
+    for (name, mut native, mut background, mut interpreted) in systems() {
         let start = interpreted.initial_state();
         let mut both = Both {
             name: &name,
             native: &mut native,
+            background: &mut background,
             interpreted: &mut interpreted,
             scratch: vec![0.0; start.len()],
             compared: 0,
@@ -107,16 +128,24 @@ fn the_rhs_has_the_same_bits_at_every_state_of_a_run() {
 
 #[test]
 fn the_rhs_has_the_same_bits_at_random_states() {
-    for (name, mut native, mut interpreted) in systems() {
+    for (name, mut native, mut background, mut interpreted) in systems() {
         let dim = interpreted.dim();
         let mut runner = proptest::test_runner::TestRunner::new(crate::config(32));
-        let pair = std::cell::RefCell::new((&mut native, &mut interpreted));
+        let pair = std::cell::RefCell::new((&mut native, &mut background, &mut interpreted));
         let result = runner.run(
             &(proptest::collection::vec(-3.0f64..3.0, dim), 0.0f64..10.0),
             |(y, t)| {
-                let (native, interpreted) = &mut *pair.borrow_mut();
+                let (native, background, interpreted) = &mut *pair.borrow_mut();
                 let (mut a, mut b) = (vec![0.0; dim], vec![0.0; dim]);
+                let by_background = bits(background.rhs(t, &y, &mut a), &a);
                 let by_code = bits(native.rhs(t, &y, &mut a), &a);
+                prop_assert_eq!(
+                    &by_code,
+                    &by_background,
+                    "{} (background) at t = {}",
+                    &name,
+                    t
+                );
                 let by_tape = bits(interpreted.rhs(t, &y, &mut b), &b);
                 prop_assert_eq!(by_code, by_tape, "{} at t = {}, y = {:?}", &name, t, &y);
                 Ok(())
@@ -186,7 +215,7 @@ fn a_run_that_switches_at_any_step_has_the_bits_of_one_that_never_does() {
         "10-link pendulum",
     ];
     let mut checked = 0;
-    for (name, native, interpreted) in systems() {
+    for (name, native, _, interpreted) in systems() {
         if !names.contains(&name.as_str()) {
             continue;
         }

@@ -280,10 +280,33 @@ struct Imports {
     sin_cos: FuncRef,
 }
 
+/// The name of the threads on which the core generates code while its tape
+/// is already being interpreted (`PendingRhs::start`'s right-hand side,
+/// simulate's energies).
+const BACKGROUND_THREAD: &str = "vib-codegen";
+
+/// Cranelift's register allocator for code generated on this thread: the
+/// single-pass one on the background thread, where generation time is what
+/// delays the switch from the interpreter (the 5-link pendulum's rhs: 0.56
+/// instead of 1.25 ms to generate, 181 instead of 144 ns per call), the
+/// backtracking one (better code) where the caller waits for the code anyway
+/// and where the core asks for no haste.
+/// Both give the same bits: they place the same instructions' values.
+fn register_allocator() -> &'static str {
+    if std::thread::current().name() == Some(BACKGROUND_THREAD) {
+        "single_pass"
+    } else {
+        "backtracking"
+    }
+}
+
 /// A fresh module with the host's ISA and the elementary functions as symbols.
 fn new_module() -> Result<JITModule, NativeError> {
     let mut flags = settings::builder();
     flags.set("opt_level", "speed").map_err(error)?;
+    flags
+        .set("regalloc_algorithm", register_allocator())
+        .map_err(error)?;
     flags.set("is_pic", "false").map_err(error)?;
     flags
         .set("use_colocated_libcalls", "false")
@@ -707,4 +730,17 @@ fn generate_rhs(
     b.ins().return_(&[ok]);
     b.finalize(module.target_config());
     define(module, &mut context, "vib_rhs")
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_background_thread_takes_the_single_pass_allocator() {
+        assert_eq!(super::register_allocator(), "backtracking");
+        let background = std::thread::Builder::new()
+            .name(super::BACKGROUND_THREAD.to_string())
+            .spawn(super::register_allocator)
+            .map(|thread| thread.join());
+        assert!(matches!(background, Ok(Ok("single_pass"))));
+    }
 }

@@ -262,6 +262,76 @@ pub fn search_notes(search: &EquilibriumSearch, stability_undetermined: bool) ->
     notes
 }
 
+/// The equilibria an unconstrained model's search finds, each linearised
+/// (modes, stability), with the notes on the search and the linearisation.
+struct Searched {
+    lin: Linearized,
+    periodic: Option<super::floquet::PeriodicModel>,
+    equilibria: Vec<Equilibrium>,
+    notes: Vec<Note>,
+}
+
+/// The first part of [`analyze_derived`] for an unconstrained model: the
+/// search and the linearisation about each equilibrium found.
+fn search_linearized(
+    model: &Model,
+    derived: &mut Derived,
+    names: &[String],
+) -> Result<Searched, AnalyzeError> {
+    let mut lin = Linearized::new(derived)?;
+    let periodic = super::floquet::PeriodicModel::detect(derived, lin.time_terms.parametric)?;
+    let mut notes: Vec<Note> = match periodic {
+        Some(_) => Vec::new(),
+        None => linearisation_notes(model, &lin),
+    };
+    let search = lin.search_equilibria(model);
+    notes.extend(search_notes(&search, true));
+    let mut equilibria = Vec::new();
+    for point in &search.points {
+        let mut e = linearize_at(model, derived, &mut lin, point, names)?;
+        if search.not_isolated {
+            e.stability = Stability::Undetermined;
+            e.stability_condition = None;
+            e.gyroscopic_stabilisation = false;
+            e.velocity_stabilisation = false;
+        }
+        if let Some(periodic) = &periodic {
+            let number = equilibria.len() + 1;
+            notes.extend(periodic.apply(&mut e, names, number));
+            if search.not_isolated {
+                if periodic.isolated(&e.values) {
+                    notes.retain(|n| !matches!(n, Note::NotIsolated { .. }));
+                } else {
+                    e.stability = Stability::Undetermined;
+                }
+            }
+        }
+        equilibria.push(e);
+    }
+    Ok(Searched {
+        lin,
+        periodic,
+        equilibria,
+        notes,
+    })
+}
+
+/// The equilibria [`analyze_derived`] finds (the same values, modes and
+/// stability), without what it reports besides: the free response, the
+/// steady state, the equations' text (simulate's defaults need only the
+/// modes of the equilibrium nearest the initial state).
+pub(crate) fn equilibria_derived(
+    model: &Model,
+    derived: &mut Derived,
+) -> Result<Vec<Equilibrium>, AnalyzeError> {
+    check_inertia(model, derived)?;
+    if !derived.constraints.is_empty() {
+        return Ok(super::constrained::analyze_constrained(model, derived, &[])?.equilibria);
+    }
+    let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
+    Ok(search_linearized(model, derived, &names)?.equilibria)
+}
+
 /// Like [`analyze`], for an already derived model.
 pub fn analyze_derived(
     model: &Model,
@@ -273,36 +343,12 @@ pub fn analyze_derived(
         return super::constrained::analyze_constrained(model, derived, extra_points);
     }
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
-    let mut lin = Linearized::new(derived)?;
-    let periodic = super::floquet::PeriodicModel::detect(derived, lin.time_terms.parametric)?;
-    let mut notes: Vec<Note> = match periodic {
-        Some(_) => Vec::new(),
-        None => linearisation_notes(model, &lin),
-    };
-    let search = lin.search_equilibria(model);
-    notes.extend(search_notes(&search, true));
-    let mut equilibria = Vec::new();
-    for point in &search.points {
-        let mut e = linearize_at(model, derived, &mut lin, point, &names)?;
-        if search.not_isolated {
-            e.stability = Stability::Undetermined;
-            e.stability_condition = None;
-            e.gyroscopic_stabilisation = false;
-            e.velocity_stabilisation = false;
-        }
-        if let Some(periodic) = &periodic {
-            let number = equilibria.len() + 1;
-            notes.extend(periodic.apply(&mut e, &names, number));
-            if search.not_isolated {
-                if periodic.isolated(&e.values) {
-                    notes.retain(|n| !matches!(n, Note::NotIsolated { .. }));
-                } else {
-                    e.stability = Stability::Undetermined;
-                }
-            }
-        }
-        equilibria.push(e);
-    }
+    let Searched {
+        mut lin,
+        periodic,
+        mut equilibria,
+        mut notes,
+    } = search_linearized(model, derived, &names)?;
     let found = equilibria.len();
     for point in extra_points {
         let mut e = linearize_at(model, derived, &mut lin, point, &names)?;

@@ -16,6 +16,7 @@ pub mod export_plan;
 pub mod floquet;
 pub mod forced;
 pub(crate) mod free_response;
+pub(crate) mod held_rows;
 pub mod identify;
 pub mod map;
 pub mod modes;

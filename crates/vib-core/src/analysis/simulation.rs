@@ -4,7 +4,8 @@
 //! (t, coordinates, velocities, T, V, T + V), handed to a [`RowSink`] as
 //! they are produced so that a run of any length holds one row at a time.
 
-use super::driver::{Linearized, analyze_derived};
+use super::driver::Linearized;
+use super::held_rows::{HeldRows, ModeRange};
 use crate::format::format_number;
 use crate::mechanics::system::LinearSystem;
 use crate::mechanics::{CompiledSystem, MechanicsError, derive};
@@ -380,8 +381,8 @@ fn mode_range(
     derived: &mut crate::mechanics::Derived,
     start: &[f64],
 ) -> Option<(f64, f64)> {
-    let analysis = analyze_derived(model, derived, &[]).ok()?;
-    let nearest = analysis.equilibria.iter().min_by(|a, b| {
+    let equilibria = super::driver::equilibria_derived(model, derived).ok()?;
+    let nearest = equilibria.iter().min_by(|a, b| {
         let d = |e: &crate::analysis::Equilibrium| {
             e.values
                 .iter()
@@ -402,31 +403,22 @@ fn mode_range(
     (slow.is_finite() && fast > 0.0).then_some((slow, fast))
 }
 
-/// Integrates a model, handing each row to `sink` as soon as it is computed.
-pub fn simulate(
+/// The end time and fixed step of a run and the notes on them.
+struct Defaults {
+    t_end: f64,
+    dt: Option<f64>,
+    notes: Vec<Note>,
+}
+
+/// The defaults `settings` leave to the modes (`modes`: the slowest and
+/// fastest ω_n at the equilibrium nearest the start, if found).
+fn defaults(
     model: &Model,
     settings: &Settings,
-    sink: &mut dyn RowSink,
-) -> Result<Run, SimulateError> {
-    let mut derived = derive(model).map_err(SimulateError::Derive)?;
-    let n = model.coords.len();
-    let mut system = CompiledSystem::with_backend(&derived, model, settings.backend)
-        .map_err(SimulateError::Compile)?;
-    if model.constraints.is_empty() && settings.linear_about.is_none() && !system.has_friction() {
-        // The rhs's machine code is generated while the modes are found and
-        // the first steps are interpreted (the same bits either way).
-        system.generate_native_in_background();
-    }
-    let start = system.initial_state();
+    modes: Option<(f64, f64)>,
+    friction: bool,
+) -> Defaults {
     let mut notes = Vec::new();
-    let needs_modes = settings.t_end.is_none()
-        || settings.every.is_some()
-        || (settings.method.is_fixed_step() && settings.dt.is_none());
-    let modes = if needs_modes {
-        mode_range(model, &mut derived, &start[..n])
-    } else {
-        None
-    };
     let t_end = match settings.t_end {
         Some(t) => t,
         None => match modes {
@@ -493,11 +485,44 @@ pub fn simulate(
             notes.push(Note::CoarseRows { every, period });
         }
     }
-    if settings.linear_about.is_some() && system.has_friction() {
+    if settings.linear_about.is_some() && friction {
         notes.push(Note::LinearWithoutFriction {
             constrained: !model.constraints.is_empty(),
         });
     }
+    Defaults { t_end, dt, notes }
+}
+
+/// Integrates a model, handing each row to `sink` as soon as it is computed.
+pub fn simulate(
+    model: &Model,
+    settings: &Settings,
+    sink: &mut dyn RowSink,
+) -> Result<Run, SimulateError> {
+    let mut derived = derive(model).map_err(SimulateError::Derive)?;
+    let n = model.coords.len();
+    let mut system = CompiledSystem::with_backend(&derived, model, settings.backend)
+        .map_err(SimulateError::Compile)?;
+    let plain = model.constraints.is_empty() && settings.linear_about.is_none();
+    if plain && !system.has_friction() {
+        // The rhs's machine code is generated while the modes are found and
+        // the first steps are interpreted (the same bits either way).
+        system.generate_native_in_background();
+    }
+    let start = system.initial_state();
+    let fixed_default = settings.method.is_fixed_step() && settings.dt.is_none();
+    let needs_modes = settings.t_end.is_none() || settings.every.is_some() || fixed_default;
+    if needs_modes && plain && settings.t_end.is_some() && !fixed_default {
+        // The modes decide only whether the rows are too coarse (a note):
+        // the run starts while they are found on another thread.
+        return simulate_while_searching(model, settings, sink, &mut derived, &mut system, &start);
+    }
+    let modes = if needs_modes {
+        mode_range(model, &mut derived, &start[..n])
+    } else {
+        None
+    };
+    let Defaults { t_end, dt, notes } = defaults(model, settings, modes, system.has_friction());
     if !model.constraints.is_empty() {
         // It says the notes itself, with the projected velocities' warning.
         return super::constrained_simulation::simulate_constrained(
@@ -505,47 +530,15 @@ pub fn simulate(
         );
     }
     sink.before_run(&notes);
-    let options = Options {
-        method: settings.method,
-        dt,
-        rtol: settings.rtol,
-        atol: settings.atol,
-        t_end,
-        every: settings.every,
-    };
-    let mut header = vec!["t".to_string()];
-    header.extend(system.state_names());
-    header.extend(["kinetic", "potential", "energy"].map(String::from));
-    sink.header(&header, t_end);
+    let options = options(settings, t_end, dt);
+    sink.header(&header(&system), t_end);
     let mut row = Vec::with_capacity(2 * n + 4);
     let mut emit = |t: f64, y: &[f64], kinetic: f64, potential: f64| {
-        row.clear();
-        row.push(t);
-        row.extend_from_slice(y);
-        row.extend([kinetic, potential, kinetic + potential]);
+        fill_row(&mut row, t, y, kinetic, potential);
         sink.row(&row);
     };
-    let (q0, v0) = start.split_at(n);
-    let contact_notes = system.contact_notes().to_vec();
-    let labels: Vec<String> = system.contacts().iter().map(|c| c.label.clone()).collect();
-    let mut contacts = Vec::new();
-    let stats = match &settings.linear_about {
-        None => {
-            let mut energy_system = system.clone();
-            let mut record = |t: f64, y: &[f64]| {
-                let (kinetic, potential) = energy_system.energy(t, y);
-                emit(t, y, kinetic, potential);
-            };
-            if system.has_friction() {
-                let (stats, histories) =
-                    integrate_contacts(&mut system, 0.0, q0, v0, &options, &mut record)?;
-                contacts = labels.into_iter().zip(histories).collect();
-                stats
-            } else {
-                // Without friction the compiled system's own solve is the fast path.
-                crate::numeric::integrate(&mut system, 0.0, &start, &options, &mut record)?
-            }
-        }
+    let (stats, contacts) = match &settings.linear_about {
+        None => integrate_nonlinear(&mut system, &start, &options, &mut emit)?,
         Some(point) => {
             let mut lin = Linearized::new(&mut derived).map_err(SimulateError::Linearize)?;
             if !lin.is_equilibrium(point) {
@@ -568,13 +561,198 @@ pub fn simulate(
                 let (kinetic, potential) = energy.energy(y);
                 emit(t, y, kinetic, potential);
             };
-            integrate_mechanical(&mut linear, 0.0, q0, v0, &options, &mut record)?
+            let (q0, v0) = start.split_at(n);
+            let stats = integrate_mechanical(&mut linear, 0.0, q0, v0, &options, &mut record)?;
+            (stats, Vec::new())
         }
     };
     Ok(Run {
         notes,
         stats,
         contacts,
-        contact_notes,
+        contact_notes: system.contact_notes().to_vec(),
     })
 }
+
+/// [`simulate`] of an unconstrained nonlinear model whose modes decide only
+/// [`Note::CoarseRows`]: they are found on another thread while the run
+/// starts, its first rows held until the notes are said ([`HeldRows`]).
+fn simulate_while_searching(
+    model: &Model,
+    settings: &Settings,
+    sink: &mut dyn RowSink,
+    derived: &mut crate::mechanics::Derived,
+    system: &mut CompiledSystem,
+    start: &[f64],
+) -> Result<Run, SimulateError> {
+    let n = model.coords.len();
+    let friction = system.has_friction();
+    // Without the modes: the same end time and step (neither depends on them here).
+    let Defaults { t_end, dt, .. } = defaults(model, settings, None, friction);
+    let options = options(settings, t_end, dt);
+    let notes = |modes: ModeRange| defaults(model, settings, modes, friction).notes;
+    let header = header(&system);
+    let rhs_generation = system.rhs_generation();
+    let ready = || rhs_code_done(rhs_generation.as_ref());
+    std::thread::scope(|scope| {
+        let q0 = &start[..n];
+        let search = Box::new(move || mode_range(model, derived, q0));
+        let mut held = HeldRows::new(sink, scope, search, &ready, &notes, header, t_end);
+        let mut row = Vec::with_capacity(2 * n + 4);
+        let mut emit = |t: f64, y: &[f64], kinetic: f64, potential: f64| {
+            fill_row(&mut row, t, y, kinetic, potential);
+            held.row(&row);
+        };
+        let outcome = integrate_nonlinear(system, start, &options, &mut emit);
+        // The notes, the header and the rows held, also before an error.
+        let notes = held.release();
+        let (stats, contacts) = outcome?;
+        Ok(Run {
+            notes,
+            stats,
+            contacts,
+            contact_notes: system.contact_notes().to_vec(),
+        })
+    })
+}
+
+/// True once the rhs's machine code generated in the background is done
+/// (or none is): more work beside the run starts then, so as not to slow
+/// the switch from the interpreter by sharing the spare core with it.
+fn rhs_code_done(generation: Option<&crate::symbolic::PendingRhs>) -> bool {
+    generation.is_none_or(|pending| pending.poll().is_some())
+}
+
+/// The integrator's options for a run to `t_end` with step `dt`.
+fn options(settings: &Settings, t_end: f64, dt: Option<f64>) -> Options {
+    Options {
+        method: settings.method,
+        dt,
+        rtol: settings.rtol,
+        atol: settings.atol,
+        t_end,
+        every: settings.every,
+    }
+}
+
+/// The rows' columns: t, the state, the energies.
+fn header(system: &CompiledSystem) -> Vec<String> {
+    let mut header = vec!["t".to_string()];
+    header.extend(system.state_names());
+    header.extend(["kinetic", "potential", "energy"].map(String::from));
+    header
+}
+
+/// `row` = t, y, T, V, T + V.
+fn fill_row(row: &mut Vec<f64>, t: f64, y: &[f64], kinetic: f64, potential: f64) {
+    row.clear();
+    row.push(t);
+    row.extend_from_slice(y);
+    row.extend([kinetic, potential, kinetic + potential]);
+}
+
+/// Integrates the nonlinear equations from `start`, each row's state and
+/// energies to `emit`; the stats and each contact's history.
+fn integrate_nonlinear(
+    system: &mut CompiledSystem,
+    start: &[f64],
+    options: &Options,
+    emit: &mut dyn FnMut(f64, &[f64], f64, f64),
+) -> Result<(crate::numeric::Stats, Vec<(String, ContactHistory)>), NumericError> {
+    let n = system.coordinates();
+    let mut energy_system = system.clone();
+    let rhs_generation = system.rhs_generation();
+    // The energies' code, once the rhs's is done: Wanted, then Running.
+    let mut energy_code = EnergyCode::new(&energy_system, options);
+    let mut record = |t: f64, y: &[f64]| {
+        if let Some(evaluator) = energy_code.poll(&energy_system, rhs_generation.as_ref()) {
+            energy_system.set_energy_evaluator(evaluator);
+        }
+        let (kinetic, potential) = energy_system.energy(t, y);
+        emit(t, y, kinetic, potential);
+    };
+    if system.has_friction() {
+        let labels: Vec<String> = system.contacts().iter().map(|c| c.label.clone()).collect();
+        let (q0, v0) = start.split_at(n.min(start.len()));
+        let (stats, histories) = integrate_contacts(system, 0.0, q0, v0, options, &mut record)?;
+        Ok((stats, labels.into_iter().zip(histories).collect()))
+    } else {
+        // Without friction the compiled system's own solve is the fast path.
+        let stats = crate::numeric::integrate(system, 0.0, start, options, &mut record)?;
+        Ok((stats, Vec::new()))
+    }
+}
+
+/// Rows a run writes, at least, for the energies' machine code to be
+/// generated while it starts (the interpreter evaluates them once a row,
+/// ~0.4 µs for the 5-link pendulum, the code ~0.05 µs; generating it costs
+/// ~0.2 ms on another thread).
+const ENERGY_CODE_ROWS: f64 = 500.0;
+
+/// True when the run writes more than [`ENERGY_CODE_ROWS`] rows by its row
+/// interval or fixed step (an rk45 run without `every` has no count ahead:
+/// its energies go native after the tiered evaluator's count).
+fn many_rows(options: &Options) -> bool {
+    let interval = options
+        .every
+        .or(options.dt.filter(|_| options.method.is_fixed_step()));
+    interval.is_some_and(|h| h > 0.0 && options.t_end / h > ENERGY_CODE_ROWS)
+}
+
+/// The energies' machine code for a run's rows, generated on a thread of
+/// its own once the rhs's code is done; the interpreter evaluates them until
+/// then, to the same bits. A run that ends first does not wait for it.
+enum EnergyCode {
+    /// Not wanted (few rows, the interpreter, no generator) or taken.
+    None,
+    /// To start once the rhs's code is done.
+    Wanted,
+    Running(std::thread::JoinHandle<crate::symbolic::Evaluator>),
+}
+
+impl EnergyCode {
+    fn new(system: &CompiledSystem, options: &Options) -> EnergyCode {
+        let native = system.backend() == crate::symbolic::Backend::Native;
+        if native && many_rows(options) && crate::symbolic::code_generator().is_some() {
+            EnergyCode::Wanted
+        } else {
+            EnergyCode::None
+        }
+    }
+
+    /// The evaluator with its code once it is done (once).
+    fn poll(
+        &mut self,
+        system: &CompiledSystem,
+        rhs_generation: Option<&crate::symbolic::PendingRhs>,
+    ) -> Option<crate::symbolic::Evaluator> {
+        match self {
+            EnergyCode::Wanted if rhs_code_done(rhs_generation) => {
+                let mut evaluator = system.energy_evaluator();
+                // On the thread whose code vib-jit generates quickly
+                // (single-pass allocator): the interpreter runs meanwhile.
+                let spawned = std::thread::Builder::new()
+                    .name(BACKGROUND_CODEGEN.to_string())
+                    .stack_size(crate::stack::LARGE_STACK)
+                    .spawn(move || {
+                        evaluator.generate();
+                        evaluator
+                    });
+                *self = spawned.map_or(EnergyCode::None, EnergyCode::Running);
+                None
+            }
+            EnergyCode::Running(handle) if handle.is_finished() => {
+                match std::mem::replace(self, EnergyCode::None) {
+                    EnergyCode::Running(handle) => handle.join().ok(),
+                    _ => None,
+                }
+            }
+            _ => None,
+        }
+    }
+}
+
+/// The name of the threads that generate code while the interpreter runs
+/// (`PendingRhs`'s): vib-jit generates quickly there (its single-pass
+/// register allocator), since generation time is what keeps the interpreter on.
+const BACKGROUND_CODEGEN: &str = "vib-codegen";

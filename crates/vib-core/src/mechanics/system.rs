@@ -321,6 +321,31 @@ impl CompiledSystem {
         (out[0], out[1])
     }
 
+    /// The rhs's machine code being generated on its own thread
+    /// ([`CompiledSystem::generate_native_in_background`]), until a step
+    /// takes it: a caller can wait for it before it starts more work
+    /// beside the run.
+    pub fn rhs_generation(&self) -> Option<PendingRhs> {
+        self.pending.clone()
+    }
+
+    /// How the tapes are evaluated.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The energies' evaluator, to generate its machine code elsewhere
+    /// (a clone: [`CompiledSystem::set_energy_evaluator`] puts it back).
+    pub fn energy_evaluator(&self) -> Evaluator {
+        self.energy.clone()
+    }
+
+    /// Evaluates the energies with `evaluator` from now on: one of
+    /// [`CompiledSystem::energy_evaluator`] (the same tape, so the same bits).
+    pub fn set_energy_evaluator(&mut self, evaluator: Evaluator) {
+        self.energy = evaluator;
+    }
+
     /// The tape of the accelerations' right-hand side (M and f in one tape,
     /// or q'' itself for one coordinate of constant mass), for profiling.
     pub fn rhs_tape(&self) -> &Tape {
