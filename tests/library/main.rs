@@ -20,6 +20,7 @@ mod layout;
 mod linear_systems;
 mod model;
 mod readme_example;
+mod simulate_held;
 mod studies;
 mod studies_floquet;
 mod symbolic_derive;
