@@ -67,16 +67,28 @@ fn the_notes_come_before_the_header_and_the_rows_as_the_interpreter_gives_them()
     ] {
         let (native, notes) = run(name, every, Backend::Native);
         let (interpreted, interpreted_notes) = run(name, every, Backend::Interpreter);
-        assert_eq!(native.early, 0, "{name}: every row after the notes and header");
-        assert_eq!(native.notes.as_ref(), Some(&notes), "{name}: the notes said are the run's");
+        assert_eq!(
+            native.early, 0,
+            "{name}: every row after the notes and header"
+        );
+        assert_eq!(
+            native.notes.as_ref(),
+            Some(&notes),
+            "{name}: the notes said are the run's"
+        );
         assert_eq!(notes, interpreted_notes, "{name}: the notes");
         let coarse_note = notes.iter().any(|n| matches!(n, Note::CoarseRows { .. }));
         assert_eq!(coarse_note, coarse, "{name} every {every}: {notes:?}");
         let rows = native.rows.rows.len();
-        assert_eq!(rows, (20.0 / every).round() as usize + 1, "{name}: every row");
+        assert_eq!(
+            rows,
+            (20.0 / every).round() as usize + 1,
+            "{name}: every row"
+        );
         let bits = |events: &Events| -> Vec<Vec<u64>> {
             let rows = events.rows.rows.iter();
-            rows.map(|r| r.iter().map(|x| x.to_bits()).collect()).collect()
+            rows.map(|r| r.iter().map(|x| x.to_bits()).collect())
+                .collect()
         };
         assert_eq!(bits(&native), bits(&interpreted), "{name}: the rows' bits");
         assert_eq!(native.header, interpreted.header);

@@ -591,7 +591,7 @@ fn simulate_while_searching(
     let Defaults { t_end, dt, .. } = defaults(model, settings, None, friction);
     let options = options(settings, t_end, dt);
     let notes = |modes: ModeRange| defaults(model, settings, modes, friction).notes;
-    let header = header(&system);
+    let header = header(system);
     let rhs_generation = system.rhs_generation();
     let ready = || rhs_code_done(rhs_generation.as_ref());
     std::thread::scope(|scope| {
@@ -651,13 +651,16 @@ fn fill_row(row: &mut Vec<f64>, t: f64, y: &[f64], kinetic: f64, potential: f64)
     row.extend([kinetic, potential, kinetic + potential]);
 }
 
+/// Receives a row's t, state, kinetic and potential energy.
+type Emit<'a> = dyn FnMut(f64, &[f64], f64, f64) + 'a;
+
 /// Integrates the nonlinear equations from `start`, each row's state and
 /// energies to `emit`; the stats and each contact's history.
 fn integrate_nonlinear(
     system: &mut CompiledSystem,
     start: &[f64],
     options: &Options,
-    emit: &mut dyn FnMut(f64, &[f64], f64, f64),
+    emit: &mut Emit<'_>,
 ) -> Result<(crate::numeric::Stats, Vec<(String, ContactHistory)>), NumericError> {
     let n = system.coordinates();
     let mut energy_system = system.clone();
