@@ -8,7 +8,7 @@
 use super::simulation::{Note, RowSink, Run, Settings, SimulateError};
 use crate::mechanics::constrained_system::ConstrainedSystem;
 use crate::model::Model;
-use crate::numeric::{NumericError, Options};
+use crate::numeric::NumericError;
 
 /// How far an initial position may be off a constraint, relative to the
 /// coordinates' scale.
@@ -111,14 +111,7 @@ pub fn simulate_constrained(
         });
     }
     sink.before_run(&notes);
-    let options = Options {
-        method: settings.method,
-        dt,
-        rtol: settings.rtol,
-        atol: settings.atol,
-        t_end,
-        every: settings.every,
-    };
+    let options = super::simulation::options(settings, t_end, dt);
     let mut header = vec!["t".to_string()];
     header.extend(system.state_names());
     header.extend(system.multiplier_names());

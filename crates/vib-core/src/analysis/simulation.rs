@@ -624,7 +624,7 @@ fn rhs_code_done(generation: Option<&crate::symbolic::PendingRhs>) -> bool {
 }
 
 /// The integrator's options for a run to `t_end` with step `dt`.
-fn options(settings: &Settings, t_end: f64, dt: Option<f64>) -> Options {
+pub(crate) fn options(settings: &Settings, t_end: f64, dt: Option<f64>) -> Options {
     Options {
         method: settings.method,
         dt,
