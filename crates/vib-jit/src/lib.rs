@@ -21,7 +21,7 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{Linkage, Module};
 
 use vib_core::symbolic::{
-    CodeGenerator, Fun, NativeError, Op, RhsCode, RhsOutputs, Tape, TapeCode,
+    CodeGenerator, Fun, Generation, NativeError, Op, RhsCode, RhsOutputs, Tape, TapeCode,
 };
 
 /// Cranelift as vib's code generator.
@@ -38,8 +38,8 @@ pub fn install() -> bool {
 }
 
 impl CodeGenerator for Cranelift {
-    fn tape(&self, tape: &Tape) -> Result<Arc<dyn TapeCode>, NativeError> {
-        Ok(Arc::new(NativeTape::compile(tape)?))
+    fn tape(&self, tape: &Tape, generation: Generation) -> Result<Arc<dyn TapeCode>, NativeError> {
+        Ok(Arc::new(NativeTape::compile_for(tape, generation)?))
     }
 
     fn rhs(
@@ -47,8 +47,11 @@ impl CodeGenerator for Cranelift {
         tape: &Tape,
         n: usize,
         outputs: RhsOutputs,
+        generation: Generation,
     ) -> Result<Arc<dyn RhsCode>, NativeError> {
-        Ok(Arc::new(NativeRhs::compile(tape, n, outputs)?))
+        Ok(Arc::new(NativeRhs::compile_for(
+            tape, n, outputs, generation,
+        )?))
     }
 }
 
@@ -80,9 +83,10 @@ struct Code {
 impl Code {
     /// Generates one function with `generate` in a fresh module.
     fn new(
+        generation: Generation,
         generate: impl FnOnce(&mut JITModule) -> Result<*const u8, NativeError>,
     ) -> Result<Code, NativeError> {
-        let mut module = new_module()?;
+        let mut module = new_module(generation)?;
         match generate(&mut module) {
             Ok(entry) => Ok(Code {
                 module: Some(module),
@@ -183,8 +187,13 @@ fn error(e: impl fmt::Display) -> NativeError {
 impl NativeTape {
     /// Generates the code for `tape`.
     pub fn compile(tape: &Tape) -> Result<NativeTape, NativeError> {
+        NativeTape::compile_for(tape, Generation::FastCode)
+    }
+
+    /// [`NativeTape::compile`], generated for `generation`.
+    pub fn compile_for(tape: &Tape, generation: Generation) -> Result<NativeTape, NativeError> {
         Ok(NativeTape {
-            code: Arc::new(Code::new(|module| generate(module, tape))?),
+            code: Arc::new(Code::new(generation, |module| generate(module, tape))?),
             inputs: tape.inputs(),
             outputs: tape.outputs(),
         })
@@ -234,6 +243,16 @@ impl fmt::Debug for NativeRhs {
 impl NativeRhs {
     /// Generates the right-hand side of `n` coordinates from `tape`.
     pub fn compile(tape: &Tape, n: usize, outputs: RhsOutputs) -> Result<NativeRhs, NativeError> {
+        NativeRhs::compile_for(tape, n, outputs, Generation::FastCode)
+    }
+
+    /// [`NativeRhs::compile`], generated for `generation`.
+    pub fn compile_for(
+        tape: &Tape,
+        n: usize,
+        outputs: RhsOutputs,
+        generation: Generation,
+    ) -> Result<NativeRhs, NativeError> {
         let expected = match outputs {
             RhsOutputs::Accelerations => n,
             RhsOutputs::MassAndForce => n * n + n,
@@ -245,7 +264,7 @@ impl NativeRhs {
                 tape.outputs()
             )));
         }
-        let code = Code::new(|module| generate_rhs(module, tape, n, outputs))?;
+        let code = Code::new(generation, |module| generate_rhs(module, tape, n, outputs))?;
         // SAFETY: `entry` is the finalized code of `generate_rhs`, a function
         // of exactly the signature `RhsEntry` in the C calling convention.
         let entry = unsafe { std::mem::transmute::<*const u8, RhsEntry>(code.entry) };
@@ -280,32 +299,25 @@ struct Imports {
     sin_cos: FuncRef,
 }
 
-/// The name of the threads on which the core generates code while its tape
-/// is already being interpreted (`PendingRhs::start`'s right-hand side,
-/// simulate's energies).
-const BACKGROUND_THREAD: &str = "vib-codegen";
-
-/// Cranelift's register allocator for code generated on this thread: the
-/// single-pass one on the background thread, where generation time is what
-/// delays the switch from the interpreter (the 5-link pendulum's rhs: 0.56
-/// instead of 1.25 ms to generate, 181 instead of 144 ns per call), the
-/// backtracking one (better code) where the caller waits for the code anyway
-/// and where the core asks for no haste.
-/// Both give the same bits: they place the same instructions' values.
-fn register_allocator() -> &'static str {
-    if std::thread::current().name() == Some(BACKGROUND_THREAD) {
-        "single_pass"
-    } else {
-        "backtracking"
+/// Cranelift's register allocator for `generation`: the single-pass one for
+/// code generated while the interpreter runs, where generation time is what
+/// delays the switch (the 5-link pendulum's rhs: 0.56 instead of 1.25 ms to
+/// generate, 181 instead of 144 ns per call), the backtracking one (better
+/// code) where the caller waits for the code anyway. Both give the same
+/// bits: they place the same instructions' values.
+fn register_allocator(generation: Generation) -> &'static str {
+    match generation {
+        Generation::Soon => "single_pass",
+        Generation::FastCode => "backtracking",
     }
 }
 
 /// A fresh module with the host's ISA and the elementary functions as symbols.
-fn new_module() -> Result<JITModule, NativeError> {
+fn new_module(generation: Generation) -> Result<JITModule, NativeError> {
     let mut flags = settings::builder();
     flags.set("opt_level", "speed").map_err(error)?;
     flags
-        .set("regalloc_algorithm", register_allocator())
+        .set("regalloc_algorithm", register_allocator(generation))
         .map_err(error)?;
     flags.set("is_pic", "false").map_err(error)?;
     flags
@@ -734,13 +746,33 @@ fn generate_rhs(
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    /// The two allocators' code gives the same bits (the property tests
+    /// compare both with the interpreter on every example).
     #[test]
-    fn the_background_thread_takes_the_single_pass_allocator() {
-        assert_eq!(super::register_allocator(), "backtracking");
-        let background = std::thread::Builder::new()
-            .name(super::BACKGROUND_THREAD.to_string())
-            .spawn(super::register_allocator)
-            .map(|thread| thread.join());
-        assert!(matches!(background, Ok(Ok("single_pass"))));
+    fn code_generated_soon_gives_the_bits_of_the_fast_code() {
+        let mut store = vib_core::symbolic::Store::new();
+        let x = store.constant("x", 0.0);
+        let y = store.constant("y", 0.0);
+        let Ok(sum) = store.parse("sin(x*y) + x/y") else {
+            panic!("the expression parses")
+        };
+        let Ok(tape) = Tape::compile(&store, &[sum], &[x, y]) else {
+            panic!("the tape compiles")
+        };
+        let (Ok(fast), Ok(soon)) = (
+            NativeTape::compile_for(&tape, Generation::FastCode),
+            NativeTape::compile_for(&tape, Generation::Soon),
+        ) else {
+            panic!("both generate")
+        };
+        for (a, b) in [(0.3, -1.7), (2.5, 0.125), (-4.0, 9.5)] {
+            let (mut one, mut two) = ([0.0], [0.0]);
+            fast.eval(&[a, b], &mut one);
+            soon.eval(&[a, b], &mut two);
+            assert_eq!(one[0].to_bits(), two[0].to_bits());
+        }
+        assert_eq!(register_allocator(Generation::Soon), "single_pass");
     }
 }

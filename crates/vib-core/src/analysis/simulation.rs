@@ -732,13 +732,12 @@ impl EnergyCode {
         match self {
             EnergyCode::Wanted if rhs_code_done(rhs_generation) => {
                 let mut evaluator = system.energy_evaluator();
-                // On the thread whose code vib-jit generates quickly
-                // (single-pass allocator): the interpreter runs meanwhile.
+                // Generated soon (the interpreter runs meanwhile).
                 let spawned = std::thread::Builder::new()
-                    .name(BACKGROUND_CODEGEN.to_string())
+                    .name("vib-codegen".to_string())
                     .stack_size(crate::stack::LARGE_STACK)
                     .spawn(move || {
-                        evaluator.generate();
+                        evaluator.generate_for(crate::symbolic::Generation::Soon);
                         evaluator
                     });
                 *self = spawned.map_or(EnergyCode::None, EnergyCode::Running);
@@ -754,8 +753,3 @@ impl EnergyCode {
         }
     }
 }
-
-/// The name of the threads that generate code while the interpreter runs
-/// (`PendingRhs`'s): vib-jit generates quickly there (its single-pass
-/// register allocator), since generation time is what keeps the interpreter on.
-const BACKGROUND_CODEGEN: &str = "vib-codegen";

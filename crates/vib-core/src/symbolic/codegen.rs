@@ -40,10 +40,23 @@ pub trait RhsCode: Send + Sync {
     fn eval(&self, y: &[f64], t: f64, extra: &[f64], dy: &mut [f64]) -> bool;
 }
 
+/// What generated code is to be good at. Both give the same bits: they
+/// differ in how the values are placed in registers, not in the operations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Generation {
+    /// The caller waits for the code: the fastest code.
+    #[default]
+    FastCode,
+    /// The interpreter runs while the code is generated (on a thread of its
+    /// own): generated sooner, so the switch comes earlier, slightly slower
+    /// code (Cranelift's single-pass register allocator).
+    Soon,
+}
+
 /// Turns tapes into machine code.
 pub trait CodeGenerator: Send + Sync {
     /// The code of `tape`.
-    fn tape(&self, tape: &Tape) -> Result<Arc<dyn TapeCode>, NativeError>;
+    fn tape(&self, tape: &Tape, generation: Generation) -> Result<Arc<dyn TapeCode>, NativeError>;
     /// The right-hand side of `n` coordinates from `tape`, whose outputs
     /// are described by `outputs` (the sizes are checked by the caller).
     fn rhs(
@@ -51,6 +64,7 @@ pub trait CodeGenerator: Send + Sync {
         tape: &Tape,
         n: usize,
         outputs: RhsOutputs,
+        generation: Generation,
     ) -> Result<Arc<dyn RhsCode>, NativeError>;
 }
 
@@ -91,8 +105,13 @@ impl fmt::Debug for NativeTape {
 impl NativeTape {
     /// Generates the code for `tape` with the installed generator.
     pub fn compile(tape: &Tape) -> Result<NativeTape, NativeError> {
+        NativeTape::compile_for(tape, Generation::FastCode)
+    }
+
+    /// [`NativeTape::compile`], generated for `generation`.
+    pub fn compile_for(tape: &Tape, generation: Generation) -> Result<NativeTape, NativeError> {
         Ok(NativeTape {
-            code: generator()?.tape(tape)?,
+            code: generator()?.tape(tape, generation)?,
             inputs: tape.inputs(),
             outputs: tape.outputs(),
         })
@@ -141,6 +160,16 @@ impl fmt::Debug for NativeRhs {
 impl NativeRhs {
     /// Generates the right-hand side of `n` coordinates from `tape`.
     pub fn compile(tape: &Tape, n: usize, outputs: RhsOutputs) -> Result<NativeRhs, NativeError> {
+        NativeRhs::compile_for(tape, n, outputs, Generation::FastCode)
+    }
+
+    /// [`NativeRhs::compile`], generated for `generation`.
+    pub fn compile_for(
+        tape: &Tape,
+        n: usize,
+        outputs: RhsOutputs,
+        generation: Generation,
+    ) -> Result<NativeRhs, NativeError> {
         let expected = match outputs {
             RhsOutputs::Accelerations => n,
             RhsOutputs::MassAndForce => n * n + n,
@@ -153,7 +182,7 @@ impl NativeRhs {
             )));
         }
         Ok(NativeRhs {
-            code: generator()?.rhs(tape, n, outputs)?,
+            code: generator()?.rhs(tape, n, outputs, generation)?,
             n,
             extra: tape.inputs() - (2 * n + 1),
         })
@@ -210,7 +239,7 @@ impl PendingRhs {
             .spawn(move || {
                 let _ = theirs
                     .done
-                    .set(NativeRhs::compile(&tape_copy, n, outputs).ok());
+                    .set(NativeRhs::compile_for(&tape_copy, n, outputs, Generation::Soon).ok());
             });
         match spawned {
             Ok(handle) => {
@@ -344,9 +373,14 @@ impl Evaluator {
     /// Generates the machine code now (with [`Backend::Native`]; a no-op
     /// once generated or with the interpreter).
     pub fn generate(&mut self) {
+        self.generate_for(Generation::FastCode)
+    }
+
+    /// [`Evaluator::generate`], the code generated for `generation`.
+    pub fn generate_for(&mut self, generation: Generation) {
         if self.backend == Backend::Native && !self.generated {
             self.generated = true;
-            self.native = NativeTape::compile(&self.tape).ok();
+            self.native = NativeTape::compile_for(&self.tape, generation).ok();
             if self.native.is_none() && self.scratch.is_empty() {
                 self.scratch = self.tape.scratch();
             }

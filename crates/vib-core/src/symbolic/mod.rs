@@ -17,8 +17,8 @@ mod store;
 
 pub use calculus::EXPANSION_LIMIT;
 pub use codegen::{
-    Backend, CodeGenerator, Evaluator, NativeError, NativeRhs, NativeTape, PendingRhs, RhsCode,
-    RhsOutputs, TapeCode, code_generator, install_code_generator, solve_mass_force,
+    Backend, CodeGenerator, Evaluator, Generation, NativeError, NativeRhs, NativeTape, PendingRhs,
+    RhsCode, RhsOutputs, TapeCode, code_generator, install_code_generator, solve_mass_force,
 };
 pub use compile::{Op, Tape, UnboundSymbol};
 pub use number::Num;
