@@ -2,7 +2,9 @@
 //! child arena agrees with the obvious `HashMap<Vec<Id>, Id>` (one id per
 //! node, rebuilding creates nothing), and the cached coefficient split and
 //! the fast paths of `add` and `mul` give back canonical terms unchanged,
-//! and the order of children does not depend on ids.
+//! a sum without a number or sum among its terms is the sum of its terms
+//! (expand's and the trigonometric pass's shortcut), the display lead is the
+//! first displayed term, and the order of children does not depend on ids.
 
 use crate::symbolic::{ast, build, fixture};
 use proptest::prelude::*;
@@ -116,6 +118,44 @@ proptest! {
             }
         }
         prop_assert_eq!(f.store.len(), len);
+    }
+
+    /// A sum none of whose terms is a number or a sum, anywhere in a built,
+    /// expanded or simplified expression, is the sum of its own terms: what
+    /// expand's and the trigonometric pass's shortcut (keep the sum when no
+    /// term changed) rely on to give the nodes the full path gives.
+    #[test]
+    fn a_plain_sum_is_the_sum_of_its_terms(e in ast(), e2 in ast()) {
+        let mut f = fixture();
+        let built = build(&mut f, &e);
+        let other = build(&mut f, &e2);
+        let expanded = f.store.expand(built);
+        let simplified = f.store.simplify(built);
+        let both = f.store.mul2(built, other);
+        let both = f.store.simplify(both);
+        for id in reachable(&f.store, &[built, other, expanded, simplified, both]) {
+            let Node::Add(xs) = f.store.node(id) else { continue };
+            let xs = xs.to_vec();
+            let plain = xs
+                .iter()
+                .all(|&x| !matches!(f.store.node(x), Node::Add(_) | Node::Num(_)));
+            if plain {
+                prop_assert_eq!(f.store.add(&xs), id);
+            }
+        }
+    }
+
+    /// The lead term factor_common takes its numeric factor from, found
+    /// without printing every term, is the first of the full display order.
+    #[test]
+    fn display_lead_is_the_first_displayed_term(e in ast()) {
+        let mut f = fixture();
+        let e = build(&mut f, &e);
+        let e = f.store.simplify(e);
+        for id in reachable(&f.store, &[e]) {
+            let terms = f.store.terms(id);
+            prop_assert_eq!(f.store.display_lead(&terms), f.store.display_terms(&terms).first().copied());
+        }
     }
 
     /// The stored order of children is structural: the same expression built

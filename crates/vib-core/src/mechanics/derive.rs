@@ -223,6 +223,8 @@ pub fn derive(model: &Model) -> Result<Derived, MechanicsError> {
     };
     let derivations = lagrange_equations(&mut s, &energies);
     let raw: Vec<Id> = derivations.iter().map(|d| d.equation).collect();
+    // What follows expands only the new partials and right-hand sides.
+    s.forget_expansions();
     let mut equations: Vec<Id> = raw.iter().map(|&e| s.collect_motion(e)).collect();
     let mass_form = mass_matrix_form(&mut s, &raw);
     let phi = model

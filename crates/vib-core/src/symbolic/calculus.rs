@@ -281,7 +281,12 @@ impl Store {
             Shape::Num(_) | Shape::Sym(_) => e,
             Shape::Add(xs) => {
                 let ys: Vec<Id> = self.map_children(xs, |store, x| store.expand_memo(x, memo));
-                self.add(&ys)
+                if ys == self.list(xs) && self.is_plain_sum(e) {
+                    // Summing a plain sum's own terms again gives it back.
+                    e
+                } else {
+                    self.add(&ys)
+                }
             }
             Shape::Mul(xs) => {
                 let ys: Vec<Id> = self.map_children(xs, |store, x| store.expand_memo(x, memo));

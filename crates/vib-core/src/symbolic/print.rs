@@ -26,6 +26,9 @@ pub fn format_float(x: f64) -> String {
     crate::format::format_round_trip(x)
 }
 
+/// The display order of a term before its text ([`Store::display_key`]).
+type DisplayKey = (u8, bool, u32, i64);
+
 impl Store {
     /// The text form.
     pub fn text(&self, e: Id) -> String {
@@ -91,39 +94,56 @@ impl Store {
     /// [`Store::display_terms`] with each term's text form (its sort key).
     fn display_terms_with_text(&self, terms: &[Id]) -> Vec<(Id, String)> {
         let has_motion = terms.iter().any(|&t| self.term_group(t) <= 1);
-        let mut keyed: Vec<(u8, bool, u32, i64, String, Id)> = terms
+        let mut keyed: Vec<(DisplayKey, String, Id)> = terms
             .iter()
-            .map(|&t| {
-                // Constants close a sum with velocities (`m*x'' + k*x - m*g`)
-                // and open one without (`1 - cos(θ)`).
-                let group = match self.term_group(t) {
-                    3 if !has_motion => 0,
-                    g => g + u8::from(!has_motion),
-                };
-                let (c, factors) = self.coefficient_and_factors(t);
-                let constant = self.term_group(t) == 3;
-                let negative = constant && c.is_negative();
-                let lead = if constant {
-                    self.max_rank(t)
-                } else {
-                    self.motion_rank(t)
-                };
-                (
-                    group,
-                    negative,
-                    lead,
-                    self.motion_degree(&factors),
-                    self.text(t),
-                    t,
-                )
-            })
+            .map(|&t| (self.display_key(t, has_motion), self.text(t), t))
             .collect();
-        keyed.sort_by(|a, b| {
-            (a.0, a.1, a.2, a.3)
-                .cmp(&(b.0, b.1, b.2, b.3))
-                .then_with(|| a.4.cmp(&b.4))
-        });
-        keyed.into_iter().map(|k| (k.5, k.4)).collect()
+        keyed.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        keyed.into_iter().map(|k| (k.2, k.1)).collect()
+    }
+
+    /// The first of [`Store::display_terms`] (None for no terms), printing
+    /// only the terms tied with it on the key before the text.
+    pub fn display_lead(&self, terms: &[Id]) -> Option<Id> {
+        let has_motion = terms.iter().any(|&t| self.term_group(t) <= 1);
+        let keys: Vec<DisplayKey> = terms
+            .iter()
+            .map(|&t| self.display_key(t, has_motion))
+            .collect();
+        let least = *keys.iter().min()?;
+        let mut lead: Option<(String, Id)> = None;
+        for (&t, key) in terms.iter().zip(&keys) {
+            if *key != least {
+                continue;
+            }
+            let text = self.text(t);
+            // The earliest of equal texts, as the stable sort keeps it.
+            if lead.as_ref().is_none_or(|(best, _)| text < *best) {
+                lead = Some((text, t));
+            }
+        }
+        lead.map(|(_, t)| t)
+    }
+
+    /// The display order of a term before its text: group (accelerations,
+    /// velocities, other motion, constants), a negative constant last, the
+    /// leading rank, the motion degree.
+    fn display_key(&self, t: Id, has_motion: bool) -> DisplayKey {
+        // Constants close a sum with velocities (`m*x'' + k*x - m*g`)
+        // and open one without (`1 - cos(θ)`).
+        let group = match self.term_group(t) {
+            3 if !has_motion => 0,
+            g => g + u8::from(!has_motion),
+        };
+        let (c, factors) = self.coefficient_and_factors(t);
+        let constant = self.term_group(t) == 3;
+        let negative = constant && c.is_negative();
+        let lead = if constant {
+            self.max_rank(t)
+        } else {
+            self.motion_rank(t)
+        };
+        (group, negative, lead, self.motion_degree(&factors))
     }
 
     /// The total integer power of the non-constant factors (`x^3` → 3, `sin(θ)*cos(θ)` → 2).

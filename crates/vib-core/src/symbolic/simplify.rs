@@ -82,10 +82,14 @@ impl Store {
 
     /// One pass of the identities over a sum (and inside function arguments).
     fn trig_pass(&mut self, e: Id) -> Id {
-        let terms = self.terms(e);
-        let terms: Vec<Id> = terms.iter().map(|&t| self.simplify_arguments(t)).collect();
+        let before = self.terms(e);
+        let terms: Vec<Id> = before.iter().map(|&t| self.simplify_arguments(t)).collect();
         let terms = self.pythagoras(&terms);
         let terms = self.angle_sums(&terms);
+        if terms == before && self.is_plain_sum(e) {
+            // No identity applied: the sum is unchanged.
+            return e;
+        }
         self.add(&terms)
     }
 
@@ -338,7 +342,7 @@ impl Store {
             // negative), taken out only when no remaining coefficient gets a
             // new denominator: `J/2 + m*r^2/2` → `(J + m*r^2)/2`,
             // `m/2 + m_s/6` → `(m + m_s/3)/2`, but `m + m_s/3` stays.
-            let lead = self.display_terms(&terms)[0];
+            let lead = self.display_lead(&terms).unwrap_or(terms[0]);
             let lead_c = split[terms.iter().position(|&t| t == lead).unwrap_or(0)].coefficient;
             let all_negative = split.iter().all(|t| t.coefficient.is_negative());
             let magnitude = if lead_c.is_negative() {

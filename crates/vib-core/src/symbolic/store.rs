@@ -283,6 +283,14 @@ impl Store {
         self.nodes.len()
     }
 
+    /// Drops the memo of [`Store::expand`] (every expansion is a pure
+    /// function of its input's structure, so later calls give the same
+    /// nodes, only recomputed): for a phase that expands little of what came
+    /// before, so the store's growth can reuse the memory.
+    pub fn forget_expansions(&mut self) {
+        self.expand_cache = FxMap::default();
+    }
+
     /// Never empty: 0, 1 and −1 are always there.
     pub fn is_empty(&self) -> bool {
         false

@@ -182,6 +182,19 @@ impl Store {
         }
     }
 
+    /// True when `e` is a sum none of whose terms is a number or a sum:
+    /// then [`Store::add`] of its terms gives `e` itself (its terms are
+    /// sorted and their rests distinct, as `add` left them), so a pass that
+    /// changed no term can keep `e` instead of sorting and interning it again.
+    pub(crate) fn is_plain_sum(&self, e: Id) -> bool {
+        match self.node(e) {
+            Node::Add(xs) => xs
+                .iter()
+                .all(|&x| !matches!(self.node(x), Node::Add(_) | Node::Num(_))),
+            _ => false,
+        }
+    }
+
     /// a + b
     pub fn add2(&mut self, a: Id, b: Id) -> Id {
         self.add(&[a, b])
