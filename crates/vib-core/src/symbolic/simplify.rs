@@ -95,26 +95,46 @@ impl Store {
 
     /// Simplifies the arguments of the functions in a term.
     fn simplify_arguments(&mut self, t: Id) -> Id {
+        let has_call_on_sum = match self.node(t) {
+            Node::Mul(xs) => xs.iter().any(|&x| self.is_call_on_sum(x)),
+            _ => self.is_call_on_sum(t),
+        };
+        if !has_call_on_sum {
+            // Nothing to expand: the term as it is (no split, no allocation).
+            return t;
+        }
         let term = self.split_term(t);
-        let mut changed = false;
-        let mut factors = Vec::with_capacity(term.factors.len() + 1);
-        for (b, x) in term.factors {
-            let b2 = match self.shape(b) {
+        let bases: Vec<Id> = term
+            .factors
+            .iter()
+            .map(|&(b, _)| match self.shape(b) {
                 Shape::Call(f, a) if matches!(self.node(a), Node::Add(_)) => {
                     let a2 = self.expand(a);
                     self.call(f, a2)
                 }
                 _ => b,
-            };
-            changed |= b2 != b;
-            factors.push(self.pow(b2, x));
-        }
-        if !changed {
+            })
+            .collect();
+        if bases
+            .iter()
+            .zip(&term.factors)
+            .all(|(&b2, &(b, _))| b2 == b)
+        {
             return t;
+        }
+        let mut factors = Vec::with_capacity(term.factors.len() + 1);
+        for (&b2, &(_, x)) in bases.iter().zip(&term.factors) {
+            factors.push(self.pow(b2, x));
         }
         let c = self.num(term.coefficient);
         factors.push(c);
         self.mul(&factors)
+    }
+
+    /// A factor that is a function of a sum, or a power of one.
+    fn is_call_on_sum(&self, x: Id) -> bool {
+        let (base, _) = self.base_exponent(x);
+        matches!(self.node(base), Node::Call(_, a) if matches!(self.node(*a), Node::Add(_)))
     }
 
     /// c·R·sin²a + c'·R·cos²a → (c' − c)·R·cos²a + c·R (and R when c = c').
