@@ -110,7 +110,9 @@ impl Store {
             .map(|&(b, _)| match self.shape(b) {
                 Shape::Call(f, a) if matches!(self.node(a), Node::Add(_)) => {
                     let a2 = self.expand(a);
-                    self.call(f, a2)
+                    // Every call node is what `call` made of its argument,
+                    // so an unchanged argument gives the same node.
+                    if a2 == a { b } else { self.call(f, a2) }
                 }
                 _ => b,
             })
