@@ -126,22 +126,13 @@ pub fn state_eigen(
     k: &DMatrix<f64>,
 ) -> Result<StateEigen, AnalysisError> {
     let n = m.nrows();
-    check_matrix("mass", m, n)?;
-    check_matrix("damping", c, n)?;
-    check_matrix("stiffness", k, n)?;
-    if n == 0 {
+    let Some(lower) = mass_factor(m, c, k)? else {
         return Ok(StateEigen {
             values: Vec::new(),
             vectors: DMatrix::zeros(0, 0),
             defective_imaginary: false,
         });
-    }
-    let lower = cholesky_lower(
-        &symmetric_part(m),
-        MASS_DIAGONAL_TOLERANCE,
-        MASS_PIVOT_TOLERANCE,
-    )
-    .map_err(|index| AnalysisError::SingularMass { index })?;
+    };
     let (raw, vectors, state) = if n == 1 {
         let roots = quadratic_roots(m[(0, 0)], c[(0, 0)], k[(0, 0)]);
         let vectors = DMatrix::from_fn(2, 2, |i, j| {
@@ -152,23 +143,76 @@ pub fn state_eigen(
             };
             v / (1.0 + roots[j].norm_sqr()).sqrt()
         });
-        let state = DMatrix::from_row_slice(
-            2,
-            2,
-            &[0.0, 1.0, -k[(0, 0)] / m[(0, 0)], -c[(0, 0)] / m[(0, 0)]],
-        );
-        (roots.to_vec(), vectors, state)
+        (roots.to_vec(), vectors, one_state(m, c, k))
     } else {
         state_matrix_eigen(&lower, c, k)?
     };
-    let stiffness_nullity = nullity_of_real(k);
-    let (values, vectors) = tidy_eigen(raw, vectors, stiffness_nullity);
+    let (values, vectors) = tidy_eigen(raw, vectors, || nullity_of_real(k));
     let defective_imaginary = defective_on_imaginary_axis(&values, &state);
     Ok(StateEigen {
         values,
         vectors,
         defective_imaginary,
     })
+}
+
+/// The eigenvalues of [`state_eigen`] (the same bits, tidied and sorted
+/// alike) and its `defective_imaginary`, without the eigenvectors: what a
+/// stability label needs, at about half the cost.
+pub fn state_spectrum(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Result<(Vec<Complex64>, bool), AnalysisError> {
+    let n = m.nrows();
+    let Some(lower) = mass_factor(m, c, k)? else {
+        return Ok((Vec::new(), false));
+    };
+    let (raw, state) = if n == 1 {
+        let roots = quadratic_roots(m[(0, 0)], c[(0, 0)], k[(0, 0)]);
+        (roots.to_vec(), one_state(m, c, k))
+    } else {
+        let (scaled, state, rate) = state_matrices(&lower, c, k)?;
+        let values = crate::numeric::eigen::eigenvalues(&scaled)
+            .map_err(|_| AnalysisError::EigenSolverFailed)?;
+        (values.iter().map(|value| value * rate).collect(), state)
+    };
+    let order = tidy_order(&raw, || nullity_of_real(k));
+    let values: Vec<Complex64> = order.iter().map(|(value, _)| *value).collect();
+    let defective_imaginary = defective_on_imaginary_axis(&values, &state);
+    Ok((values, defective_imaginary))
+}
+
+/// The checks shared by [`state_eigen`] and [`state_spectrum`], and the
+/// Cholesky factor of M's symmetric part (`None`: no coordinates).
+fn mass_factor(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Result<Option<DMatrix<f64>>, AnalysisError> {
+    let n = m.nrows();
+    check_matrix("mass", m, n)?;
+    check_matrix("damping", c, n)?;
+    check_matrix("stiffness", k, n)?;
+    if n == 0 {
+        return Ok(None);
+    }
+    cholesky_lower(
+        &symmetric_part(m),
+        MASS_DIAGONAL_TOLERANCE,
+        MASS_PIVOT_TOLERANCE,
+    )
+    .map(Some)
+    .map_err(|index| AnalysisError::SingularMass { index })
+}
+
+/// The state matrix of one coordinate.
+fn one_state(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>) -> DMatrix<f64> {
+    DMatrix::from_row_slice(
+        2,
+        2,
+        &[0.0, 1.0, -k[(0, 0)] / m[(0, 0)], -c[(0, 0)] / m[(0, 0)]],
+    )
 }
 
 /// Roots of `m λ² + c λ + k` (m > 0), without cancellation.
@@ -209,13 +253,39 @@ fn nullity_of_real(k: &DMatrix<f64>) -> usize {
 type RawEigen = (Vec<Complex64>, DMatrix<Complex64>, DMatrix<f64>);
 
 /// Eigenvalues and state eigenvectors of the state matrix by the general
-/// eigensolver `numeric::eigen`, with the unscaled state matrix. Time is rescaled by a
-/// typical frequency first so that the blocks are balanced.
+/// eigensolver `numeric::eigen`, with the unscaled state matrix.
 fn state_matrix_eigen(
     lower: &DMatrix<f64>,
     c: &DMatrix<f64>,
     k: &DMatrix<f64>,
 ) -> Result<RawEigen, AnalysisError> {
+    let n = lower.nrows();
+    let (scaled, state, rate) = state_matrices(lower, c, k)?;
+    let system = crate::numeric::eigen::eigensystem(&scaled)
+        .map_err(|_| AnalysisError::EigenSolverFailed)?;
+    let values = system.values.iter().map(|value| value * rate).collect();
+    // A scaled eigenvector is [φ, (λ/rate) φ]: the velocity half times rate.
+    let mut vectors = system.vectors;
+    for mut column in vectors.column_iter_mut() {
+        for i in n..2 * n {
+            column[i] *= rate;
+        }
+        let norm = column.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            column /= Complex64::new(norm, 0.0);
+        }
+    }
+    Ok((values, vectors, state))
+}
+
+/// The state matrix with time rescaled by a typical frequency, so that the
+/// blocks are balanced (every entry at most 1), the state matrix itself,
+/// and the rate: (scaled, state, rate).
+fn state_matrices(
+    lower: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>, f64), AnalysisError> {
     let n = lower.nrows();
     let mass_inverse_k = cholesky_solve(lower, k)?;
     let mass_inverse_c = cholesky_solve(lower, c)?;
@@ -242,21 +312,7 @@ fn state_matrix_eigen(
     if scaled.iter().any(|value| !value.is_finite()) {
         return Err(AnalysisError::EigenSolverFailed);
     }
-    let system = crate::numeric::eigen::eigensystem(&scaled)
-        .map_err(|_| AnalysisError::EigenSolverFailed)?;
-    let values = system.values.iter().map(|value| value * rate).collect();
-    // A scaled eigenvector is [φ, (λ/rate) φ]: the velocity half times rate.
-    let mut vectors = system.vectors;
-    for mut column in vectors.column_iter_mut() {
-        for i in n..2 * n {
-            column[i] *= rate;
-        }
-        let norm = column.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
-        if norm > 0.0 {
-            column /= Complex64::new(norm, 0.0);
-        }
-    }
-    Ok((values, vectors, state))
+    Ok((scaled, state, rate))
 }
 
 /// `M⁻¹ B` from the Cholesky factor `L` of `M`.
@@ -278,14 +334,49 @@ const CLUSTER_TOLERANCE: f64 = 1e-6;
 /// A singular value of `A − λI` at most this times max|A| counts as zero.
 const RANK_TOLERANCE: f64 = 1e-7;
 
+/// Where a tidied eigenvalue's vector comes from: a raw column, made real
+/// (a real eigenvalue), as it is, or conjugated (the lower member of a
+/// pair made exact).
+#[derive(Debug, Clone, Copy)]
+enum Column {
+    Real(usize),
+    Plain(usize),
+    Conjugate(usize),
+}
+
 /// Snaps tiny parts of complex values to 0 (and eigenvalues to exactly 0
 /// where K has a null space), makes conjugate pairs exact and sorts,
 /// carrying the vectors.
 fn tidy_eigen(
     raw: Vec<Complex64>,
     vectors: DMatrix<Complex64>,
-    stiffness_nullity: usize,
+    stiffness_nullity: impl FnOnce() -> usize,
 ) -> (Vec<Complex64>, DMatrix<Complex64>) {
+    let result: Vec<(Complex64, nalgebra::DVector<Complex64>)> =
+        tidy_order(&raw, stiffness_nullity)
+            .into_iter()
+            .map(|(value, from)| {
+                let vector = match from {
+                    Column::Real(k) => real_vector(vectors.column(k).into_owned()),
+                    Column::Plain(k) => vectors.column(k).into_owned(),
+                    Column::Conjugate(k) => vectors.column(k).map(|z| z.conj()),
+                };
+                (value, vector)
+            })
+            .collect();
+    let size = result.len();
+    let values = result.iter().map(|(value, _)| *value).collect();
+    let vectors = DMatrix::from_fn(size, size, |i, j| result[j].1[i]);
+    (values, vectors)
+}
+
+/// The tidied, sorted eigenvalues of [`tidy_eigen`], each with the raw
+/// column its vector comes from. The nullity of K is asked for only where
+/// some eigenvalue is small enough to be one of its zeros.
+fn tidy_order(
+    raw: &[Complex64],
+    stiffness_nullity: impl FnOnce() -> usize,
+) -> Vec<(Complex64, Column)> {
     let largest = raw.iter().fold(0.0_f64, |acc, value| acc.max(value.norm()));
     let tolerance = SNAP_TOLERANCE * largest;
     let snap = |part: f64| if part.abs() <= tolerance { 0.0 } else { part };
@@ -293,13 +384,18 @@ fn tidy_eigen(
     // is 0 only where the null space of K makes it so: the smallest
     // 2·nullity values below 1e-6·max|λ| (a double zero computes as
     // ±√ε·scale); a real eigenvalue that is merely small stays.
-    let mut by_size: Vec<usize> = (0..raw.len()).collect();
-    by_size.sort_by(|&a, &b| raw[a].norm().total_cmp(&raw[b].norm()));
-    let zeroed: Vec<usize> = by_size
-        .into_iter()
-        .take(2 * stiffness_nullity)
-        .filter(|&i| raw[i].norm() <= NULL_SPACE_ZERO * largest)
-        .collect();
+    let zero_limit = NULL_SPACE_ZERO * largest;
+    let zeroed: Vec<usize> = if raw.iter().any(|value| value.norm() <= zero_limit) {
+        let mut by_size: Vec<usize> = (0..raw.len()).collect();
+        by_size.sort_by(|&a, &b| raw[a].norm().total_cmp(&raw[b].norm()));
+        by_size
+            .into_iter()
+            .take(2 * stiffness_nullity())
+            .filter(|&i| raw[i].norm() <= zero_limit)
+            .collect()
+    } else {
+        Vec::new()
+    };
     let snapped: Vec<Complex64> = raw
         .iter()
         .enumerate()
@@ -312,16 +408,15 @@ fn tidy_eigen(
             Complex64::new(re, im)
         })
         .collect();
-    let column = |k: usize| vectors.column(k).into_owned();
     let mut upper: Vec<usize> = (0..snapped.len())
         .filter(|&i| snapped[i].im > 0.0)
         .collect();
     let mut lower: Vec<usize> = (0..snapped.len())
         .filter(|&i| snapped[i].im < 0.0)
         .collect();
-    let mut result: Vec<(Complex64, nalgebra::DVector<Complex64>)> = (0..snapped.len())
+    let mut result: Vec<(Complex64, Column)> = (0..snapped.len())
         .filter(|&i| snapped[i].im == 0.0)
-        .map(|i| (snapped[i], real_vector(column(i))))
+        .map(|i| (snapped[i], Column::Real(i)))
         .collect();
     upper.sort_by(|&a, &b| eigenvalue_order(&snapped[a], &snapped[b]));
     for index in upper {
@@ -337,21 +432,17 @@ fn tidy_eigen(
                 let other = snapped[lower.swap_remove(position)];
                 let re = 0.5 * (value.re + other.re);
                 let im = 0.5 * (value.im - other.im);
-                let v = column(index);
-                result.push((Complex64::new(re, im), v.clone()));
-                result.push((Complex64::new(re, -im), v.map(|z| z.conj())));
+                result.push((Complex64::new(re, im), Column::Plain(index)));
+                result.push((Complex64::new(re, -im), Column::Conjugate(index)));
             }
-            None => result.push((value, column(index))),
+            None => result.push((value, Column::Plain(index))),
         }
     }
     for index in lower {
-        result.push((snapped[index], column(index)));
+        result.push((snapped[index], Column::Plain(index)));
     }
     result.sort_by(|a, b| eigenvalue_order(&a.0, &b.0));
-    let size = result.len();
-    let values = result.iter().map(|(value, _)| *value).collect();
-    let vectors = DMatrix::from_fn(size, size, |i, j| result[j].1[i]);
-    (values, vectors)
+    result
 }
 
 /// A real eigenvalue's eigenvector as a real vector: rotated so that its
@@ -620,6 +711,26 @@ mod tests {
     }
 
     proptest! {
+        /// state_spectrum (the labels of map and sample) against
+        /// state_eigen (analyze): the same bits and the same flag.
+        #[test]
+        fn spectrum_is_state_eigens_values_and_flag(
+            n in 1usize..4,
+            entries in proptest::collection::vec(prop_oneof![3 => -2.0f64..2.0, 1 => Just(0.0)], 48),
+        ) {
+            let a = DMatrix::from_fn(n, n, |i, j| entries[i * n + j]);
+            let m = &a * a.transpose() + DMatrix::identity(n, n);
+            let c = DMatrix::from_fn(n, n, |i, j| entries[16 + i * n + j]);
+            let k = DMatrix::from_fn(n, n, |i, j| entries[32 + i * n + j]);
+            let full = state_eigen(&m, &c, &k).unwrap();
+            let (values, defective) = state_spectrum(&m, &c, &k).unwrap();
+            let bits = |v: &[Complex64]| -> Vec<(u64, u64)> {
+                v.iter().map(|z| (z.re.to_bits(), z.im.to_bits())).collect()
+            };
+            prop_assert_eq!(bits(&values), bits(&full.values));
+            prop_assert_eq!(defective, full.defective_imaginary);
+        }
+
         /// Every eigenvalue satisfies det(λ² M + λ C + K) ≈ 0, and the list is sorted.
         #[test]
         fn eigenvalues_solve_the_quadratic_problem(

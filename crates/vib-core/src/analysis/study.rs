@@ -14,7 +14,7 @@
 use nalgebra::DMatrix;
 
 use super::modes::modal_analysis;
-use super::stability::state_eigen;
+use super::stability::{state_eigen, state_spectrum};
 use super::{
     DEFAULT_BUDGET, EquilibriumSearch, Mode, Stability, classify_stability, find_equilibria,
 };
@@ -116,10 +116,8 @@ pub struct Matrices {
 /// of the studies. M singular or the eigenvalues not computable:
 /// `undetermined`.
 pub fn classify(matrices: &Matrices) -> PointLabel {
-    match state_eigen(&matrices.m, &matrices.c, &matrices.k) {
-        Ok(eigen) => {
-            PointLabel::Stability(classify_stability(&eigen.values, eigen.defective_imaginary))
-        }
+    match state_spectrum(&matrices.m, &matrices.c, &matrices.k) {
+        Ok((values, defective)) => PointLabel::Stability(classify_stability(&values, defective)),
         Err(_) => PointLabel::Stability(Stability::Undetermined),
     }
 }
@@ -142,6 +140,10 @@ pub struct Workspace {
     jacobian: Vec<f64>,
     matrices: Vec<f64>,
     inputs: Vec<f64>,
+    /// The last M, C, K evaluated and the tape inputs they belong to: the
+    /// label of a followed point reuses those of its equilibrium test.
+    last: Option<Matrices>,
+    last_inputs: Vec<f64>,
 }
 
 /// The model derived once and compiled for many parameter sets.
@@ -267,6 +269,8 @@ impl Study {
             jacobian: self.jacobian.scratch(),
             matrices: self.matrices.scratch(),
             inputs: vec![0.0; self.n + self.base.len()],
+            last: None,
+            last_inputs: Vec::new(),
         }
     }
 
@@ -340,20 +344,42 @@ impl Study {
 
     /// M, C, K at (q, set), or `None` where an entry is not finite.
     pub fn matrices(&self, ws: &mut Workspace, q: &[f64], set: &ParameterSet) -> Option<Matrices> {
+        self.matrices_at(ws, q, set).cloned()
+    }
+
+    /// [`Study::matrices`] kept in the workspace: evaluated again only at
+    /// other tape inputs (the same inputs, bit for bit, give the same bits).
+    fn matrices_at<'w>(
+        &self,
+        ws: &'w mut Workspace,
+        q: &[f64],
+        set: &ParameterSet,
+    ) -> Option<&'w Matrices> {
         let n = self.n;
-        let mut out = vec![0.0; 3 * n * n];
         self.load(ws, q, set);
-        // As `analyze` evaluates them: terms that cancel are exactly 0.
-        self.matrices
-            .eval_cancelling(&ws.inputs, &mut ws.matrices, &mut out);
-        if out.iter().any(|v| !v.is_finite()) {
-            return None;
+        let same = ws.last_inputs.len() == ws.inputs.len()
+            && ws
+                .last_inputs
+                .iter()
+                .zip(&ws.inputs)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        if !same {
+            ws.last = None;
+            ws.last_inputs.clear();
+            let mut out = vec![0.0; 3 * n * n];
+            // As `analyze` evaluates them: terms that cancel are exactly 0.
+            self.matrices
+                .eval_cancelling(&ws.inputs, &mut ws.matrices, &mut out);
+            if out.iter().all(|v| v.is_finite()) {
+                ws.last = Some(Matrices {
+                    m: DMatrix::from_row_slice(n, n, out.get(..n * n)?),
+                    c: DMatrix::from_row_slice(n, n, out.get(n * n..2 * n * n)?),
+                    k: DMatrix::from_row_slice(n, n, out.get(2 * n * n..)?),
+                });
+            }
+            ws.last_inputs.clone_from(&ws.inputs);
         }
-        Some(Matrices {
-            m: DMatrix::from_row_slice(n, n, out.get(..n * n)?),
-            c: DMatrix::from_row_slice(n, n, out.get(n * n..2 * n * n)?),
-            k: DMatrix::from_row_slice(n, n, out.get(2 * n * n..)?),
-        })
+        ws.last.as_ref()
     }
 
     /// Every equilibrium in the coordinates' ranges at the parameter set
@@ -403,14 +429,26 @@ impl Study {
     /// True when the forces balance at q (the tolerance of `analyze`).
     fn balanced(&self, ws: &mut Workspace, q: &[f64], set: &ParameterSet) -> bool {
         let mut g = vec![0.0; self.n];
-        if !self.residual(ws, q, set, &mut g) {
-            return false;
+        self.residual_balanced(ws, q, set, &mut g) == Some(true)
+    }
+
+    /// g(q) into `g` and whether the forces balance at q; `None` where g
+    /// is not finite.
+    fn residual_balanced(
+        &self,
+        ws: &mut Workspace,
+        q: &[f64],
+        set: &ParameterSet,
+        g: &mut [f64],
+    ) -> Option<bool> {
+        if !self.residual(ws, q, set, g) {
+            return None;
         }
-        let Some(matrices) = self.matrices(ws, q, set) else {
-            return false;
+        let Some(matrices) = self.matrices_at(ws, q, set) else {
+            return Some(false);
         };
         let scale = 1.0 + matrices.k.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-        g.iter().all(|v| v.abs() <= EQUILIBRIUM_TOLERANCE * scale)
+        Some(g.iter().all(|v| v.abs() <= EQUILIBRIUM_TOLERANCE * scale))
     }
 
     fn in_range(&self, q: &[f64]) -> bool {
@@ -457,9 +495,11 @@ impl Study {
         let mut g = vec![0.0; n];
         let mut j = vec![0.0; n * n];
         for _ in 0..MAX_FOLLOW_STEPS {
-            if self.balanced(ws, &q, set) {
+            // g(q) is evaluated once per step: the test and the step share it.
+            let balanced = self.residual_balanced(ws, &q, set, &mut g);
+            if balanced == Some(true) {
                 // One more step polishes a point that is only just balanced.
-                if !self.residual(ws, &q, set, &mut g) || g.iter().all(|v| *v == 0.0) {
+                if g.iter().all(|v| *v == 0.0) {
                     return self.in_range(&q).then_some(q);
                 }
                 if self.jacobian(ws, &q, set, &mut j)
@@ -475,7 +515,7 @@ impl Study {
                 }
                 return self.in_range(&q).then_some(q);
             }
-            if !self.residual(ws, &q, set, &mut g) || !self.jacobian(ws, &q, set, &mut j) {
+            if balanced.is_none() || !self.jacobian(ws, &q, set, &mut j) {
                 return None;
             }
             let step = DMatrix::from_row_slice(n, n, &j)
@@ -504,8 +544,8 @@ impl Study {
         if not_isolated {
             return PointLabel::Stability(Stability::Undetermined);
         }
-        match self.matrices(ws, q, set) {
-            Some(matrices) => classify(&matrices),
+        match self.matrices_at(ws, q, set) {
+            Some(matrices) => classify(matrices),
             None => PointLabel::NoEquilibrium,
         }
     }

@@ -8,6 +8,21 @@ use super::square::Square;
 /// Reduces `h` in place to upper Hessenberg form (entries below the first
 /// subdiagonal set to zero) and returns the accumulated orthogonal `V`.
 pub(super) fn reduce(h: &mut Square, low: usize, high: usize) -> Square {
+    let mut ort = householder(h, low, high);
+    let v = accumulate(h, &mut ort, low, high);
+    clear_below_subdiagonal(h);
+    v
+}
+
+/// [`reduce`] without `V` (for the eigenvalues alone): the same `h`.
+pub(super) fn reduce_values(h: &mut Square, low: usize, high: usize) {
+    householder(h, low, high);
+    clear_below_subdiagonal(h);
+}
+
+/// The Householder sweeps: `h` Hessenberg above its subdiagonal, the
+/// vectors kept below it and in the returned `ort`.
+fn householder(h: &mut Square, low: usize, high: usize) -> Vec<f64> {
     let n = h.size();
     let mut ort = vec![0.0; n];
     for m in low + 1..high {
@@ -44,6 +59,12 @@ pub(super) fn reduce(h: &mut Square, low: usize, high: usize) -> Square {
         ort[m] *= scale;
         h[(m, m - 1)] = scale * g;
     }
+    ort
+}
+
+/// The orthogonal `V` of the sweeps from their Householder vectors.
+fn accumulate(h: &Square, ort: &mut [f64], low: usize, high: usize) -> Square {
+    let n = h.size();
     // Accumulate the transformations (Wilkinson's Algorithm 1.2): the
     // Householder vectors are ort[m] and the original column below it.
     let mut v = Square::identity(n);
@@ -63,10 +84,14 @@ pub(super) fn reduce(h: &mut Square, low: usize, high: usize) -> Square {
             }
         }
     }
+    v
+}
+
+fn clear_below_subdiagonal(h: &mut Square) {
+    let n = h.size();
     for i in 0..n {
         for j in 0..i.saturating_sub(1) {
             h[(i, j)] = 0.0;
         }
     }
-    v
 }

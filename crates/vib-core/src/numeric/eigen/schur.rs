@@ -25,10 +25,11 @@ pub(super) struct SchurValues {
 
 /// Reduces the Hessenberg matrix `h` (rows and columns outside
 /// `low..=high` already triangular) to real Schur form in place, updating
-/// `v`. `None` where the iteration does not converge.
+/// `v` where given (`h` and the values do not depend on it). `None` where
+/// the iteration does not converge.
 pub(super) fn real_schur(
     h: &mut Square,
-    v: &mut Square,
+    mut v: Option<&mut Square>,
     low: usize,
     high: usize,
 ) -> Option<SchurValues> {
@@ -106,10 +107,12 @@ pub(super) fn real_schur(
                     h[(i, n - 1)] = q * z + p * h[(i, n)];
                     h[(i, n)] = q * h[(i, n)] - p * z;
                 }
-                for i in low..=high {
-                    let z = v[(i, n - 1)];
-                    v[(i, n - 1)] = q * z + p * v[(i, n)];
-                    v[(i, n)] = q * v[(i, n)] - p * z;
+                if let Some(v) = v.as_deref_mut() {
+                    for i in low..=high {
+                        let z = v[(i, n - 1)];
+                        v[(i, n - 1)] = q * z + p * v[(i, n)];
+                        v[(i, n)] = q * v[(i, n)] - p * z;
+                    }
                 }
             } else {
                 // A complex pair, kept as a 2×2 block.
@@ -190,7 +193,7 @@ pub(super) fn real_schur(
                     h[(i, i - 3)] = 0.0;
                 }
             }
-            double_step(h, v, first, (l, m, n), (low, high));
+            double_step(h, v.as_deref_mut(), first, (l, m, n), (low, high));
         }
     }
     Some(SchurValues { re, im, norm })
@@ -201,7 +204,7 @@ pub(super) fn real_schur(
 /// reflections of size 3 chasing the bulge down the subdiagonal.
 fn double_step(
     h: &mut Square,
-    v: &mut Square,
+    mut v: Option<&mut Square>,
     first: [f64; 3],
     (l, m, n): (usize, usize, usize),
     (low, high): (usize, usize),
@@ -262,14 +265,16 @@ fn double_step(
             h[(i, k + 1)] -= p * q;
         }
         // Accumulate the transformation.
-        for i in low..=high {
-            let mut p = x * v[(i, k)] + y * v[(i, k + 1)];
-            if notlast {
-                p += z * v[(i, k + 2)];
-                v[(i, k + 2)] -= p * r;
+        if let Some(v) = v.as_deref_mut() {
+            for i in low..=high {
+                let mut p = x * v[(i, k)] + y * v[(i, k + 1)];
+                if notlast {
+                    p += z * v[(i, k + 2)];
+                    v[(i, k + 2)] -= p * r;
+                }
+                v[(i, k)] -= p;
+                v[(i, k + 1)] -= p * q;
             }
-            v[(i, k)] -= p;
-            v[(i, k + 1)] -= p * q;
         }
     }
 }

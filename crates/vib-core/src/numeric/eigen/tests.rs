@@ -402,3 +402,22 @@ fn permutation_matrices_that_stall_plain_qr_are_answered() {
         );
     }
 }
+
+proptest! {
+    /// The eigenvalues alone are eigensystem's, bit for bit (balanced,
+    /// isolated, real and complex cases; entries at most 1 in size as the
+    /// state matrices' scaled form, some exactly zero).
+    #[test]
+    fn values_alone_are_the_eigensystems_bits(
+        n in 1usize..=8,
+        entries in proptest::collection::vec(prop_oneof![3 => -1.0f64..1.0, 1 => Just(0.0), 1 => Just(1.0)], 64),
+    ) {
+        let a = DMatrix::from_fn(n, n, |i, j| entries[i * 8 + j]);
+        let full = eigensystem(&a).unwrap().values;
+        let alone = eigenvalues(&a).unwrap();
+        let bits = |v: &[Complex64]| -> Vec<(u64, u64)> {
+            v.iter().map(|z| (z.re.to_bits(), z.im.to_bits())).collect()
+        };
+        prop_assert_eq!(bits(&alone), bits(&full));
+    }
+}
