@@ -11,6 +11,7 @@
 
 mod contact;
 pub mod continuation;
+mod dense_lu;
 mod dopri;
 pub mod eigen;
 mod error;

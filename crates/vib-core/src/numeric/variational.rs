@@ -16,9 +16,10 @@
 // Stage and block indices are the tableau's: loops over them read as the formulas.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use super::NumericError;
+use super::dense_lu::DenseLu;
 
 /// A system y' = f(t, y) that also gives its Jacobian J = ∂f/∂y.
 pub trait JacobianSystem {
@@ -239,14 +240,28 @@ impl From<NumericError> for PassError {
     }
 }
 
-/// Scratch space of one step.
+/// Scratch space of the steps of a flow, allocated once per flow.
 struct Work {
     d: usize,
+    /// The system's Jacobian, row-major.
     jacobian: Vec<f64>,
-    stage_jacobians: [DMatrix<f64>; 3],
-    z: DVector<f64>,
+    /// The Jacobians at the three converged stages, row-major.
+    stage_jacobians: [Vec<f64>; 3],
+    /// The 3d × 3d stage matrix and its factors.
+    lu: DenseLu,
+    z: Vec<f64>,
+    residual: Vec<f64>,
     f: Vec<f64>,
     point: Vec<f64>,
+    /// The stages' sensitivities (3d × d, column-major).
+    right: Vec<f64>,
+    /// The step's increment of y and its derivative ∂y₁/∂y₀.
+    increment: Vec<f64>,
+    derivative: DMatrix<f64>,
+    /// d × d scratch of the derivative's products.
+    stage: DMatrix<f64>,
+    through: DMatrix<f64>,
+    product: DMatrix<f64>,
 }
 
 impl Work {
@@ -254,14 +269,18 @@ impl Work {
         Work {
             d,
             jacobian: vec![0.0; d * d],
-            stage_jacobians: [
-                DMatrix::zeros(d, d),
-                DMatrix::zeros(d, d),
-                DMatrix::zeros(d, d),
-            ],
-            z: DVector::zeros(3 * d),
+            stage_jacobians: [vec![0.0; d * d], vec![0.0; d * d], vec![0.0; d * d]],
+            lu: DenseLu::new(3 * d),
+            z: vec![0.0; 3 * d],
+            residual: vec![0.0; 3 * d],
             f: vec![0.0; 3 * d],
             point: vec![0.0; d],
+            right: vec![0.0; 3 * d * d],
+            increment: vec![0.0; d],
+            derivative: DMatrix::zeros(d, d),
+            stage: DMatrix::zeros(d, d),
+            through: DMatrix::zeros(d, d),
+            product: DMatrix::zeros(d, d),
         }
     }
 }
@@ -280,8 +299,10 @@ fn integrate(
     let h = (t1 - t0) / steps as f64;
     let mut y = y0.to_vec();
     let mut phi = DMatrix::<f64>::identity(d, d);
+    let mut next = DMatrix::<f64>::zeros(d, d);
     let mut states = Vec::new();
     if keep {
+        states.reserve(steps + 1);
         states.push((t0, y.clone()));
     }
     for k in 0..steps {
@@ -291,11 +312,12 @@ fn integrate(
         } else {
             t0 + k as f64 * h
         };
-        let step = step(system, work, t, h, &y)?;
-        for (yi, dyi) in y.iter_mut().zip(&step.0) {
+        step(system, work, t, h, &y)?;
+        for (yi, dyi) in y.iter_mut().zip(&work.increment) {
             *yi += dyi;
         }
-        phi = &step.1 * phi;
+        next.gemm(1.0, &work.derivative, &phi, 0.0);
+        std::mem::swap(&mut phi, &mut next);
         if y.iter().any(|v| !v.is_finite()) || phi.iter().any(|v| !v.is_finite()) {
             return Err(PassError::Failed(FlowError::NonFinite { t: t + h }));
         }
@@ -315,45 +337,83 @@ fn integrate(
     })
 }
 
-/// One Gauss–Legendre step from (t, y): the increment of y and the step's
-/// derivative ∂y₁/∂y₀.
+/// Writes the 3d × 3d matrix with blocks δ_ij I − h a_ij J(i, j) into
+/// `lu`'s storage (column-major), J(i, j) row-major d × d.
+fn block_matrix<'j>(
+    lu: &mut DenseLu,
+    d: usize,
+    h: f64,
+    jacobian: impl Fn(usize, usize) -> &'j [f64],
+) {
+    let size = 3 * d;
+    let matrix = lu.matrix_mut();
+    matrix.fill(0.0);
+    for k in 0..size {
+        matrix[k + k * size] = 1.0;
+    }
+    for i in 0..3 {
+        for (j, a) in A[i].iter().enumerate() {
+            let factor = -h * a;
+            let block = jacobian(i, j);
+            for c in 0..d {
+                let column = &mut matrix[(j * d + c) * size + i * d..][..d];
+                for (r, entry) in column.iter_mut().enumerate() {
+                    *entry += block[r * d + c] * factor;
+                }
+            }
+        }
+    }
+}
+
+/// One Gauss–Legendre step from (t, y): the increment of y into
+/// `work.increment` and the step's derivative ∂y₁/∂y₀ into
+/// `work.derivative`.
 fn step(
     system: &mut dyn JacobianSystem,
     work: &mut Work,
     t: f64,
     h: f64,
     y: &[f64],
-) -> Result<(Vec<f64>, DMatrix<f64>), PassError> {
+) -> Result<(), PassError> {
     let d = work.d;
     system.jacobian(t, y, &mut work.jacobian)?;
     if work.jacobian.iter().any(|v| !v.is_finite()) {
         return Err(PassError::Failed(FlowError::NonFinite { t }));
     }
-    let j0 = DMatrix::from_row_slice(d, d, &work.jacobian);
     // Simplified Newton on Z_i = h Σ_j a_ij f(t + c_j h, y + Z_j), with the
     // Jacobian frozen at the step's start.
-    let newton = block_matrix(d, h, |_, _| &j0).lu();
+    {
+        let Work { lu, jacobian, .. } = &mut *work;
+        block_matrix(lu, d, h, |_, _| jacobian);
+        lu.factor();
+    }
     work.z.fill(0.0);
     let scale = y.iter().fold(1e-300f64, |s, v| s.max(v.abs()));
     let mut converged = false;
     let mut previous = f64::INFINITY;
     for _ in 0..MAX_NEWTON {
         evaluate_stages(system, work, t, h, y)?;
-        let mut residual = DVector::<f64>::zeros(3 * d);
         for i in 0..3 {
             for r in 0..d {
                 let mut sum = 0.0;
                 for (j, a) in A[i].iter().enumerate() {
                     sum += a * work.f[j * d + r];
                 }
-                residual[i * d + r] = h * sum - work.z[i * d + r];
+                work.residual[i * d + r] = h * sum - work.z[i * d + r];
             }
         }
-        let Some(delta) = newton.solve(&residual) else {
+        if !work.lu.solve(&mut work.residual, 1) {
             return Err(PassError::Stages);
-        };
-        work.z += &delta;
-        let size = delta.amax();
+        }
+        let delta = &work.residual;
+        for (z, dz) in work.z.iter_mut().zip(delta) {
+            *z += dz;
+        }
+        // The largest |Δ| as nalgebra's amax takes it (a NaN after the
+        // first entry is kept, a NaN first is dropped).
+        let size = delta[1..].iter().fold(delta[0].abs(), |largest, v| {
+            if largest >= v.abs() { largest } else { v.abs() }
+        });
         if !size.is_finite() {
             return Err(PassError::Stages);
         }
@@ -367,10 +427,10 @@ fn step(
         return Err(PassError::Stages);
     }
     evaluate_stages(system, work, t, h, y)?;
-    let mut increment = vec![0.0; d];
+    work.increment.fill(0.0);
     for (i, b) in B.iter().enumerate() {
         for r in 0..d {
-            increment[r] += h * b * work.f[i * d + r];
+            work.increment[r] += h * b * work.f[i * d + r];
         }
     }
     // The step's derivative: D_i = ∂Z_i/∂y solves
@@ -379,28 +439,47 @@ fn step(
         for r in 0..d {
             work.point[r] = y[r] + work.z[i * d + r];
         }
-        system.jacobian(t + C[i] * h, &work.point, &mut work.jacobian)?;
-        work.stage_jacobians[i] = DMatrix::from_row_slice(d, d, &work.jacobian);
+        system.jacobian(t + C[i] * h, &work.point, &mut work.stage_jacobians[i])?;
     }
-    let jacobians = work.stage_jacobians.clone();
-    let matrix = block_matrix(d, h, |_, j| &jacobians[j]);
-    let mut right = DMatrix::<f64>::zeros(3 * d, d);
+    let Work {
+        lu,
+        stage_jacobians,
+        right,
+        ..
+    } = &mut *work;
+    block_matrix(lu, d, h, |_, j| &stage_jacobians[j]);
+    lu.factor();
+    let rows = 3 * d;
     for i in 0..3 {
-        let mut block = DMatrix::<f64>::zeros(d, d);
-        for (j, a) in A[i].iter().enumerate() {
-            block += &jacobians[j] * (h * a);
+        for r in 0..d {
+            for c in 0..d {
+                let mut sum = 0.0;
+                for (j, a) in A[i].iter().enumerate() {
+                    sum += stage_jacobians[j][r * d + c] * (h * a);
+                }
+                right[(i * d + r) + c * rows] = sum;
+            }
         }
-        right.view_mut((i * d, 0), (d, d)).copy_from(&block);
     }
-    let Some(stages) = matrix.lu().solve(&right) else {
+    if !lu.solve(right, d) {
         return Err(PassError::Stages);
-    };
-    let mut derivative = DMatrix::<f64>::identity(d, d);
-    for (i, b) in B.iter().enumerate() {
-        let through = DMatrix::<f64>::identity(d, d) + stages.view((i * d, 0), (d, d));
-        derivative += &jacobians[i] * through * (h * b);
     }
-    Ok((increment, derivative))
+    work.derivative.fill_with_identity();
+    for (i, b) in B.iter().enumerate() {
+        for r in 0..d {
+            for c in 0..d {
+                work.stage[(r, c)] = work.stage_jacobians[i][r * d + c];
+                let identity = if r == c { 1.0 } else { 0.0 };
+                work.through[(r, c)] = identity + work.right[(i * d + r) + c * rows];
+            }
+        }
+        work.product.gemm(1.0, &work.stage, &work.through, 0.0);
+        let factor = h * b;
+        for (entry, p) in work.derivative.iter_mut().zip(work.product.iter()) {
+            *entry += p * factor;
+        }
+    }
+    Ok(())
 }
 
 /// f at the three stage points into `work.f`.
@@ -423,23 +502,6 @@ fn evaluate_stages(
         return Err(PassError::Stages);
     }
     Ok(())
-}
-
-/// The 3d × 3d matrix with blocks δ_ij I − h a_ij J(i, j).
-fn block_matrix<'j>(
-    d: usize,
-    h: f64,
-    jacobian: impl Fn(usize, usize) -> &'j DMatrix<f64>,
-) -> DMatrix<f64> {
-    let mut matrix = DMatrix::<f64>::identity(3 * d, 3 * d);
-    for i in 0..3 {
-        for (j, a) in A[i].iter().enumerate() {
-            let block = jacobian(i, j) * (-h * a);
-            let mut view = matrix.view_mut((i * d, j * d), (d, d));
-            view += block;
-        }
-    }
-    matrix
 }
 
 #[cfg(test)]

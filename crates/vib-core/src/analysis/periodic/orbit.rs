@@ -40,6 +40,9 @@ pub struct OrbitSystem<'e> {
     mass: Vec<f64>,
     derivatives: Vec<f64>,
     acceleration: Vec<f64>,
+    /// Scratch of the solves with M: its factors and ∂q''/∂x.
+    factors_work: Vec<f64>,
+    da: Vec<f64>,
     /// The steps the last flow needed (the next starts at half of them).
     pub(crate) steps: usize,
 }
@@ -58,6 +61,8 @@ impl<'e> OrbitSystem<'e> {
             mass: vec![0.0; n * n],
             derivatives: vec![0.0; 2 * n * n + 2 * n],
             acceleration: vec![0.0; n],
+            factors_work: vec![0.0; n * n],
+            da: vec![0.0; n * (2 * n + 2)],
             steps: 64,
         }
     }
@@ -98,8 +103,8 @@ impl<'e> OrbitSystem<'e> {
         self.equations.motion(t, q, v, p, &mut self.motion);
         self.mass.copy_from_slice(&self.motion[..n * n]);
         self.acceleration.copy_from_slice(&self.motion[n * n..]);
-        let mut work = self.mass.clone();
-        if !solve_in_place(n, &mut work, &mut self.acceleration, 1)
+        self.factors_work.copy_from_slice(&self.mass);
+        if !solve_in_place(n, &mut self.factors_work, &mut self.acceleration, 1)
             || self.acceleration.iter().any(|x| !x.is_finite())
         {
             return Err(NumericError::SingularMassMatrix {
@@ -176,7 +181,7 @@ impl JacobianSystem for OrbitSystem<'_> {
         let nn = n * n;
         // ∂q''/∂x = −M⁻¹ ∂E/∂x, column blocks q (n), v (n), t, p.
         let width = 2 * n + 2;
-        let mut da = vec![0.0; n * width];
+        let da = &mut self.da;
         for i in 0..n {
             for k in 0..n {
                 da[i * width + k] = -self.derivatives[i * n + k];
@@ -185,8 +190,8 @@ impl JacobianSystem for OrbitSystem<'_> {
             da[i * width + 2 * n] = -self.derivatives[2 * nn + i];
             da[i * width + 2 * n + 1] = -self.derivatives[2 * nn + n + i];
         }
-        let mut work = self.mass.clone();
-        if !solve_in_place(n, &mut work, &mut da, width) {
+        self.factors_work.copy_from_slice(&self.mass);
+        if !solve_in_place(n, &mut self.factors_work, da, width) {
             return Err(NumericError::SingularMassMatrix {
                 t,
                 state: z[..2 * n].to_vec(),
