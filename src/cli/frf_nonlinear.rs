@@ -5,7 +5,9 @@
 //! backbone beside it.
 
 use super::{CliError, CommandOutput, FrfArgs, ModelInput, OutputFile, SweepSpec};
-use crate::analysis::periodic::{PeriodicError, nonlinear_response};
+use crate::analysis::periodic::{
+    PeriodicError, nonlinear_response, nonlinear_response_without_overlays,
+};
 use crate::mechanics::derive;
 
 /// Runs the nonlinear response of parameter `p` over the sweep `spec`
@@ -21,14 +23,19 @@ pub fn run_nonlinear(
     let mut derived =
         derive(model).map_err(|e| CliError::Failed(format!("{}: {e}", input.file_name)))?;
     let (start, stop, step) = (spec.start * scale, spec.stop * scale, spec.step * scale);
-    let response =
-        nonlinear_response(model, &mut derived, p, start, stop, step).map_err(|e| match e {
-            PeriodicError::BadRange => CliError::Usage(format!("--param {}: {e}", spec.text)),
-            PeriodicError::NotDriven | PeriodicError::Parametric => {
-                CliError::Usage(format!("--nonlinear: {e}"))
-            }
-            other => CliError::Failed(format!("{}: {other}", input.file_name)),
-        })?;
+    // The linear curve and the backbones are drawn, never printed.
+    let follow = if args.plot.is_some() {
+        nonlinear_response
+    } else {
+        nonlinear_response_without_overlays
+    };
+    let response = follow(model, &mut derived, p, start, stop, step).map_err(|e| match e {
+        PeriodicError::BadRange => CliError::Usage(format!("--param {}: {e}", spec.text)),
+        PeriodicError::NotDriven | PeriodicError::Parametric => {
+            CliError::Usage(format!("--nonlinear: {e}"))
+        }
+        other => CliError::Failed(format!("{}: {other}", input.file_name)),
+    })?;
     let mut output = if args.json {
         CommandOutput::text(crate::report::periodic::response_json(&response))
     } else {

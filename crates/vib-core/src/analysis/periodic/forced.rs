@@ -397,6 +397,28 @@ pub fn nonlinear_response(
     )
 }
 
+/// As [`nonlinear_response`] without the plot's overlays (the linear
+/// curve and the backbones, left empty), which only the plot draws: for
+/// text and JSON output, which are the same, bit for bit.
+pub fn nonlinear_response_without_overlays(
+    model: &Model,
+    derived: &mut Derived,
+    parameter: usize,
+    start: f64,
+    stop: f64,
+    step: f64,
+) -> Result<NonlinearResponse, PeriodicError> {
+    response(
+        model,
+        derived,
+        parameter,
+        (start, stop, step),
+        false,
+        None,
+        None,
+    )
+}
+
 /// Bounds on a response followed for a check rather than printed
 /// (`analyze`'s steady-state check): at most `points` orbits, and, with
 /// `first_fold_ends`, the branch ends at its first fold (where a slow

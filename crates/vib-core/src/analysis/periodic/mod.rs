@@ -20,7 +20,7 @@ mod tests;
 pub use backbone::{Backbone, BackboneEnd, BackbonePoint, backbone, backbone_of};
 pub use forced::{
     Bifurcation, BifurcationKind, Fold, Jump, JumpDirection, NonlinearResponse, OrbitStability,
-    ResponseBranch, ResponsePoint, nonlinear_response,
+    ResponseBranch, ResponsePoint, nonlinear_response, nonlinear_response_without_overlays,
 };
 
 pub use honesty::add_honesty_notes;
