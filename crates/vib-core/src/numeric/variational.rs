@@ -29,6 +29,13 @@ pub trait JacobianSystem {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError>;
     /// Writes J(t, y) row-major (dim × dim) into `jacobian`.
     fn jacobian(&mut self, t: f64, y: &[f64], jacobian: &mut [f64]) -> Result<(), NumericError>;
+    /// How many trailing entries of the state are constants carried along
+    /// (a shooting problem's period or frequency): f is 0 there and so are
+    /// their rows of J. Only a hint for speed: where those rows are not
+    /// exactly 0 the step does the full work.
+    fn constant_entries(&self) -> usize {
+        0
+    }
 }
 
 /// How accurately to integrate.
@@ -154,7 +161,7 @@ pub fn flow(
             "tolerances must be positive and the state finite",
         ));
     }
-    let mut work = Work::new(d);
+    let mut work = Work::new(d, system.constant_entries().min(d));
     let mut steps = options.min_steps.max(1);
     let mut coarse = loop {
         match integrate(system, &mut work, t0, t1, y0, steps, options.keep_states) {
@@ -243,6 +250,8 @@ impl From<NumericError> for PassError {
 /// Scratch space of the steps of a flow, allocated once per flow.
 struct Work {
     d: usize,
+    /// The trailing constant entries of the state.
+    constants: usize,
     /// The system's Jacobian, row-major.
     jacobian: Vec<f64>,
     /// The Jacobians at the three converged stages, row-major.
@@ -265,12 +274,18 @@ struct Work {
 }
 
 impl Work {
-    fn new(d: usize) -> Work {
+    fn new(d: usize, constants: usize) -> Work {
+        // The stage equations of the constants are identity rows of the
+        // stage matrices.
+        let identity: Vec<usize> = (0..3)
+            .flat_map(|i| (d - constants..d).map(move |k| i * d + k))
+            .collect();
         Work {
             d,
+            constants,
             jacobian: vec![0.0; d * d],
             stage_jacobians: [vec![0.0; d * d], vec![0.0; d * d], vec![0.0; d * d]],
-            lu: DenseLu::new(3 * d),
+            lu: DenseLu::with_identity_rows(3 * d, &identity),
             z: vec![0.0; 3 * d],
             residual: vec![0.0; 3 * d],
             f: vec![0.0; 3 * d],
@@ -383,9 +398,18 @@ fn step(
     // Simplified Newton on Z_i = h Σ_j a_ij f(t + c_j h, y + Z_j), with the
     // Jacobian frozen at the step's start.
     {
-        let Work { lu, jacobian, .. } = &mut *work;
+        let Work {
+            lu,
+            jacobian,
+            constants,
+            ..
+        } = &mut *work;
+        let skip = zero_rows(jacobian, d, *constants);
         block_matrix(lu, d, h, |_, _| jacobian);
-        lu.factor();
+        if !(skip && lu.factor_skipping()) {
+            block_matrix(lu, d, h, |_, _| jacobian);
+            lu.factor();
+        }
     }
     work.z.fill(0.0);
     let scale = y.iter().fold(1e-300f64, |s, v| s.max(v.abs()));
@@ -445,10 +469,15 @@ fn step(
         lu,
         stage_jacobians,
         right,
+        constants,
         ..
     } = &mut *work;
+    let skip = stage_jacobians.iter().all(|j| zero_rows(j, d, *constants));
     block_matrix(lu, d, h, |_, j| &stage_jacobians[j]);
-    lu.factor();
+    if !(skip && lu.factor_skipping()) {
+        block_matrix(lu, d, h, |_, j| &stage_jacobians[j]);
+        lu.factor();
+    }
     let rows = 3 * d;
     for i in 0..3 {
         for r in 0..d {
@@ -480,6 +509,13 @@ fn step(
         }
     }
     Ok(())
+}
+
+/// True when the last `constants` rows of the d × d row-major `jacobian`
+/// are exactly 0 (then the stage matrices' rows of those entries are
+/// identity rows, finite).
+fn zero_rows(jacobian: &[f64], d: usize, constants: usize) -> bool {
+    constants > 0 && jacobian[(d - constants) * d..].iter().all(|&v| v == 0.0)
 }
 
 /// f at the three stage points into `work.f`.

@@ -43,6 +43,9 @@ pub struct OrbitSystem<'e> {
     /// Scratch of the solves with M: its factors and ∂q''/∂x.
     factors_work: Vec<f64>,
     da: Vec<f64>,
+    /// The last few solved accelerations (a step's Jacobians are taken at
+    /// the stages its right-hand side was last evaluated at).
+    recent: Recent,
     /// The steps the last flow needed (the next starts at half of them).
     pub(crate) steps: usize,
 }
@@ -63,6 +66,7 @@ impl<'e> OrbitSystem<'e> {
             acceleration: vec![0.0; n],
             factors_work: vec![0.0; n * n],
             da: vec![0.0; n * (2 * n + 2)],
+            recent: Recent::new(n),
             steps: 64,
         }
     }
@@ -115,6 +119,31 @@ impl<'e> OrbitSystem<'e> {
         Ok(())
     }
 
+    /// As [`OrbitSystem::accelerate`], remembered for [`OrbitSystem::recall`].
+    fn accelerate_and_keep(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        v: &[f64],
+        p: f64,
+    ) -> Result<(), NumericError> {
+        self.accelerate(t, q, v, p)?;
+        self.recent.keep(t, q, v, p, &self.mass, &self.acceleration);
+        Ok(())
+    }
+
+    /// As [`OrbitSystem::accelerate`], from what the right-hand side last
+    /// solved where it was at the same inputs.
+    fn recall(&mut self, t: f64, q: &[f64], v: &[f64], p: f64) -> Result<(), NumericError> {
+        if self
+            .recent
+            .find(t, q, v, p, &mut self.mass, &mut self.acceleration)
+        {
+            return Ok(());
+        }
+        self.accelerate(t, q, v, p)
+    }
+
     /// The flow over one period from `z0`, keeping the states.
     pub fn period(&mut self, z0: &[f64]) -> Result<Flow, FlowError> {
         let options = FlowOptions {
@@ -152,12 +181,16 @@ impl JacobianSystem for OrbitSystem<'_> {
         2 * self.n + self.extras()
     }
 
+    fn constant_entries(&self) -> usize {
+        self.extras()
+    }
+
     fn rhs(&mut self, tau: f64, z: &[f64], dz: &mut [f64]) -> Result<(), NumericError> {
         let n = self.n;
         let (period, epsilon, omega) = self.constants(z);
         let (q, rest) = z.split_at(n);
         let v = &rest[..n];
-        self.accelerate(tau * period, q, v, omega)?;
+        self.accelerate_and_keep(tau * period, q, v, omega)?;
         for i in 0..n {
             dz[i] = period * v[i];
             dz[n + i] = period * (self.acceleration[i] - epsilon * v[i]);
@@ -175,7 +208,7 @@ impl JacobianSystem for OrbitSystem<'_> {
         let t = tau * period;
         let (q, rest) = z.split_at(n);
         let v = &rest[..n];
-        self.accelerate(t, q, v, omega)?;
+        self.recall(t, q, v, omega)?;
         self.equations
             .derivatives(t, q, v, &self.acceleration, omega, &mut self.derivatives);
         let nn = n * n;
@@ -232,6 +265,69 @@ impl JacobianSystem for OrbitSystem<'_> {
     }
 }
 
+/// How many solved accelerations [`Recent`] keeps: a Gauss–Legendre step's stages.
+const RECENT: usize = 3;
+
+/// The last [`RECENT`] solutions of M q'' = f, by their inputs (t, q, v, p)
+/// compared bit for bit, so that a hit gives exactly what solving again would.
+struct Recent {
+    n: usize,
+    /// Per slot: t, q, v, p (2n + 2).
+    keys: Vec<f64>,
+    mass: Vec<f64>,
+    acceleration: Vec<f64>,
+    filled: usize,
+    next: usize,
+}
+
+impl Recent {
+    fn new(n: usize) -> Recent {
+        Recent {
+            n,
+            keys: vec![0.0; RECENT * (2 * n + 2)],
+            mass: vec![0.0; RECENT * n * n],
+            acceleration: vec![0.0; RECENT * n],
+            filled: 0,
+            next: 0,
+        }
+    }
+
+    fn matches(key: &[f64], t: f64, q: &[f64], v: &[f64], p: f64) -> bool {
+        let same = |a: &f64, b: &f64| a.to_bits() == b.to_bits();
+        let n = q.len();
+        same(&key[0], &t)
+            && same(&key[2 * n + 1], &p)
+            && key[1..=n].iter().zip(q).all(|(a, b)| same(a, b))
+            && key[n + 1..=2 * n].iter().zip(v).all(|(a, b)| same(a, b))
+    }
+
+    /// Copies the kept M and q'' of (t, q, v, p) out; false when not kept.
+    fn find(&self, t: f64, q: &[f64], v: &[f64], p: f64, mass: &mut [f64], a: &mut [f64]) -> bool {
+        let (n, width) = (self.n, 2 * self.n + 2);
+        for slot in 0..self.filled {
+            if Recent::matches(&self.keys[slot * width..(slot + 1) * width], t, q, v, p) {
+                mass.copy_from_slice(&self.mass[slot * n * n..(slot + 1) * n * n]);
+                a.copy_from_slice(&self.acceleration[slot * n..(slot + 1) * n]);
+                return true;
+            }
+        }
+        false
+    }
+
+    fn keep(&mut self, t: f64, q: &[f64], v: &[f64], p: f64, mass: &[f64], a: &[f64]) {
+        let (n, width, slot) = (self.n, 2 * self.n + 2, self.next);
+        let key = &mut self.keys[slot * width..(slot + 1) * width];
+        key[0] = t;
+        key[1..=n].copy_from_slice(q);
+        key[n + 1..=2 * n].copy_from_slice(v);
+        key[2 * n + 1] = p;
+        self.mass[slot * n * n..(slot + 1) * n * n].copy_from_slice(mass);
+        self.acceleration[slot * n..(slot + 1) * n].copy_from_slice(a);
+        self.next = (slot + 1) % RECENT;
+        self.filled = (self.filled + 1).min(RECENT);
+    }
+}
+
 /// The largest |q_j − centre| over the orbit: the flow's states and the
 /// extremes between them (quintic Hermite interpolation of q_j from its
 /// value and first two τ-derivatives at both ends of each step, where
@@ -268,6 +364,17 @@ pub fn amplitude(
 /// Solves A X = B in place by Gaussian elimination with partial pivoting
 /// (A n×n and B n×k, both row-major; B becomes X); false where A is singular.
 fn solve_in_place(n: usize, a: &mut [f64], b: &mut [f64], k: usize) -> bool {
+    if n == 1 {
+        // What the elimination below does for one coordinate.
+        let d = a[0];
+        if d == 0.0 || !d.is_finite() {
+            return false;
+        }
+        for x in &mut b[..k] {
+            *x /= d;
+        }
+        return true;
+    }
     for col in 0..n {
         let pivot = (col..n)
             .max_by(|&r, &s| a[r * n + col].abs().total_cmp(&a[s * n + col].abs()))
