@@ -4,7 +4,8 @@
 //! twice per step). It performs the same floating-point operations in the
 //! same order as nalgebra's `LU::new` and `LU::solve` (the pivot is the
 //! first entry of largest magnitude, the multipliers are scaled by the
-//! reciprocal of the pivot, the updates are column axpys, the solves are
+//! reciprocal of the pivot, the updates are column axpys (x + f·l, the
+//! sum in either order the same bits), the solves are
 //! column by column), so its results are bit for bit nalgebra's.
 //!
 //! Rows that are rows of the identity (the stage equations of a state's
@@ -132,7 +133,7 @@ impl DenseLu {
                 }
                 let factor = -column[i];
                 for &r in below {
-                    column[r] = factor * multipliers[r] + column[r];
+                    column[r] += factor * multipliers[r];
                 }
             }
         }
@@ -179,7 +180,7 @@ impl DenseLu {
                 }
                 let factor = -column[i];
                 for (entry, l) in column[i + 1..].iter_mut().zip(multipliers.iter()) {
-                    *entry = factor * l + *entry;
+                    *entry += factor * l;
                 }
             }
         }
@@ -216,7 +217,7 @@ impl DenseLu {
                 let factor = -column[i];
                 let l = &m[i * n..(i + 1) * n];
                 for &r in &self.active[a + 1..] {
-                    column[r] = factor * l[r] + column[r];
+                    column[r] += factor * l[r];
                 }
             }
         }
@@ -230,7 +231,7 @@ impl DenseLu {
                 column[i] = value;
                 let factor = -value;
                 for &r in &self.active[..a] {
-                    column[r] = factor * u[r] + column[r];
+                    column[r] += factor * u[r];
                 }
             }
         }
@@ -245,7 +246,7 @@ impl DenseLu {
                 let (head, tail) = column.split_at_mut(i + 1);
                 let factor = -head[i];
                 for (entry, l) in tail.iter_mut().zip(&l[i + 1..]) {
-                    *entry = factor * l + *entry;
+                    *entry += factor * l;
                 }
             }
         }
@@ -260,7 +261,7 @@ impl DenseLu {
                 tail[0] = value;
                 let factor = -value;
                 for (entry, u) in head.iter_mut().zip(&u[..i]) {
-                    *entry = factor * u + *entry;
+                    *entry += factor * u;
                 }
             }
         }
