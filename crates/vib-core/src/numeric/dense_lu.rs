@@ -98,25 +98,10 @@ impl DenseLu {
                 }
                 continue;
             }
-            let column = &m[i * n..(i + 1) * n];
-            let mut largest = column[i].abs();
-            let mut pivot = i;
-            for (r, value) in column.iter().enumerate().skip(i + 1) {
-                if value.abs() > largest {
-                    largest = value.abs();
-                    pivot = r;
-                }
-            }
-            let diagonal = column[pivot];
-            if diagonal == 0.0 {
+            let Some((pivot, diagonal)) = pivot_row(m, n, i, &mut self.swaps) else {
+                // The column is zero below the diagonal: nothing to eliminate.
                 continue;
-            }
-            if pivot != i {
-                self.swaps.push((i, pivot));
-                for column in m[..(i + 1) * n].chunks_exact_mut(n) {
-                    column.swap(i, pivot);
-                }
-            }
+            };
             let inverse = 1.0 / diagonal;
             if !inverse.is_finite() {
                 return false;
@@ -147,27 +132,10 @@ impl DenseLu {
         let m = &mut self.lu;
         self.swaps.clear();
         for i in 0..n {
-            // The first entry of largest magnitude on or below the diagonal.
-            let column = &m[i * n..(i + 1) * n];
-            let mut largest = column[i].abs();
-            let mut pivot = i;
-            for (r, value) in column.iter().enumerate().skip(i + 1) {
-                if value.abs() > largest {
-                    largest = value.abs();
-                    pivot = r;
-                }
-            }
-            let diagonal = column[pivot];
-            if diagonal == 0.0 {
+            let Some((pivot, diagonal)) = pivot_row(m, n, i, &mut self.swaps) else {
                 // The column is zero below the diagonal: nothing to eliminate.
                 continue;
-            }
-            if pivot != i {
-                self.swaps.push((i, pivot));
-                for column in m[..(i + 1) * n].chunks_exact_mut(n) {
-                    column.swap(i, pivot);
-                }
-            }
+            };
             let inverse = 1.0 / diagonal;
             let (done, rest) = m.split_at_mut((i + 1) * n);
             let multipliers = &mut done[i * n + i + 1..];
@@ -267,6 +235,37 @@ impl DenseLu {
         }
         true
     }
+}
+
+/// Column i's pivot: the first entry of largest magnitude on or below the
+/// diagonal, its row swapped into row i in the columns 0..=i (the swap
+/// recorded) and its value; None where the column is zero there.
+fn pivot_row(
+    m: &mut [f64],
+    n: usize,
+    i: usize,
+    swaps: &mut Vec<(usize, usize)>,
+) -> Option<(usize, f64)> {
+    let column = &m[i * n..(i + 1) * n];
+    let mut largest = column[i].abs();
+    let mut pivot = i;
+    for (r, value) in column.iter().enumerate().skip(i + 1) {
+        if value.abs() > largest {
+            largest = value.abs();
+            pivot = r;
+        }
+    }
+    let diagonal = column[pivot];
+    if diagonal == 0.0 {
+        return None;
+    }
+    if pivot != i {
+        swaps.push((i, pivot));
+        for column in m[..(i + 1) * n].chunks_exact_mut(n) {
+            column.swap(i, pivot);
+        }
+    }
+    Some((pivot, diagonal))
 }
 
 #[cfg(test)]
