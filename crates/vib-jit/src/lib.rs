@@ -253,17 +253,7 @@ impl NativeRhs {
         outputs: RhsOutputs,
         generation: Generation,
     ) -> Result<NativeRhs, NativeError> {
-        let expected = match outputs {
-            RhsOutputs::Accelerations => n,
-            RhsOutputs::MassAndForce => n * n + n,
-        };
-        if tape.outputs() != expected || tape.inputs() < 2 * n + 1 {
-            return Err(NativeError(format!(
-                "a tape of {} inputs and {} outputs for {n} coordinates",
-                tape.inputs(),
-                tape.outputs()
-            )));
-        }
+        outputs.check(tape, n)?;
         let code = Code::new(generation, |module| generate_rhs(module, tape, n, outputs))?;
         // SAFETY: `entry` is the finalized code of `generate_rhs`, a function
         // of exactly the signature `RhsEntry` in the C calling convention.

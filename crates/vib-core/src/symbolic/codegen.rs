@@ -135,6 +135,25 @@ pub enum RhsOutputs {
     MassAndForce,
 }
 
+impl RhsOutputs {
+    /// Whether `tape` is the right-hand side of `n` coordinates with these
+    /// outputs (inputs y, t and extras; outputs a, or M and f).
+    pub fn check(self, tape: &Tape, n: usize) -> Result<(), NativeError> {
+        let expected = match self {
+            RhsOutputs::Accelerations => n,
+            RhsOutputs::MassAndForce => n * n + n,
+        };
+        if tape.outputs() != expected || tape.inputs() < 2 * n + 1 {
+            return Err(NativeError(format!(
+                "a tape of {} inputs and {} outputs for {n} coordinates",
+                tape.inputs(),
+                tape.outputs()
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// The right-hand side y' = [v, a] of a second-order system with the
 /// state y = [q, v] (2n entries) as one machine-code function: tape input
 /// k < 2n is y[k], input 2n is t and input 2n + 1 + j is `extra[j]`; the
@@ -170,17 +189,7 @@ impl NativeRhs {
         outputs: RhsOutputs,
         generation: Generation,
     ) -> Result<NativeRhs, NativeError> {
-        let expected = match outputs {
-            RhsOutputs::Accelerations => n,
-            RhsOutputs::MassAndForce => n * n + n,
-        };
-        if tape.outputs() != expected || tape.inputs() < 2 * n + 1 {
-            return Err(NativeError(format!(
-                "a tape of {} inputs and {} outputs for {n} coordinates",
-                tape.inputs(),
-                tape.outputs()
-            )));
-        }
+        outputs.check(tape, n)?;
         Ok(NativeRhs {
             code: generator()?.rhs(tape, n, outputs, generation)?,
             n,
