@@ -23,6 +23,13 @@ pub trait Curve {
     fn unknowns(&self) -> usize;
     /// G(x), ∂G/∂x and the data at x.
     fn evaluate(&mut self, x: &DVector<f64>) -> Result<Evaluation<Self::Data>, Self::Error>;
+    /// Whether the last evaluation is accurate enough to keep, asked once
+    /// the corrector has converged on it (a curve that skips an accuracy
+    /// check on Newton's iterates makes it here); false: the corrector
+    /// evaluates again at the same point (the curve having refined itself).
+    fn confirm(&mut self) -> Result<bool, Self::Error> {
+        Ok(true)
+    }
 }
 
 /// G, its Jacobian and the caller's data at one point.
@@ -191,6 +198,9 @@ pub fn correct<C: Curve>(
         // its data) is the one at x before this last, negligible update;
         // Newton's quadratic convergence makes x + update the better point.
         if size <= options.tolerance && residual_size <= options.residual_tolerance {
+            if !curve.confirm().map_err(ContinuationError::Curve)? {
+                continue;
+            }
             x += &update;
             return Ok(Some((x, evaluation, iteration + 1)));
         }

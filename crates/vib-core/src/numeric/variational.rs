@@ -145,22 +145,7 @@ pub fn flow(
     y0: &[f64],
     options: &FlowOptions,
 ) -> Result<Flow, FlowError> {
-    let d = system.dim();
-    if y0.len() != d || d == 0 {
-        return Err(FlowError::Invalid(
-            "the initial state does not fit the system",
-        ));
-    }
-    if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
-        return Err(FlowError::Invalid(
-            "the interval must be finite and increasing",
-        ));
-    }
-    if !(options.rtol > 0.0 && options.atol >= 0.0) || y0.iter().any(|v| !v.is_finite()) {
-        return Err(FlowError::Invalid(
-            "tolerances must be positive and the state finite",
-        ));
-    }
+    let d = validate(system, t0, t1, y0, options)?;
     let mut work = Work::new(d, system.constant_entries().min(d));
     let mut steps = options.min_steps.max(1);
     let mut coarse = loop {
@@ -192,7 +177,11 @@ pub fn flow(
             Err(PassError::Stages) => continue,
             Err(PassError::Failed(e)) => return Err(e),
         };
-        let error = difference(&coarse, &fine, options.atol) / RICHARDSON;
+        let error = difference(
+            (&coarse.end, &coarse.sensitivity),
+            (&fine.end, &fine.sensitivity),
+            options.atol,
+        ) / RICHARDSON;
         if error <= options.rtol {
             return Ok(Flow {
                 end: fine.end,
@@ -213,16 +202,119 @@ pub fn flow(
     }
 }
 
+/// One pass of `steps` equal steps (doubled where the stage equations do
+/// not converge, up to `options.max_steps`) without the error estimate:
+/// `error` is NaN. For Newton iterations on the flow, whose iterates need no
+/// accuracy of their own: the caller checks the flow it keeps with
+/// [`flow_error`], the same estimate [`flow`] makes (so a kept flow is
+/// [`flow`]'s, bit for bit, where that estimate passes at these steps).
+pub fn flow_unchecked(
+    system: &mut dyn JacobianSystem,
+    t0: f64,
+    t1: f64,
+    y0: &[f64],
+    steps: usize,
+    options: &FlowOptions,
+) -> Result<Flow, FlowError> {
+    let d = validate(system, t0, t1, y0, options)?;
+    let mut work = Work::new(d, system.constant_entries().min(d));
+    let mut steps = steps.max(1);
+    loop {
+        match integrate(system, &mut work, t0, t1, y0, steps, options.keep_states) {
+            Ok(pass) => {
+                return Ok(Flow {
+                    end: pass.end,
+                    sensitivity: pass.sensitivity,
+                    steps,
+                    error: f64::NAN,
+                    states: pass.states,
+                });
+            }
+            Err(PassError::Stages) if steps * 2 <= options.max_steps => steps *= 2,
+            Err(PassError::Stages) => {
+                return Err(FlowError::Tolerance {
+                    rtol: options.rtol,
+                    steps,
+                    error: f64::INFINITY,
+                });
+            }
+            Err(PassError::Failed(e)) => return Err(e),
+        }
+    }
+}
+
+/// The estimated relative error of `fine`, a flow of `fine.steps` steps from
+/// `y0` over [t0, t1], from a pass of half its steps, as [`flow`] estimates
+/// it; infinite where that pass's stage equations do not converge.
+pub fn flow_error(
+    system: &mut dyn JacobianSystem,
+    t0: f64,
+    t1: f64,
+    y0: &[f64],
+    fine: &Flow,
+    options: &FlowOptions,
+) -> Result<f64, FlowError> {
+    let d = validate(system, t0, t1, y0, options)?;
+    let mut work = Work::new(d, system.constant_entries().min(d));
+    match integrate(
+        system,
+        &mut work,
+        t0,
+        t1,
+        y0,
+        (fine.steps / 2).max(1),
+        false,
+    ) {
+        Ok(coarse) => Ok(difference(
+            (&coarse.end, &coarse.sensitivity),
+            (&fine.end, &fine.sensitivity),
+            options.atol,
+        ) / RICHARDSON),
+        Err(PassError::Stages) => Ok(f64::INFINITY),
+        Err(PassError::Failed(e)) => Err(e),
+    }
+}
+
+/// The dimension, once the arguments are checked.
+fn validate(
+    system: &mut dyn JacobianSystem,
+    t0: f64,
+    t1: f64,
+    y0: &[f64],
+    options: &FlowOptions,
+) -> Result<usize, FlowError> {
+    let d = system.dim();
+    if y0.len() != d || d == 0 {
+        return Err(FlowError::Invalid(
+            "the initial state does not fit the system",
+        ));
+    }
+    if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
+        return Err(FlowError::Invalid(
+            "the interval must be finite and increasing",
+        ));
+    }
+    if !(options.rtol > 0.0 && options.atol >= 0.0) || y0.iter().any(|v| !v.is_finite()) {
+        return Err(FlowError::Invalid(
+            "tolerances must be positive and the state finite",
+        ));
+    }
+    Ok(d)
+}
+
 /// The largest relative difference of two passes' end states and Φ.
-fn difference(coarse: &Pass, fine: &Pass, atol: f64) -> f64 {
-    let scale = fine.end.iter().fold(atol, |s, v| s.max(v.abs()));
-    let state = coarse
-        .end
+fn difference(
+    (coarse_end, coarse_phi): (&[f64], &DMatrix<f64>),
+    (fine_end, fine_phi): (&[f64], &DMatrix<f64>),
+    atol: f64,
+) -> f64 {
+    let scale = fine_end.iter().fold(atol, |s, v| s.max(v.abs()));
+    let state = coarse_end
         .iter()
-        .zip(&fine.end)
+        .zip(fine_end)
         .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
-    let phi_scale = fine.sensitivity.amax().max(1.0);
-    let phi = (&coarse.sensitivity - &fine.sensitivity).amax();
+    let phi_scale = fine_phi.amax().max(1.0);
+    let phi = (coarse_phi - fine_phi).amax();
     let mut error = (state / scale.max(f64::MIN_POSITIVE)).max(phi / phi_scale);
     if error.is_nan() {
         error = f64::INFINITY;
@@ -567,6 +659,40 @@ mod tests {
             }
             Ok(())
         }
+    }
+
+    /// The single pass at flow's steps is flow's result, bit for bit, and
+    /// flow_error is the estimate flow made (what the shooting's deferred
+    /// check relies on).
+    #[test]
+    fn the_unchecked_pass_and_its_error_are_the_checked_flows() -> Result<(), FlowError> {
+        for (theta, period) in [(0.3, 6.4), (2.5, 8.7), (3.0, 11.0)] {
+            let options = FlowOptions {
+                keep_states: true,
+                ..FlowOptions::default()
+            };
+            let checked = flow(&mut Pendulum, 0.0, period, &[theta, 0.0], &options)?;
+            let single = flow_unchecked(
+                &mut Pendulum,
+                0.0,
+                period,
+                &[theta, 0.0],
+                checked.steps,
+                &options,
+            )?;
+            assert_eq!(single.steps, checked.steps);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&single.end), bits(&checked.end));
+            assert_eq!(
+                bits(single.sensitivity.as_slice()),
+                bits(checked.sensitivity.as_slice())
+            );
+            assert_eq!(single.states.len(), checked.states.len());
+            let error = flow_error(&mut Pendulum, 0.0, period, &[theta, 0.0], &single, &options)?;
+            assert_eq!(error.to_bits(), checked.error.to_bits());
+            assert!(error <= options.rtol);
+        }
+        Ok(())
     }
 
     /// The pendulum θ'' = −sin θ.

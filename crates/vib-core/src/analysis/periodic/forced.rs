@@ -23,7 +23,7 @@ use crate::numeric::continuation::{
     Continuation, ContinuationError, ContinuationOptions, Curve, Evaluation, Point, locate,
 };
 use crate::numeric::eigen::eigensystem;
-use crate::numeric::variational::FlowError;
+use crate::numeric::variational::{Flow, FlowError};
 use crate::symbolic::Backend;
 
 /// The stability of a periodic orbit from its multipliers.
@@ -239,6 +239,9 @@ impl ForcedData {
 struct ForcedCurve<'s, 'e> {
     system: &'s mut OrbitSystem<'e>,
     centre: Vec<f64>,
+    /// The last evaluation's start and flow, for [`Curve::confirm`]: the
+    /// iterates' flows are single passes, the converged one is checked.
+    last: Option<(Vec<f64>, Flow)>,
 }
 
 impl Curve for ForcedCurve<'_, '_> {
@@ -256,7 +259,7 @@ impl Curve for ForcedCurve<'_, '_> {
         if !(omega > 0.0 && omega.is_finite()) {
             return Err(FlowError::Invalid("the frequency left the positive axis"));
         }
-        let flow = self.system.period(&z)?;
+        let flow = self.system.period_unchecked(&z)?;
         let residual = DVector::from_iterator(2 * n, (0..2 * n).map(|i| flow.end[i] - z[i]));
         let mut jacobian = flow.sensitivity.rows(0, 2 * n).into_owned();
         for i in 0..2 * n {
@@ -272,6 +275,7 @@ impl Curve for ForcedCurve<'_, '_> {
             amplitudes.push(amplitude(self.system, &flow.states, j, self.centre[j])?);
             harmonics.push(first_harmonic(&flow.states, j));
         }
+        self.last = Some((z, flow));
         Ok(Evaluation {
             residual,
             jacobian,
@@ -282,6 +286,13 @@ impl Curve for ForcedCurve<'_, '_> {
                 multipliers,
             },
         })
+    }
+
+    fn confirm(&mut self) -> Result<bool, FlowError> {
+        match self.last.take() {
+            Some((z, flow)) => self.system.period_accurate(&z, &flow),
+            None => Ok(true),
+        }
     }
 }
 
@@ -568,6 +579,7 @@ pub(crate) fn response(
     let mut curve = ForcedCurve {
         system: &mut system,
         centre: centre.clone(),
+        last: None,
     };
     let orbit_guess = |omega: f64, x: &[Complex64]| {
         let mut x0 = DVector::zeros(2 * n + 1);

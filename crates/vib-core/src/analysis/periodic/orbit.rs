@@ -18,7 +18,9 @@ use num_complex::Complex64;
 
 use crate::mechanics::full_jacobian::FullEquations;
 use crate::numeric::NumericError;
-use crate::numeric::variational::{Flow, FlowError, FlowOptions, JacobianSystem, flow};
+use crate::numeric::variational::{
+    Flow, FlowError, FlowOptions, JacobianSystem, flow, flow_error, flow_unchecked,
+};
 
 /// Which periodic problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -144,18 +146,53 @@ impl<'e> OrbitSystem<'e> {
         self.accelerate(t, q, v, p)
     }
 
-    /// The flow over one period from `z0`, keeping the states.
-    pub fn period(&mut self, z0: &[f64]) -> Result<Flow, FlowError> {
-        let options = FlowOptions {
+    /// The flow options of one period: `min_steps` half the last flow's steps.
+    fn period_options(&self) -> FlowOptions {
+        FlowOptions {
             rtol: 1e-10,
             atol: 1e-14,
             min_steps: (self.steps / 2).max(64),
             max_steps: 1 << 17,
             keep_states: true,
-        };
+        }
+    }
+
+    /// The flow over one period from `z0`, keeping the states.
+    pub fn period(&mut self, z0: &[f64]) -> Result<Flow, FlowError> {
+        let options = self.period_options();
         let result = flow(self, 0.0, 1.0, z0, &options)?;
         self.steps = result.steps;
         Ok(result)
+    }
+
+    /// [`OrbitSystem::period`]'s finer pass alone (the steps it would try
+    /// first), without the error estimate: for Newton's iterates, the one
+    /// kept checked by [`OrbitSystem::period_accurate`].
+    pub fn period_unchecked(&mut self, z0: &[f64]) -> Result<Flow, FlowError> {
+        let options = self.period_options();
+        let result = flow_unchecked(self, 0.0, 1.0, z0, 2 * options.min_steps, &options)?;
+        self.steps = result.steps;
+        Ok(result)
+    }
+
+    /// Whether `fine`, a flow from `z0` of [`OrbitSystem::period_unchecked`],
+    /// passes [`OrbitSystem::period`]'s error estimate; where not, the next
+    /// period takes twice the steps (as `period` would have).
+    pub fn period_accurate(&mut self, z0: &[f64], fine: &Flow) -> Result<bool, FlowError> {
+        let options = self.period_options();
+        let error = flow_error(self, 0.0, 1.0, z0, fine, &options)?;
+        if error <= options.rtol {
+            return Ok(true);
+        }
+        if fine.steps * 2 > options.max_steps {
+            return Err(FlowError::Tolerance {
+                rtol: options.rtol,
+                steps: fine.steps,
+                error,
+            });
+        }
+        self.steps = fine.steps * 2;
+        Ok(false)
     }
 
     /// q, dq/dτ and d²q/dτ² of coordinate j at an augmented state.
