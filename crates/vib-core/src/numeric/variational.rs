@@ -147,22 +147,8 @@ pub fn flow(
 ) -> Result<Flow, FlowError> {
     let d = validate(system, t0, t1, y0, options)?;
     let mut work = Work::new(d, system.constant_entries().min(d));
-    let mut steps = options.min_steps.max(1);
-    let mut coarse = loop {
-        match integrate(system, &mut work, t0, t1, y0, steps, options.keep_states) {
-            Ok(pass) => break pass,
-            // The stage equations did not converge: the step is too long.
-            Err(PassError::Stages) if steps * 2 <= options.max_steps => steps *= 2,
-            Err(PassError::Stages) => {
-                return Err(FlowError::Tolerance {
-                    rtol: options.rtol,
-                    steps,
-                    error: f64::INFINITY,
-                });
-            }
-            Err(PassError::Failed(e)) => return Err(e),
-        }
-    };
+    let (mut coarse, mut steps) =
+        first_pass(system, &mut work, t0, t1, y0, options.min_steps, options)?;
     loop {
         if steps * 2 > options.max_steps {
             return Err(FlowError::Tolerance {
@@ -218,18 +204,32 @@ pub fn flow_unchecked(
 ) -> Result<Flow, FlowError> {
     let d = validate(system, t0, t1, y0, options)?;
     let mut work = Work::new(d, system.constant_entries().min(d));
+    let (pass, steps) = first_pass(system, &mut work, t0, t1, y0, steps, options)?;
+    Ok(Flow {
+        end: pass.end,
+        sensitivity: pass.sensitivity,
+        steps,
+        error: f64::NAN,
+        states: pass.states,
+    })
+}
+
+/// A pass of `steps` steps, doubled while the stage equations do not
+/// converge (the step is too long), up to `options.max_steps`; with the
+/// steps it took.
+fn first_pass(
+    system: &mut dyn JacobianSystem,
+    work: &mut Work,
+    t0: f64,
+    t1: f64,
+    y0: &[f64],
+    steps: usize,
+    options: &FlowOptions,
+) -> Result<(Pass, usize), FlowError> {
     let mut steps = steps.max(1);
     loop {
-        match integrate(system, &mut work, t0, t1, y0, steps, options.keep_states) {
-            Ok(pass) => {
-                return Ok(Flow {
-                    end: pass.end,
-                    sensitivity: pass.sensitivity,
-                    steps,
-                    error: f64::NAN,
-                    states: pass.states,
-                });
-            }
+        match integrate(system, work, t0, t1, y0, steps, options.keep_states) {
+            Ok(pass) => return Ok((pass, steps)),
             Err(PassError::Stages) if steps * 2 <= options.max_steps => steps *= 2,
             Err(PassError::Stages) => {
                 return Err(FlowError::Tolerance {
