@@ -39,7 +39,7 @@ pub fn install() -> bool {
 
 impl CodeGenerator for Cranelift {
     fn tape(&self, tape: &Tape, generation: Generation) -> Result<Arc<dyn TapeCode>, NativeError> {
-        Ok(Arc::new(NativeTape::compile_for(tape, generation)?))
+        Ok(Arc::new(NativeTape::compile(tape, generation)?))
     }
 
     fn rhs(
@@ -49,9 +49,7 @@ impl CodeGenerator for Cranelift {
         outputs: RhsOutputs,
         generation: Generation,
     ) -> Result<Arc<dyn RhsCode>, NativeError> {
-        Ok(Arc::new(NativeRhs::compile_for(
-            tape, n, outputs, generation,
-        )?))
+        Ok(Arc::new(NativeRhs::compile(tape, n, outputs, generation)?))
     }
 }
 
@@ -185,13 +183,8 @@ fn error(e: impl fmt::Display) -> NativeError {
 }
 
 impl NativeTape {
-    /// Generates the code for `tape`.
-    pub fn compile(tape: &Tape) -> Result<NativeTape, NativeError> {
-        NativeTape::compile_for(tape, Generation::FastCode)
-    }
-
-    /// [`NativeTape::compile`], generated for `generation`.
-    pub fn compile_for(tape: &Tape, generation: Generation) -> Result<NativeTape, NativeError> {
+    /// Generates the code for `tape`, for `generation`.
+    pub fn compile(tape: &Tape, generation: Generation) -> Result<NativeTape, NativeError> {
         Ok(NativeTape {
             code: Arc::new(Code::new(generation, |module| generate(module, tape))?),
             inputs: tape.inputs(),
@@ -241,13 +234,9 @@ impl fmt::Debug for NativeRhs {
 }
 
 impl NativeRhs {
-    /// Generates the right-hand side of `n` coordinates from `tape`.
-    pub fn compile(tape: &Tape, n: usize, outputs: RhsOutputs) -> Result<NativeRhs, NativeError> {
-        NativeRhs::compile_for(tape, n, outputs, Generation::FastCode)
-    }
-
-    /// [`NativeRhs::compile`], generated for `generation`.
-    pub fn compile_for(
+    /// Generates the right-hand side of `n` coordinates from `tape`, for
+    /// `generation`.
+    pub fn compile(
         tape: &Tape,
         n: usize,
         outputs: RhsOutputs,
@@ -752,8 +741,8 @@ mod tests {
             panic!("the tape compiles")
         };
         let (Ok(fast), Ok(soon)) = (
-            NativeTape::compile_for(&tape, Generation::FastCode),
-            NativeTape::compile_for(&tape, Generation::Soon),
+            NativeTape::compile(&tape, Generation::FastCode),
+            NativeTape::compile(&tape, Generation::Soon),
         ) else {
             panic!("both generate")
         };
