@@ -15,7 +15,7 @@ use vib::analysis::{Analysis, Stability, analyze};
 use vib::model::{Model, check_source};
 use vib::numeric::Method;
 
-fn model_of(path: &str) -> Model {
+pub(crate) fn model_of(path: &str) -> Model {
     let full = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
     let source = std::fs::read_to_string(&full).unwrap_or_else(|e| panic!("{path}: {e}"));
     check_source(&source, &[]).unwrap_or_else(|e| panic!("{path}: {e:?}"))
@@ -40,6 +40,17 @@ fn close(a: f64, b: f64, tolerance: f64) -> bool {
 }
 
 fn run(path: &str, t_end: f64, every: f64) -> CollectedRows {
+    run_model(&model_of(path), None, t_end, every)
+}
+
+/// The rows of `simulate` (RK45 at rtol 1e-12, interpreted), linearised
+/// about `linear_about` where given.
+pub(crate) fn run_model(
+    model: &Model,
+    linear_about: Option<Vec<f64>>,
+    t_end: f64,
+    every: f64,
+) -> CollectedRows {
     let settings = Settings {
         method: Method::Rk45,
         dt: None,
@@ -47,11 +58,11 @@ fn run(path: &str, t_end: f64, every: f64) -> CollectedRows {
         atol: 1e-14,
         t_end: Some(t_end),
         every: Some(every),
-        linear_about: None,
+        linear_about,
         backend: vib::symbolic::Backend::Interpreter,
     };
     let mut rows = CollectedRows::default();
-    simulate(&model_of(path), &settings, &mut rows).unwrap_or_else(|e| panic!("{path}: {e}"));
+    simulate(model, &settings, &mut rows).unwrap_or_else(|e| panic!("{:?}: {e}", model.title));
     rows
 }
 

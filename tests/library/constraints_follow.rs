@@ -3,31 +3,13 @@
 //! motion, and `frf --param` of a parameter the constrained linearisation
 //! depends on against the hand-reduced receptance.
 
-use crate::constraints::column;
+use crate::constraints::{column, model_of, run_model};
 use vib::analysis::simulation::{CollectedRows, Settings, simulate};
 use vib::model::{Model, check_source};
 use vib::numeric::Method;
 
-fn model_of(path: &str) -> Model {
-    let full = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    let source = std::fs::read_to_string(&full).unwrap_or_else(|e| panic!("{path}: {e}"));
-    check_source(&source, &[]).unwrap_or_else(|e| panic!("{path}: {e:?}"))
-}
-
 fn run_linear(model: &Model, point: Vec<f64>, t_end: f64, every: f64) -> CollectedRows {
-    let settings = Settings {
-        method: Method::Rk45,
-        dt: None,
-        rtol: 1e-12,
-        atol: 1e-14,
-        t_end: Some(t_end),
-        every: Some(every),
-        linear_about: Some(point),
-        backend: vib::symbolic::Backend::Interpreter,
-    };
-    let mut rows = CollectedRows::default();
-    simulate(model, &settings, &mut rows).unwrap_or_else(|e| panic!("{e}"));
-    rows
+    run_model(model, Some(point), t_end, every)
 }
 
 #[test]
