@@ -19,7 +19,9 @@
 use nalgebra::DMatrix;
 
 use super::NumericError;
-use super::dense_lu::DenseLu;
+
+mod step;
+use step::{Work, step};
 
 /// A system y' = f(t, y) that also gives its Jacobian J = ∂f/∂y.
 pub trait JacobianSystem {
@@ -109,33 +111,8 @@ pub enum FlowError {
     },
 }
 
-const SQRT15: f64 = 3.872_983_346_207_417;
-/// Gauss–Legendre nodes.
-const C: [f64; 3] = [0.5 - SQRT15 / 10.0, 0.5, 0.5 + SQRT15 / 10.0];
-/// Gauss–Legendre weights.
-const B: [f64; 3] = [5.0 / 18.0, 4.0 / 9.0, 5.0 / 18.0];
-/// Gauss–Legendre coefficients.
-const A: [[f64; 3]; 3] = [
-    [
-        5.0 / 36.0,
-        2.0 / 9.0 - SQRT15 / 15.0,
-        5.0 / 36.0 - SQRT15 / 30.0,
-    ],
-    [
-        5.0 / 36.0 + SQRT15 / 24.0,
-        2.0 / 9.0,
-        5.0 / 36.0 - SQRT15 / 24.0,
-    ],
-    [
-        5.0 / 36.0 + SQRT15 / 30.0,
-        2.0 / 9.0 + SQRT15 / 15.0,
-        5.0 / 36.0,
-    ],
-];
 /// The error of the finer of two passes is about (coarse − fine)/(2⁶ − 1).
 const RICHARDSON: f64 = 63.0;
-/// Newton iterations of one step's stage equations.
-const MAX_NEWTON: usize = 40;
 
 /// Integrates y and Φ from `t0` to `t1` (t1 > t0) starting at `y0`.
 pub fn flow(
@@ -339,59 +316,6 @@ impl From<NumericError> for PassError {
     }
 }
 
-/// Scratch space of the steps of a flow, allocated once per flow.
-struct Work {
-    d: usize,
-    /// The trailing constant entries of the state.
-    constants: usize,
-    /// The system's Jacobian, row-major.
-    jacobian: Vec<f64>,
-    /// The Jacobians at the three converged stages, row-major.
-    stage_jacobians: [Vec<f64>; 3],
-    /// The 3d × 3d stage matrix and its factors.
-    lu: DenseLu,
-    z: Vec<f64>,
-    residual: Vec<f64>,
-    f: Vec<f64>,
-    point: Vec<f64>,
-    /// The stages' sensitivities (3d × d, column-major).
-    right: Vec<f64>,
-    /// The step's increment of y and its derivative ∂y₁/∂y₀.
-    increment: Vec<f64>,
-    derivative: DMatrix<f64>,
-    /// d × d scratch of the derivative's products.
-    stage: DMatrix<f64>,
-    through: DMatrix<f64>,
-    product: DMatrix<f64>,
-}
-
-impl Work {
-    fn new(d: usize, constants: usize) -> Work {
-        // The stage equations of the constants are identity rows of the
-        // stage matrices.
-        let identity: Vec<usize> = (0..3)
-            .flat_map(|i| (d - constants..d).map(move |k| i * d + k))
-            .collect();
-        Work {
-            d,
-            constants,
-            jacobian: vec![0.0; d * d],
-            stage_jacobians: [vec![0.0; d * d], vec![0.0; d * d], vec![0.0; d * d]],
-            lu: DenseLu::with_identity_rows(3 * d, &identity),
-            z: vec![0.0; 3 * d],
-            residual: vec![0.0; 3 * d],
-            f: vec![0.0; 3 * d],
-            point: vec![0.0; d],
-            right: vec![0.0; 3 * d * d],
-            increment: vec![0.0; d],
-            derivative: DMatrix::zeros(d, d),
-            stage: DMatrix::zeros(d, d),
-            through: DMatrix::zeros(d, d),
-            product: DMatrix::zeros(d, d),
-        }
-    }
-}
-
 /// One pass of `steps` equal steps.
 fn integrate(
     system: &mut dyn JacobianSystem,
@@ -402,16 +326,21 @@ fn integrate(
     steps: usize,
     keep: bool,
 ) -> Result<Pass, PassError> {
-    let d = work.d;
+    let d = y0.len();
     let h = (t1 - t0) / steps as f64;
     let mut y = y0.to_vec();
-    let mut phi = DMatrix::<f64>::identity(d, d);
-    let mut next = DMatrix::<f64>::zeros(d, d);
+    // Φ row-major.
+    let mut phi = vec![0.0; d * d];
+    for r in 0..d {
+        phi[r * d + r] = 1.0;
+    }
+    let mut next = vec![0.0; d * d];
     let mut states = Vec::new();
     if keep {
         states.reserve(steps + 1);
         states.push((t0, y.clone()));
     }
+    work.start_pass();
     for k in 0..steps {
         // t by multiplication, never by accumulation.
         let t = if k + 1 == steps {
@@ -419,11 +348,21 @@ fn integrate(
         } else {
             t0 + k as f64 * h
         };
-        step(system, work, t, h, &y)?;
+        step(system, work, t, h, &y, k > 0)?;
         for (yi, dyi) in y.iter_mut().zip(&work.increment) {
             *yi += dyi;
         }
-        next.gemm(1.0, &work.derivative, &phi, 0.0);
+        // Φ ← ∂y₁/∂y₀ Φ, summed in the order of nalgebra's small products.
+        for r in 0..d {
+            let row = &work.derivative[r * d..(r + 1) * d];
+            for c in 0..d {
+                let mut sum = row[0] * phi[c];
+                for k in 1..d {
+                    sum = row[k] * phi[k * d + c] + sum;
+                }
+                next[r * d + c] = sum;
+            }
+        }
         std::mem::swap(&mut phi, &mut next);
         if y.iter().any(|v| !v.is_finite()) || phi.iter().any(|v| !v.is_finite()) {
             return Err(PassError::Failed(FlowError::NonFinite { t: t + h }));
@@ -439,197 +378,9 @@ fn integrate(
     }
     Ok(Pass {
         end: y,
-        sensitivity: phi,
+        sensitivity: DMatrix::from_row_slice(d, d, &phi),
         states,
     })
-}
-
-/// Writes the 3d × 3d matrix with blocks δ_ij I − h a_ij J(i, j) into
-/// `lu`'s storage (column-major), J(i, j) row-major d × d.
-fn block_matrix<'j>(
-    lu: &mut DenseLu,
-    d: usize,
-    h: f64,
-    jacobian: impl Fn(usize, usize) -> &'j [f64],
-) {
-    let size = 3 * d;
-    let matrix = lu.matrix_mut();
-    matrix.fill(0.0);
-    for k in 0..size {
-        matrix[k + k * size] = 1.0;
-    }
-    for i in 0..3 {
-        for (j, a) in A[i].iter().enumerate() {
-            let factor = -h * a;
-            let block = jacobian(i, j);
-            for c in 0..d {
-                let column = &mut matrix[(j * d + c) * size + i * d..][..d];
-                for (r, entry) in column.iter_mut().enumerate() {
-                    *entry += block[r * d + c] * factor;
-                }
-            }
-        }
-    }
-}
-
-/// One Gauss–Legendre step from (t, y): the increment of y into
-/// `work.increment` and the step's derivative ∂y₁/∂y₀ into
-/// `work.derivative`.
-fn step(
-    system: &mut dyn JacobianSystem,
-    work: &mut Work,
-    t: f64,
-    h: f64,
-    y: &[f64],
-) -> Result<(), PassError> {
-    let d = work.d;
-    system.jacobian(t, y, &mut work.jacobian)?;
-    if work.jacobian.iter().any(|v| !v.is_finite()) {
-        return Err(PassError::Failed(FlowError::NonFinite { t }));
-    }
-    // Simplified Newton on Z_i = h Σ_j a_ij f(t + c_j h, y + Z_j), with the
-    // Jacobian frozen at the step's start.
-    {
-        let Work {
-            lu,
-            jacobian,
-            constants,
-            ..
-        } = &mut *work;
-        let skip = zero_rows(jacobian, d, *constants);
-        block_matrix(lu, d, h, |_, _| jacobian);
-        if !(skip && lu.factor_skipping()) {
-            block_matrix(lu, d, h, |_, _| jacobian);
-            lu.factor();
-        }
-    }
-    work.z.fill(0.0);
-    let scale = y.iter().fold(1e-300f64, |s, v| s.max(v.abs()));
-    let mut converged = false;
-    let mut previous = f64::INFINITY;
-    for _ in 0..MAX_NEWTON {
-        evaluate_stages(system, work, t, h, y)?;
-        for i in 0..3 {
-            for r in 0..d {
-                let mut sum = 0.0;
-                for (j, a) in A[i].iter().enumerate() {
-                    sum += a * work.f[j * d + r];
-                }
-                work.residual[i * d + r] = h * sum - work.z[i * d + r];
-            }
-        }
-        if !work.lu.solve(&mut work.residual, 1) {
-            return Err(PassError::Stages);
-        }
-        let delta = &work.residual;
-        for (z, dz) in work.z.iter_mut().zip(delta) {
-            *z += dz;
-        }
-        // The largest |Δ| as nalgebra's amax takes it (a NaN after the
-        // first entry is kept, a NaN first is dropped).
-        let size = delta[1..].iter().fold(delta[0].abs(), |largest, v| {
-            if largest >= v.abs() { largest } else { v.abs() }
-        });
-        if !size.is_finite() {
-            return Err(PassError::Stages);
-        }
-        if size <= 1e-15 * scale || (size >= previous && size <= 1e-13 * scale) {
-            converged = true;
-            break;
-        }
-        previous = size;
-    }
-    if !converged {
-        return Err(PassError::Stages);
-    }
-    evaluate_stages(system, work, t, h, y)?;
-    work.increment.fill(0.0);
-    for (i, b) in B.iter().enumerate() {
-        for r in 0..d {
-            work.increment[r] += h * b * work.f[i * d + r];
-        }
-    }
-    // The step's derivative: D_i = ∂Z_i/∂y solves
-    // D_i − h Σ_j a_ij J_j D_j = h Σ_j a_ij J_j, J_j at the converged stages.
-    for i in 0..3 {
-        for r in 0..d {
-            work.point[r] = y[r] + work.z[i * d + r];
-        }
-        system.jacobian(t + C[i] * h, &work.point, &mut work.stage_jacobians[i])?;
-    }
-    let Work {
-        lu,
-        stage_jacobians,
-        right,
-        constants,
-        ..
-    } = &mut *work;
-    let skip = stage_jacobians.iter().all(|j| zero_rows(j, d, *constants));
-    block_matrix(lu, d, h, |_, j| &stage_jacobians[j]);
-    if !(skip && lu.factor_skipping()) {
-        block_matrix(lu, d, h, |_, j| &stage_jacobians[j]);
-        lu.factor();
-    }
-    let rows = 3 * d;
-    for i in 0..3 {
-        for r in 0..d {
-            for c in 0..d {
-                let mut sum = 0.0;
-                for (j, a) in A[i].iter().enumerate() {
-                    sum += stage_jacobians[j][r * d + c] * (h * a);
-                }
-                right[(i * d + r) + c * rows] = sum;
-            }
-        }
-    }
-    if !lu.solve(right, d) {
-        return Err(PassError::Stages);
-    }
-    work.derivative.fill_with_identity();
-    for (i, b) in B.iter().enumerate() {
-        for r in 0..d {
-            for c in 0..d {
-                work.stage[(r, c)] = work.stage_jacobians[i][r * d + c];
-                let identity = if r == c { 1.0 } else { 0.0 };
-                work.through[(r, c)] = identity + work.right[(i * d + r) + c * rows];
-            }
-        }
-        work.product.gemm(1.0, &work.stage, &work.through, 0.0);
-        let factor = h * b;
-        for (entry, p) in work.derivative.iter_mut().zip(work.product.iter()) {
-            *entry += p * factor;
-        }
-    }
-    Ok(())
-}
-
-/// True when the last `constants` rows of the d × d row-major `jacobian`
-/// are exactly 0 (then the stage matrices' rows of those entries are
-/// identity rows, finite).
-fn zero_rows(jacobian: &[f64], d: usize, constants: usize) -> bool {
-    constants > 0 && jacobian[(d - constants) * d..].iter().all(|&v| v == 0.0)
-}
-
-/// f at the three stage points into `work.f`.
-fn evaluate_stages(
-    system: &mut dyn JacobianSystem,
-    work: &mut Work,
-    t: f64,
-    h: f64,
-    y: &[f64],
-) -> Result<(), PassError> {
-    let d = work.d;
-    for i in 0..3 {
-        for r in 0..d {
-            work.point[r] = y[r] + work.z[i * d + r];
-        }
-        let (_, rest) = work.f.split_at_mut(i * d);
-        system.rhs(t + C[i] * h, &work.point, &mut rest[..d])?;
-    }
-    if work.f.iter().any(|v| !v.is_finite()) {
-        return Err(PassError::Stages);
-    }
-    Ok(())
 }
 
 #[cfg(test)]
