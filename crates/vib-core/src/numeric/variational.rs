@@ -607,6 +607,92 @@ mod tests {
         assert!(flow(&mut blow_up, 0.0, 10.0, &[1.0], &tight).is_err());
     }
 
+    /// x'' + c x' + k x + a x³ = f0 cos(w t) with w carried as a third
+    /// entry of the state, declared a constant entry or not; `drift` makes
+    /// that entry change (f ≠ 0 there, its Jacobian row still 0), which a
+    /// declared constant must not do.
+    struct ForcedDuffing {
+        k: f64,
+        a: f64,
+        c: f64,
+        f0: f64,
+        constants: usize,
+        drift: f64,
+    }
+
+    impl JacobianSystem for ForcedDuffing {
+        fn dim(&self) -> usize {
+            3
+        }
+        fn constant_entries(&self) -> usize {
+            self.constants
+        }
+        fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), NumericError> {
+            let (x, v, w) = (y[0], y[1], y[2]);
+            dy[0] = v;
+            dy[1] = -self.k * x - self.a * x * x * x - self.c * v + self.f0 * (w * t).cos();
+            dy[2] = self.drift;
+            Ok(())
+        }
+        fn jacobian(&mut self, t: f64, y: &[f64], j: &mut [f64]) -> Result<(), NumericError> {
+            let (x, w) = (y[0], y[2]);
+            let forcing = -self.f0 * t * (w * t).sin();
+            let stiffness = -self.k - 3.0 * self.a * x * x;
+            j.copy_from_slice(&[0.0, 1.0, 0.0, stiffness, -self.c, forcing, 0.0, 0.0, 0.0]);
+            Ok(())
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(16))]
+        /// Forced Duffing oscillators from random starts over one forcing
+        /// period (the stages nonzero, so every step after the first starts
+        /// from the previous one's): y and Φ agree with fine RK4, and the
+        /// stage systems without the constant w give the full systems'
+        /// results to round-off, as does a "constant" that drifts (the step
+        /// notices its f and keeps every entry).
+        #[test]
+        fn forced_duffing_flows_agree_with_rk4_and_the_full_stage_systems(
+            k in 0.5f64..2.0,
+            a in -0.3f64..1.0,
+            c in 0.0f64..0.3,
+            f0 in 0.0f64..0.5,
+            w in 0.5f64..2.0,
+            x0 in -1.0f64..1.0,
+            v0 in -1.0f64..1.0,
+        ) {
+            let period = 2.0 * std::f64::consts::PI / w;
+            let start = [x0, v0, w];
+            let options = FlowOptions::default();
+            let system = |constants, drift| ForcedDuffing { k, a, c, f0, constants, drift };
+            let compact = flow(&mut system(1, 0.0), 0.0, period, &start, &options);
+            let full = flow(&mut system(0, 0.0), 0.0, period, &start, &options);
+            let (Ok(compact), Ok(full)) = (compact, full) else {
+                return Err(proptest::test_runner::TestCaseError::fail("no flow"));
+            };
+            let (end, reference) = rk4_reference(&mut system(0, 0.0), 0.0, period, &start, 20_000);
+            let size = |m: &DMatrix<f64>| m.amax().max(1.0);
+            let apart = |a: &[f64], b: &[f64]| {
+                a.iter().zip(b).fold(0.0f64, |e, (p, q)| e.max((p - q).abs()))
+            };
+            proptest::prop_assert!((&compact.sensitivity - &reference).amax() < 1e-8 * size(&reference));
+            proptest::prop_assert!(apart(&compact.end, &end) < 1e-8 * size(&reference));
+            proptest::prop_assert_eq!(compact.steps, full.steps);
+            let scale = size(&full.sensitivity);
+            proptest::prop_assert!((&compact.sensitivity - &full.sensitivity).amax() < 1e-12 * scale);
+            proptest::prop_assert!(apart(&compact.end, &full.end) < 1e-12 * scale);
+            // A drifting entry declared constant: the full systems' flow.
+            let drifting = flow(&mut system(1, 1e-3), 0.0, period, &start, &options);
+            let honest = flow(&mut system(0, 1e-3), 0.0, period, &start, &options);
+            let (Ok(drifting), Ok(honest)) = (drifting, honest) else {
+                return Err(proptest::test_runner::TestCaseError::fail("no flow"));
+            };
+            proptest::prop_assert!((drifting.end[2] - (w + 1e-3 * period)).abs() < 1e-12);
+            proptest::prop_assert!((&drifting.sensitivity - &honest.sensitivity).amax() < 1e-12 * scale);
+            proptest::prop_assert!(apart(&drifting.end, &honest.end) < 1e-12 * scale);
+        }
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
         /// Random periodic 2×2 and 3×3 systems A(t) = A0 + A1 cos(t): Φ over

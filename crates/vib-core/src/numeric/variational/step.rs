@@ -205,18 +205,24 @@ pub(super) fn step(
         if work.jacobian.iter().any(|v| !v.is_finite()) {
             return Err(PassError::Failed(FlowError::NonFinite { t }));
         }
-        let m = active(work, &[&work.jacobian]);
-        let Work {
-            lu_compact,
-            lu_full,
-            jacobian,
-            ..
-        } = &mut *work;
-        let lu = if m == d { lu_full } else { lu_compact };
-        factor_stages(lu, d, m, h, |_, _| jacobian);
-        work.z.fill(0.0);
-        if !solve_stages(system, work, t, h, y, scale, m, false)? {
-            return Err(PassError::Stages);
+        // Twice at most: a constant entry found changing keeps every entry.
+        loop {
+            let m = active(work, &[&work.jacobian]);
+            let Work {
+                lu_compact,
+                lu_full,
+                jacobian,
+                ..
+            } = &mut *work;
+            let lu = if m == d { lu_full } else { lu_compact };
+            factor_stages(lu, d, m, h, |_, _| jacobian);
+            work.z.fill(0.0);
+            if solve_stages(system, work, t, h, y, scale, m, false)? {
+                break;
+            }
+            if m == d || work.compact {
+                return Err(PassError::Stages);
+            }
         }
     }
     work.increment.fill(0.0);
@@ -397,4 +403,22 @@ fn evaluate_stages(
         system.rhs(t + C[i] * h, point, &mut rest[..d])?;
     }
     Ok(work.f.iter().all(|v| v.is_finite()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_extrapolation_is_exact_for_cubics() {
+        // The stages of p (p(0) = 0) at c_j give p(1 + c_i) − p(1).
+        for [p1, p2, p3] in [[1.0, 0.0, 0.0], [0.3, -2.0, 0.7], [-1.5, 0.25, 4.0]] {
+            let p = |s: f64| s * (p1 + s * (p2 + s * p3));
+            for i in 0..3 {
+                let predicted: f64 = (0..3).map(|j| EXTRAPOLATION[i][j] * p(C[j])).sum();
+                let exact = p(1.0 + C[i]) - p(1.0);
+                assert!((predicted - exact).abs() < 1e-13, "{predicted} {exact}");
+            }
+        }
+    }
 }
