@@ -358,7 +358,7 @@ fn integrate(
             for c in 0..d {
                 let mut sum = row[0] * phi[c];
                 for k in 1..d {
-                    sum = row[k] * phi[k * d + c] + sum;
+                    sum += row[k] * phi[k * d + c];
                 }
                 next[r * d + c] = sum;
             }

@@ -288,7 +288,7 @@ pub(super) fn step(
             for c in 0..d {
                 let mut p = stage[r * d] * through(0, c);
                 for k in 1..d {
-                    p = stage[r * d + k] * through(k, c) + p;
+                    p += stage[r * d + k] * through(k, c);
                 }
                 derivative[r * d + c] += p * factor;
             }
