@@ -16,6 +16,8 @@ mod analyze;
 pub mod args;
 mod backbone;
 mod check;
+#[cfg(feature = "jit")]
+pub mod code_cache;
 mod eom;
 mod export;
 mod flags;
@@ -562,6 +564,10 @@ impl CliError {
 /// ([`crate::stack`]), so nothing under it starts another for deep input.
 pub fn main() -> i32 {
     crate::stack::with_large_stack(|| {
+        // The binary keeps generated code between runs (library callers
+        // of `run_with_args` get the plain generator).
+        #[cfg(feature = "jit")]
+        code_cache::install();
         let arguments: Vec<OsString> = std::env::args_os().collect();
         // The server's writer thread owns stdout: it must not be locked here.
         if let Ok(cli) = Cli::try_parse_from(&arguments)

@@ -113,6 +113,7 @@ fn stderr_before_the_run(args: &[&str], wanted: &[&str]) -> Vec<String> {
     use std::io::BufRead;
     let binary = assert_cmd::cargo::cargo_bin("vib");
     let mut child = std::process::Command::new(binary)
+        .env("VIB_CACHE_DIR", crate::common::code_cache_dir())
         .args(args)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
@@ -172,6 +173,7 @@ fn simulate_into_a_closed_pipe_ends_quietly_with_status_0() {
     let bolt = crate::common::example("bolt.vib").display().to_string();
     let binary = assert_cmd::cargo::cargo_bin("vib");
     let mut child = std::process::Command::new(binary)
+        .env("VIB_CACHE_DIR", crate::common::code_cache_dir())
         .args(["simulate", &bolt, "--t-end", "5"])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())

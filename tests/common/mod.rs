@@ -8,9 +8,18 @@ use assert_cmd::Command;
 use std::path::{Path, PathBuf};
 use vib::model::{Model, Override, check_source, parse_override};
 
-/// The `vib` binary of this build.
+/// The `vib` binary of this build, its code cache in the build's
+/// temporary directory (never the user's).
 pub fn vib() -> Command {
-    Command::cargo_bin("vib").unwrap_or_else(|error| panic!("the vib binary is not built: {error}"))
+    let mut command = Command::cargo_bin("vib")
+        .unwrap_or_else(|error| panic!("the vib binary is not built: {error}"));
+    command.env("VIB_CACHE_DIR", code_cache_dir());
+    command
+}
+
+/// The code cache of the tests' `vib` runs.
+pub fn code_cache_dir() -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join("vib-code-cache")
 }
 
 /// The path of `examples/NAME`.

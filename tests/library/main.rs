@@ -9,6 +9,8 @@
 mod common;
 
 mod bad_inputs;
+#[cfg(feature = "jit")]
+mod code_cache;
 mod constraints;
 mod constraints_follow;
 mod contacts;

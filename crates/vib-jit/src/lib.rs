@@ -10,15 +10,22 @@
 //! makes it the process's generator, so that `Backend::Native` evaluators
 //! of the core run machine code. It knows tapes only, nothing of mechanics.
 
+mod object;
+
 use std::fmt;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{AbiParam, FuncRef, InstBuilder, MemFlagsData, Value, types};
+use cranelift_codegen::ir::{
+    AbiParam, FuncRef, InstBuilder, MemFlagsData, Signature, Value, types,
+};
+use cranelift_codegen::isa::OwnedTargetIsa;
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
-use cranelift_module::{Linkage, Module};
+use cranelift_module::{FuncId, Linkage, Module};
+
+pub use object::{CodeObject, file_name};
 
 use vib_core::symbolic::{
     CodeGenerator, Fun, Generation, NativeError, Op, RhsCode, RhsOutputs, Tape, TapeCode,
@@ -78,18 +85,24 @@ struct Code {
     entry: *const u8,
 }
 
+/// A function's entry and, where asked for and relocatable, its object.
+type Defined = (*const u8, Option<CodeObject>);
+
 impl Code {
     /// Generates one function with `generate` in a fresh module.
     fn new(
         generation: Generation,
-        generate: impl FnOnce(&mut JITModule) -> Result<*const u8, NativeError>,
-    ) -> Result<Code, NativeError> {
+        generate: impl FnOnce(&mut JITModule) -> Result<Defined, NativeError>,
+    ) -> Result<(Code, Option<CodeObject>), NativeError> {
         let mut module = new_module(generation)?;
         match generate(&mut module) {
-            Ok(entry) => Ok(Code {
-                module: Some(module),
-                entry,
-            }),
+            Ok((entry, object)) => Ok((
+                Code {
+                    module: Some(module),
+                    entry,
+                },
+                object,
+            )),
             Err(e) => {
                 // SAFETY: no pointer into the module escaped.
                 unsafe { module.free_memory() };
@@ -185,11 +198,40 @@ fn error(e: impl fmt::Display) -> NativeError {
 impl NativeTape {
     /// Generates the code for `tape`, for `generation`.
     pub fn compile(tape: &Tape, generation: Generation) -> Result<NativeTape, NativeError> {
-        Ok(NativeTape {
-            code: Arc::new(Code::new(generation, |module| generate(module, tape))?),
+        Ok(NativeTape::generate(tape, generation, false)?.0)
+    }
+
+    /// [`NativeTape::compile`], with the code's object for [`NativeTape::load`]
+    /// (None where it is not relocatable as an object holds it).
+    pub fn compile_keeping(
+        tape: &Tape,
+        generation: Generation,
+    ) -> Result<(NativeTape, Option<CodeObject>), NativeError> {
+        NativeTape::generate(tape, generation, true)
+    }
+
+    fn generate(
+        tape: &Tape,
+        generation: Generation,
+        keep: bool,
+    ) -> Result<(NativeTape, Option<CodeObject>), NativeError> {
+        let (code, object) = Code::new(generation, |module| generate(module, tape, keep))?;
+        Ok((NativeTape::of(code, tape), object))
+    }
+
+    fn of(code: Code, tape: &Tape) -> NativeTape {
+        NativeTape {
+            code: Arc::new(code),
             inputs: tape.inputs(),
             outputs: tape.outputs(),
-        })
+        }
+    }
+
+    /// The code of `object`, generated earlier from `tape` (the caller
+    /// found it under [`tape_key`] of `tape`): the same machine code.
+    pub fn load(object: &CodeObject, tape: &Tape) -> Result<NativeTape, NativeError> {
+        let code = load(object, TAPE_NAME, tape_signature)?;
+        Ok(NativeTape::of(code, tape))
     }
 
     /// Evaluates every output, as [`Tape::eval`] does; NaN everywhere when
@@ -242,17 +284,59 @@ impl NativeRhs {
         outputs: RhsOutputs,
         generation: Generation,
     ) -> Result<NativeRhs, NativeError> {
+        Ok(NativeRhs::generate(tape, n, outputs, generation, false)?.0)
+    }
+
+    /// [`NativeRhs::compile`], with the code's object for [`NativeRhs::load`]
+    /// (None where it is not relocatable as an object holds it).
+    pub fn compile_keeping(
+        tape: &Tape,
+        n: usize,
+        outputs: RhsOutputs,
+        generation: Generation,
+    ) -> Result<(NativeRhs, Option<CodeObject>), NativeError> {
+        NativeRhs::generate(tape, n, outputs, generation, true)
+    }
+
+    fn generate(
+        tape: &Tape,
+        n: usize,
+        outputs: RhsOutputs,
+        generation: Generation,
+        keep: bool,
+    ) -> Result<(NativeRhs, Option<CodeObject>), NativeError> {
         outputs.check(tape, n)?;
-        let code = Code::new(generation, |module| generate_rhs(module, tape, n, outputs))?;
-        // SAFETY: `entry` is the finalized code of `generate_rhs`, a function
-        // of exactly the signature `RhsEntry` in the C calling convention.
+        let (code, object) = Code::new(generation, |module| {
+            generate_rhs(module, tape, n, outputs, keep)
+        })?;
+        Ok((NativeRhs::of(code, tape, n), object))
+    }
+
+    /// The code of `object`, generated earlier from `tape` of `n`
+    /// coordinates with `outputs` (the caller found it under [`rhs_key`]):
+    /// the same machine code.
+    pub fn load(
+        object: &CodeObject,
+        tape: &Tape,
+        n: usize,
+        outputs: RhsOutputs,
+    ) -> Result<NativeRhs, NativeError> {
+        outputs.check(tape, n)?;
+        let code = load(object, RHS_NAME, rhs_signature)?;
+        Ok(NativeRhs::of(code, tape, n))
+    }
+
+    fn of(code: Code, tape: &Tape, n: usize) -> NativeRhs {
+        // SAFETY: `entry` is the finalized code of `generate_rhs` (or its
+        // object), a function of exactly the signature `RhsEntry` in the C
+        // calling convention.
         let entry = unsafe { std::mem::transmute::<*const u8, RhsEntry>(code.entry) };
-        Ok(NativeRhs {
+        NativeRhs {
             code: Arc::new(code),
             entry,
             n,
             extra: tape.inputs() - (2 * n + 1),
-        })
+        }
     }
 
     /// Writes y' into `dy`. False when the mass matrix is not positive
@@ -291,8 +375,18 @@ fn register_allocator(generation: Generation) -> &'static str {
     }
 }
 
-/// A fresh module with the host's ISA and the elementary functions as symbols.
-fn new_module(generation: Generation) -> Result<JITModule, NativeError> {
+/// The host's ISA with the flags for `generation`, built once per process.
+fn isa(generation: Generation) -> Result<OwnedTargetIsa, NativeError> {
+    static FAST: OnceLock<Result<OwnedTargetIsa, NativeError>> = OnceLock::new();
+    static SOON: OnceLock<Result<OwnedTargetIsa, NativeError>> = OnceLock::new();
+    let cell = match generation {
+        Generation::FastCode => &FAST,
+        Generation::Soon => &SOON,
+    };
+    cell.get_or_init(|| build_isa(generation)).clone()
+}
+
+fn build_isa(generation: Generation) -> Result<OwnedTargetIsa, NativeError> {
     let mut flags = settings::builder();
     flags.set("opt_level", "speed").map_err(error)?;
     flags
@@ -310,11 +404,16 @@ fn new_module(generation: Generation) -> Result<JITModule, NativeError> {
         "false"
     };
     flags.set("enable_verifier", verify).map_err(error)?;
-    let isa = cranelift_native::builder()
+    cranelift_native::builder()
         .map_err(error)?
         .finish(settings::Flags::new(flags))
-        .map_err(error)?;
-    let mut builder = JITBuilder::with_isa(isa, cranelift_module::default_libcall_names());
+        .map_err(error)
+}
+
+/// A fresh module with the host's ISA and the elementary functions as symbols.
+fn new_module(generation: Generation) -> Result<JITModule, NativeError> {
+    let mut builder =
+        JITBuilder::with_isa(isa(generation)?, cranelift_module::default_libcall_names());
     builder.symbol("vib_pow", native_pow as *const u8);
     builder.symbol("vib_sin_cos", native_sin_cos as *const u8);
     for &fun in FUNCTIONS {
@@ -324,11 +423,9 @@ fn new_module(generation: Generation) -> Result<JITModule, NativeError> {
     Ok(JITModule::new(builder))
 }
 
-/// Declares the elementary functions in the module and in `func`.
-fn declare_imports(
-    module: &mut JITModule,
-    func: &mut cranelift_codegen::ir::Function,
-) -> Result<Imports, NativeError> {
+/// Declares the symbols generated code calls in the module, in the order
+/// of [`object::imports`]: the unary functions, `vib_pow`, `vib_sin_cos`.
+fn declare_symbols(module: &mut JITModule) -> Result<Vec<FuncId>, NativeError> {
     let mut unary = module.make_signature();
     unary.params.push(AbiParam::new(types::F64));
     unary.returns.push(AbiParam::new(types::F64));
@@ -336,19 +433,34 @@ fn declare_imports(
     binary.params.push(AbiParam::new(types::F64));
     let mut pair = unary.clone();
     pair.returns.push(AbiParam::new(types::F64));
+    let signature = |name: &str| match name {
+        "vib_pow" => &binary,
+        "vib_sin_cos" => &pair,
+        _ => &unary,
+    };
+    object::imports()
+        .map(|name| {
+            module
+                .declare_function(name, Linkage::Import, signature(name))
+                .map_err(error)
+        })
+        .collect()
+}
+
+/// Declares the elementary functions in the module and in `func`.
+fn declare_imports(
+    module: &mut JITModule,
+    func: &mut cranelift_codegen::ir::Function,
+) -> Result<Imports, NativeError> {
+    let ids = declare_symbols(module)?;
     let mut references = Vec::new();
-    for &fun in FUNCTIONS {
-        let id = module
-            .declare_function(function_symbol(fun).0, Linkage::Import, &unary)
-            .map_err(error)?;
+    for (&fun, &id) in FUNCTIONS.iter().zip(&ids) {
         references.push((fun, module.declare_func_in_func(id, func)));
     }
-    let pow = module
-        .declare_function("vib_pow", Linkage::Import, &binary)
-        .map_err(error)?;
-    let sin_cos = module
-        .declare_function("vib_sin_cos", Linkage::Import, &pair)
-        .map_err(error)?;
+    let (&pow, &sin_cos) = match ids.get(FUNCTIONS.len()..) {
+        Some([pow, sin_cos]) => (pow, sin_cos),
+        _ => return Err(NativeError("the imports are not declared".into())),
+    };
     Ok(Imports {
         unary: references,
         pow: module.declare_func_in_func(pow, func),
@@ -356,19 +468,102 @@ fn declare_imports(
     })
 }
 
-/// Defines the function built in `context` under `name` and returns its code.
+/// The names of the generated functions (in `perf`'s map of the code).
+const TAPE_NAME: &str = "vib_tape";
+const RHS_NAME: &str = "vib_rhs";
+
+/// A tape's signature: inputs, outputs (see [`Entry`]).
+fn tape_signature(module: &JITModule) -> Signature {
+    let pointer = module.target_config().pointer_type();
+    let mut signature = module.make_signature();
+    signature.params.push(AbiParam::new(pointer));
+    signature.params.push(AbiParam::new(pointer));
+    signature
+}
+
+/// A right-hand side's signature: state, time, extra inputs, derivative,
+/// returning the flag (see [`RhsEntry`]).
+fn rhs_signature(module: &JITModule) -> Signature {
+    let pointer = module.target_config().pointer_type();
+    let mut signature = module.make_signature();
+    signature.params.push(AbiParam::new(pointer));
+    signature.params.push(AbiParam::new(types::F64));
+    signature.params.push(AbiParam::new(pointer));
+    signature.params.push(AbiParam::new(pointer));
+    signature.returns.push(AbiParam::new(types::I8));
+    signature
+}
+
+/// The code of `object` in a fresh module, as function `name` of `signature`.
+fn load(
+    object: &CodeObject,
+    name: &str,
+    signature: fn(&JITModule) -> Signature,
+) -> Result<Code, NativeError> {
+    // A module's ISA decides only the alignment of what is defined in it.
+    let (code, _) = Code::new(Generation::FastCode, |module| {
+        let imported = declare_symbols(module)?;
+        let id = module
+            .declare_function(name, Linkage::Export, &signature(module))
+            .map_err(error)?;
+        object.define(module, id, &imported)?;
+        module.finalize_definitions().map_err(error)?;
+        Ok((module.get_finalized_function(id), None))
+    })?;
+    Ok(code)
+}
+
+/// The key under which a cache keeps the code [`NativeTape::compile`]
+/// generates from `tape` for `generation` on this host: this build of the
+/// generator, Cranelift's version, the ISA and its flags, and every field
+/// of the tape the generator reads.
+pub fn tape_key(tape: &Tape, generation: Generation) -> Result<Vec<u8>, NativeError> {
+    Ok(object::tape_key(build_key(generation)?, tape))
+}
+
+/// The key of the code [`NativeRhs::compile`] generates (see [`tape_key`]).
+pub fn rhs_key(
+    tape: &Tape,
+    n: usize,
+    outputs: RhsOutputs,
+    generation: Generation,
+) -> Result<Vec<u8>, NativeError> {
+    Ok(object::rhs_key(build_key(generation)?, tape, n, outputs))
+}
+
+/// [`object::build_key`] of the ISA for `generation`, once per process.
+fn build_key(generation: Generation) -> Result<&'static [u8], NativeError> {
+    static FAST: OnceLock<Result<Vec<u8>, NativeError>> = OnceLock::new();
+    static SOON: OnceLock<Result<Vec<u8>, NativeError>> = OnceLock::new();
+    let cell = match generation {
+        Generation::FastCode => &FAST,
+        Generation::Soon => &SOON,
+    };
+    cell.get_or_init(|| Ok(object::build_key(&*isa(generation)?, generation)))
+        .as_ref()
+        .map(Vec::as_slice)
+        .map_err(Clone::clone)
+}
+
+/// Defines the function built in `context` and returns its code, with its
+/// object when `keep` asks for it.
 fn define(
     module: &mut JITModule,
     context: &mut cranelift_codegen::Context,
     name: &str,
-) -> Result<*const u8, NativeError> {
+    keep: bool,
+) -> Result<Defined, NativeError> {
     let id = module
         .declare_function(name, Linkage::Export, &context.func.signature)
         .map_err(error)?;
     module.define_function(id, context).map_err(error)?;
+    let object = match context.compiled_code() {
+        Some(code) if keep => CodeObject::capture(module, &context.func, id, code),
+        _ => None,
+    };
     module.clear_context(context);
     module.finalize_definitions().map_err(error)?;
-    Ok(module.get_finalized_function(id))
+    Ok((module.get_finalized_function(id), object))
 }
 
 /// The value of register `r`.
@@ -523,11 +718,9 @@ fn input_flags() -> MemFlagsData {
     MemFlagsData::trusted().with_readonly()
 }
 
-fn generate(module: &mut JITModule, tape: &Tape) -> Result<*const u8, NativeError> {
-    let pointer = module.target_config().pointer_type();
+fn generate(module: &mut JITModule, tape: &Tape, keep: bool) -> Result<Defined, NativeError> {
     let mut context = module.make_context();
-    context.func.signature.params.push(AbiParam::new(pointer));
-    context.func.signature.params.push(AbiParam::new(pointer));
+    context.func.signature = tape_signature(module);
     let imports = declare_imports(module, &mut context.func)?;
     let mut builder_context = FunctionBuilderContext::new();
     let mut b = FunctionBuilder::new(&mut context.func, &mut builder_context);
@@ -551,7 +744,7 @@ fn generate(module: &mut JITModule, tape: &Tape) -> Result<*const u8, NativeErro
     }
     b.ins().return_(&[]);
     b.finalize(module.target_config());
-    define(module, &mut context, "vib_tape")
+    define(module, &mut context, TAPE_NAME, keep)
 }
 
 /// x^k by the square-and-multiply loop of `f64::powi` (compiler-rt's
@@ -649,19 +842,10 @@ fn generate_rhs(
     tape: &Tape,
     n: usize,
     outputs: RhsOutputs,
-) -> Result<*const u8, NativeError> {
-    let pointer = module.target_config().pointer_type();
+    keep: bool,
+) -> Result<Defined, NativeError> {
     let mut context = module.make_context();
-    let params = &mut context.func.signature.params;
-    params.push(AbiParam::new(pointer));
-    params.push(AbiParam::new(types::F64));
-    params.push(AbiParam::new(pointer));
-    params.push(AbiParam::new(pointer));
-    context
-        .func
-        .signature
-        .returns
-        .push(AbiParam::new(types::I8));
+    context.func.signature = rhs_signature(module);
     let imports = declare_imports(module, &mut context.func)?;
     let mut builder_context = FunctionBuilderContext::new();
     let mut b = FunctionBuilder::new(&mut context.func, &mut builder_context);
@@ -720,7 +904,7 @@ fn generate_rhs(
     }
     b.ins().return_(&[ok]);
     b.finalize(module.target_config());
-    define(module, &mut context, "vib_rhs")
+    define(module, &mut context, RHS_NAME, keep)
 }
 
 #[cfg(test)]

@@ -665,8 +665,9 @@ fn integrate_nonlinear(
     let n = system.coordinates();
     let mut energy_system = system.clone();
     let rhs_generation = system.rhs_generation();
-    // The energies' code, once the rhs's is done: Wanted, then Running.
-    let mut energy_code = EnergyCode::new(&energy_system, options);
+    // The energies' code, once the rhs's is done: Wanted, then Running
+    // (or kept from an earlier run: at once).
+    let mut energy_code = EnergyCode::new(&mut energy_system, options);
     let mut record = |t: f64, y: &[f64]| {
         if let Some(evaluator) = energy_code.poll(&energy_system, rhs_generation.as_ref()) {
             energy_system.set_energy_evaluator(evaluator);
@@ -714,9 +715,10 @@ enum EnergyCode {
 }
 
 impl EnergyCode {
-    fn new(system: &CompiledSystem, options: &Options) -> EnergyCode {
+    fn new(system: &mut CompiledSystem, options: &Options) -> EnergyCode {
         let native = system.backend() == crate::symbolic::Backend::Native;
-        if native && many_rows(options) && crate::symbolic::code_generator().is_some() {
+        let generator = crate::symbolic::code_generator().is_some();
+        if native && many_rows(options) && generator && !system.use_kept_energy_code() {
             EnergyCode::Wanted
         } else {
             EnergyCode::None
@@ -738,6 +740,7 @@ impl EnergyCode {
                     .stack_size(crate::stack::LARGE_STACK)
                     .spawn(move || {
                         evaluator.generate_for(crate::symbolic::Generation::Soon);
+                        crate::symbolic::keep_generated();
                         evaluator
                     });
                 *self = spawned.map_or(EnergyCode::None, EnergyCode::Running);

@@ -340,6 +340,12 @@ impl CompiledSystem {
         self.energy.clone()
     }
 
+    /// Takes the energies' machine code kept from an earlier run by the
+    /// generator, if it has it; true when the energies run as machine code.
+    pub fn use_kept_energy_code(&mut self) -> bool {
+        self.energy.use_kept()
+    }
+
     /// Evaluates the energies with `evaluator` from now on: one of
     /// [`CompiledSystem::energy_evaluator`] (the same tape, so the same bits).
     pub fn set_energy_evaluator(&mut self, evaluator: Evaluator) {
@@ -375,11 +381,17 @@ impl CompiledSystem {
     /// results do not depend on when it happens. A caller that integrates
     /// starts it first and does its other work (the modes, the energies'
     /// tape) while the code is generated.
+    /// Code kept from an earlier run of the same tape by the generator
+    /// ([`crate::symbolic::CodeGenerator::kept_rhs`]) is taken at once instead.
     pub fn generate_native_in_background(&mut self) {
         if self.backend != Backend::Native || self.generated || code_generator().is_none() {
             return;
         }
         self.generated = true;
+        if let Some(code) = NativeRhs::kept(&self.rhs_tape, self.n, self.rhs_outputs) {
+            self.native_rhs = Some(code);
+            return;
+        }
         self.scratch = self.rhs_tape.scratch();
         self.pending = Some(PendingRhs::start(&self.rhs_tape, self.n, self.rhs_outputs));
     }

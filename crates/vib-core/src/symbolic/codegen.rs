@@ -66,6 +66,30 @@ pub trait CodeGenerator: Send + Sync {
         outputs: RhsOutputs,
         generation: Generation,
     ) -> Result<Arc<dyn RhsCode>, NativeError>;
+    /// The code of `tape` generated before (by an earlier run) and kept by
+    /// the generator, if it has it: a generator that keeps code (the
+    /// binary's cache) keeps what it generates [`Generation::Soon`], the code
+    /// a run generates beside itself, under a key of everything the code
+    /// depends on. None by default.
+    fn kept_tape(&self, _tape: &Tape) -> Option<Arc<dyn TapeCode>> {
+        None
+    }
+    /// The right-hand side's code kept from an earlier run (see
+    /// [`CodeGenerator::kept_tape`]); the sizes are checked by the caller.
+    fn kept_rhs(&self, _tape: &Tape, _n: usize, _outputs: RhsOutputs) -> Option<Arc<dyn RhsCode>> {
+        None
+    }
+    /// Keeps the code generated [`Generation::Soon`] so far (a cache writes
+    /// its entries): called by the thread that generated it beside a run,
+    /// once the run has the code. Nothing by default.
+    fn keep_generated(&self) {}
+}
+
+/// [`CodeGenerator::keep_generated`] of the installed generator.
+pub fn keep_generated() {
+    if let Some(generator) = code_generator() {
+        generator.keep_generated();
+    }
 }
 
 static GENERATOR: OnceLock<&'static dyn CodeGenerator> = OnceLock::new();
@@ -197,6 +221,17 @@ impl NativeRhs {
         })
     }
 
+    /// The code of the right-hand side kept by the installed generator
+    /// from an earlier run ([`CodeGenerator::kept_rhs`]), if it has it.
+    pub fn kept(tape: &Tape, n: usize, outputs: RhsOutputs) -> Option<NativeRhs> {
+        outputs.check(tape, n).ok()?;
+        Some(NativeRhs {
+            code: code_generator()?.kept_rhs(tape, n, outputs)?,
+            n,
+            extra: tape.inputs() - (2 * n + 1),
+        })
+    }
+
     /// Writes y' into `dy`. False when the mass matrix is not positive
     /// definite (a pivot not above 1e-300 or not finite; `dy` then holds
     /// nothing meaningful) or when a slice has the wrong length (`dy` NaN).
@@ -249,6 +284,7 @@ impl PendingRhs {
                 let _ = theirs
                     .done
                     .set(NativeRhs::compile_for(&tape_copy, n, outputs, Generation::Soon).ok());
+                keep_generated();
             });
         match spawned {
             Ok(handle) => {
@@ -394,6 +430,25 @@ impl Evaluator {
                 self.scratch = self.tape.scratch();
             }
         }
+    }
+
+    /// Takes the machine code the installed generator kept from an earlier
+    /// run ([`CodeGenerator::kept_tape`]), if it has it (with
+    /// [`Backend::Native`], before any code is generated); true when the
+    /// evaluator runs machine code after the call.
+    pub fn use_kept(&mut self) -> bool {
+        if self.backend == Backend::Native && !self.generated {
+            let kept = code_generator().and_then(|generator| generator.kept_tape(&self.tape));
+            if let Some(code) = kept {
+                self.generated = true;
+                self.native = Some(NativeTape {
+                    code,
+                    inputs: self.tape.inputs(),
+                    outputs: self.tape.outputs(),
+                });
+            }
+        }
+        self.native.is_some()
     }
 
     /// The tape.

@@ -18,7 +18,8 @@ mod store;
 pub use calculus::EXPANSION_LIMIT;
 pub use codegen::{
     Backend, CodeGenerator, Evaluator, Generation, NativeError, NativeRhs, NativeTape, PendingRhs,
-    RhsCode, RhsOutputs, TapeCode, code_generator, install_code_generator, solve_mass_force,
+    RhsCode, RhsOutputs, TapeCode, code_generator, install_code_generator, keep_generated,
+    solve_mass_force,
 };
 pub use compile::{Op, Tape, UnboundSymbol};
 pub use number::Num;
