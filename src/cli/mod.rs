@@ -568,16 +568,18 @@ pub fn main() -> i32 {
         // of `run_with_args` get the plain generator).
         #[cfg(feature = "jit")]
         code_cache::install();
-        let arguments: Vec<OsString> = std::env::args_os().collect();
-        // The server's writer thread owns stdout: it must not be locked here.
-        if let Ok(cli) = Cli::try_parse_from(&arguments)
+        crate::install_jit();
+        // Parsed once: the server's writer thread owns stdout, which must
+        // not be locked for `lsp`.
+        let parsed = Cli::try_parse_from(std::env::args_os());
+        if let Ok(cli) = &parsed
             && matches!(cli.command, Command::Lsp)
         {
-            return run(&cli, &mut std::io::sink(), &mut std::io::stderr());
+            return run(cli, &mut std::io::sink(), &mut std::io::stderr());
         }
         let stdout = std::io::stdout();
         let stderr = std::io::stderr();
-        run_with_args(arguments, &mut stdout.lock(), &mut stderr.lock())
+        run_parsed(parsed, &mut stdout.lock(), &mut stderr.lock())
     })
 }
 
@@ -589,17 +591,26 @@ pub fn run_with_args(
 ) -> i32 {
     // Machine code for the integrators where the build has it (idempotent).
     crate::install_jit();
-    let cli = match Cli::try_parse_from(arguments) {
-        Ok(cli) => cli,
+    run_parsed(Cli::try_parse_from(arguments), stdout, stderr)
+}
+
+/// Runs a command line as clap parsed it: its usage error (or help) is
+/// printed with clap's exit status.
+fn run_parsed(
+    parsed: Result<Cli, clap::Error>,
+    stdout: &mut dyn Write,
+    stderr: &mut dyn Write,
+) -> i32 {
+    match parsed {
+        Ok(cli) => run(&cli, stdout, stderr),
         Err(error) => {
             let text = error.render().to_string();
             let code = error.exit_code();
             let sink: &mut dyn Write = if code == 0 { stdout } else { stderr };
             let _ = sink.write_all(text.as_bytes());
-            return code;
+            code
         }
-    };
-    run(&cli, stdout, stderr)
+    }
 }
 
 /// Runs a parsed command line; prints, writes files, returns the exit status.
