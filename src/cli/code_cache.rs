@@ -9,7 +9,11 @@
 //! file holds the whole key and a checksum, and anything that does not match
 //! is a miss. Entries are written to a temporary file and renamed; any
 //! failure to read or write falls back to generating the code, with the
-//! same output. `VIB_CACHE=off` turns it off, `VIB_CACHE_DIR` moves it.
+//! same output. It keeps a model's mode range too (the slowest and fastest
+//! ω_n at the equilibrium nearest its start, which decide simulate's default
+//! end time and step and its coarse-rows warning), keyed by this executable,
+//! the exact source and every `--set`. `VIB_CACHE=off` turns it off,
+//! `VIB_CACHE_DIR` moves it.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -47,14 +51,27 @@ enum Unkept {
 /// The code the cache keeps.
 const KEPT: Generation = Generation::FastCode;
 
+/// The cache [`install`] installed.
+static INSTALLED: OnceLock<&'static CodeCache> = OnceLock::new();
+
 /// Installs the cache as the process's code generator, unless `VIB_CACHE`
 /// is `off` or there is no cache directory (then the plain generator is
 /// installed by the caller's `install_jit`).
 pub fn install() {
     if let Some(cache) = CodeCache::from_environment() {
-        crate::symbolic::install_code_generator(Box::leak(Box::new(cache)));
+        let cache: &'static CodeCache = Box::leak(Box::new(cache));
+        if crate::symbolic::install_code_generator(cache) {
+            let _ = INSTALLED.set(cache);
+        }
     }
 }
+
+/// The cache of this process, if [`install`] installed one.
+pub fn installed() -> Option<&'static CodeCache> {
+    INSTALLED.get().copied()
+}
+
+use crate::analysis::simulation::ModeRange;
 
 impl CodeCache {
     /// The cache the environment gives: `VIB_CACHE_DIR`, else the user's
@@ -115,16 +132,67 @@ impl CodeCache {
                     .1?,
             ),
         };
-        self.write(&key, &object);
+        self.write(&key, CODE, &object.to_bytes());
         Some(())
     }
 
-    /// The object kept under `key`, if a whole entry for exactly `key` is there.
-    fn read(&self, key: &[u8]) -> Option<CodeObject> {
+    /// The key of the mode range of the model checked from `source` with
+    /// `overrides` (what decides the model, hence its derivation and its
+    /// equilibria).
+    fn modes_key(&self, source: &str, overrides: &[crate::model::Override]) -> Option<Vec<u8>> {
+        let mut key = self.key(Ok(b"modes\n".to_vec()))?;
+        for part in [source.as_bytes(), format!("{overrides:?}").as_bytes()] {
+            key.extend((part.len() as u64).to_le_bytes());
+            key.extend(part);
+        }
+        Some(key)
+    }
+
+    /// The mode range an earlier run found for the model of `source` with
+    /// `overrides`, if it is kept.
+    pub fn known_modes(
+        &self,
+        source: &str,
+        overrides: &[crate::model::Override],
+    ) -> Option<ModeRange> {
+        let bytes = self.read(&self.modes_key(source, overrides)?, MODES)?;
+        let number = |at: usize| -> Option<f64> {
+            Some(f64::from_bits(u64::from_le_bytes(
+                bytes.get(at..at + 8)?.try_into().ok()?,
+            )))
+        };
+        match bytes.as_slice() {
+            [0] => Some(None),
+            [1, ..] if bytes.len() == 17 => Some(Some((number(1)?, number(9)?))),
+            _ => None,
+        }
+    }
+
+    /// Keeps the mode range `modes` found for the model of `source` with
+    /// `overrides`.
+    pub fn keep_modes(&self, source: &str, overrides: &[crate::model::Override], modes: ModeRange) {
+        let Some(key) = self.modes_key(source, overrides) else {
+            return;
+        };
+        let payload = match modes {
+            None => vec![0],
+            Some((slow, fast)) => [
+                &[1][..],
+                &slow.to_bits().to_le_bytes(),
+                &fast.to_bits().to_le_bytes(),
+            ]
+            .concat(),
+        };
+        self.write(&key, MODES, &payload);
+    }
+
+    /// The payload kept under `key` (a file named `.{kind}`), if a whole
+    /// entry for exactly `key` is there.
+    fn read(&self, key: &[u8], kind: &str) -> Option<Vec<u8>> {
         if !private(&self.dir) {
             return None;
         }
-        let path = self.dir.join(vib_jit::file_name(key));
+        let path = self.dir.join(file_name(key, kind));
         let mut file = std::fs::File::open(path).ok()?;
         let size = file.metadata().ok()?.len();
         if size > MAX_ENTRY {
@@ -132,15 +200,15 @@ impl CodeCache {
         }
         let mut bytes = Vec::with_capacity(size as usize);
         std::io::Read::read_to_end(&mut file, &mut bytes).ok()?;
-        CodeObject::from_file(&bytes, key)
+        entry_payload(&bytes, key).map(<[u8]>::to_vec)
     }
 
-    /// Keeps `object` under `key`: written whole to a temporary file, then
+    /// Keeps `payload` under `key`: written whole to a temporary file, then
     /// renamed over the entry (a reader sees the old entry, the new one or
-    /// none). Failures are ignored: the next run generates the code again.
-    fn write(&self, key: &[u8], object: &CodeObject) {
+    /// none). Failures are ignored: the next run does the work again.
+    fn write(&self, key: &[u8], kind: &str, payload: &[u8]) {
         static WRITTEN: AtomicU64 = AtomicU64::new(0);
-        let name = vib_jit::file_name(key);
+        let name = file_name(key, kind);
         let temporary = self.dir.join(format!(
             ".{name}.{}.{}.tmp",
             std::process::id(),
@@ -149,7 +217,7 @@ impl CodeCache {
         let written = (|| -> std::io::Result<()> {
             create_private_dir(&self.dir)?;
             let mut file = create_new(&temporary)?;
-            file.write_all(&object.file(key))?;
+            file.write_all(&entry_file(key, payload))?;
             drop(file);
             std::fs::rename(&temporary, self.dir.join(&name))
         })();
@@ -196,15 +264,95 @@ impl CodeGenerator for CodeCache {
 
     fn kept_tape(&self, tape: &Tape) -> Option<Arc<dyn TapeCode>> {
         let key = self.key(vib_jit::tape_key(tape, KEPT))?;
-        let code = NativeTape::load(&self.read(&key)?, tape).ok()?;
+        let object = CodeObject::from_bytes(&self.read(&key, CODE)?)?;
+        let code = NativeTape::load(&object, tape).ok()?;
         Some(Arc::new(code))
     }
 
     fn kept_rhs(&self, tape: &Tape, n: usize, outputs: RhsOutputs) -> Option<Arc<dyn RhsCode>> {
         let key = self.key(vib_jit::rhs_key(tape, n, outputs, KEPT))?;
-        let code = NativeRhs::load(&self.read(&key)?, tape, n, outputs).ok()?;
+        let object = CodeObject::from_bytes(&self.read(&key, CODE)?)?;
+        let code = NativeRhs::load(&object, tape, n, outputs).ok()?;
         Some(Arc::new(code))
     }
+}
+
+/// The file kinds: generated code, a model's mode range.
+const CODE: &str = "code";
+const MODES: &str = "modes";
+
+/// The first bytes of an entry (its format's version).
+const MAGIC: &[u8] = b"vib cache entry 1\n";
+
+/// An entry's file: the magic line, the key, the payload, and a checksum
+/// of all of it.
+fn entry_file(key: &[u8], payload: &[u8]) -> Vec<u8> {
+    let mut out = MAGIC.to_vec();
+    for part in [key, payload] {
+        out.extend((part.len() as u64).to_le_bytes());
+        out.extend(part);
+    }
+    out.extend(checksum(&out).to_le_bytes());
+    out
+}
+
+/// The payload of `file` when it is whole (its checksum holds) and was
+/// written by [`entry_file`] for exactly `key`.
+fn entry_payload<'a>(file: &'a [u8], key: &[u8]) -> Option<&'a [u8]> {
+    let (body, sum) = file.split_at_checked(file.len().checked_sub(8)?)?;
+    if checksum(body).to_le_bytes() != sum {
+        return None;
+    }
+    let rest = body.strip_prefix(MAGIC)?;
+    let part = |rest: &mut &'a [u8]| -> Option<&'a [u8]> {
+        let (length, tail) = rest.split_at_checked(8)?;
+        let length = usize::try_from(u64::from_le_bytes(length.try_into().ok()?)).ok()?;
+        let (part, tail) = tail.split_at_checked(length)?;
+        *rest = tail;
+        Some(part)
+    };
+    let mut rest = rest;
+    let (written_for, payload) = (part(&mut rest)?, part(&mut rest)?);
+    (written_for == key && rest.is_empty()).then_some(payload)
+}
+
+/// An odd constant of the multiplicative hash (2^64 / φ).
+const MIX: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// A 64-bit hash of `bytes` from `seed`, eight bytes a step (not
+/// cryptographic: it names files and catches torn or damaged ones).
+fn hash(seed: u64, bytes: &[u8]) -> u64 {
+    let mut h = seed ^ (bytes.len() as u64).wrapping_mul(MIX);
+    let mut words = bytes.chunks_exact(8);
+    for word in &mut words {
+        let mut w = [0; 8];
+        w.copy_from_slice(word);
+        h = (h ^ u64::from_le_bytes(w))
+            .wrapping_mul(MIX)
+            .rotate_left(29);
+    }
+    let mut tail = [0; 8];
+    tail[..words.remainder().len()].copy_from_slice(words.remainder());
+    h = (h ^ u64::from_le_bytes(tail)).wrapping_mul(MIX);
+    h ^= h >> 32;
+    h = h.wrapping_mul(MIX);
+    h ^ (h >> 29)
+}
+
+/// The checksum of an entry's body (it catches a torn or damaged file; the
+/// key is compared in full).
+fn checksum(bytes: &[u8]) -> u64 {
+    hash(0x243f_6a88_85a3_08d3, bytes)
+}
+
+/// The file name of `key`'s entry of `kind`: 32 hex digits of two hashes
+/// of the key (a clash costs a miss only: the file holds its whole key).
+fn file_name(key: &[u8], kind: &str) -> String {
+    format!(
+        "{:016x}{:016x}.{kind}",
+        hash(0x1319_8a2e_0370_7344, key),
+        hash(0xa409_3822_299f_31d0, key)
+    )
 }
 
 /// The cache directory (see [`CodeCache::from_environment`]).

@@ -15,7 +15,7 @@ use super::{
     CliError, CommandOutput, ModelInput, OutputFile, SimulateArgs, StagedFile, check_svg_name,
 };
 use crate::analysis::simulation::{
-    Note, PROJECT_AFTER_ROWS, RowSink, Settings, projected_rows, simulate,
+    ModeRange, Note, PROJECT_AFTER_ROWS, RowSink, Settings, projected_rows, simulate,
 };
 use crate::report::csv::CsvWriter;
 use crate::report::envelope::{Envelope, Thinned};
@@ -76,7 +76,7 @@ impl Watch<'_> {
 
 /// Where the rows go while the run lasts: the CSV writer and the plots'
 /// points; the first write error is kept and reported after the run.
-struct Rows<'a, W: Write> {
+struct Rows<'a, 'm, W: Write> {
     csv: CsvWriter<W>,
     error: Option<std::io::Error>,
     /// The number of coordinates.
@@ -87,9 +87,11 @@ struct Rows<'a, W: Write> {
     wanted: (bool, bool),
     plotted: Plotted,
     watch: Watch<'a>,
+    /// The model's source and `--set`s: the key of its kept mode range.
+    input: &'m ModelInput,
 }
 
-impl<W: Write> RowSink for Rows<'_, W> {
+impl<W: Write> RowSink for Rows<'_, '_, W> {
     fn before_run(&mut self, notes: &[Note]) {
         let mut text = std::mem::take(&mut self.watch.preamble);
         for note in notes {
@@ -136,6 +138,23 @@ impl<W: Write> RowSink for Rows<'_, W> {
         {
             self.error = Some(e);
         }
+    }
+
+    fn known_modes(&mut self) -> Option<ModeRange> {
+        #[cfg(feature = "jit")]
+        if let Some(cache) = super::code_cache::installed() {
+            return cache.known_modes(&self.input.source, &self.input.overrides);
+        }
+        None
+    }
+
+    fn found_modes(&mut self, modes: ModeRange) {
+        #[cfg(feature = "jit")]
+        if let Some(cache) = super::code_cache::installed() {
+            cache.keep_modes(&self.input.source, &self.input.overrides, modes);
+        }
+        #[cfg(not(feature = "jit"))]
+        let _ = modes;
     }
 }
 
@@ -196,6 +215,7 @@ fn run_into<W: Write>(
         wanted,
         plotted: Plotted::default(),
         watch,
+        input,
     };
     // The binary runs on a large stack already (`cli::main`).
     let result = simulate(model, settings, &mut rows);

@@ -17,6 +17,8 @@
 mod common;
 
 mod check;
+#[cfg(feature = "jit")]
+mod code_cache;
 mod export_cli;
 mod export_run;
 mod frf;

@@ -1,7 +1,8 @@
 //! The binary's cache of generated code (`vib::cli::code_cache`): code
 //! kept by one run gives the interpreter's bits in the next, and an entry
 //! for another tape, another build, a damaged or torn file, or a directory
-//! others may write into is never used (the run then generates the code).
+//! others may write into is never used (the run then generates the code);
+//! a kept mode range is found only for the same source, `--set`s and build.
 
 use std::path::{Path, PathBuf};
 
@@ -162,4 +163,34 @@ fn a_directory_others_may_write_into_is_not_read() {
     let private = std::fs::Permissions::from_mode(0o700);
     assert!(std::fs::set_permissions(&dir, private).is_ok());
     assert!(cache.kept_rhs(&rhs, 2, outputs).is_some());
+}
+
+#[test]
+fn a_kept_mode_range_is_the_one_of_the_same_source_and_settings() {
+    let dir = fresh_dir("modes");
+    let cache = CodeCache::new(dir.clone());
+    let source = crate::common::example_source("double_pendulum.vib");
+    let heavier = vib::model::parse_override("m2=1.5 kg").ok();
+    let overrides: Vec<_> = heavier.into_iter().collect();
+    assert_eq!(overrides.len(), 1);
+    assert_eq!(cache.known_modes(&source, &[]), None, "an empty cache");
+    let modes = Some((2.0, 5.5));
+    cache.keep_modes(&source, &[], modes);
+    cache.keep_modes(&source, &overrides, None);
+    assert_eq!(cache.known_modes(&source, &[]), Some(modes));
+    assert_eq!(cache.known_modes(&source, &overrides), Some(None));
+    // One character more in the source, or another build: not kept.
+    assert_eq!(cache.known_modes(&format!("{source} "), &[]), None);
+    let other_build = CodeCache::for_build(dir.clone(), b"another vib".to_vec());
+    assert_eq!(other_build.known_modes(&source, &[]), None);
+    // A damaged entry is a miss.
+    for file in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+        let mut bytes = std::fs::read(file.path()).unwrap_or_default();
+        if let Some(byte) = bytes.get_mut(30) {
+            *byte ^= 1;
+        }
+        assert!(std::fs::write(file.path(), &bytes).is_ok());
+    }
+    assert_eq!(cache.known_modes(&source, &[]), None);
+    assert_eq!(cache.known_modes(&source, &overrides), None);
 }

@@ -25,7 +25,7 @@ use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{FuncId, Linkage, Module};
 
-pub use object::{CodeObject, file_name};
+pub use object::CodeObject;
 
 use vib_core::symbolic::{
     CodeGenerator, Fun, Generation, NativeError, Op, RhsCode, RhsOutputs, Tape, TapeCode,

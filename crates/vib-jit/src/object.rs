@@ -3,11 +3,11 @@
 //! against the elementary functions, by name), the key that says what it
 //! was generated from ([`rhs_key`], [`tape_key`]: this crate's build, the
 //! Cranelift version and flags, the host's ISA and every field of the tape
-//! the generator reads) and the file that holds both with a checksum
-//! ([`CodeObject::file`], [`CodeObject::from_file`]). Loading an object
+//! the generator reads), as bytes ([`CodeObject::to_bytes`],
+//! [`CodeObject::from_bytes`]). Loading an object
 //! defines its bytes in a fresh module, which applies the relocations to
 //! this process's addresses: the code is the generated code, byte for byte.
-//! No I/O here: the caller reads and writes the files.
+//! No I/O here: the caller keeps the bytes (with their key) in files.
 
 use cranelift_codegen::binemit::Reloc;
 use cranelift_codegen::ir::Function;
@@ -145,11 +145,10 @@ impl CodeObject {
             .map_err(super::error)
     }
 
-    /// The file of the object generated from `key`: a magic line, the key,
-    /// the object, and a checksum of all of it.
-    pub fn file(&self, key: &[u8]) -> Vec<u8> {
-        let mut out = MAGIC.to_vec();
-        put_bytes(&mut out, key);
+    /// The object as bytes (for a cache's file, which adds its key and a
+    /// checksum).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.bytes.len() + 14 * self.relocs.len() + 32);
         put(&mut out, &self.alignment.to_le_bytes());
         put_bytes(&mut out, &self.bytes);
         put(&mut out, &(self.relocs.len() as u64).to_le_bytes());
@@ -158,27 +157,17 @@ impl CodeObject {
             out.extend([r.kind, r.symbol]);
             put(&mut out, &r.addend.to_le_bytes());
         }
-        let sum = checksum(&out);
-        put(&mut out, &sum.to_le_bytes());
         out
     }
 
-    /// The object in `file` when the file is whole (its checksum holds),
-    /// was written by [`CodeObject::file`] with exactly `key` and its
-    /// relocations are sound; None otherwise (the caller generates the code).
-    pub fn from_file(file: &[u8], key: &[u8]) -> Option<CodeObject> {
-        let (body, sum) = file.split_at_checked(file.len().checked_sub(8)?)?;
-        if checksum(body).to_le_bytes() != sum {
-            return None;
-        }
-        let mut reader = Reader(body.strip_prefix(MAGIC)?);
-        if reader.bytes()? != key {
-            return None;
-        }
+    /// The object [`CodeObject::to_bytes`] wrote, when `bytes` are exactly
+    /// that and its relocations are sound; None otherwise.
+    pub fn from_bytes(bytes: &[u8]) -> Option<CodeObject> {
+        let mut reader = Reader(bytes);
         let alignment = reader.u64()?;
-        let bytes = reader.bytes()?.to_vec();
+        let code = reader.bytes()?.to_vec();
         let count = usize::try_from(reader.u64()?).ok()?;
-        let mut relocs = Vec::with_capacity(count.min(body.len() / 14));
+        let mut relocs = Vec::with_capacity(count.min(bytes.len() / 14));
         for _ in 0..count {
             let offset = u32::from_le_bytes(reader.take(4)?.try_into().ok()?);
             let (kind, symbol) = match reader.take(2)? {
@@ -195,15 +184,12 @@ impl CodeObject {
         }
         let object = CodeObject {
             alignment,
-            bytes,
+            bytes: code,
             relocs,
         };
         (reader.0.is_empty() && object.is_sound()).then_some(object)
     }
 }
-
-/// The first bytes of a code file (its format's version).
-const MAGIC: &[u8] = b"vib code object 1\n";
 
 fn put(out: &mut Vec<u8>, bytes: &[u8]) {
     out.extend_from_slice(bytes);
@@ -215,7 +201,7 @@ fn put_bytes(out: &mut Vec<u8>, bytes: &[u8]) {
     put(out, bytes);
 }
 
-/// Reads a file front to back; None past its end.
+/// Reads bytes front to back; None past their end.
 struct Reader<'a>(&'a [u8]);
 
 impl<'a> Reader<'a> {
@@ -233,45 +219,6 @@ impl<'a> Reader<'a> {
         let n = usize::try_from(self.u64()?).ok()?;
         self.take(n)
     }
-}
-
-/// An odd constant of the multiplicative hash (2^64 / φ).
-const MIX: u64 = 0x9e37_79b9_7f4a_7c15;
-
-/// A 64-bit hash of `bytes` from `seed`, eight bytes a step (not
-/// cryptographic: it names files and catches torn or damaged ones).
-fn hash(seed: u64, bytes: &[u8]) -> u64 {
-    let mut h = seed ^ (bytes.len() as u64).wrapping_mul(MIX);
-    let mut words = bytes.chunks_exact(8);
-    for word in &mut words {
-        let mut w = [0; 8];
-        w.copy_from_slice(word);
-        h = (h ^ u64::from_le_bytes(w))
-            .wrapping_mul(MIX)
-            .rotate_left(29);
-    }
-    let mut tail = [0; 8];
-    tail[..words.remainder().len()].copy_from_slice(words.remainder());
-    h = (h ^ u64::from_le_bytes(tail)).wrapping_mul(MIX);
-    h ^= h >> 32;
-    h = h.wrapping_mul(MIX);
-    h ^ (h >> 29)
-}
-
-/// The checksum of a file's body (it catches a torn or damaged file; the
-/// key is compared in full).
-fn checksum(bytes: &[u8]) -> u64 {
-    hash(0x243f_6a88_85a3_08d3, bytes)
-}
-
-/// A file name for `key`: 32 hex digits of two hashes of it (a clash
-/// costs a miss only: the file holds the key it was written for).
-pub fn file_name(key: &[u8]) -> String {
-    format!(
-        "{:016x}{:016x}.code",
-        hash(0x1319_8a2e_0370_7344, key),
-        hash(0xa409_3822_299f_31d0, key)
-    )
 }
 
 /// FNV-1a's offset basis (the source hash below).
@@ -476,9 +423,9 @@ mod tests {
         let Ok(key) = crate::tape_key(&tape, Generation::Soon) else {
             panic!("the key")
         };
-        let file = object.file(&key);
-        let Some(read) = CodeObject::from_file(&file, &key) else {
-            panic!("the file reads back")
+        assert!(!key.is_empty());
+        let Some(read) = CodeObject::from_bytes(&object.to_bytes()) else {
+            panic!("the object reads back")
         };
         assert_eq!(read, object);
         let Ok(loaded) = NativeTape::load(&read, &tape) else {

@@ -14,8 +14,9 @@ use std::thread::{Scope, ScopedJoinHandle};
 const HELD_ROWS: usize = 1 << 14;
 
 /// The slowest and fastest ω_n at the equilibrium nearest the start
-/// ([`super::simulation`]'s mode range).
-pub(crate) type ModeRange = Option<(f64, f64)>;
+/// ([`super::simulation`]'s mode range; None: no oscillating mode there, or
+/// no equilibrium found).
+pub type ModeRange = Option<(f64, f64)>;
 
 /// The mode search: waiting for its thread, running on it, or done.
 enum Search<'scope> {
@@ -97,15 +98,19 @@ impl<'a, 'scope, 'env> HeldRows<'a, 'scope, 'env> {
                 Err(_) => {
                     // No thread: the search runs here, now.
                     let search = slot.lock().ok().and_then(|mut s| s.take());
-                    self.finish(search.and_then(|search| search()));
+                    self.finish(search.map(|search| search()));
                 }
             }
         }
     }
 
-    /// Says the notes of `modes` and the header, and hands on the rows held.
-    fn finish(&mut self, modes: ModeRange) {
-        self.said = (self.notes)(modes);
+    /// Says the notes of `modes` (None: the search did not run to its end)
+    /// and the header, and hands on the rows held.
+    fn finish(&mut self, found: Option<ModeRange>) {
+        if let Some(modes) = found {
+            self.sink.found_modes(modes);
+        }
+        self.said = (self.notes)(found.flatten());
         self.sink.before_run(&self.said);
         self.sink.header(&self.header, self.t_end);
         for row in self.held.chunks(self.width.max(1)) {
@@ -118,9 +123,9 @@ impl<'a, 'scope, 'env> HeldRows<'a, 'scope, 'env> {
     /// hands on the rows held (a no-op once done); the notes said.
     pub(crate) fn release(&mut self) -> Vec<Note> {
         match std::mem::replace(&mut self.search, Search::Done) {
-            Search::Waiting(search) => self.finish(search()),
+            Search::Waiting(search) => self.finish(Some(search())),
             // A search that panicked found no modes, as one that failed.
-            Search::Running(handle) => self.finish(handle.join().unwrap_or(None)),
+            Search::Running(handle) => self.finish(handle.join().ok()),
             Search::Done => {}
         }
         self.said.clone()

@@ -5,7 +5,8 @@
 //! they are produced so that a run of any length holds one row at a time.
 
 use super::driver::Linearized;
-use super::held_rows::{HeldRows, ModeRange};
+use super::held_rows::HeldRows;
+pub use super::held_rows::ModeRange;
 use crate::format::format_number;
 use crate::mechanics::system::LinearSystem;
 use crate::mechanics::{CompiledSystem, MechanicsError, derive};
@@ -49,6 +50,16 @@ pub trait RowSink {
     fn before_run(&mut self, _notes: &[Note]) {}
     /// One row, in the header's order; the slice is reused for the next row.
     fn row(&mut self, values: &[f64]);
+    /// The slowest and fastest ω_n at the equilibrium nearest the start
+    /// that an earlier run of the same model found, where the caller keeps
+    /// them (the binary's cache): the run then takes its defaults and notes
+    /// from them instead of searching the equilibria. None by default.
+    fn known_modes(&mut self) -> Option<ModeRange> {
+        None
+    }
+    /// The mode range the run found (once, when it searched), for a caller
+    /// that keeps it for the next run.
+    fn found_modes(&mut self, _modes: ModeRange) {}
 }
 
 /// Every row kept in memory (for tests and library callers with short runs).
@@ -512,15 +523,24 @@ pub fn simulate(
     let start = system.initial_state();
     let fixed_default = settings.method.is_fixed_step() && settings.dt.is_none();
     let needs_modes = settings.t_end.is_none() || settings.every.is_some() || fixed_default;
-    if needs_modes && plain && settings.t_end.is_some() && !fixed_default {
+    let known = if needs_modes {
+        sink.known_modes()
+    } else {
+        None
+    };
+    if needs_modes && known.is_none() && plain && settings.t_end.is_some() && !fixed_default {
         // The modes decide only whether the rows are too coarse (a note):
         // the run starts while they are found on another thread.
         return simulate_while_searching(model, settings, sink, &mut derived, &mut system, &start);
     }
-    let modes = if needs_modes {
-        mode_range(model, &mut derived, &start[..n])
-    } else {
-        None
+    let modes = match known {
+        Some(modes) => modes,
+        None if needs_modes => {
+            let modes = mode_range(model, &mut derived, &start[..n]);
+            sink.found_modes(modes);
+            modes
+        }
+        None => None,
     };
     let Defaults { t_end, dt, notes } = defaults(model, settings, modes, system.has_friction());
     if !model.constraints.is_empty() {
