@@ -120,6 +120,7 @@ impl CodeCache {
 
     /// Generates the code of `unkept` for [`KEPT`] and writes it.
     fn keep(&self, unkept: &Unkept) -> Option<()> {
+        self.sweep();
         let (key, object) = match unkept {
             Unkept::Tape(tape) => (
                 self.key(vib_jit::tape_key(tape, KEPT))?,
@@ -225,7 +226,31 @@ impl CodeCache {
             let _ = std::fs::remove_file(&temporary);
         }
     }
+
+    /// Removes temporary files older than [`STALE`]: those of runs that
+    /// ended while their thread was writing (a run does not wait for the
+    /// code it keeps). Called before code is kept, off the run's thread.
+    fn sweep(&self) {
+        let Ok(list) = std::fs::read_dir(&self.dir) else {
+            return;
+        };
+        for entry in list.flatten() {
+            let name = entry.file_name();
+            let name = name.to_string_lossy();
+            let old = || {
+                let modified = entry.metadata().and_then(|m| m.modified());
+                modified.is_ok_and(|t| t.elapsed().is_ok_and(|age| age > STALE))
+            };
+            if name.starts_with('.') && name.ends_with(".tmp") && old() {
+                let _ = std::fs::remove_file(entry.path());
+            }
+        }
+    }
 }
+
+/// The age beyond which a temporary file in the cache is left over (a
+/// write takes well under a second).
+const STALE: std::time::Duration = std::time::Duration::from_secs(600);
 
 impl CodeGenerator for CodeCache {
     fn tape(&self, tape: &Tape, generation: Generation) -> Result<Arc<dyn TapeCode>, NativeError> {

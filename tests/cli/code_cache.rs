@@ -1,5 +1,6 @@
 //! `vib simulate` with the code cache (src/cli/code_cache.rs): with the
-//! cache off, empty, filled by the run before, or holding damaged entries,
+//! cache off, empty, filled by the run before, holding damaged entries, or
+//! in a directory that cannot be made,
 //! the same stdout, stderr and status byte for byte, for runs whose notes
 //! come from the modes (the coarse-rows warning, the default end time and
 //! step) and for the interpreter.
@@ -62,6 +63,13 @@ fn simulate_prints_the_same_bytes_whatever_the_cache_holds() {
         damage(&dir);
         outputs.push(("damaged", simulate(Some(&dir), file, args)));
         outputs.push(("after the damage", simulate(Some(&dir), file, args)));
+        // A cache that cannot be made (its parent is a file).
+        let blocked = dir.join("file");
+        assert!(std::fs::write(&blocked, b"not a directory").is_ok());
+        outputs.push((
+            "unwritable",
+            simulate(Some(&blocked.join("cache")), file, args),
+        ));
         for (what, output) in &outputs {
             assert_eq!(
                 output.status.code(),

@@ -194,3 +194,22 @@ fn a_kept_mode_range_is_the_one_of_the_same_source_and_settings() {
     assert_eq!(cache.known_modes(&source, &[]), None);
     assert_eq!(cache.known_modes(&source, &overrides), None);
 }
+
+#[test]
+fn temporary_files_left_over_by_an_ended_run_are_swept() {
+    let dir = fresh_dir("sweep");
+    let cache = CodeCache::new(dir.clone());
+    assert!(std::fs::create_dir_all(&dir).is_ok());
+    let (left, fresh) = (dir.join(".left.1.0.tmp"), dir.join(".fresh.2.0.tmp"));
+    assert!(
+        std::fs::write(&left, b"torn").is_ok() && std::fs::write(&fresh, b"being written").is_ok()
+    );
+    let an_hour_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(3600);
+    let file = std::fs::File::options().write(true).open(&left);
+    assert!(file.is_ok_and(|f| f.set_modified(an_hour_ago).is_ok()));
+    let (rhs, outputs, _, _) = pendulum(&[]);
+    keep_rhs(&cache, &rhs, outputs);
+    assert!(!left.exists(), "an hour-old temporary is swept");
+    assert!(fresh.exists(), "one being written is left alone");
+    assert!(cache.kept_rhs(&rhs, 2, outputs).is_some());
+}
