@@ -141,10 +141,14 @@ impl<W: Write> RowSink for Rows<'_, '_, W> {
     }
 
     fn known_modes(&mut self) -> Option<ModeRange> {
+        let (source, overrides) = (&self.input.source, &self.input.overrides);
         #[cfg(feature = "jit")]
         if let Some(cache) = super::code_cache::installed() {
-            return cache.known_modes(&self.input.source, &self.input.overrides);
+            return cache.known_modes(source, overrides);
         }
+        // Without the code generator there is no cache.
+        #[cfg(not(feature = "jit"))]
+        let _ = (source, overrides);
         None
     }
 
