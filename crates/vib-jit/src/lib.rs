@@ -216,7 +216,8 @@ impl NativeTape {
         keep: bool,
     ) -> Result<(NativeTape, Option<CodeObject>), NativeError> {
         let (code, object) = Code::new(generation, |module| generate(module, tape, keep))?;
-        Ok((NativeTape::of(code, tape), object))
+        let shape = tape_shape(tape);
+        Ok((NativeTape::of(code, tape), object.map(|o| o.shaped(shape))))
     }
 
     fn of(code: Code, tape: &Tape) -> NativeTape {
@@ -230,6 +231,9 @@ impl NativeTape {
     /// The code of `object`, generated earlier from `tape` (the caller
     /// found it under [`tape_key`] of `tape`): the same machine code.
     pub fn load(object: &CodeObject, tape: &Tape) -> Result<NativeTape, NativeError> {
+        if object.shape() != tape_shape(tape) {
+            return Err(NativeError("the object is not of this tape's size".into()));
+        }
         let code = load(object, TAPE_NAME, tape_signature)?;
         Ok(NativeTape::of(code, tape))
     }
@@ -309,7 +313,11 @@ impl NativeRhs {
         let (code, object) = Code::new(generation, |module| {
             generate_rhs(module, tape, n, outputs, keep)
         })?;
-        Ok((NativeRhs::of(code, tape, n), object))
+        let shape = rhs_shape(tape, n, outputs);
+        Ok((
+            NativeRhs::of(code, tape, n),
+            object.map(|o| o.shaped(shape)),
+        ))
     }
 
     /// The code of `object`, generated earlier from `tape` of `n`
@@ -322,6 +330,9 @@ impl NativeRhs {
         outputs: RhsOutputs,
     ) -> Result<NativeRhs, NativeError> {
         outputs.check(tape, n)?;
+        if object.shape() != rhs_shape(tape, n, outputs) {
+            return Err(NativeError("the object is not of this rhs's size".into()));
+        }
         let code = load(object, RHS_NAME, rhs_signature)?;
         Ok(NativeRhs::of(code, tape, n))
     }
@@ -466,6 +477,20 @@ fn declare_imports(
         pow: module.declare_func_in_func(pow, func),
         sin_cos: module.declare_func_in_func(sin_cos, func),
     })
+}
+
+/// A tape's function's shape: it reads the tape's inputs, writes its outputs.
+fn tape_shape(tape: &Tape) -> [u64; 3] {
+    [tape.inputs() as u64, tape.outputs() as u64, 0]
+}
+
+/// A right-hand side's shape: its inputs (y, t, extra), n, its outputs' kind.
+fn rhs_shape(tape: &Tape, n: usize, outputs: RhsOutputs) -> [u64; 3] {
+    let kind = match outputs {
+        RhsOutputs::Accelerations => 1,
+        RhsOutputs::MassAndForce => 2,
+    };
+    [tape.inputs() as u64, n as u64, kind]
 }
 
 /// The names of the generated functions (in `perf`'s map of the code).

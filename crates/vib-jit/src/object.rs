@@ -20,6 +20,11 @@ use vib_core::symbolic::{Generation, Op, RhsOutputs, Tape};
 /// The machine code of one function with its relocations, as generated.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CodeObject {
+    /// What the function reads and writes: a tape's inputs and outputs, or
+    /// a right-hand side's inputs, coordinates and kind of outputs; loading
+    /// checks it against the tape the caller has (the code reads and writes
+    /// as many values as the tape it was generated from).
+    shape: [u64; 3],
     alignment: u64,
     bytes: Vec<u8>,
     relocs: Vec<ObjectReloc>,
@@ -88,11 +93,23 @@ impl CodeObject {
             });
         }
         let object = CodeObject {
+            shape: [0; 3],
             alignment: u64::from(code.buffer.alignment),
             bytes: code.code_buffer().to_vec(),
             relocs,
         };
         object.is_sound().then_some(object)
+    }
+
+    /// The object with its function's `shape` (see [`CodeObject::shape`]).
+    pub(crate) fn shaped(mut self, shape: [u64; 3]) -> CodeObject {
+        self.shape = shape;
+        self
+    }
+
+    /// What the function reads and writes, for the caller to compare.
+    pub(crate) fn shape(&self) -> [u64; 3] {
+        self.shape
     }
 
     /// Every relocation inside the bytes, of a known kind and symbol, with
@@ -148,7 +165,10 @@ impl CodeObject {
     /// The object as bytes (for a cache's file, which adds its key and a
     /// checksum).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.bytes.len() + 14 * self.relocs.len() + 32);
+        let mut out = Vec::with_capacity(self.bytes.len() + 14 * self.relocs.len() + 56);
+        for part in self.shape {
+            put(&mut out, &part.to_le_bytes());
+        }
         put(&mut out, &self.alignment.to_le_bytes());
         put_bytes(&mut out, &self.bytes);
         put(&mut out, &(self.relocs.len() as u64).to_le_bytes());
@@ -164,6 +184,7 @@ impl CodeObject {
     /// that and its relocations are sound; None otherwise.
     pub fn from_bytes(bytes: &[u8]) -> Option<CodeObject> {
         let mut reader = Reader(bytes);
+        let shape = [reader.u64()?, reader.u64()?, reader.u64()?];
         let alignment = reader.u64()?;
         let code = reader.bytes()?.to_vec();
         let count = usize::try_from(reader.u64()?).ok()?;
@@ -183,6 +204,7 @@ impl CodeObject {
             });
         }
         let object = CodeObject {
+            shape,
             alignment,
             bytes: code,
             relocs,
@@ -431,6 +453,11 @@ mod tests {
         let Ok(loaded) = NativeTape::load(&read, &tape) else {
             panic!("the object loads")
         };
+        let other = tape_of(&["x + y"]);
+        assert!(
+            NativeTape::load(&read, &other).is_err(),
+            "another size of tape"
+        );
         for (a, b) in [(0.3, -1.7), (2.5, 0.125), (-4.0, 9.5)] {
             let (mut one, mut two) = ([0.0; 2], [0.0; 2]);
             code.eval(&[a, b], &mut one);

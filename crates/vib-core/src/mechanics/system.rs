@@ -381,6 +381,7 @@ impl CompiledSystem {
     /// results do not depend on when it happens. A caller that integrates
     /// starts it first and does its other work (the modes, the energies'
     /// tape) while the code is generated.
+    ///
     /// Code kept from an earlier run of the same tape by the generator
     /// ([`crate::symbolic::CodeGenerator::kept_rhs`]) is taken at once instead.
     pub fn generate_native_in_background(&mut self) {
