@@ -227,26 +227,42 @@ impl CodeCache {
         }
     }
 
-    /// Removes temporary files older than [`STALE`]: those of runs that
-    /// ended while their thread was writing (a run does not wait for the
-    /// code it keeps). Called before code is kept, off the run's thread.
+    /// Removes temporary files older than [`STALE`] (those of runs that
+    /// ended while their thread was writing: a run does not wait for the
+    /// code it keeps), and the oldest entries beyond [`MAX_ENTRIES`] (every
+    /// rebuilt or updated `vib` leaves its entries behind). Called before
+    /// code is kept, off the run's thread.
     fn sweep(&self) {
         let Ok(list) = std::fs::read_dir(&self.dir) else {
             return;
         };
+        let mut entries = Vec::new();
         for entry in list.flatten() {
             let name = entry.file_name();
             let name = name.to_string_lossy();
-            let old = || {
-                let modified = entry.metadata().and_then(|m| m.modified());
-                modified.is_ok_and(|t| t.elapsed().is_ok_and(|age| age > STALE))
-            };
-            if name.starts_with('.') && name.ends_with(".tmp") && old() {
-                let _ = std::fs::remove_file(entry.path());
+            let modified = entry.metadata().and_then(|m| m.modified()).ok();
+            if name.starts_with('.') && name.ends_with(".tmp") {
+                let old = modified.is_some_and(|t| t.elapsed().is_ok_and(|age| age > STALE));
+                if old {
+                    let _ = std::fs::remove_file(entry.path());
+                }
+            } else if name.ends_with(&format!(".{CODE}")) || name.ends_with(&format!(".{MODES}")) {
+                entries.push((modified, entry.path()));
+            }
+        }
+        if entries.len() > MAX_ENTRIES {
+            // Oldest first (an entry of unknown age counts as oldest).
+            entries.sort();
+            for (_, path) in &entries[..entries.len() - MAX_ENTRIES] {
+                let _ = std::fs::remove_file(path);
             }
         }
     }
 }
+
+/// The most entries the cache keeps (one model's are a few tens of
+/// kilobytes).
+const MAX_ENTRIES: usize = 512;
 
 /// The age beyond which a temporary file in the cache is left over (a
 /// write takes well under a second).
@@ -341,43 +357,16 @@ fn entry_payload<'a>(file: &'a [u8], key: &[u8]) -> Option<&'a [u8]> {
     (written_for == key && rest.is_empty()).then_some(payload)
 }
 
-/// An odd constant of the multiplicative hash (2^64 / φ).
-const MIX: u64 = 0x9e37_79b9_7f4a_7c15;
-
-/// A 64-bit hash of `bytes` from `seed`, eight bytes a step (not
-/// cryptographic: it names files and catches torn or damaged ones).
-fn hash(seed: u64, bytes: &[u8]) -> u64 {
-    let mut h = seed ^ (bytes.len() as u64).wrapping_mul(MIX);
-    let mut words = bytes.chunks_exact(8);
-    for word in &mut words {
-        let mut w = [0; 8];
-        w.copy_from_slice(word);
-        h = (h ^ u64::from_le_bytes(w))
-            .wrapping_mul(MIX)
-            .rotate_left(29);
-    }
-    let mut tail = [0; 8];
-    tail[..words.remainder().len()].copy_from_slice(words.remainder());
-    h = (h ^ u64::from_le_bytes(tail)).wrapping_mul(MIX);
-    h ^= h >> 32;
-    h = h.wrapping_mul(MIX);
-    h ^ (h >> 29)
-}
-
 /// The checksum of an entry's body (it catches a torn or damaged file; the
 /// key is compared in full).
 fn checksum(bytes: &[u8]) -> u64 {
-    hash(0x243f_6a88_85a3_08d3, bytes)
+    xxhash_rust::xxh3::xxh3_64(bytes)
 }
 
-/// The file name of `key`'s entry of `kind`: 32 hex digits of two hashes
-/// of the key (a clash costs a miss only: the file holds its whole key).
+/// The file name of `key`'s entry of `kind`: 32 hex digits of the key's
+/// 128-bit hash (a clash costs a miss only: the file holds its whole key).
 fn file_name(key: &[u8], kind: &str) -> String {
-    format!(
-        "{:016x}{:016x}.{kind}",
-        hash(0x1319_8a2e_0370_7344, key),
-        hash(0xa409_3822_299f_31d0, key)
-    )
+    format!("{:032x}.{kind}", xxhash_rust::xxh3::xxh3_128(key))
 }
 
 /// The cache directory (see [`CodeCache::from_environment`]).

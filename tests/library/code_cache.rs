@@ -213,3 +213,38 @@ fn temporary_files_left_over_by_an_ended_run_are_swept() {
     assert!(fresh.exists(), "one being written is left alone");
     assert!(cache.kept_rhs(&rhs, 2, outputs).is_some());
 }
+
+#[test]
+fn the_oldest_entries_beyond_the_cap_are_swept() {
+    let dir = fresh_dir("cap");
+    let cache = CodeCache::new(dir.clone());
+    assert!(std::fs::create_dir_all(&dir).is_ok());
+    // 520 entries of earlier builds (the cap is 512), the first 8 oldest.
+    let now = std::time::SystemTime::now();
+    let names: Vec<PathBuf> = (0..520)
+        .map(|i| dir.join(format!("{i:032x}.code")))
+        .collect();
+    for (i, name) in names.iter().enumerate() {
+        assert!(std::fs::write(name, b"an earlier build's entry").is_ok());
+        let age = std::time::Duration::from_secs(if i < 8 { 86_400 + i as u64 } else { 60 });
+        let file = std::fs::File::options().write(true).open(name);
+        assert!(file.is_ok_and(|f| f.set_modified(now - age).is_ok()));
+    }
+    let unrelated = dir.join("notes.txt");
+    assert!(std::fs::write(&unrelated, b"not an entry").is_ok());
+    let (rhs, outputs, _, _) = pendulum(&[]);
+    keep_rhs(&cache, &rhs, outputs);
+    assert!(
+        names[..8].iter().all(|name| !name.exists()),
+        "the 8 oldest are swept"
+    );
+    assert!(
+        names[8..].iter().all(|name| name.exists()),
+        "the newer are kept"
+    );
+    assert!(unrelated.exists(), "a file that is no entry is left alone");
+    assert!(
+        cache.kept_rhs(&rhs, 2, outputs).is_some(),
+        "the new entry is kept"
+    );
+}
