@@ -26,6 +26,7 @@ mod lsp;
 mod nvim;
 mod periodic;
 mod plots;
+mod readme_output;
 mod simulate;
 mod student;
 mod student2;

@@ -9,7 +9,7 @@ fn model_file(tag: &str, source: &str) -> String {
     scratch_file(tag, "model.vib", source).display().to_string()
 }
 
-const DRIVEN_IN_HZ: &str = "param m = 1 kg\nparam k = 400 N/m\nparam F0 = 1 N\nparam f = 3.1831 Hz\n\
+pub(crate) const DRIVEN_IN_HZ: &str = "param m = 1 kg\nparam k = 400 N/m\nparam F0 = 1 N\nparam f = 3.1831 Hz\n\
     coord x m\nkinetic 1/2*m*x'^2\npotential 1/2*k*x^2\nforce x = F0*cos(f*t)\n";
 
 #[test]
