@@ -354,12 +354,10 @@ fn every_command_of_the_readme_prints_the_output_shown() {
     std::thread::scope(|scope| {
         for _ in 0..2 {
             scope.spawn(|| {
-                loop {
-                    let Some((index, block)) =
-                        next_block.lock().map(|mut b| b.next()).ok().flatten()
-                    else {
-                        break;
-                    };
+                // The guard is dropped inside `map`: the lock is not held
+                // while the block runs.
+                let take = || next_block.lock().map(|mut b| b.next()).ok().flatten();
+                while let Some((index, block)) = take() {
                     for command in block {
                         if SKIPPED.iter().any(|(skipped, _)| *skipped == command.text) {
                             continue;
