@@ -21,7 +21,7 @@
 //! A difference fails the test with the README's line and a diff of the
 //! shown output against the printed one (abbreviated where the README is).
 
-use crate::common::{scratch_file, vib};
+use crate::common::{code_cache_dir, scratch_file, vib};
 use crate::student2::DRIVEN_IN_HZ;
 use similar::TextDiff;
 use std::path::{Path, PathBuf};
@@ -253,7 +253,7 @@ fn copy_tree(from: &Path, to: &Path) {
 }
 
 /// Where the commands run: the scratch directory and a `PATH` that starts
-/// with this build's `vib`.
+/// with this build's `vib` (its code cache the tests' own, as `common::vib`'s).
 struct Shell {
     directory: PathBuf,
     path: String,
@@ -282,6 +282,7 @@ impl Shell {
             .arg(script)
             .current_dir(&self.directory)
             .env("PATH", &self.path)
+            .env("VIB_CACHE_DIR", code_cache_dir())
             .timeout(COMMAND_TIMEOUT)
             .output()
             .unwrap_or_else(|e| panic!("sh did not run `{command}`: {e}"));
