@@ -30,7 +30,7 @@ use std::time::Duration;
 
 /// The files the README's commands read that the reader writes from its
 /// prose, with no block showing their text; each gives exactly the message
-/// shown at the README's line named.
+/// the README shows for the command named in its comment.
 const WRITTEN_BY_THE_READER: &[(&str, &str)] = &[
     // `vib check unit.vib`: a unit in an expression, the error at 6:13.
     (
@@ -66,7 +66,7 @@ const SHOWN_IN_THE_README: &[(&str, &str)] =
 /// command that cannot run deterministically or cheaply belongs here (the
 /// 10⁶-sample and shard commands are in blocks that do not start with
 /// `$ vib`, so they are not read at all); every other command runs, and the
-/// whole test takes about 15 s in the dev profile on two cores.
+/// whole test takes about 9 s in the dev profile on two cores at load 5.
 const SKIPPED: &[(&str, &str)] = &[];
 
 /// How long one command may take before the test calls it hung.
