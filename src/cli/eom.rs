@@ -3,7 +3,7 @@
 //! conservative coordinate).
 
 use super::{CliError, CommandOutput, EomArgs, EomFormat, ModelInput};
-use crate::mechanics::derive;
+use crate::mechanics::derive_equations;
 use crate::report::text;
 use crate::symbolic::Syntax;
 
@@ -20,7 +20,8 @@ pub fn run_eom(input: &ModelInput, args: &EomArgs) -> Result<CommandOutput, CliE
 
 /// The equations (or the derivation) of `model` in `format`.
 fn render(model: &crate::model::Model, steps: bool, format: EomFormat) -> Result<String, String> {
-    let mut derived = derive(model).map_err(|e| e.to_string())?;
+    // The equations are printed, never compiled: no mass-matrix form.
+    let mut derived = derive_equations(model).map_err(|e| e.to_string())?;
     let text = match format {
         EomFormat::Json => {
             text::equations_json_text(model, &mut derived, steps).map_err(|e| e.to_string())?

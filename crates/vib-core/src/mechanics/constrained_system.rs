@@ -59,6 +59,7 @@ fn compile_error(e: crate::symbolic::UnboundSymbol) -> MechanicsError {
 impl ConstrainedSystem {
     /// Compiles the augmented system of a derived model with constraints.
     pub fn new(derived: &Derived, model: &Model) -> Result<ConstrainedSystem, MechanicsError> {
+        let mass_form = derived.complete_mass_form()?;
         let mut store = derived.store.clone();
         let n = derived.coordinates.len();
         let constraints = &derived.constraints;
@@ -67,13 +68,12 @@ impl ConstrainedSystem {
         let mut inputs: Vec<SymId> = derived.coordinates.iter().map(|c| c[0]).collect();
         inputs.extend(derived.coordinates.iter().map(|c| c[1]));
         inputs.push(t);
-        let mut dynamics: Vec<_> = derived
-            .mass_form
+        let mut dynamics: Vec<_> = mass_form
             .mass
             .iter()
             .map(|&e| store.collect_motion(e))
             .collect();
-        for &f in &derived.mass_form.rhs {
+        for &f in &mass_form.rhs {
             dynamics.push(store.collect_motion(f));
         }
         dynamics.extend_from_slice(&constraints.gradient);

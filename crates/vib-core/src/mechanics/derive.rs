@@ -67,7 +67,8 @@ pub struct Derived {
     pub derivations: Vec<Derivation>,
     /// The equations in their printed, collected form (each `= 0`).
     pub equations: Vec<Id>,
-    /// M(q) q'' = f(q, q', t) (without the constraint forces).
+    /// M(q) q'' = f(q, q', t) (without the constraint forces); empty when
+    /// derived by [`derive_equations`].
     pub mass_form: MassMatrixForm,
     /// The holonomic constraints (spec §3.8); empty for most models.
     pub constraints: super::constraints::Constraints,
@@ -165,8 +166,21 @@ fn internal(what: &'static str) -> MechanicsError {
     MechanicsError::Internal { what }
 }
 
-/// Builds the symbolic energies of a model and derives its equations of motion.
+/// Builds the symbolic energies of a model and derives its equations of
+/// motion and their mass-matrix form.
 pub fn derive(model: &Model) -> Result<Derived, MechanicsError> {
+    derive_with(model, true)
+}
+
+/// [`derive`] without the mass-matrix form (`mass_form` is left empty, and
+/// compiling the result is refused): what printing the equations, their
+/// derivation and the energies reads (`vib eom`). Everything else is the
+/// same nodes as [`derive`] gives.
+pub fn derive_equations(model: &Model) -> Result<Derived, MechanicsError> {
+    derive_with(model, false)
+}
+
+fn derive_with(model: &Model, with_mass_form: bool) -> Result<Derived, MechanicsError> {
     let mut s = Store::new();
     let params: Vec<SymId> = model
         .params
@@ -226,7 +240,11 @@ pub fn derive(model: &Model) -> Result<Derived, MechanicsError> {
     // What follows expands only the new partials and right-hand sides.
     s.forget_expansions();
     let mut equations: Vec<Id> = raw.iter().map(|&e| s.collect_motion(e)).collect();
-    let mass_form = mass_matrix_form(&mut s, &raw);
+    let mass_form = if with_mass_form {
+        mass_matrix_form(&mut s, &raw)
+    } else {
+        MassMatrixForm::default()
+    };
     let phi = model
         .constraints
         .iter()
@@ -251,6 +269,18 @@ pub fn derive(model: &Model) -> Result<Derived, MechanicsError> {
 }
 
 impl Derived {
+    /// The mass-matrix form, or the error that it was not derived
+    /// ([`derive_equations`]).
+    pub fn complete_mass_form(&self) -> Result<&MassMatrixForm, MechanicsError> {
+        let n = self.coordinates.len();
+        let form = &self.mass_form;
+        if form.mass.len() == n * n && form.rhs.len() == n {
+            Ok(form)
+        } else {
+            Err(internal("mass-matrix form (derived without it)"))
+        }
+    }
+
     /// The equations as printed text, `LHS = 0`.
     pub fn equation_texts(&self) -> Vec<String> {
         self.equations
@@ -287,5 +317,32 @@ impl Derived {
     pub fn energy_text(&mut self, e: Id) -> String {
         let c = self.store.collect_motion(e);
         self.store.text(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{derive, derive_equations};
+    use crate::mechanics::CompiledSystem;
+    use crate::model::check_source;
+
+    /// The equations without the mass-matrix form print as the full
+    /// derivation's do, and compiling them is refused (an error, no panic).
+    #[test]
+    fn equations_alone_print_alike_and_do_not_compile() {
+        let source = "param m = 1 kg\nparam k = 4 N/m\nparam l = 1 m\nparam g = 9.81 m/s^2\n\
+                      coord x m\ncoord q rad\n\
+                      kinetic 1/2*m*(x'^2 + (x' + l*cos(q)*q')^2 + (l*sin(q)*q')^2)\n\
+                      potential 1/2*k*x^2 - m*g*l*cos(q)\n";
+        let model = check_source(source, &[]).expect("model checks");
+        let mut full = derive(&model).expect("derives");
+        let mut alone = derive_equations(&model).expect("derives");
+        assert_eq!(alone.equation_texts(), full.equation_texts());
+        let (t_full, t_alone) = (full.energies.kinetic, alone.energies.kinetic);
+        assert_eq!(alone.energy_text(t_alone), full.energy_text(t_full));
+        assert!(alone.mass_form.mass.is_empty() && alone.complete_mass_form().is_err());
+        assert!(full.complete_mass_form().is_ok());
+        assert!(CompiledSystem::new(&alone, &model).is_err());
+        assert!(CompiledSystem::new(&full, &model).is_ok());
     }
 }

@@ -82,7 +82,7 @@ pub fn lagrange_equations(store: &mut Store, energies: &Energies) -> Vec<Derivat
 
 /// M(q) q'' = f(q, q', t): the equations are linear in the accelerations,
 /// M_ij = ∂E_i/∂q_j'' and f_i = −E_i at q'' = 0.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct MassMatrixForm {
     /// Row-major n×n.
     pub mass: Vec<Id>,

@@ -13,5 +13,5 @@ pub mod linearize;
 pub mod periodic;
 pub mod system;
 
-pub use derive::{Derived, MechanicsError, derive};
+pub use derive::{Derived, MechanicsError, derive, derive_equations};
 pub use system::CompiledSystem;

@@ -140,6 +140,7 @@ impl CompiledSystem {
         model: &Model,
         backend: Backend,
     ) -> Result<CompiledSystem, MechanicsError> {
+        let mass_form = derived.complete_mass_form()?;
         let mut store = derived.store.clone();
         let n = derived.coordinates.len();
         let t = store.time();
@@ -148,14 +149,12 @@ impl CompiledSystem {
         inputs.push(t);
         // The collected forms sum each coefficient once (Σ m_k becomes one
         // constant), which makes the tapes much shorter than the expanded ones.
-        let mut forces: Vec<_> = derived
-            .mass_form
+        let mut forces: Vec<_> = mass_form
             .rhs
             .iter()
             .map(|&f| store.collect_motion(f))
             .collect();
-        let masses: Vec<_> = derived
-            .mass_form
+        let masses: Vec<_> = mass_form
             .mass
             .iter()
             .map(|&m| store.collect_motion(m))
