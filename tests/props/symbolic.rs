@@ -4,7 +4,7 @@
 //! back the same expression.
 
 use proptest::prelude::*;
-use vib::symbolic::{Fun, FxMap, Id, Store, SymId};
+use vib::symbolic::{Fun, FxMap, Id, Node, Store, SymId};
 
 #[derive(Debug, Clone)]
 pub(crate) enum Ast {
@@ -210,6 +210,49 @@ proptest! {
             for (k, &s) in wrt.iter().enumerate() {
                 let d = f.store.diff(id, s);
                 prop_assert_eq!(gradient[k], d, "∂/∂{}", f.store.symbol(s).name);
+            }
+        }
+    }
+}
+
+/// Every node of an expression (with repeats).
+fn subterms(store: &Store, e: Id) -> Vec<Id> {
+    let mut out = vec![e];
+    let mut k = 0;
+    while k < out.len() {
+        match store.node(out[k]) {
+            Node::Add(xs) | Node::Mul(xs) => out.extend_from_slice(xs),
+            Node::Pow(b, x) => out.extend([*b, *x]),
+            Node::Call(_, a) => out.push(*a),
+            Node::Num(_) | Node::Sym(_) => {}
+        }
+        k += 1;
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(crate::config(400))]
+
+    #[test]
+    fn expand_shortcut_is_the_whole_walk(e in ast(), e2 in ast()) {
+        // `expand` gives a node flagged expanded back without walking it:
+        // the whole walk (no shortcut, a memo of its own) must agree, on the
+        // expression, its product with another, and every subterm.
+        let mut f = fixture();
+        let one = build(&mut f, &e);
+        let other = build(&mut f, &e2);
+        let product = f.store.mul2(one, other);
+        let fast = f.store.expand(product);
+        let walked = f.store.expand_by_walk(product);
+        prop_assert_eq!(fast, walked, "{}", f.store.text(product));
+        for top in [one, other, product, fast] {
+            for x in subterms(&f.store, top) {
+                let walked = f.store.expand_by_walk(x);
+                prop_assert_eq!(f.store.expand(x), walked);
+                if f.store.is_expanded(x) {
+                    prop_assert_eq!(walked, x, "{}", f.store.text(x));
+                }
             }
         }
     }

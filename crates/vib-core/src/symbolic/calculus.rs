@@ -273,14 +273,31 @@ impl Store {
         }
     }
 
+    /// [`Store::expand`] by the whole walk, without the [`Store::is_expanded`]
+    /// shortcut and with a memo of its own: the slower reference the
+    /// property tests hold the shortcut to.
+    #[doc(hidden)]
+    pub fn expand_by_walk(&mut self, e: Id) -> Id {
+        self.expand_walk(e, &mut FxMap::default(), false)
+    }
+
     fn expand_memo(&mut self, e: Id, memo: &mut FxMap<Id, Id>) -> Id {
+        self.expand_walk(e, memo, true)
+    }
+
+    fn expand_walk(&mut self, e: Id, memo: &mut FxMap<Id, Id>, shortcut: bool) -> Id {
+        if shortcut && self.is_expanded(e) {
+            // What the walk below would give back unchanged, without the walk.
+            return e;
+        }
         if let Some(&r) = memo.get(&e) {
             return r;
         }
         let r = match self.shape(e) {
             Shape::Num(_) | Shape::Sym(_) => e,
             Shape::Add(xs) => {
-                let ys: Vec<Id> = self.map_children(xs, |store, x| store.expand_memo(x, memo));
+                let ys: Vec<Id> =
+                    self.map_children(xs, |store, x| store.expand_walk(x, memo, shortcut));
                 if ys == self.list(xs) && self.is_plain_sum(e) {
                     // Summing a plain sum's own terms again gives it back.
                     e
@@ -289,7 +306,8 @@ impl Store {
                 }
             }
             Shape::Mul(xs) => {
-                let ys: Vec<Id> = self.map_children(xs, |store, x| store.expand_memo(x, memo));
+                let ys: Vec<Id> =
+                    self.map_children(xs, |store, x| store.expand_walk(x, memo, shortcut));
                 if ys == self.list(xs) && !ys.iter().any(|&y| self.term_count(y) > 1) {
                     // A product without sums is expanded already.
                     e
@@ -298,8 +316,8 @@ impl Store {
                 }
             }
             Shape::Pow(b, x) => {
-                let b2 = self.expand_memo(b, memo);
-                let x2 = self.expand_memo(x, memo);
+                let b2 = self.expand_walk(b, memo, shortcut);
+                let x2 = self.expand_walk(x, memo, shortcut);
                 match (self.node(b2), self.as_num(x2).and_then(Num::as_integer)) {
                     (Node::Add(_), Some(n)) if (2..=32).contains(&n) => {
                         let factors = vec![b2; n as usize];
@@ -309,7 +327,7 @@ impl Store {
                 }
             }
             Shape::Call(f, a) => {
-                let a2 = self.expand_memo(a, memo);
+                let a2 = self.expand_walk(a, memo, shortcut);
                 self.call(f, a2)
             }
         };

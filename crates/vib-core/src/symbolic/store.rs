@@ -166,6 +166,9 @@ pub struct Store {
     masks: Vec<Mask>,
     min_ranks: Vec<u32>,
     max_ranks: Vec<u32>,
+    /// Per node: true when [`Store::expand`] gives the node itself (see
+    /// [`Store::is_expanded`]).
+    expanded: Vec<bool>,
     /// The structural hash of each node (so growing the table rehashes
     /// nothing): computed from its children's hashes, never their ids, it is
     /// also the key of the canonical order of children ([`Store::cmp_structure`]).
@@ -255,6 +258,7 @@ impl Store {
             masks: Vec::new(),
             min_ranks: Vec::new(),
             max_ranks: Vec::new(),
+            expanded: Vec::new(),
             hashes: Vec::new(),
             table: hashbrown::HashTable::new(),
             symbols: Vec::new(),
@@ -527,6 +531,34 @@ impl Store {
         self.max_ranks[id.0 as usize]
     }
 
+    /// True when [`Store::expand`] is known to give the node itself: a
+    /// number, a symbol, or a node of expanded children that expand would
+    /// rebuild unchanged (a sum without a number term, a product without a
+    /// sum factor, a power other than a sum to an integer 2…32, a call).
+    #[inline]
+    pub fn is_expanded(&self, id: Id) -> bool {
+        self.expanded[id.0 as usize]
+    }
+
+    /// [`Store::is_expanded`] of a node about to be pushed, from its children's.
+    fn expanded_when_pushed(&self, packed: Packed) -> bool {
+        let done = |x: &Id| self.expanded[x.0 as usize];
+        let is_sum = |x: &Id| matches!(self.nodes[x.0 as usize], Packed::Add(..));
+        match packed {
+            Packed::Num(_) | Packed::Sym(_) => true,
+            Packed::Add(start, len) => self.span(start, len).iter().all(|x| {
+                done(x) && !matches!(self.nodes[x.0 as usize], Packed::Add(..) | Packed::Num(_))
+            }),
+            Packed::Mul(start, len) => self.span(start, len).iter().all(|x| done(x) && !is_sum(x)),
+            Packed::Pow(b, e) => {
+                let power_of_sum = is_sum(&b)
+                    && matches!(self.as_num(e).and_then(Num::as_integer), Some(n) if (2..=32).contains(&n));
+                done(&b) && done(&e) && !power_of_sum
+            }
+            Packed::Call(_, a) => done(&a),
+        }
+    }
+
     /// True when the expression holds no time, coordinate, velocity or acceleration.
     pub fn is_constant(&self, id: Id) -> bool {
         self.max_rank(id) < RANK_TIME
@@ -691,7 +723,9 @@ impl Store {
                 (self.masks[a], self.min_ranks[a], self.max_ranks[a])
             }
         };
+        let expanded = self.expanded_when_pushed(packed);
         let id = Id(self.nodes.len() as u32);
+        self.expanded.push(expanded);
         self.nodes.push(packed);
         self.rests.push(UNKNOWN);
         self.masks.push(mask);
