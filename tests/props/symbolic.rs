@@ -256,6 +256,33 @@ proptest! {
             }
         }
     }
+
+    #[test]
+    fn simplify_shortcuts_are_the_whole_passes(e in ast(), e2 in ast(), e3 in ast()) {
+        // `simplify` skips an identity none of whose patterns occurs and an
+        // argument flagged expanded: the same nodes as every pass over every
+        // term (`simplify_by_walk`), here on products of sin and cos of the
+        // random expressions too (where the identities apply).
+        let mut f = fixture();
+        let (p, q, r) = (build(&mut f, &e), build(&mut f, &e2), build(&mut f, &e3));
+        let s = &mut f.store;
+        let (sp, cp, sq, cq) = (s.call(Fun::Sin, p), s.call(Fun::Cos, p), s.call(Fun::Sin, q), s.call(Fun::Cos, q));
+        let cos_cos = s.mul(&[r, cp, cq]);
+        let sin_sin = s.mul(&[r, sp, sq]);
+        let sin_square = s.powi(sp, 2);
+        let cos_square = s.powi(cp, 2);
+        let squares = s.add(&[sin_square, cos_square, q]);
+        let squares = s.mul2(r, squares);
+        let angles = s.add(&[cos_cos, sin_sin, p]);
+        let sin_cos = s.mul(&[q, sp, cq]);
+        let cos_sin = s.mul(&[q, cp, sq]);
+        let mixed = s.sub(sin_cos, cos_sin);
+        for id in [p, q, r, squares, angles, mixed, s.add(&[squares, angles, mixed])] {
+            let fast = f.store.simplify(id);
+            let walked = f.store.simplify_by_walk(id);
+            prop_assert_eq!(fast, walked, "{}", f.store.text(id));
+        }
+    }
 }
 
 #[test]

@@ -7,6 +7,29 @@
 use super::number::Num;
 use super::store::{Fun, FxMap, Id, Node, Shape, Store};
 
+/// Which identities may apply to the terms of a sum ([`Store::trig_patterns`]).
+#[derive(Clone, Copy, Default)]
+struct TrigPatterns {
+    /// Some term has a cos(a)^n, n ≥ 2.
+    cos_square: bool,
+    /// Some term has two sin or cos factors to the power one.
+    two_angles: bool,
+}
+
+impl TrigPatterns {
+    const ALL: TrigPatterns = TrigPatterns {
+        cos_square: true,
+        two_angles: true,
+    };
+
+    fn or(self, other: TrigPatterns) -> TrigPatterns {
+        TrigPatterns {
+            cos_square: self.cos_square || other.cos_square,
+            two_angles: self.two_angles || other.two_angles,
+        }
+    }
+}
+
 /// A term of an expanded sum: coefficient and (base, exponent) factors.
 struct Term {
     coefficient: Num,
@@ -28,8 +51,25 @@ impl Store {
     fn simplify_uncached(&mut self, e: Id) -> Id {
         let mut current = self.expand(e);
         for _ in 0..8 {
-            let next = self.trig_pass(current);
+            let next = self.trig_pass(current, true);
             let next = self.expand(next);
+            if next == current {
+                break;
+            }
+            current = next;
+        }
+        current
+    }
+
+    /// [`Store::simplify`] without its memo and shortcuts: the whole
+    /// expansion walk ([`Store::expand_by_walk`]) and every pass of the
+    /// identities over every term. The slower reference of the property tests.
+    #[doc(hidden)]
+    pub fn simplify_by_walk(&mut self, e: Id) -> Id {
+        let mut current = self.expand_by_walk(e);
+        for _ in 0..8 {
+            let next = self.trig_pass(current, false);
+            let next = self.expand_by_walk(next);
             if next == current {
                 break;
             }
@@ -81,11 +121,33 @@ impl Store {
     }
 
     /// One pass of the identities over a sum (and inside function arguments).
-    fn trig_pass(&mut self, e: Id) -> Id {
+    /// With `shortcut`, an identity none of whose patterns occurs in a term
+    /// ([`Store::trig_patterns`]) is not tried: its pass would give the
+    /// terms back as they are.
+    fn trig_pass(&mut self, e: Id, shortcut: bool) -> Id {
         let before = self.terms(e);
-        let terms: Vec<Id> = before.iter().map(|&t| self.simplify_arguments(t)).collect();
-        let terms = self.pythagoras(&terms);
-        let terms = self.angle_sums(&terms);
+        let terms: Vec<Id> = before
+            .iter()
+            .map(|&t| self.simplify_arguments(t, shortcut))
+            .collect();
+        let patterns = if shortcut {
+            terms
+                .iter()
+                .fold(TrigPatterns::default(), |p, &t| p.or(self.trig_patterns(t)))
+        } else {
+            TrigPatterns::ALL
+        };
+        let terms = if patterns.cos_square {
+            self.pythagoras(&terms)
+        } else {
+            terms
+        };
+        let terms = if patterns.two_angles || patterns.cos_square {
+            // Pythagoras may have made new products of two angles.
+            self.angle_sums(&terms)
+        } else {
+            terms
+        };
         if terms == before && self.is_plain_sum(e) {
             // No identity applied: the sum is unchanged.
             return e;
@@ -93,11 +155,42 @@ impl Store {
         self.add(&terms)
     }
 
-    /// Simplifies the arguments of the functions in a term.
-    fn simplify_arguments(&mut self, t: Id) -> Id {
+    /// What in a term the identities look for, without splitting it: a
+    /// cos(a)^n with an integer n ≥ 2 (Pythagoras starts from those), and
+    /// how many sin(a) and cos(a) factors to the power one (the angle sums
+    /// need two).
+    fn trig_patterns(&self, t: Id) -> TrigPatterns {
+        let mut patterns = TrigPatterns::default();
+        let mut ones = 0;
+        let mut look = |x: Id| {
+            let (base, exponent) = self.base_exponent(x);
+            match self.node(base) {
+                Node::Call(Fun::Sin | Fun::Cos, _) if exponent == self.one() => ones += 1,
+                Node::Call(Fun::Cos, _)
+                    if self.integer_exponent(exponent).is_some_and(|n| n >= 2) =>
+                {
+                    patterns.cos_square = true;
+                }
+                _ => {}
+            }
+        };
+        match self.node(t) {
+            Node::Mul(xs) => xs.iter().for_each(|&x| look(x)),
+            _ => look(t),
+        }
+        patterns.two_angles = ones >= 2;
+        patterns
+    }
+
+    /// Simplifies the arguments of the functions in a term. With `shortcut`,
+    /// an argument flagged expanded ([`Store::is_expanded`]) is known to stay.
+    fn simplify_arguments(&mut self, t: Id, shortcut: bool) -> Id {
+        let changes = |store: &Store, x: Id| {
+            store.is_call_on_sum(x) && !(shortcut && store.call_on_expanded(x))
+        };
         let has_call_on_sum = match self.node(t) {
-            Node::Mul(xs) => xs.iter().any(|&x| self.is_call_on_sum(x)),
-            _ => self.is_call_on_sum(t),
+            Node::Mul(xs) => xs.iter().any(|&x| changes(self, x)),
+            _ => changes(self, t),
         };
         if !has_call_on_sum {
             // Nothing to expand: the term as it is (no split, no allocation).
@@ -131,6 +224,12 @@ impl Store {
         let c = self.num(term.coefficient);
         factors.push(c);
         self.mul(&factors)
+    }
+
+    /// A factor that is a function of an argument flagged expanded, or a power of one.
+    fn call_on_expanded(&self, x: Id) -> bool {
+        let (base, _) = self.base_exponent(x);
+        matches!(self.node(base), Node::Call(_, a) if self.is_expanded(*a))
     }
 
     /// A factor that is a function of a sum, or a power of one.
