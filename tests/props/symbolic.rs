@@ -258,6 +258,37 @@ proptest! {
     }
 
     #[test]
+    fn products_in_place_are_the_sorted_products(e in ast(), e2 in ast(), k in 0usize..6) {
+        // `mul` of two factors puts a new factor into a product in place,
+        // and `product_without` drops one: the nodes `mul` gives by
+        // flattening and sorting (`mul_by_sorting`), for every pair of
+        // subterms of two random expressions and their product.
+        let mut f = fixture();
+        let one = build(&mut f, &e);
+        let other = build(&mut f, &e2);
+        let product = f.store.mul2(one, other);
+        let mut nodes = subterms(&f.store, product);
+        nodes.extend(subterms(&f.store, one));
+        nodes.sort();
+        nodes.dedup();
+        nodes.truncate(24);
+        for &a in &nodes {
+            for &b in &nodes {
+                let fast = f.store.mul(&[a, b]);
+                let sorted = f.store.mul_by_sorting(&[a, b]);
+                prop_assert_eq!(fast, sorted, "{} · {}", f.store.text(a), f.store.text(b));
+            }
+            if let Node::Mul(xs) = f.store.node(a) {
+                let mut factors = xs.to_vec();
+                let k = k % factors.len();
+                factors[k] = f.store.one();
+                let sorted = f.store.mul_by_sorting(&factors);
+                prop_assert_eq!(f.store.product_without(a, k), sorted, "{} without {}", f.store.text(a), k);
+            }
+        }
+    }
+
+    #[test]
     fn simplify_shortcuts_are_the_whole_passes(e in ast(), e2 in ast(), e3 in ast()) {
         // `simplify` skips an identity none of whose patterns occurs and an
         // argument flagged expanded: the same nodes as every pass over every
@@ -307,6 +338,28 @@ fn known_forms() {
     let d = s.parse("a*θ^3").unwrap();
     let d = s.diff(d, f.x);
     assert_eq!(f.store.text(d), "3*a*θ^2");
+}
+
+/// A product that `scale` left holding a 0^(negative) (`-(1/0)`) is still
+/// absorbed by it when multiplied or when a factor is dropped: the in-place
+/// products give what sorting gives.
+#[test]
+fn in_place_products_keep_the_absorbing_zero_power() {
+    let mut f = fixture();
+    let s = &mut f.store;
+    let undefined = s.parse("1/0").unwrap();
+    let negated = s.neg(undefined);
+    let a = s.sym(f.a);
+    assert_eq!(s.mul(&[a, negated]), s.mul_by_sorting(&[a, negated]));
+    let product = s.mul_by_sorting(&[negated, a]);
+    let x = s.sym(f.x);
+    let with_x = s.mul_by_sorting(&[product, x]);
+    if let vib::symbolic::Node::Mul(xs) = s.node(with_x) {
+        let mut factors = xs.to_vec();
+        let last = factors.len() - 1;
+        factors[last] = s.one();
+        assert_eq!(s.product_without(with_x, last), s.mul_by_sorting(&factors));
+    }
 }
 
 /// 0^(negative) is one unsigned node that absorbs the products it is in, so

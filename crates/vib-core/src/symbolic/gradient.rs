@@ -92,6 +92,11 @@ impl Store {
                     let p = self.partials(self.child(xs, i), walk);
                     for k in 0..p.len as usize {
                         let (slot, di) = walk.entries[p.start as usize + k];
+                        if di == self.one() {
+                            // The product with the factor replaced by 1: the others.
+                            terms.push((slot, self.product_without(e, i)));
+                            continue;
+                        }
                         factors.clear();
                         factors.extend_from_slice(self.list(xs));
                         factors[i] = di;

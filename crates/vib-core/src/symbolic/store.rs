@@ -12,6 +12,7 @@ use std::hash::{Hash, Hasher};
 pub use rustc_hash::FxHashMap as FxMap;
 
 mod canonical;
+mod product;
 
 /// A set of symbol bits ([`Store::mask`]).
 pub type Mask = u128;

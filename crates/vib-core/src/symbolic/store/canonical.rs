@@ -222,7 +222,7 @@ impl Store {
         self.mul(&[a, r])
     }
 
-    fn base_and_exponent(&self, id: Id) -> (Id, Id) {
+    pub(super) fn base_and_exponent(&self, id: Id) -> (Id, Id) {
         match self.node(id) {
             Node::Pow(b, e) => (*b, *e),
             _ => (id, ONE),
@@ -231,6 +231,19 @@ impl Store {
 
     /// The canonical product of the factors.
     pub fn mul(&mut self, factors: &[Id]) -> Id {
+        if let &[a, b] = factors
+            && let Some(product) = self.mul_in_place(a, b)
+        {
+            return product;
+        }
+        self.mul_by_sorting(factors)
+    }
+
+    /// [`Store::mul`] by flattening, grouping by base and sorting, without
+    /// the in-place shortcut for two factors: the slower reference the
+    /// property tests hold the shortcut to.
+    #[doc(hidden)]
+    pub fn mul_by_sorting(&mut self, factors: &[Id]) -> Id {
         let mut scratch = std::mem::take(&mut self.mul_scratch);
         let product = self.mul_with(factors, &mut scratch);
         self.mul_scratch = scratch;
