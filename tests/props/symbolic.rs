@@ -289,6 +289,51 @@ proptest! {
     }
 
     #[test]
+    fn exact_division_is_the_product_with_inverse_powers(e in ast(), e2 in ast(), k in 0usize..6, two in any::<bool>(), off in 0i64..2) {
+        // A term divided by one or two factors it holds (their integer
+        // powers, or one more) is split_coefficient of the product with
+        // their inverses.
+        let mut f = fixture();
+        let one = build(&mut f, &e);
+        let other = build(&mut f, &e2);
+        let s = &mut f.store;
+        let (so, co) = (s.call(Fun::Sin, one), s.call(Fun::Cos, other));
+        let square = s.powi(co, 2);
+        let term = s.mul(&[one, other, so, square]);
+        let mut nodes = subterms(s, term);
+        nodes.dedup();
+        for t in nodes {
+            let factors: Vec<Id> = match s.node(t) {
+                Node::Mul(xs) => xs.iter().copied().filter(|&x| s.as_num(x).is_none()).collect(),
+                _ => vec![t],
+            };
+            if factors.is_empty() {
+                continue;
+            }
+            let pick = |i: usize| {
+                let x = factors[i % factors.len()];
+                match s.node(x) {
+                    Node::Pow(b, n) => (*b, s.as_num(*n).and_then(|n| n.as_integer()).unwrap_or(1)),
+                    _ => (x, 1),
+                }
+            };
+            let (b, n) = pick(k);
+            let mut bases = vec![(b, n + off)];
+            if two && factors.len() > 1 {
+                bases.push(pick(k + 1));
+            }
+            if let Some(fast) = s.divide_exactly(t, &bases) {
+                let mut product = vec![t];
+                for &(b, n) in &bases {
+                    product.push(s.powi(b, -n));
+                }
+                let q = s.mul_by_sorting(&product);
+                prop_assert_eq!(fast, s.split_coefficient(q), "{} / {:?}", s.text(t), bases);
+            }
+        }
+    }
+
+    #[test]
     fn simplify_shortcuts_are_the_whole_passes(e in ast(), e2 in ast(), e3 in ast()) {
         // `simplify` skips an identity none of whose patterns occurs and an
         // argument flagged expanded: the same nodes as every pass over every

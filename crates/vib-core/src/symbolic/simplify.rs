@@ -112,6 +112,9 @@ impl Store {
 
     /// term / (the given bases to the given integer powers), as (coefficient, rest).
     fn divide_out(&mut self, t: Id, bases: &[(Id, i64)]) -> (Num, Id) {
+        if let Some(split) = self.divide_exactly(t, bases) {
+            return split;
+        }
         let mut factors = vec![t];
         for &(b, n) in bases {
             factors.push(self.powi(b, -n));

@@ -48,13 +48,8 @@ impl Store {
                 let hash = self.structural_hash(key);
                 let rest = match self.lookup(key, hash) {
                     Some(found) => found,
-                    None => {
-                        let from = start as usize + 1;
-                        let new_start = self.children.len() as u32;
-                        self.children
-                            .extend_from_within(from..from + len as usize - 1);
-                        self.push(Packed::Mul(new_start, len - 1), hash)
-                    }
+                    // The arena only grows: the rest's list is the tail of the product's.
+                    None => self.push(Packed::Mul(start + 1, len - 1), hash),
                 };
                 self.rests[id.0 as usize] = rest;
                 (n, rest)

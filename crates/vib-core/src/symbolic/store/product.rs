@@ -1,6 +1,6 @@
 //! Products that need no sorting: a canonical product times one more
-//! factor whose base is new to it, and a canonical product without one of
-//! its factors. Both are the node [`Store::mul`] makes of the same factors
+//! factor whose base is new to it, a canonical product without one of its
+//! factors, and a term divided by factors it holds. Both are the node [`Store::mul`] makes of the same factors
 //! (its sorts put the factors where these put them), found without
 //! flattening, grouping by base and sorting again; the expansion of
 //! products of sums and the partials of products make most products so.
@@ -112,6 +112,76 @@ impl Store {
         };
         self.list_scratch = children;
         result
+    }
+
+    /// A term divided by factors it holds exactly, as (coefficient, rest):
+    /// when each base of `bases` (a symbol, a sum or a call other than exp)
+    /// is a factor of `t` to exactly that integer power, the bases distinct
+    /// and the coefficient exact, the rest is the
+    /// list of the other factors (what [`Store::split_coefficient`] of
+    /// `mul(t, b^-n, …)` gives, without making that product). None
+    /// otherwise, and when the one factor left is a sum (which `mul` would
+    /// scale term by term).
+    pub fn divide_exactly(&mut self, t: Id, bases: &[(Id, i64)]) -> Option<(Num, Id)> {
+        let mut children = std::mem::take(&mut self.list_scratch);
+        children.clear();
+        let found = self.divide_into(t, bases, &mut children);
+        let result = found.and_then(|coefficient| match children.len() {
+            0 => Some((coefficient, ONE)),
+            1 if matches!(self.packed(children[0]), Packed::Add(..)) => None,
+            1 => Some((coefficient, children[0])),
+            _ => Some((coefficient, self.intern_list(false, &children))),
+        });
+        self.list_scratch = children;
+        result
+    }
+
+    /// The coefficient of `t` and, into `children`, its factors but the
+    /// divided ones, if [`Store::divide_exactly`] applies.
+    fn divide_into(&self, t: Id, bases: &[(Id, i64)], children: &mut Vec<Id>) -> Option<Num> {
+        let factors = match self.node(t) {
+            Node::Mul(xs) => xs,
+            Node::Num(_) => return None,
+            _ => std::slice::from_ref(&t),
+        };
+        let mut coefficient = Num::ONE;
+        let mut divided = 0;
+        for &x in factors {
+            if let Node::Num(n) = self.node(x) {
+                if !n.is_exact() {
+                    return None;
+                }
+                coefficient = *n;
+                continue;
+            }
+            let (base, exponent) = self.base_and_exponent(x);
+            if base == ZERO {
+                return None;
+            }
+            match bases.iter().filter(|&&(b, _)| b == base).count() {
+                0 => children.push(x),
+                // b^-n is a power of b only for these bases (`pow` folds
+                // numbers, distributes over products, multiplies the
+                // exponent of a power and moves it into exp's argument).
+                1 if !matches!(
+                    self.packed(base),
+                    Packed::Sym(_) | Packed::Add(..) | Packed::Call(..)
+                ) || matches!(self.packed(base), Packed::Call(Fun::Exp, _)) =>
+                {
+                    return None;
+                }
+                1 => {
+                    let n = bases.iter().find(|&&(b, _)| b == base).map(|p| p.1);
+                    let power = self.as_num(exponent).and_then(Num::as_integer);
+                    if power.is_none() || power != n {
+                        return None;
+                    }
+                    divided += 1;
+                }
+                _ => return None,
+            }
+        }
+        (divided == bases.len()).then_some(coefficient)
     }
 
     /// Not a number or a product, nor 0^(negative) (which absorbs a product).
