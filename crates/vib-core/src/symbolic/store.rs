@@ -167,9 +167,9 @@ pub struct Store {
     masks: Vec<Mask>,
     min_ranks: Vec<u32>,
     max_ranks: Vec<u32>,
-    /// Per node: true when [`Store::expand`] gives the node itself (see
-    /// [`Store::is_expanded`]).
-    expanded: Vec<bool>,
+    /// One bit per node: set when [`Store::expand`] gives the node itself
+    /// (see [`Store::is_expanded`]).
+    expanded: Vec<u64>,
     /// The structural hash of each node (so growing the table rehashes
     /// nothing): computed from its children's hashes, never their ids, it is
     /// also the key of the canonical order of children ([`Store::cmp_structure`]).
@@ -538,12 +538,13 @@ impl Store {
     /// sum factor, a power other than a sum to an integer 2…32, a call).
     #[inline]
     pub fn is_expanded(&self, id: Id) -> bool {
-        self.expanded[id.0 as usize]
+        let i = id.0 as usize;
+        self.expanded[i / 64] >> (i % 64) & 1 == 1
     }
 
     /// [`Store::is_expanded`] of a node about to be pushed, from its children's.
     fn expanded_when_pushed(&self, packed: Packed) -> bool {
-        let done = |x: &Id| self.expanded[x.0 as usize];
+        let done = |x: &Id| self.is_expanded(*x);
         let is_sum = |x: &Id| matches!(self.nodes[x.0 as usize], Packed::Add(..));
         match packed {
             Packed::Num(_) | Packed::Sym(_) => true,
@@ -726,7 +727,13 @@ impl Store {
         };
         let expanded = self.expanded_when_pushed(packed);
         let id = Id(self.nodes.len() as u32);
-        self.expanded.push(expanded);
+        let i = id.0 as usize;
+        if i.is_multiple_of(64) {
+            self.expanded.push(0);
+        }
+        if let Some(word) = self.expanded.last_mut() {
+            *word |= u64::from(expanded) << (i % 64);
+        }
         self.nodes.push(packed);
         self.rests.push(UNKNOWN);
         self.masks.push(mask);
