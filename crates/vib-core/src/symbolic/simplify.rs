@@ -244,19 +244,11 @@ impl Store {
     /// c·R·sin²a + c'·R·cos²a → (c' − c)·R·cos²a + c·R (and R when c = c').
     fn pythagoras(&mut self, terms: &[Id]) -> Vec<Id> {
         let mut cos_squares: FxMap<(Id, Id), usize> = FxMap::default();
-        let mut split: Vec<Term> = Vec::with_capacity(terms.len());
         for (i, &t) in terms.iter().enumerate() {
-            let term = self.split_term(t);
-            for &(b, x) in &term.factors {
-                if let (Some((Fun::Cos, a)), Some(n)) =
-                    (self.trig_base(b), self.integer_exponent(x))
-                    && n >= 2
-                {
-                    let (_, rest) = self.divide_out(t, &[(b, 2)]);
-                    cos_squares.entry((rest, a)).or_insert(i);
-                }
+            for (b, a) in self.squared_factors(t, Fun::Cos) {
+                let (_, rest) = self.divide_out(t, &[(b, 2)]);
+                cos_squares.entry((rest, a)).or_insert(i);
             }
-            split.push(term);
         }
         if cos_squares.is_empty() {
             return terms.to_vec();
@@ -267,14 +259,7 @@ impl Store {
             if used[i] {
                 continue;
             }
-            let factors = split[i].factors.clone();
-            for (b, x) in factors {
-                let Some((Fun::Sin, a)) = self.trig_base(b) else {
-                    continue;
-                };
-                if self.integer_exponent(x).is_none_or(|n| n < 2) {
-                    continue;
-                }
+            for (b, a) in self.squared_factors(t, Fun::Sin) {
                 let (c_sin, rest) = self.divide_out(t, &[(b, 2)]);
                 let Some(&j) = cos_squares.get(&(rest, a)) else {
                     continue;
@@ -305,6 +290,30 @@ impl Store {
             .collect();
         out.extend(replacements);
         out
+    }
+
+    /// The factors f(a)^n of a term with an integer n ≥ 2, as (f(a), a), in
+    /// the order of the term's factors (what the split term lists; read
+    /// from the node, so a term without one allocates nothing).
+    fn squared_factors(&self, t: Id, f: Fun) -> Vec<(Id, Id)> {
+        let factors = match self.node(t) {
+            Node::Mul(xs) => xs,
+            _ => std::slice::from_ref(&t),
+        };
+        factors
+            .iter()
+            .filter_map(|&x| {
+                let (b, n) = self.base_exponent(x);
+                match self.node(b) {
+                    Node::Call(g, a)
+                        if *g == f && self.integer_exponent(n).is_some_and(|n| n >= 2) =>
+                    {
+                        Some((b, *a))
+                    }
+                    _ => None,
+                }
+            })
+            .collect()
     }
 
     /// Products of sin and cos of two different angles with matching partners
@@ -546,5 +555,45 @@ impl Store {
             .collect();
         result.push(self.add(&inner));
         result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::symbolic::{Fun, Store};
+
+    /// `squared_factors` reads from the node what filtering the split term
+    /// gives (the way Pythagoras found its factors before).
+    #[test]
+    fn squared_factors_are_the_split_terms_squares() {
+        let mut store = Store::new();
+        store.constant("a", 1.3);
+        store.coordinate("x");
+        store.coordinate("y");
+        for text in [
+            "3*a*sin(x)^2*cos(y)^3*x'",
+            "sin(x)^2",
+            "-cos(x - y)^2/2",
+            "cos(x)*sin(y)^(1/2)*sin(x)^4",
+            "a*cos(x)^2*cos(y)^2*sin(x)^2*sin(y)^3",
+            "x'^2",
+            "7",
+        ] {
+            let t = store.parse(text).expect("parses");
+            for f in [Fun::Sin, Fun::Cos] {
+                let split = store.split_term(t);
+                let expected: Vec<_> = split
+                    .factors
+                    .iter()
+                    .filter_map(
+                        |&(b, x)| match (store.trig_base(b), store.integer_exponent(x)) {
+                            (Some((g, a)), Some(n)) if g == f && n >= 2 => Some((b, a)),
+                            _ => None,
+                        },
+                    )
+                    .collect();
+                assert_eq!(store.squared_factors(t, f), expected, "{text}");
+            }
+        }
     }
 }
