@@ -316,10 +316,29 @@ impl Store {
             .collect()
     }
 
+    /// The sin(a) and cos(a) factors of a term to the power one, as (f, a,
+    /// f(a)), in the order of its factors (what the split term lists).
+    fn angle_factors(&self, t: Id) -> Vec<(Fun, Id, Id)> {
+        let factors = match self.node(t) {
+            Node::Mul(xs) => xs,
+            _ => std::slice::from_ref(&t),
+        };
+        factors
+            .iter()
+            .filter_map(|&x| {
+                let (b, n) = self.base_exponent(x);
+                if n != self.one() {
+                    return None;
+                }
+                self.trig_base(b).map(|(f, a)| (f, a, b))
+            })
+            .collect()
+    }
+
     /// Products of sin and cos of two different angles with matching partners
     /// combine into sin or cos of the sum or difference.
     fn angle_sums(&mut self, terms: &[Id]) -> Vec<Id> {
-        #[derive(Clone, Copy, PartialEq, Eq, Hash)]
+        #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
         enum Pair {
             CosCos,
             SinSin,
@@ -327,18 +346,15 @@ impl Store {
         }
         /// (kind, the rest of the term, first angle, second angle)
         type Key = (Pair, Id, Id, Id);
-        // key → (term index, coefficient)
-        let mut index: FxMap<Key, Vec<(usize, Num)>> = FxMap::default();
-        let mut candidates: Vec<Vec<(Key, Num)>> = Vec::with_capacity(terms.len());
+        // Every term's candidates, one list (term i's from starts[i]), and
+        // the same as (key, term index, coefficient) sorted by key, in term
+        // order within a key: flat, as T's 44 000 terms make one each.
+        let mut candidates: Vec<(Key, Num)> = Vec::with_capacity(terms.len());
+        let mut starts: Vec<usize> = Vec::with_capacity(terms.len() + 1);
+        let mut by_key: Vec<(Key, usize, Num)> = Vec::with_capacity(terms.len());
         for (i, &t) in terms.iter().enumerate() {
-            let term = self.split_term(t);
-            let trig: Vec<(Fun, Id, Id)> = term
-                .factors
-                .iter()
-                .filter(|(_, x)| *x == self.one())
-                .filter_map(|&(b, _)| self.trig_base(b).map(|(f, a)| (f, a, b)))
-                .collect();
-            let mut mine = Vec::new();
+            starts.push(candidates.len());
+            let trig = self.angle_factors(t);
             for p in 0..trig.len() {
                 for q in (p + 1)..trig.len() {
                     let (f1, a1, b1) = trig[p];
@@ -359,12 +375,14 @@ impl Store {
                         (Fun::Sin, Fun::Cos) => (Pair::SinCos, rest, a1, a2),
                         _ => (Pair::SinCos, rest, a2, a1),
                     };
-                    mine.push((key, c));
-                    index.entry(key).or_default().push((i, c));
+                    candidates.push((key, c));
+                    by_key.push((key, i, c));
                 }
             }
-            candidates.push(mine);
         }
+        starts.push(candidates.len());
+        // Stable: a key's entries stay in the order the terms came.
+        by_key.sort_by_key(|e| e.0);
         let mut used = vec![false; terms.len()];
         let mut out = Vec::new();
         for i in 0..terms.len() {
@@ -372,19 +390,18 @@ impl Store {
                 continue;
             }
             let mut done = false;
-            for &((pair, rest, a, b), c) in &candidates[i] {
+            for &((pair, rest, a, b), c) in &candidates[starts[i]..starts[i + 1]] {
                 let partner_key = match pair {
                     Pair::CosCos => (Pair::SinSin, rest, a, b),
                     Pair::SinSin => (Pair::CosCos, rest, a, b),
                     Pair::SinCos => (Pair::SinCos, rest, b, a),
                 };
-                let Some(partners) = index.get(&partner_key) else {
-                    continue;
-                };
-                let found = partners
+                let first = by_key.partition_point(|e| e.0 < partner_key);
+                let found = by_key[first..]
                     .iter()
-                    .find(|&&(j, c2)| j != i && !used[j] && (c2 == c || c2 == c.neg()))
-                    .copied();
+                    .take_while(|e| e.0 == partner_key)
+                    .map(|&(_, j, c2)| (j, c2))
+                    .find(|&(j, c2)| j != i && !used[j] && (c2 == c || c2 == c.neg()));
                 let Some((j, c2)) = found else { continue };
                 let same = c2 == c;
                 // The combined form's coefficient belongs to the cos·cos or the
@@ -562,8 +579,9 @@ impl Store {
 mod tests {
     use crate::symbolic::{Fun, Store};
 
-    /// `squared_factors` reads from the node what filtering the split term
-    /// gives (the way Pythagoras found its factors before).
+    /// `squared_factors` and `angle_factors` read from the node what
+    /// filtering the split term gives (the way Pythagoras and the angle
+    /// sums found their factors before).
     #[test]
     fn squared_factors_are_the_split_terms_squares() {
         let mut store = Store::new();
@@ -578,6 +596,8 @@ mod tests {
             "a*cos(x)^2*cos(y)^2*sin(x)^2*sin(y)^3",
             "x'^2",
             "7",
+            "sin(x)",
+            "2*a*cos(x)*cos(y)*sin(x - y)*x'*y'",
         ] {
             let t = store.parse(text).expect("parses");
             for f in [Fun::Sin, Fun::Cos] {
@@ -594,6 +614,16 @@ mod tests {
                     .collect();
                 assert_eq!(store.squared_factors(t, f), expected, "{text}");
             }
+            // And angle_factors what the angle sums filtered the split term for.
+            let split = store.split_term(t);
+            let one = store.one();
+            let expected: Vec<_> = split
+                .factors
+                .iter()
+                .filter(|(_, x)| *x == one)
+                .filter_map(|&(b, _)| store.trig_base(b).map(|(f, a)| (f, a, b)))
+                .collect();
+            assert_eq!(store.angle_factors(t), expected, "{text}");
         }
     }
 }
