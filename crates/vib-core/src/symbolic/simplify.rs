@@ -49,16 +49,7 @@ impl Store {
     }
 
     fn simplify_uncached(&mut self, e: Id) -> Id {
-        let mut current = self.expand(e);
-        for _ in 0..8 {
-            let next = self.trig_pass(current, true);
-            let next = self.expand(next);
-            if next == current {
-                break;
-            }
-            current = next;
-        }
-        current
+        self.simplify_passes(e, true)
     }
 
     /// [`Store::simplify`] without its memo and shortcuts: the whole
@@ -66,10 +57,23 @@ impl Store {
     /// identities over every term. The slower reference of the property tests.
     #[doc(hidden)]
     pub fn simplify_by_walk(&mut self, e: Id) -> Id {
-        let mut current = self.expand_by_walk(e);
+        self.simplify_passes(e, false)
+    }
+
+    /// Expansion, then passes of the identities and expansion until nothing
+    /// changes; with `shortcut`, expand's and the passes' shortcuts.
+    fn simplify_passes(&mut self, e: Id, shortcut: bool) -> Id {
+        let expand = |store: &mut Store, x: Id| {
+            if shortcut {
+                store.expand(x)
+            } else {
+                store.expand_by_walk(x)
+            }
+        };
+        let mut current = expand(self, e);
         for _ in 0..8 {
-            let next = self.trig_pass(current, false);
-            let next = self.expand_by_walk(next);
+            let next = self.trig_pass(current, shortcut);
+            let next = expand(self, next);
             if next == current {
                 break;
             }
@@ -177,10 +181,7 @@ impl Store {
                 _ => {}
             }
         };
-        match self.node(t) {
-            Node::Mul(xs) => xs.iter().for_each(|&x| look(x)),
-            _ => look(t),
-        }
+        self.factor_list(&t).iter().for_each(|&x| look(x));
         patterns.two_angles = ones >= 2;
         patterns
     }
@@ -292,15 +293,20 @@ impl Store {
         out
     }
 
+    /// The factors of a term as they are stored: a product's children (its
+    /// coefficient first), or the term itself.
+    fn factor_list<'a>(&'a self, t: &'a Id) -> &'a [Id] {
+        match self.node(*t) {
+            Node::Mul(xs) => xs,
+            _ => std::slice::from_ref(t),
+        }
+    }
+
     /// The factors f(a)^n of a term with an integer n ≥ 2, as (f(a), a), in
     /// the order of the term's factors (what the split term lists; read
     /// from the node, so a term without one allocates nothing).
     fn squared_factors(&self, t: Id, f: Fun) -> Vec<(Id, Id)> {
-        let factors = match self.node(t) {
-            Node::Mul(xs) => xs,
-            _ => std::slice::from_ref(&t),
-        };
-        factors
+        self.factor_list(&t)
             .iter()
             .filter_map(|&x| {
                 let (b, n) = self.base_exponent(x);
@@ -319,11 +325,7 @@ impl Store {
     /// The sin(a) and cos(a) factors of a term to the power one, as (f, a,
     /// f(a)), in the order of its factors (what the split term lists).
     fn angle_factors(&self, t: Id) -> Vec<(Fun, Id, Id)> {
-        let factors = match self.node(t) {
-            Node::Mul(xs) => xs,
-            _ => std::slice::from_ref(&t),
-        };
-        factors
+        self.factor_list(&t)
             .iter()
             .filter_map(|&x| {
                 let (b, n) = self.base_exponent(x);
