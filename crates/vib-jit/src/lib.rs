@@ -386,6 +386,18 @@ fn register_allocator(generation: Generation) -> &'static str {
     }
 }
 
+/// Cranelift's optimisation level for `generation`: none for code generated
+/// while the interpreter runs (its e-graph pass, about a quarter of the
+/// generation time, mostly finds nothing in a tape whose shared subterms are
+/// computed once already), speed where the caller waits for the code. Both
+/// give the same bits: the e-graph rewrites only what IEEE arithmetic keeps.
+fn optimisation(generation: Generation) -> &'static str {
+    match generation {
+        Generation::Soon => "none",
+        Generation::FastCode => "speed",
+    }
+}
+
 /// The host's ISA with the flags for `generation`, built once per process.
 fn isa(generation: Generation) -> Result<OwnedTargetIsa, NativeError> {
     static FAST: OnceLock<Result<OwnedTargetIsa, NativeError>> = OnceLock::new();
@@ -399,7 +411,9 @@ fn isa(generation: Generation) -> Result<OwnedTargetIsa, NativeError> {
 
 fn build_isa(generation: Generation) -> Result<OwnedTargetIsa, NativeError> {
     let mut flags = settings::builder();
-    flags.set("opt_level", "speed").map_err(error)?;
+    flags
+        .set("opt_level", optimisation(generation))
+        .map_err(error)?;
     flags
         .set("regalloc_algorithm", register_allocator(generation))
         .map_err(error)?;
