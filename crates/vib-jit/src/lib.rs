@@ -976,5 +976,6 @@ mod tests {
             assert_eq!(one[0].to_bits(), two[0].to_bits());
         }
         assert_eq!(register_allocator(Generation::Soon), "single_pass");
+        assert_eq!(optimisation(Generation::Soon), "none");
     }
 }
