@@ -665,12 +665,18 @@ mod tests {
             let start = [x0, v0, w];
             let options = FlowOptions::default();
             let system = |constants, drift| ForcedDuffing { k, a, c, f0, constants, drift };
+            let (end, reference) = rk4_reference(&mut system(0, 0.0), 0.0, period, &start, 20_000);
+            // A softening spring's start above its barrier (or one the force
+            // pumps over it) runs off to infinity within the period: no flow
+            // is then the right answer, and the case says nothing.
+            let escapes = !end.iter().all(|x| x.is_finite())
+                || (a < 0.0 && end[0].abs() > (k / -a).sqrt());
             let compact = flow(&mut system(1, 0.0), 0.0, period, &start, &options);
             let full = flow(&mut system(0, 0.0), 0.0, period, &start, &options);
             let (Ok(compact), Ok(full)) = (compact, full) else {
+                proptest::prop_assume!(!escapes, "the motion leaves the well");
                 return Err(proptest::test_runner::TestCaseError::fail("no flow"));
             };
-            let (end, reference) = rk4_reference(&mut system(0, 0.0), 0.0, period, &start, 20_000);
             let size = |m: &DMatrix<f64>| m.amax().max(1.0);
             let apart = |a: &[f64], b: &[f64]| {
                 a.iter().zip(b).fold(0.0f64, |e, (p, q)| e.max((p - q).abs()))
