@@ -20,6 +20,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
+use crate::analysis::simulation::ModeRange;
 use crate::symbolic::{
     CodeGenerator, Generation, NativeError, RhsCode, RhsOutputs, Tape, TapeCode,
 };
@@ -70,8 +71,6 @@ pub fn install() {
 pub fn installed() -> Option<&'static CodeCache> {
     INSTALLED.get().copied()
 }
-
-use crate::analysis::simulation::ModeRange;
 
 impl CodeCache {
     /// The cache the environment gives: `VIB_CACHE_DIR`, else the user's
