@@ -168,18 +168,29 @@ pub fn state_spectrum(
     let Some(lower) = mass_factor(m, c, k)? else {
         return Ok((Vec::new(), false));
     };
-    let (raw, state) = if n == 1 {
+    // The state matrix is built only where the defect test needs it (an
+    // eigenvalue on the positive imaginary axis): most points have none.
+    let (raw, inverses) = if n == 1 {
         let roots = quadratic_roots(m[(0, 0)], c[(0, 0)], k[(0, 0)]);
-        (roots.to_vec(), one_state(m, c, k))
+        (roots.to_vec(), None)
     } else {
-        let (scaled, state, rate) = state_matrices(&lower, c, k)?;
+        let (scaled, inverses, rate) = scaled_state(&lower, c, k)?;
         let values = crate::numeric::eigen::eigenvalues(&scaled)
             .map_err(|_| AnalysisError::EigenSolverFailed)?;
-        (values.iter().map(|value| value * rate).collect(), state)
+        (
+            values.iter().map(|value| value * rate).collect(),
+            Some(inverses),
+        )
     };
     let order = tidy_order(&raw, || nullity_of_real(k));
     let values: Vec<Complex64> = order.iter().map(|(value, _)| *value).collect();
-    let defective_imaginary = defective_on_imaginary_axis(&values, &state);
+    let defective_imaginary = values.iter().any(|v| v.re == 0.0 && v.im > 0.0) && {
+        let state = match &inverses {
+            Some((k_inverse, c_inverse)) => unscaled_state(k_inverse, c_inverse),
+            None => one_state(m, c, k),
+        };
+        defective_on_imaginary_axis(&values, &state)
+    };
     Ok((values, defective_imaginary))
 }
 
@@ -286,6 +297,21 @@ fn state_matrices(
     c: &DMatrix<f64>,
     k: &DMatrix<f64>,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>, f64), AnalysisError> {
+    let (scaled, (k_inverse, c_inverse), rate) = scaled_state(lower, c, k)?;
+    Ok((scaled, unscaled_state(&k_inverse, &c_inverse), rate))
+}
+
+/// The scaled state matrix of [`state_matrices`], `M⁻¹K` and `M⁻¹C`, and
+/// the rate.
+type ScaledState = (DMatrix<f64>, (DMatrix<f64>, DMatrix<f64>), f64);
+
+/// [`state_matrices`] without the state matrix: the scaled one, with
+/// `M⁻¹K` and `M⁻¹C` to build the state matrix from.
+fn scaled_state(
+    lower: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+) -> Result<ScaledState, AnalysisError> {
     let n = lower.nrows();
     let mass_inverse_k = cholesky_solve(lower, k)?;
     let mass_inverse_c = cholesky_solve(lower, c)?;
@@ -298,32 +324,68 @@ fn state_matrices(
         1.0
     };
     let mut scaled = DMatrix::<f64>::zeros(2 * n, 2 * n);
-    let mut state = DMatrix::<f64>::zeros(2 * n, 2 * n);
     for i in 0..n {
         scaled[(i, n + i)] = 1.0;
-        state[(i, n + i)] = 1.0;
         for j in 0..n {
             scaled[(n + i, j)] = -mass_inverse_k[(i, j)] / (rate * rate);
             scaled[(n + i, n + j)] = -mass_inverse_c[(i, j)] / rate;
-            state[(n + i, j)] = -mass_inverse_k[(i, j)];
-            state[(n + i, n + j)] = -mass_inverse_c[(i, j)];
         }
     }
     if scaled.iter().any(|value| !value.is_finite()) {
         return Err(AnalysisError::EigenSolverFailed);
     }
-    Ok((scaled, state, rate))
+    Ok((scaled, (mass_inverse_k, mass_inverse_c), rate))
 }
 
-/// `M⁻¹ B` from the Cholesky factor `L` of `M`.
+/// The state matrix `[0 I; −M⁻¹K −M⁻¹C]`.
+fn unscaled_state(mass_inverse_k: &DMatrix<f64>, mass_inverse_c: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = mass_inverse_k.nrows();
+    let mut state = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        state[(i, n + i)] = 1.0;
+        for j in 0..n {
+            state[(n + i, j)] = -mass_inverse_k[(i, j)];
+            state[(n + i, n + j)] = -mass_inverse_c[(i, j)];
+        }
+    }
+    state
+}
+
+/// `M⁻¹ B` from the Cholesky factor `L` of `M`: forward then back
+/// substitution in place, column by column, with nalgebra's
+/// `solve_lower_triangular` and `Lᵀ.solve_upper_triangular` operations in
+/// their order (the same bits) and one allocation instead of their six.
 fn cholesky_solve(lower: &DMatrix<f64>, rhs: &DMatrix<f64>) -> Result<DMatrix<f64>, AnalysisError> {
-    let half = lower
-        .solve_lower_triangular(rhs)
-        .ok_or(AnalysisError::EigenSolverFailed)?;
-    lower
-        .transpose()
-        .solve_upper_triangular(&half)
-        .ok_or(AnalysisError::EigenSolverFailed)
+    let n = lower.nrows();
+    if rhs.nrows() != n || lower.ncols() != n {
+        return Err(AnalysisError::EigenSolverFailed);
+    }
+    let mut x = rhs.clone();
+    for mut b in x.column_iter_mut() {
+        for i in 0..n {
+            let diagonal = lower[(i, i)];
+            if diagonal == 0.0 {
+                return Err(AnalysisError::EigenSolverFailed);
+            }
+            let coeff = b[i] / diagonal;
+            b[i] = coeff;
+            for r in i + 1..n {
+                b[r] = -coeff * lower[(r, i)] + b[r];
+            }
+        }
+        for i in (0..n).rev() {
+            let diagonal = lower[(i, i)];
+            if diagonal == 0.0 {
+                return Err(AnalysisError::EigenSolverFailed);
+            }
+            let coeff = b[i] / diagonal;
+            b[i] = coeff;
+            for r in 0..i {
+                b[r] = -coeff * lower[(i, r)] + b[r];
+            }
+        }
+    }
+    Ok(x)
 }
 
 /// |λ| at most this times max|λ| is the exact zero that a null space of K

@@ -144,6 +144,8 @@ pub struct Workspace {
     /// label of a followed point reuses those of its equilibrium test.
     last: Option<Matrices>,
     last_inputs: Vec<f64>,
+    /// The tape's M, C, K entries (row-major, one after another).
+    matrix_values: Vec<f64>,
 }
 
 /// The model derived once and compiled for many parameter sets.
@@ -271,6 +273,7 @@ impl Study {
             inputs: vec![0.0; self.n + self.base.len()],
             last: None,
             last_inputs: Vec::new(),
+            matrix_values: Vec::new(),
         }
     }
 
@@ -364,17 +367,37 @@ impl Study {
                 .zip(&ws.inputs)
                 .all(|(a, b)| a.to_bits() == b.to_bits());
         if !same {
-            ws.last = None;
+            // The previous matrices' storage is refilled (a map evaluates
+            // M, C, K thousands of times): no allocation per point.
+            let previous = ws.last.take();
             ws.last_inputs.clear();
-            let mut out = vec![0.0; 3 * n * n];
+            let out = &mut ws.matrix_values;
+            out.clear();
+            out.resize(3 * n * n, 0.0);
             // As `analyze` evaluates them: terms that cancel are exactly 0.
-            self.matrices
-                .eval_cancelling(&ws.inputs, &mut ws.matrices, &mut out);
+            self.matrices.eval_cancelling(&ws.inputs, &mut ws.matrices, out);
             if out.iter().all(|v| v.is_finite()) {
-                ws.last = Some(Matrices {
-                    m: DMatrix::from_row_slice(n, n, out.get(..n * n)?),
-                    c: DMatrix::from_row_slice(n, n, out.get(n * n..2 * n * n)?),
-                    k: DMatrix::from_row_slice(n, n, out.get(2 * n * n..)?),
+                let blocks = [
+                    out.get(..n * n)?,
+                    out.get(n * n..2 * n * n)?,
+                    out.get(2 * n * n..)?,
+                ];
+                ws.last = Some(match previous {
+                    Some(mut matrices) if matrices.m.shape() == (n, n) => {
+                        for (matrix, values) in
+                            [&mut matrices.m, &mut matrices.c, &mut matrices.k]
+                                .into_iter()
+                                .zip(blocks)
+                        {
+                            fill_row_major(matrix, values);
+                        }
+                        matrices
+                    }
+                    _ => Matrices {
+                        m: DMatrix::from_row_slice(n, n, blocks[0]),
+                        c: DMatrix::from_row_slice(n, n, blocks[1]),
+                        k: DMatrix::from_row_slice(n, n, blocks[2]),
+                    },
                 });
             }
             ws.last_inputs.clone_from(&ws.inputs);
@@ -553,5 +576,16 @@ impl Study {
     /// The parameters of a symbol-free default: the model's own values.
     pub fn base(&self) -> ParameterSet {
         ParameterSet(self.base.clone())
+    }
+}
+
+/// Overwrites the square `matrix` with `values` given row by row (as
+/// `DMatrix::from_row_slice` reads them).
+fn fill_row_major(matrix: &mut DMatrix<f64>, values: &[f64]) {
+    let columns = matrix.ncols();
+    for (index, &value) in values.iter().enumerate() {
+        if let Some(entry) = matrix.get_mut((index / columns.max(1), index % columns.max(1))) {
+            *entry = value;
+        }
     }
 }
