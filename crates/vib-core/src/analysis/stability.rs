@@ -370,7 +370,7 @@ fn cholesky_solve(lower: &DMatrix<f64>, rhs: &DMatrix<f64>) -> Result<DMatrix<f6
             let coeff = b[i] / diagonal;
             b[i] = coeff;
             for r in i + 1..n {
-                b[r] = -coeff * lower[(r, i)] + b[r];
+                b[r] += -coeff * lower[(r, i)];
             }
         }
         for i in (0..n).rev() {
@@ -381,7 +381,7 @@ fn cholesky_solve(lower: &DMatrix<f64>, rhs: &DMatrix<f64>) -> Result<DMatrix<f6
             let coeff = b[i] / diagonal;
             b[i] = coeff;
             for r in 0..i {
-                b[r] = -coeff * lower[(i, r)] + b[r];
+                b[r] += -coeff * lower[(i, r)];
             }
         }
     }

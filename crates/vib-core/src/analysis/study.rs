@@ -375,7 +375,8 @@ impl Study {
             out.clear();
             out.resize(3 * n * n, 0.0);
             // As `analyze` evaluates them: terms that cancel are exactly 0.
-            self.matrices.eval_cancelling(&ws.inputs, &mut ws.matrices, out);
+            self.matrices
+                .eval_cancelling(&ws.inputs, &mut ws.matrices, out);
             if out.iter().all(|v| v.is_finite()) {
                 let blocks = [
                     out.get(..n * n)?,
@@ -384,10 +385,9 @@ impl Study {
                 ];
                 ws.last = Some(match previous {
                     Some(mut matrices) if matrices.m.shape() == (n, n) => {
-                        for (matrix, values) in
-                            [&mut matrices.m, &mut matrices.c, &mut matrices.k]
-                                .into_iter()
-                                .zip(blocks)
+                        for (matrix, values) in [&mut matrices.m, &mut matrices.c, &mut matrices.k]
+                            .into_iter()
+                            .zip(blocks)
                         {
                             fill_row_major(matrix, values);
                         }
