@@ -352,40 +352,20 @@ fn unscaled_state(mass_inverse_k: &DMatrix<f64>, mass_inverse_c: &DMatrix<f64>) 
 }
 
 /// `M⁻¹ B` from the Cholesky factor `L` of `M`: forward then back
-/// substitution in place, column by column, with nalgebra's
-/// `solve_lower_triangular` and `Lᵀ.solve_upper_triangular` operations in
-/// their order (the same bits) and one allocation instead of their six.
+/// substitution in place in one copy of `B` (nalgebra's `_mut` solves,
+/// which its allocating solves call: the same bits).
 fn cholesky_solve(lower: &DMatrix<f64>, rhs: &DMatrix<f64>) -> Result<DMatrix<f64>, AnalysisError> {
-    let n = lower.nrows();
-    if rhs.nrows() != n || lower.ncols() != n {
+    if rhs.nrows() != lower.nrows() || lower.ncols() != lower.nrows() {
         return Err(AnalysisError::EigenSolverFailed);
     }
     let mut x = rhs.clone();
-    for mut b in x.column_iter_mut() {
-        for i in 0..n {
-            let diagonal = lower[(i, i)];
-            if diagonal == 0.0 {
-                return Err(AnalysisError::EigenSolverFailed);
-            }
-            let coeff = b[i] / diagonal;
-            b[i] = coeff;
-            for r in i + 1..n {
-                b[r] += -coeff * lower[(r, i)];
-            }
-        }
-        for i in (0..n).rev() {
-            let diagonal = lower[(i, i)];
-            if diagonal == 0.0 {
-                return Err(AnalysisError::EigenSolverFailed);
-            }
-            let coeff = b[i] / diagonal;
-            b[i] = coeff;
-            for r in 0..i {
-                b[r] += -coeff * lower[(i, r)];
-            }
-        }
+    let solved = lower.solve_lower_triangular_mut(&mut x)
+        && lower.transpose().solve_upper_triangular_mut(&mut x);
+    if solved {
+        Ok(x)
+    } else {
+        Err(AnalysisError::EigenSolverFailed)
     }
-    Ok(x)
 }
 
 /// |λ| at most this times max|λ| is the exact zero that a null space of K
