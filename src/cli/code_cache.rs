@@ -119,7 +119,6 @@ impl CodeCache {
 
     /// Generates the code of `unkept` for [`KEPT`] and writes it.
     fn keep(&self, unkept: &Unkept) -> Option<()> {
-        self.sweep();
         let (key, object) = match unkept {
             Unkept::Tape(tape) => (
                 self.key(vib_jit::tape_key(tape, KEPT))?,
@@ -297,6 +296,10 @@ impl CodeGenerator for CodeCache {
             Ok(mut list) => std::mem::take(&mut *list),
             Err(_) => return,
         };
+        if !unkept.is_empty() {
+            // Once for the entries kept now, not once per entry.
+            self.sweep();
+        }
         for entry in &unkept {
             let _ = self.keep(entry);
         }
